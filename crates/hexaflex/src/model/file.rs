@@ -1,0 +1,99 @@
+//! The model file's schema, exactly as written in TOML (SI units). Every table denies unknown
+//! keys. Values here are unchecked; [`super::validate`] turns them into a [`super::Model`].
+
+use serde::{Deserialize, Serialize};
+
+/// A whole model file.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    /// A human-readable name for the model.
+    pub name: Option<String>,
+    /// The attachment points.
+    pub geometry: GeometryTable,
+    /// The legs' properties.
+    pub legs: LegTable,
+    /// The moving platform's inertia.
+    pub platform: PlatformTable,
+    /// Where `K` and `M` are expressed.
+    #[serde(default)]
+    pub reference: ReferenceTable,
+}
+
+/// How the attachment points are given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GeometryKind {
+    /// The paper's 6-3 parameters.
+    SixThree,
+    /// Six explicit base points and six platform points.
+    Points,
+}
+
+/// `[geometry]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometryTable {
+    /// `"six-three"` or `"points"`.
+    pub kind: GeometryKind,
+    /// `r_P` (m), six-three.
+    pub platform_radius: Option<f64>,
+    /// `r_B` (m), six-three.
+    pub base_radius: Option<f64>,
+    /// `β` (deg), six-three.
+    pub base_angle_deg: Option<f64>,
+    /// `l` (m), six-three.
+    pub leg_length: Option<f64>,
+    /// Six `[x, y, z]` base points (m, platform frame at equilibrium), points.
+    pub base_points: Option<Vec<[f64; 3]>>,
+    /// Six `[x, y, z]` platform points (m, platform frame at equilibrium), points.
+    pub platform_points: Option<Vec<[f64; 3]>>,
+}
+
+/// How a leg's stiffness is given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LegKind {
+    /// `stiffness` (N/m) given directly.
+    Axial,
+    /// `youngs_modulus` (Pa) and `cross_section` (m²): `k = E A / l`.
+    Beam,
+}
+
+/// `[legs]`, and each entry of `legs.per_leg` (which may not nest another `per_leg`).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LegTable {
+    /// `"axial"` or `"beam"`.
+    pub kind: Option<LegKind>,
+    /// Axial stiffness (N/m).
+    pub stiffness: Option<f64>,
+    /// Young's modulus `E` (Pa).
+    pub youngs_modulus: Option<f64>,
+    /// Cross-section area `A` (m²).
+    pub cross_section: Option<f64>,
+    /// Six per-leg overrides of the keys above.
+    pub per_leg: Option<Vec<LegTable>>,
+}
+
+/// `[platform]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatformTable {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Inertia tensor about the centre of mass, platform axes (kg m²).
+    pub inertia: [[f64; 3]; 3],
+    /// Centre of mass (m, platform frame). Default: the origin.
+    #[serde(default)]
+    pub center_of_mass: [f64; 3],
+}
+
+/// `[reference]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceTable {
+    /// The point where `K` and `M` are expressed (m, platform frame). Default: the origin.
+    #[serde(default)]
+    pub point: [f64; 3],
+}

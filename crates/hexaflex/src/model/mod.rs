@@ -1,0 +1,248 @@
+//! The model file: TOML in SI units, parsed and validated once, at the edge, into a [`Model`].
+//!
+//! # Pipeline
+//!
+//! ```text
+//! TOML text ──toml──▶ value tree ──finite check──▶ ModelFile (serde, deny_unknown_fields)
+//!           ──validate──▶ Model (typed, physically admissible) + warnings
+//! ```
+//!
+//! Every failure is a [`ModelError`] naming the key (`platform.inertia`,
+//! `legs.per_leg[2].stiffness`) and, where the source text is known, its line. Nothing a user
+//! writes can make this module panic.
+//!
+//! The paper's case study ships as `examples/athena.toml` and is built in as [`ATHENA_TOML`]
+//! (the same file, compiled in), so [`Model::athena`] and the file always agree.
+
+pub mod file;
+mod locate;
+mod validate;
+
+use crate::geometry::{Geometry, GeometryError, LEG_COUNT};
+use crate::inertia::{InertiaError, RigidBody};
+use crate::leg::LegProperties;
+use crate::math::Vec3;
+use crate::stiffness::StiffnessError;
+
+pub use file::ModelFile;
+pub use locate::line_of_key;
+
+/// The paper's case study (Table A1), as shipped in `examples/athena.toml`.
+pub const ATHENA_TOML: &str = include_str!("../../../../examples/athena.toml");
+
+/// A validated hexapod model: every value finite and physically admissible, the stiffness
+/// restraining every motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// A human-readable name.
+    pub name: String,
+    /// The attachment points at equilibrium.
+    pub geometry: Geometry,
+    /// Each leg's properties, in leg order.
+    pub legs: [LegProperties; LEG_COUNT],
+    /// The moving platform.
+    pub platform: RigidBody,
+    /// The point where `K` and `M` are expressed (m, platform frame).
+    pub reference_m: Vec3,
+}
+
+/// A non-fatal remark about a model (data accepted as rounding, say).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Warning {
+    /// The key it concerns.
+    pub key: String,
+    /// What was noticed.
+    pub message: String,
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.key, self.message)
+    }
+}
+
+/// What is wrong with a value of the model file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Problem {
+    /// The text is not TOML.
+    #[error("TOML syntax error: {0}")]
+    Syntax(String),
+    /// A key is unknown, missing, or of the wrong type.
+    #[error("{0}")]
+    Schema(String),
+    /// A number is NaN or infinite.
+    #[error("must be a finite number (got {0})")]
+    NotFinite(f64),
+    /// A quantity that must be positive is not.
+    #[error("must be positive (got {0})")]
+    NotPositive(f64),
+    /// A required key is absent.
+    #[error("missing: {0}")]
+    Missing(String),
+    /// A key that does not apply here is present.
+    #[error("not allowed: {0}")]
+    NotAllowed(String),
+    /// A list has the wrong number of entries.
+    #[error("must have {expected} entries (got {got})")]
+    Count {
+        /// How many are needed.
+        expected: usize,
+        /// How many were given.
+        got: usize,
+    },
+    /// The geometry is impossible.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+    /// The inertia is unphysical.
+    #[error(transparent)]
+    Inertia(#[from] InertiaError),
+    /// The legs do not restrain the platform.
+    #[error(transparent)]
+    Stiffness(#[from] StiffnessError),
+}
+
+/// A model-file error: the key, its line when known, and the problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelError {
+    /// Dotted key path, e.g. `platform.mass` or `legs.per_leg[2].stiffness` (empty for a
+    /// syntax error).
+    pub key: String,
+    /// 1-based line in the source text, when known.
+    pub line: Option<usize>,
+    /// What is wrong.
+    pub problem: Problem,
+}
+
+impl ModelError {
+    pub(crate) fn new(key: impl Into<String>, problem: impl Into<Problem>) -> Self {
+        Self {
+            key: key.into(),
+            line: None,
+            problem: problem.into(),
+        }
+    }
+}
+
+impl std::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if let Some(line) = self.line {
+            write!(f, "line {line}: ")?;
+        }
+        if self.key.is_empty() {
+            write!(f, "{}", self.problem)
+        } else {
+            write!(f, "{}: {}", self.key, self.problem)
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+impl Model {
+    /// Parses and validates a model from TOML text. Returns the model and any warnings.
+    pub fn from_toml_str(source: &str) -> Result<(Self, Vec<Warning>), ModelError> {
+        let file = ModelFile::from_toml_str(source)?;
+        Self::try_from_file(&file).map_err(|mut e| {
+            e.line = line_of_key(source, &e.key);
+            e
+        })
+    }
+
+    /// Validates an already-parsed model file (no line numbers in errors).
+    pub fn try_from_file(file: &ModelFile) -> Result<(Self, Vec<Warning>), ModelError> {
+        validate::validate(file)
+    }
+
+    /// The paper's case study (Table A1), built in.
+    pub fn athena() -> Self {
+        match Self::from_toml_str(ATHENA_TOML) {
+            Ok((model, _)) => model,
+            // The built-in file is validated by the tests; this cannot happen in a release.
+            Err(e) => unreachable!("the built-in model is invalid: {e}"),
+        }
+    }
+}
+
+impl ModelFile {
+    /// Parses TOML text into the raw schema: syntax, unknown keys, missing keys, types and
+    /// non-finite numbers are checked here.
+    pub fn from_toml_str(source: &str) -> Result<Self, ModelError> {
+        let table: toml::Table = toml::from_str(source).map_err(|e| ModelError {
+            key: String::new(),
+            line: e.span().map(|s| line_of_offset(source, s.start)),
+            problem: Problem::Syntax(e.message().trim().replace('\n', " ")),
+        })?;
+        let with_line = |mut e: ModelError| {
+            e.line = line_of_key(source, &e.key);
+            e
+        };
+        check_finite(&toml::Value::Table(table.clone()), &mut String::new()).map_err(with_line)?;
+        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+            let path = e.path().to_string();
+            let message = e.inner().message().trim().replace('\n', " ");
+            let mut key = if path == "." { String::new() } else { path };
+            // Name the unknown key itself, not only its table.
+            if let Some(field) = message
+                .strip_prefix("unknown field `")
+                .and_then(|m| m.split('`').next())
+                && key.rsplit('.').next() != Some(field)
+            {
+                key = if key.is_empty() {
+                    field.to_string()
+                } else {
+                    format!("{key}.{field}")
+                };
+            }
+            with_line(ModelError::new(key, Problem::Schema(message)))
+        })
+    }
+}
+
+/// Rejects NaN and infinite numbers anywhere in the tree, naming the first one's key.
+fn check_finite(value: &toml::Value, path: &mut String) -> Result<(), ModelError> {
+    match value {
+        toml::Value::Float(x) if !x.is_finite() => {
+            Err(ModelError::new(path.clone(), Problem::NotFinite(*x)))
+        }
+        toml::Value::Table(t) => t.iter().try_for_each(|(k, v)| {
+            let len = path.len();
+            if !path.is_empty() {
+                path.push('.');
+            }
+            path.push_str(k);
+            let r = check_finite(v, path);
+            path.truncate(len);
+            r
+        }),
+        toml::Value::Array(a) => a.iter().enumerate().try_for_each(|(i, v)| {
+            let len = path.len();
+            path.push_str(&format!("[{i}]"));
+            let r = check_finite(v, path);
+            path.truncate(len);
+            r
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// 1-based line of a byte offset.
+fn line_of_offset(source: &str, offset: usize) -> usize {
+    source.as_bytes()[..offset.min(source.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_built_in_model_is_valid_and_warns_about_its_inertia() {
+        let (model, warnings) = Model::from_toml_str(ATHENA_TOML).unwrap();
+        assert_eq!(model.name, "ATHENA hexapod case study");
+        assert_eq!(warnings.len(), 1);
+        assert_eq!(warnings[0].key, "platform.inertia");
+    }
+}

@@ -1,0 +1,231 @@
+//! Validation of a parsed [`ModelFile`] into a typed [`Model`]: required keys per kind,
+//! positivity, geometry, inertia and the stiffness's rank.
+
+use super::file::{GeometryKind, GeometryTable, LegKind, LegTable, ModelFile, PlatformTable};
+use super::{Model, ModelError, Problem, Warning};
+use crate::geometry::{Geometry, GeometryError, LEG_COUNT, SixThree};
+use crate::inertia::{RigidBody, check_inertia};
+use crate::leg::{AxialStiffness, LegProperties};
+use crate::math::{Mat3, Vec3};
+use crate::stiffness::{check_restrains_all_motions, hexapod_stiffness};
+
+/// The name given to a model whose file has no `name`.
+const DEFAULT_NAME: &str = "unnamed hexapod";
+
+pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelError> {
+    let mut warnings = Vec::new();
+    let geometry = validate_geometry(&file.geometry)?;
+    let legs = validate_legs(&file.legs)?;
+    let platform = validate_platform(&file.platform, &mut warnings)?;
+    let reference_m = Vec3::from(file.reference.point);
+    let model = Model {
+        name: file
+            .name
+            .clone()
+            .unwrap_or_else(|| DEFAULT_NAME.to_string()),
+        geometry,
+        legs,
+        platform,
+        reference_m,
+    };
+    let k = hexapod_stiffness(
+        &model.geometry,
+        &model.axial_stiffnesses_n_per_m(),
+        &reference_m,
+    );
+    check_restrains_all_motions(&k.matrix, model.geometry.length_scale_m(&reference_m))
+        .map_err(|e| ModelError::new("geometry", e))?;
+    Ok((model, warnings))
+}
+
+/// A required positive number.
+fn positive(key: &str, value: Option<f64>, why: &str) -> Result<f64, ModelError> {
+    let v = value.ok_or_else(|| ModelError::new(key, Problem::Missing(why.to_string())))?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(ModelError::new(key, Problem::NotPositive(v)))
+    }
+}
+
+/// A key that must be absent for the given reason.
+fn absent<T>(key: &str, value: &Option<T>, why: &str) -> Result<(), ModelError> {
+    match value {
+        Some(_) => Err(ModelError::new(key, Problem::NotAllowed(why.to_string()))),
+        None => Ok(()),
+    }
+}
+
+fn validate_geometry(g: &GeometryTable) -> Result<Geometry, ModelError> {
+    match g.kind {
+        GeometryKind::SixThree => {
+            let why = "required when geometry.kind = \"six-three\"";
+            let not = "only with geometry.kind = \"points\"";
+            absent("geometry.base_points", &g.base_points, not)?;
+            absent("geometry.platform_points", &g.platform_points, not)?;
+            let params = SixThree {
+                platform_radius_m: positive("geometry.platform_radius", g.platform_radius, why)?,
+                base_radius_m: positive("geometry.base_radius", g.base_radius, why)?,
+                base_angle_rad: positive("geometry.base_angle_deg", g.base_angle_deg, why)?
+                    .to_radians(),
+                leg_length_m: positive("geometry.leg_length", g.leg_length, why)?,
+            };
+            Geometry::try_six_three(params).map_err(|e| {
+                let key = match e {
+                    GeometryError::BaseAngleOutOfRange { .. } => {
+                        "geometry.base_angle_deg".to_string()
+                    }
+                    GeometryError::LegTooShort { .. } => "geometry.leg_length".to_string(),
+                    GeometryError::CoincidentPoints { leg } => {
+                        format!("geometry.platform_points[{}]", leg - 1)
+                    }
+                };
+                ModelError::new(key, e)
+            })
+        }
+        GeometryKind::Points => {
+            let not = "only with geometry.kind = \"six-three\"";
+            absent("geometry.platform_radius", &g.platform_radius, not)?;
+            absent("geometry.base_radius", &g.base_radius, not)?;
+            absent("geometry.base_angle_deg", &g.base_angle_deg, not)?;
+            absent("geometry.leg_length", &g.leg_length, not)?;
+            let base = six_points("geometry.base_points", &g.base_points)?;
+            let platform = six_points("geometry.platform_points", &g.platform_points)?;
+            Geometry::try_from_points(base, platform).map_err(|e| {
+                let key = match e {
+                    GeometryError::CoincidentPoints { leg } => {
+                        format!("geometry.platform_points[{}]", leg - 1)
+                    }
+                    _ => "geometry".to_string(),
+                };
+                ModelError::new(key, e)
+            })
+        }
+    }
+}
+
+fn six_points(key: &str, points: &Option<Vec<[f64; 3]>>) -> Result<[Vec3; LEG_COUNT], ModelError> {
+    let points = points.as_ref().ok_or_else(|| {
+        ModelError::new(
+            key,
+            Problem::Missing("required when geometry.kind = \"points\"".into()),
+        )
+    })?;
+    if points.len() != LEG_COUNT {
+        return Err(ModelError::new(
+            key,
+            Problem::Count {
+                expected: LEG_COUNT,
+                got: points.len(),
+            },
+        ));
+    }
+    Ok(std::array::from_fn(|i| Vec3::from(points[i])))
+}
+
+fn validate_legs(legs: &LegTable) -> Result<[LegProperties; LEG_COUNT], ModelError> {
+    let Some(entries) = &legs.per_leg else {
+        let props = validate_leg("legs", legs, &LegTable::default())?;
+        return Ok([props; LEG_COUNT]);
+    };
+    if entries.len() != LEG_COUNT {
+        return Err(ModelError::new(
+            "legs.per_leg",
+            Problem::Count {
+                expected: LEG_COUNT,
+                got: entries.len(),
+            },
+        ));
+    }
+    let mut out = Vec::with_capacity(LEG_COUNT);
+    for (i, entry) in entries.iter().enumerate() {
+        let key = format!("legs.per_leg[{i}]");
+        absent(
+            &format!("{key}.per_leg"),
+            &entry.per_leg,
+            "per_leg entries cannot nest",
+        )?;
+        out.push(validate_leg(&key, entry, legs)?);
+    }
+    Ok(std::array::from_fn(|i| out[i]))
+}
+
+/// One leg from its own table `entry` (at `key`), falling back on the shared `[legs]` table.
+fn validate_leg(
+    key: &str,
+    entry: &LegTable,
+    shared: &LegTable,
+) -> Result<LegProperties, ModelError> {
+    let own_axial = entry.stiffness.is_some();
+    let own_beam = entry.youngs_modulus.is_some() || entry.cross_section.is_some();
+    let kind = match (entry.kind, own_axial, own_beam) {
+        (Some(kind), _, _) => kind,
+        (None, true, true) => {
+            return Err(ModelError::new(
+                format!("{key}.stiffness"),
+                Problem::NotAllowed("give `stiffness` (axial) or `youngs_modulus` and `cross_section` (beam), not both".into()),
+            ));
+        }
+        (None, true, false) => LegKind::Axial,
+        (None, false, true) => LegKind::Beam,
+        (None, false, false) => shared.kind.ok_or_else(|| {
+            ModelError::new(
+                "legs.kind",
+                Problem::Missing("\"axial\" or \"beam\"".into()),
+            )
+        })?,
+    };
+    // A value from the leg's own table, else from [legs]; the key names where it came from.
+    let pick = |name: &str, own: Option<f64>, common: Option<f64>| match (own, common) {
+        (Some(v), _) => (format!("{key}.{name}"), Some(v)),
+        (None, v) => (format!("legs.{name}"), v),
+    };
+    let axial = match kind {
+        LegKind::Axial => {
+            let not = "only with kind = \"beam\"";
+            absent(&format!("{key}.youngs_modulus"), &entry.youngs_modulus, not)?;
+            absent(&format!("{key}.cross_section"), &entry.cross_section, not)?;
+            let (k, v) = pick("stiffness", entry.stiffness, shared.stiffness);
+            AxialStiffness::Direct {
+                stiffness_n_per_m: positive(&k, v, "required for axial legs (N/m)")?,
+            }
+        }
+        LegKind::Beam => {
+            absent(
+                &format!("{key}.stiffness"),
+                &entry.stiffness,
+                "only with kind = \"axial\"",
+            )?;
+            let (ke, e) = pick(
+                "youngs_modulus",
+                entry.youngs_modulus,
+                shared.youngs_modulus,
+            );
+            let (ka, a) = pick("cross_section", entry.cross_section, shared.cross_section);
+            AxialStiffness::Beam {
+                youngs_modulus_pa: positive(&ke, e, "required for beam legs (Pa)")?,
+                cross_section_m2: positive(&ka, a, "required for beam legs (m^2)")?,
+            }
+        }
+    };
+    Ok(LegProperties { axial })
+}
+
+fn validate_platform(
+    p: &PlatformTable,
+    warnings: &mut Vec<Warning>,
+) -> Result<RigidBody, ModelError> {
+    let mass_kg = positive("platform.mass", Some(p.mass), "")?;
+    let inertia = Mat3::from_fn(|i, j| p.inertia[i][j]);
+    if let Some(w) = check_inertia(&inertia).map_err(|e| ModelError::new("platform.inertia", e))? {
+        warnings.push(Warning {
+            key: "platform.inertia".into(),
+            message: w.to_string(),
+        });
+    }
+    Ok(RigidBody {
+        mass_kg,
+        inertia_kg_m2: (inertia + inertia.transpose()) * 0.5,
+        center_of_mass_m: Vec3::from(p.center_of_mass),
+    })
+}

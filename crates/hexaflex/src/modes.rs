@@ -1,0 +1,268 @@
+//! Natural modes: the generalised symmetric eigenproblem `K v = λ M v` (the paper's Eq. 10).
+//!
+//! # Method
+//!
+//! With the Cholesky factor `M = L Lᵀ`, the problem becomes the standard symmetric one
+//! `(L⁻¹ K L⁻ᵀ) y = λ y`, `v = L⁻ᵀ y`, solved by nalgebra's `SymmetricEigen` (Householder
+//! tridiagonalisation and implicit QR, Golub and Van Loan, *Matrix Computations*, §8.3). It
+//! works for any size: 6 for the hexapod, 12 for a free base, more with appendages.
+//!
+//! # Guarantees
+//!
+//! * Eigenvalues `λ_j = ω_j²` ascending; frequencies `f_j = ω_j / 2π` in Hz.
+//! * `K` may be positive semi-definite (a free base): eigenvalues below
+//!   [`RIGID_BODY_TOLERANCE`] `· λ_max` are set to exactly zero (rigid-body modes).
+//! * Mode shapes are the columns of `Φ`, mass-normalised: `Φᵀ M Φ = I`, `Φᵀ K Φ = diag(λ)`.
+//! * Within a group of repeated frequencies (relative difference below
+//!   [`REPEATED_TOLERANCE`]) the basis is not unique; it is made deterministic and aligned with
+//!   the DOF axes by [`aligned_basis`] (for the paper's case, the 120 Hz pair becomes one
+//!   `x`-`ry` mode and one `y`-`rx` mode, as in Eq. 34).
+//! * Sign: each mode's largest-magnitude component is positive (the first such when several tie).
+
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+
+/// Eigenvalues below this fraction of the largest are rigid-body modes (λ = 0).
+pub const RIGID_BODY_TOLERANCE: f64 = 1e-10;
+
+/// Frequencies whose relative difference is below this are one repeated frequency.
+pub const REPEATED_TOLERANCE: f64 = 1e-9;
+
+/// Why the eigenproblem has no physical solution.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModesError {
+    /// `K` and `M` differ in size or are not square.
+    #[error("stiffness ({stiffness}) and mass ({mass}) matrices must be square and of one size")]
+    Shape {
+        /// `rows x cols` of `K`.
+        stiffness: String,
+        /// `rows x cols` of `M`.
+        mass: String,
+    },
+    /// `M` has no Cholesky factor.
+    #[error("mass matrix is not positive definite")]
+    MassNotPositiveDefinite,
+    /// `K` has a clearly negative eigenvalue: the equilibrium is unstable.
+    #[error(
+        "stiffness matrix has a negative eigenvalue {eigenvalue:.6e} (rad/s)^2: unstable equilibrium"
+    )]
+    NegativeStiffness {
+        /// The offending generalised eigenvalue.
+        eigenvalue: f64,
+    },
+}
+
+/// The natural modes of a `(K, M)` pair.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Modes {
+    eigenvalues: DVector<f64>,
+    shapes: DMatrix<f64>,
+}
+
+impl Modes {
+    /// Solves `K v = λ M v` for symmetric `K` (positive semi-definite) and `M` (positive definite).
+    pub fn try_new(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<Self, ModesError> {
+        let n = k.nrows();
+        if !k.is_square() || m.shape() != k.shape() {
+            return Err(ModesError::Shape {
+                stiffness: format!("{}x{}", k.nrows(), k.ncols()),
+                mass: format!("{}x{}", m.nrows(), m.ncols()),
+            });
+        }
+        let m_sym = (m + m.transpose()) * 0.5;
+        let chol = m_sym
+            .clone()
+            .cholesky()
+            .ok_or(ModesError::MassNotPositiveDefinite)?;
+        let l = chol.l();
+        // A = L⁻¹ K L⁻ᵀ, symmetrised against round-off.
+        let k_sym = (k + k.transpose()) * 0.5;
+        let linv_k = l
+            .solve_lower_triangular(&k_sym)
+            .ok_or(ModesError::MassNotPositiveDefinite)?;
+        let a = l
+            .solve_lower_triangular(&linv_k.transpose())
+            .ok_or(ModesError::MassNotPositiveDefinite)?;
+        let a = (&a + a.transpose()) * 0.5;
+        let eigen = SymmetricEigen::new(a);
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&i, &j| eigen.eigenvalues[i].total_cmp(&eigen.eigenvalues[j]));
+        let lambda_max = eigen
+            .eigenvalues
+            .iter()
+            .fold(0.0_f64, |a, v| a.max(v.abs()));
+        let mut eigenvalues = DVector::zeros(n);
+        let mut y = DMatrix::zeros(n, n);
+        for (col, &i) in order.iter().enumerate() {
+            let lambda = eigen.eigenvalues[i];
+            if lambda < -RIGID_BODY_TOLERANCE * lambda_max {
+                return Err(ModesError::NegativeStiffness { eigenvalue: lambda });
+            }
+            eigenvalues[col] = if lambda.abs() <= RIGID_BODY_TOLERANCE * lambda_max {
+                0.0
+            } else {
+                lambda
+            };
+            y.set_column(col, &eigen.eigenvectors.column(i));
+        }
+        // v = L⁻ᵀ y.
+        let mut shapes = l
+            .transpose()
+            .solve_upper_triangular(&y)
+            .ok_or(ModesError::MassNotPositiveDefinite)?;
+        // Deterministic basis inside each group of repeated frequencies.
+        let mut start = 0;
+        while start < n {
+            let mut end = start + 1;
+            while end < n && repeated(eigenvalues[start].sqrt(), eigenvalues[end].sqrt()) {
+                end += 1;
+            }
+            if end - start > 1 {
+                let group = shapes.columns(start, end - start).into_owned();
+                shapes
+                    .columns_mut(start, end - start)
+                    .copy_from(&aligned_basis(&group, &m_sym));
+            }
+            start = end;
+        }
+        for mut col in shapes.column_iter_mut() {
+            fix_sign(&mut col);
+        }
+        Ok(Self {
+            eigenvalues,
+            shapes,
+        })
+    }
+
+    /// Number of modes (the problem's size).
+    pub fn len(&self) -> usize {
+        self.eigenvalues.len()
+    }
+
+    /// Whether there are no modes.
+    pub fn is_empty(&self) -> bool {
+        self.eigenvalues.is_empty()
+    }
+
+    /// Eigenvalues `λ_j = ω_j²` ((rad/s)²), ascending.
+    pub fn eigenvalues(&self) -> &DVector<f64> {
+        &self.eigenvalues
+    }
+
+    /// Angular frequencies `ω_j` (rad/s), ascending.
+    pub fn angular_frequencies(&self) -> DVector<f64> {
+        self.eigenvalues.map(f64::sqrt)
+    }
+
+    /// Natural frequencies `f_j` (Hz), ascending.
+    pub fn frequencies_hz(&self) -> DVector<f64> {
+        self.eigenvalues.map(|l| l.sqrt() / std::f64::consts::TAU)
+    }
+
+    /// Mass-normalised mode shapes as columns, in the order of the frequencies.
+    pub fn shapes(&self) -> &DMatrix<f64> {
+        &self.shapes
+    }
+}
+
+/// Whether two frequencies are one repeated frequency (relative difference below
+/// [`REPEATED_TOLERANCE`]; two zeros are).
+pub fn repeated(a: f64, b: f64) -> bool {
+    (a - b).abs() <= REPEATED_TOLERANCE * a.abs().max(b.abs())
+}
+
+/// Makes the largest-magnitude entry positive (the first of those within 1e-9 of the maximum).
+fn fix_sign(col: &mut nalgebra::DVectorViewMut<'_, f64>) {
+    let max = col.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    if let Some(v) = col.iter().find(|v| v.abs() >= max * (1.0 - 1e-9))
+        && *v < 0.0
+    {
+        col.neg_mut();
+    }
+}
+
+/// A basis of the subspace spanned by the columns of `basis`, aligned with the coordinate axes.
+///
+/// `basis` (n x k) is orthonormal in the metric `W` (`basisᵀ W basis = I`). Greedily, each new
+/// vector is the `W`-projection of the unit coordinate vector `e_j` that lies closest to the
+/// part of the subspace not yet covered (largest cosine `|Π e_j|_W / |e_j|_W`, which does not
+/// depend on the units of each coordinate; the lowest `j` among those within 1e-9 of the best),
+/// normalised: Gram-Schmidt on the coordinate axes. The vectors are returned in the order of
+/// their axes `j`. The result is `W`-orthonormal and does not depend on which basis of the
+/// subspace was given.
+pub fn aligned_basis(basis: &DMatrix<f64>, metric: &DMatrix<f64>) -> DMatrix<f64> {
+    let (n, k) = basis.shape();
+    let w_basis = metric * basis;
+    // c_j = basisᵀ W e_j: the coordinates of the projection of e_j in the given basis.
+    let coords: Vec<DVector<f64>> = (0..n).map(|j| w_basis.row(j).transpose()).collect();
+    let mut chosen: Vec<(usize, DVector<f64>)> = Vec::with_capacity(k);
+    for _ in 0..k {
+        let residuals: Vec<DVector<f64>> = coords
+            .iter()
+            .map(|c| {
+                let mut r = c.clone();
+                for (_, q) in &chosen {
+                    r -= q * q.dot(c);
+                }
+                r
+            })
+            .collect();
+        let score =
+            |j: usize| residuals[j].norm() / metric[(j, j)].abs().sqrt().max(f64::MIN_POSITIVE);
+        let best = (0..n).map(score).fold(0.0_f64, f64::max);
+        if best == 0.0 {
+            break;
+        }
+        let Some(pick) = (0..n).find(|&j| score(j) >= best * (1.0 - 1e-9)) else {
+            break;
+        };
+        chosen.push((pick, &residuals[pick] / residuals[pick].norm()));
+    }
+    chosen.sort_by_key(|(j, _)| *j);
+    let mut out = basis.clone();
+    for (col, (_, q)) in chosen.iter().enumerate() {
+        out.set_column(col, &(basis * q));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn a_diagonal_problem_has_the_obvious_modes() {
+        let k = DMatrix::from_diagonal(&DVector::from_vec(vec![9.0, 4.0, 16.0]));
+        let m = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 1.0, 4.0]));
+        let modes = Modes::try_new(&k, &m).unwrap();
+        assert_relative_eq!(
+            modes.eigenvalues().as_slice(),
+            [4.0, 4.0, 9.0].as_slice(),
+            epsilon = 1e-12
+        );
+        // The repeated pair is aligned with the axes: e_y, then e_z / 2.
+        assert_relative_eq!(modes.shapes()[(1, 0)], 1.0, epsilon = 1e-12);
+        assert_relative_eq!(modes.shapes()[(2, 1)], 0.5, epsilon = 1e-12);
+        assert_relative_eq!(modes.shapes()[(0, 2)], 1.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn free_body_modes_are_exactly_zero() {
+        // Two unit masses joined by a unit spring.
+        let k = DMatrix::from_row_slice(2, 2, &[1.0, -1.0, -1.0, 1.0]);
+        let m = DMatrix::identity(2, 2);
+        let modes = Modes::try_new(&k, &m).unwrap();
+        assert_eq!(modes.eigenvalues()[0], 0.0);
+        assert_relative_eq!(modes.eigenvalues()[1], 2.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn an_unstable_stiffness_is_an_error() {
+        let k = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0]);
+        let m = DMatrix::identity(2, 2);
+        assert!(matches!(
+            Modes::try_new(&k, &m),
+            Err(ModesError::NegativeStiffness { .. })
+        ));
+    }
+}
