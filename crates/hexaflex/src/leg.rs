@@ -64,6 +64,21 @@ impl AxialStiffness {
 pub struct LegProperties {
     /// The axial stiffness model.
     pub axial: AxialStiffness,
+    /// Axial damper coefficient `c` (N s/m), 0 for none.
+    pub damping_n_s_per_m: f64,
+    /// Axial preload `T` at equilibrium (N, tension positive), 0 for none.
+    pub preload_n: f64,
+}
+
+impl LegProperties {
+    /// An undamped, unloaded leg with the given axial stiffness model.
+    pub fn new(axial: AxialStiffness) -> Self {
+        Self {
+            axial,
+            damping_n_s_per_m: 0.0,
+            preload_n: 0.0,
+        }
+    }
 }
 
 /// The leg-frame stiffness of Eq. 19 with only the axial term: `diag(0, 0, k, 0, 0, 0)`.

@@ -5,6 +5,7 @@ use hexaflex::geometry::{Geometry, SixThree};
 use hexaflex::inertia::RigidBody;
 use hexaflex::leg::{AxialStiffness, LegProperties};
 use hexaflex::math::{Mat3, Vec3, rotation6};
+use hexaflex::model::Base;
 use hexaflex::{Analysis, Model};
 use nalgebra::{Rotation3, SymmetricEigen};
 use proptest::prelude::*;
@@ -54,10 +55,10 @@ fn hexapod() -> impl Strategy<Value = Model> {
                 Model {
                     name: "random".into(),
                     geometry: Geometry::try_from_points(base, platform).unwrap(),
-                    legs: k.map(|k| LegProperties {
-                        axial: AxialStiffness::Direct {
+                    legs: k.map(|k| {
+                        LegProperties::new(AxialStiffness::Direct {
                             stiffness_n_per_m: k,
-                        },
+                        })
                     }),
                     platform: RigidBody {
                         mass_kg: mass,
@@ -65,6 +66,7 @@ fn hexapod() -> impl Strategy<Value = Model> {
                         center_of_mass_m: Vec3::from(com),
                     },
                     reference_m: Vec3::from(reference),
+                    base: Base::Fixed,
                 }
             },
         )

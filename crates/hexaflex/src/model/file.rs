@@ -18,6 +18,9 @@ pub struct ModelFile {
     /// Where `K` and `M` are expressed.
     #[serde(default)]
     pub reference: ReferenceTable,
+    /// The body the legs stand on: fixed (default) or free (a spacecraft main body).
+    #[serde(default)]
+    pub base: BaseTable,
 }
 
 /// How the attachment points are given.
@@ -72,6 +75,10 @@ pub struct LegTable {
     pub youngs_modulus: Option<f64>,
     /// Cross-section area `A` (m²).
     pub cross_section: Option<f64>,
+    /// Axial damper coefficient `c` (N s/m). Default 0.
+    pub damping: Option<f64>,
+    /// Axial preload `T` at equilibrium (N, tension positive). Default 0.
+    pub preload: Option<f64>,
     /// Six per-leg overrides of the keys above.
     pub per_leg: Option<Vec<LegTable>>,
 }
@@ -96,4 +103,30 @@ pub struct ReferenceTable {
     /// The point where `K` and `M` are expressed (m, platform frame). Default: the origin.
     #[serde(default)]
     pub point: [f64; 3],
+}
+
+/// How the base moves.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BaseKind {
+    /// The base is fixed (ground, or a test rig).
+    #[default]
+    Fixed,
+    /// The base is a free rigid body (a spacecraft main body).
+    Free,
+}
+
+/// `[base]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaseTable {
+    /// `"fixed"` (default) or `"free"`.
+    #[serde(default)]
+    pub kind: BaseKind,
+    /// Mass (kg), free base.
+    pub mass: Option<f64>,
+    /// Inertia tensor about its centre of mass, platform axes (kg m²), free base.
+    pub inertia: Option<[[f64; 3]; 3]>,
+    /// Centre of mass (m, platform frame at equilibrium), free base. Default: the origin.
+    pub center_of_mass: Option<[f64; 3]>,
 }

@@ -44,6 +44,18 @@ pub struct Model {
     pub platform: RigidBody,
     /// The point where `K` and `M` are expressed (m, platform frame).
     pub reference_m: Vec3,
+    /// The body the legs stand on.
+    pub base: Base,
+}
+
+/// The body the legs stand on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Base {
+    /// Fixed: the base points do not move.
+    Fixed,
+    /// A free rigid body (a spacecraft main body) carrying the base points; its inertia in
+    /// platform axes, its centre of mass in the platform frame at equilibrium.
+    Free(RigidBody),
 }
 
 /// A non-fatal remark about a model (data accepted as rounding, say).
@@ -76,6 +88,9 @@ pub enum Problem {
     /// A quantity that must be positive is not.
     #[error("must be positive (got {0})")]
     NotPositive(f64),
+    /// A quantity that must not be negative is.
+    #[error("must not be negative (got {0})")]
+    Negative(f64),
     /// A required key is absent.
     #[error("missing: {0}")]
     Missing(String),

@@ -1,8 +1,8 @@
 //! Validation of a parsed [`ModelFile`] into a typed [`Model`]: required keys per kind,
 //! positivity, geometry, inertia and the stiffness's rank.
 
-use super::file::{GeometryKind, GeometryTable, LegKind, LegTable, ModelFile, PlatformTable};
-use super::{Model, ModelError, Problem, Warning};
+use super::file::{BaseKind, BaseTable, GeometryKind, GeometryTable, LegKind, LegTable, ModelFile};
+use super::{Base, Model, ModelError, Problem, Warning};
 use crate::geometry::{Geometry, GeometryError, LEG_COUNT, SixThree};
 use crate::inertia::{RigidBody, check_inertia};
 use crate::leg::{AxialStiffness, LegProperties};
@@ -16,7 +16,14 @@ pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelE
     let mut warnings = Vec::new();
     let geometry = validate_geometry(&file.geometry)?;
     let legs = validate_legs(&file.legs)?;
-    let platform = validate_platform(&file.platform, &mut warnings)?;
+    let platform = validate_body(
+        "platform",
+        file.platform.mass,
+        &file.platform.inertia,
+        file.platform.center_of_mass,
+        &mut warnings,
+    )?;
+    let base = validate_base(&file.base, &mut warnings)?;
     let reference_m = Vec3::from(file.reference.point);
     let model = Model {
         name: file
@@ -27,6 +34,7 @@ pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelE
         legs,
         platform,
         reference_m,
+        base,
     };
     let k = hexapod_stiffness(
         &model.geometry,
@@ -208,24 +216,68 @@ fn validate_leg(
             }
         }
     };
-    Ok(LegProperties { axial })
+    let (kd, damping) = pick("damping", entry.damping, shared.damping);
+    let damping_n_s_per_m = damping.unwrap_or(0.0);
+    if damping_n_s_per_m < 0.0 {
+        return Err(ModelError::new(kd, Problem::Negative(damping_n_s_per_m)));
+    }
+    let (_, preload) = pick("preload", entry.preload, shared.preload);
+    Ok(LegProperties {
+        axial,
+        damping_n_s_per_m,
+        preload_n: preload.unwrap_or(0.0),
+    })
 }
 
-fn validate_platform(
-    p: &PlatformTable,
+/// A rigid body's `mass`, `inertia` and `center_of_mass` under the table `table`.
+fn validate_body(
+    table: &str,
+    mass: f64,
+    inertia: &[[f64; 3]; 3],
+    center_of_mass: [f64; 3],
     warnings: &mut Vec<Warning>,
 ) -> Result<RigidBody, ModelError> {
-    let mass_kg = positive("platform.mass", Some(p.mass), "")?;
-    let inertia = Mat3::from_fn(|i, j| p.inertia[i][j]);
-    if let Some(w) = check_inertia(&inertia).map_err(|e| ModelError::new("platform.inertia", e))? {
+    let mass_kg = positive(&format!("{table}.mass"), Some(mass), "")?;
+    let key = format!("{table}.inertia");
+    let inertia = Mat3::from_fn(|i, j| inertia[i][j]);
+    if let Some(w) = check_inertia(&inertia).map_err(|e| ModelError::new(&key, e))? {
         warnings.push(Warning {
-            key: "platform.inertia".into(),
+            key,
             message: w.to_string(),
         });
     }
     Ok(RigidBody {
         mass_kg,
         inertia_kg_m2: (inertia + inertia.transpose()) * 0.5,
-        center_of_mass_m: Vec3::from(p.center_of_mass),
+        center_of_mass_m: Vec3::from(center_of_mass),
     })
+}
+
+fn validate_base(b: &BaseTable, warnings: &mut Vec<Warning>) -> Result<Base, ModelError> {
+    match b.kind {
+        BaseKind::Fixed => {
+            let not = "only with base.kind = \"free\"";
+            absent("base.mass", &b.mass, not)?;
+            absent("base.inertia", &b.inertia, not)?;
+            absent("base.center_of_mass", &b.center_of_mass, not)?;
+            Ok(Base::Fixed)
+        }
+        BaseKind::Free => {
+            let why = "required when base.kind = \"free\"";
+            let mass = b
+                .mass
+                .ok_or_else(|| ModelError::new("base.mass", Problem::Missing(why.into())))?;
+            let inertia = b
+                .inertia
+                .ok_or_else(|| ModelError::new("base.inertia", Problem::Missing(why.into())))?;
+            validate_body(
+                "base",
+                mass,
+                &inertia,
+                b.center_of_mass.unwrap_or_default(),
+                warnings,
+            )
+            .map(Base::Free)
+        }
+    }
 }
