@@ -29,6 +29,13 @@ impl Model {
         )
     }
 
+    /// The legs' axial dampers aggregated like the stiffness: `C = Σ cᵢ Jᵢᵀ Jᵢ` at the
+    /// reference point (N s/m, ...). Zero when no leg has a damper.
+    pub fn damping_matrix(&self) -> Mat6 {
+        let c = std::array::from_fn(|i| self.legs[i].damping_n_s_per_m);
+        hexapod_stiffness(&self.geometry, &c, &self.reference_m).matrix
+    }
+
     /// The platform's mass matrix `M` at the reference point.
     pub fn mass_matrix(&self) -> Mat6 {
         self.platform.mass_matrix_at(&self.reference_m)

@@ -42,9 +42,11 @@ pub mod model;
 pub mod modes;
 pub mod response;
 pub mod stiffness;
+pub mod system;
 
 pub use analysis::Analysis;
 pub use model::{Model, ModelError, Warning};
+pub use system::LinearSystem;
 
 /// The README's Rust examples, compiled and run as doctests.
 #[cfg(doctest)]
