@@ -5,6 +5,7 @@
 
 mod cmd;
 mod load;
+mod plot;
 mod table;
 
 use std::process::ExitCode;
@@ -23,12 +24,15 @@ struct Cli {
 enum Command {
     /// Derived geometry, stiffness K, mass matrix M, modes and the Table A2 oscillations.
     Analyze(cmd::analyze::Args),
+    /// One figure (geometry, modes, ...) as SVG or PNG.
+    Plot(cmd::plot::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Analyze(args) => cmd::analyze::run(&args),
+        Command::Plot(args) => cmd::plot::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

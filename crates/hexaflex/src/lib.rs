@@ -38,6 +38,7 @@ pub mod geometry;
 pub mod inertia;
 pub mod leg;
 pub mod math;
+pub mod modal_mass;
 pub mod model;
 pub mod modes;
 pub mod response;

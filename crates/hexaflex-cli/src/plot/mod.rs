@@ -1,0 +1,219 @@
+//! Figures: plotters draws them as SVG, [`svg::finish`] makes them self-contained (embedded
+//! font subset, real colours and dash patterns, named series), [`svg::png`] renders them to PNG.
+//! Plotting is a concern of the command, not of the library: each figure takes the library's
+//! results and draws them.
+//!
+//! One file per figure kind: [`geometry`] (top and side views, optionally a mode shape),
+//! [`modes`] (frequencies and modal effective mass fractions).
+//!
+//! Conventions: SI units on every axis label (scaled to mm, µm, ms where that reads better, the
+//! label says so); the DOF order and frames are the library's (`[x, y, z, rx, ry, rz]`, platform
+//! frame `{P}`); legends name the model and the method behind each series.
+
+pub mod font;
+pub mod geometry;
+pub mod legend;
+pub mod modes;
+pub mod style;
+pub mod svg;
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+
+/// A finished figure.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// A file stem for it (`geometry`, `modes`, ...).
+    pub name: String,
+    /// Its title (also the SVG `<title>`).
+    pub title: String,
+    /// The self-contained SVG document.
+    pub svg: String,
+    /// The labels of its data series, in drawing order.
+    pub series: Vec<String>,
+}
+
+/// An output format, from a file's extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// SVG (vector, the figure as drawn).
+    Svg,
+    /// PNG, rendered from the SVG at [`PNG_PIXEL_RATIO`].
+    Png,
+}
+
+/// PNG device pixels per SVG pixel: 2, so a 900 px figure is a 1800 px image, sharp on a
+/// high-density screen and in print at 6 inches and 300 dpi.
+pub const PNG_PIXEL_RATIO: f32 = 2.0;
+
+impl Format {
+    /// The format named by `path`'s extension (`.svg` or `.png`, any case).
+    pub fn of_path(path: &Path) -> Result<Self> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("svg") => Ok(Self::Svg),
+            Some("png") => Ok(Self::Png),
+            Some(other) => bail!(
+                "--out {}: unknown figure format `.{other}` (use a .svg or .png file name)",
+                path.display()
+            ),
+            None => bail!(
+                "--out {}: no file extension (use a .svg or .png file name)",
+                path.display()
+            ),
+        }
+    }
+}
+
+impl Figure {
+    /// The figure's bytes in `format`.
+    pub fn bytes(&self, format: Format) -> Result<Vec<u8>> {
+        match format {
+            Format::Svg => Ok(self.svg.clone().into_bytes()),
+            Format::Png => svg::png(&self.svg, PNG_PIXEL_RATIO),
+        }
+    }
+
+    /// Writes the figure to `path` in the format its extension names, atomically (a temporary
+    /// file beside it, then a rename), so a failure leaves no partial file.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let format = Format::of_path(path)?;
+        let bytes = self.bytes(format)?;
+        write_atomically(path, &bytes)
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".hexaflex-");
+    // An ordinary file's permissions (tempfile's default, 0600, is for secrets).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o644));
+    }
+    let mut tmp = builder
+        .tempfile_in(dir)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    tmp.write_all(bytes)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    tmp.persist(path)
+        .map_err(|e| e.error)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+/// At most about `max_points` points of `points` (sorted by x) that draw the same curve at
+/// plotting resolution: the points are split into `max_points / 2` runs, and each run keeps its
+/// minimum and maximum in their order (the min-max envelope used by oscilloscopes), so no peak
+/// is lost. Fewer points are returned unchanged.
+pub fn decimate(points: &[(f64, f64)], max_points: usize) -> Vec<(f64, f64)> {
+    let buckets = (max_points / 2).max(1);
+    if points.len() <= max_points.max(2) {
+        return points.to_vec();
+    }
+    let per = points.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(2 * buckets + 2);
+    for chunk in points.chunks(per) {
+        let (mut lo, mut hi) = (0, 0);
+        for (i, p) in chunk.iter().enumerate() {
+            if p.1 < chunk[lo].1 {
+                lo = i;
+            }
+            if p.1 > chunk[hi].1 {
+                hi = i;
+            }
+        }
+        let (a, b) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        out.push(chunk[a]);
+        if b != a {
+            out.push(chunk[b]);
+        }
+    }
+    if let (Some(first), Some(out_first)) = (points.first(), out.first())
+        && first != out_first
+    {
+        out.insert(0, *first);
+    }
+    if let (Some(last), Some(out_last)) = (points.last(), out.last())
+        && last != out_last
+    {
+        out.push(*last);
+    }
+    out
+}
+
+/// A plotters error as an anyhow error naming the figure.
+pub fn draw_err<E: std::fmt::Debug>(figure: &'static str) -> impl Fn(E) -> anyhow::Error {
+    move |e| anyhow::anyhow!("drawing the {figure} figure: {e:?}")
+}
+
+/// A tick label with `decimals` decimals, never "-0".
+pub fn tick(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+        s[1..].to_string()
+    } else {
+        s
+    }
+}
+
+/// `[lo, hi]` widened by `fraction` of its span on each side (and made non-empty).
+pub fn padded(lo: f64, hi: f64, fraction: f64) -> (f64, f64) {
+    let span = hi - lo;
+    if span > 0.0 && span.is_finite() {
+        (lo - fraction * span, hi + fraction * span)
+    } else {
+        let half = if lo.abs() > 0.0 { 0.1 * lo.abs() } else { 1.0 };
+        (lo - half, hi + half)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_format_follows_the_extension() {
+        assert_eq!(Format::of_path(Path::new("a/b.SVG")).unwrap(), Format::Svg);
+        assert_eq!(Format::of_path(Path::new("b.png")).unwrap(), Format::Png);
+        let e = Format::of_path(Path::new("b.pdf")).unwrap_err().to_string();
+        assert!(e.contains("unknown figure format `.pdf`"), "{e}");
+        assert!(Format::of_path(Path::new("b")).is_err());
+    }
+
+    #[test]
+    fn ticks_never_read_minus_zero() {
+        assert_eq!(tick(-0.0001, 2), "0.00");
+        assert_eq!(tick(-0.25, 1), "-0.2");
+        assert_eq!(tick(3.0, 0), "3");
+    }
+
+    #[test]
+    fn decimation_keeps_every_peak_and_both_ends() {
+        let points: Vec<(f64, f64)> = (0..100_000)
+            .map(|i| {
+                let t = f64::from(i) * 1e-5;
+                (t, (std::f64::consts::TAU * 120.0 * t).sin())
+            })
+            .collect();
+        let d = decimate(&points, 2000);
+        assert!(d.len() <= 2002, "{}", d.len());
+        assert_eq!(d.first(), points.first());
+        assert_eq!(d.last(), points.last());
+        let max = d.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        let min = d.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+        assert!(max > 0.9999 && min < -0.9999);
+        assert!(d.windows(2).all(|w| w[0].0 <= w[1].0));
+    }
+}

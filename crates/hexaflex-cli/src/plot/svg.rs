@@ -1,0 +1,127 @@
+//! Turning plotters' raw SVG into a finished, self-contained figure, and rendering it to PNG.
+//!
+//! Finishing (see [`finish`]): tag colours become real colours, dash patterns and series labels
+//! ([`super::style::Tags`]); the plotting font's family becomes the embedded font's
+//! `font-family` list; a `<title>` names the figure; and a `<style>` with the `@font-face` of a
+//! font subset holding exactly the characters of the figure's `<text>` elements makes it render
+//! alike everywhere, with no file or network access.
+//!
+//! PNG ([`png`]): resvg renders the finished SVG with the full embedded font
+//! ([`super::font::font_database`]) at a given pixel ratio.
+
+use std::collections::BTreeSet;
+
+use anyhow::{Context, Result, anyhow};
+
+use super::font;
+use super::style::Tags;
+
+/// Escapes text for an XML attribute value or element content.
+pub fn escape_attr(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '&' => out.push_str("&amp;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// The inverse of [`escape_attr`] for the five predefined XML entities.
+fn unescape(s: &str) -> String {
+    s.replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&apos;", "'")
+        .replace("&amp;", "&")
+}
+
+/// The characters of every `<text>` element's content in `svg`.
+pub fn text_chars(svg: &str) -> BTreeSet<char> {
+    let mut chars = BTreeSet::new();
+    let mut rest = svg;
+    while let Some(start) = rest.find("<text") {
+        rest = &rest[start..];
+        let Some(open_end) = rest.find('>') else {
+            break;
+        };
+        let Some(close) = rest.find("</text>") else {
+            break;
+        };
+        if open_end < close {
+            chars.extend(unescape(&rest[open_end + 1..close]).chars());
+        }
+        rest = &rest[close + 7..];
+    }
+    chars.retain(|c| !c.is_control());
+    chars.insert(' ');
+    chars
+}
+
+/// Finishes plotters' SVG `raw`: tags applied, font embedded, title added (see the module doc).
+pub fn finish(raw: &str, tags: &Tags, title: &str) -> Result<String> {
+    let svg = tags.apply(raw).replace(
+        &format!("font-family=\"{}\"", font::PLOT_FAMILY),
+        &format!("font-family=\"{}\"", font::SVG_FONT_FAMILY_LIST),
+    );
+    let chars = text_chars(&svg);
+    let style = font::font_face_style(&chars)?;
+    let open_end = svg
+        .find("<svg")
+        .and_then(|i| svg[i..].find('>').map(|j| i + j + 1))
+        .ok_or_else(|| anyhow!("plotting produced no <svg> element"))?;
+    let mut out = String::with_capacity(svg.len() + style.len() + 200);
+    out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    out.push_str(&svg[..open_end]);
+    out.push('\n');
+    out.push_str(&format!("<title>{}</title>\n", escape_attr(title)));
+    out.push_str(&style);
+    out.push_str(&svg[open_end..]);
+    Ok(out)
+}
+
+/// The PNG of a finished SVG at `pixel_ratio` device pixels per SVG pixel.
+pub fn png(svg: &str, pixel_ratio: f32) -> Result<Vec<u8>> {
+    let options = resvg::usvg::Options {
+        fontdb: font::font_database(),
+        font_family: font::FONT_FAMILY.to_string(),
+        ..Default::default()
+    };
+    let tree = resvg::usvg::Tree::from_str(svg, &options).context("parsing the figure's SVG")?;
+    let size = tree
+        .size()
+        .to_int_size()
+        .scale_by(pixel_ratio)
+        .ok_or_else(|| {
+            anyhow!(
+                "figure size {:?} at ratio {pixel_ratio} is empty",
+                tree.size()
+            )
+        })?;
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height())
+        .ok_or_else(|| anyhow!("cannot allocate a {}x{} image", size.width(), size.height()))?;
+    pixmap.fill(resvg::tiny_skia::Color::WHITE);
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::from_scale(pixel_ratio, pixel_ratio),
+        &mut pixmap.as_mut(),
+    );
+    pixmap.encode_png().context("encoding the PNG")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn text_characters_are_collected_unescaped() {
+        let svg = "<svg><text x=\"1\">\nA &amp; µ\n</text><text>B&lt;</text></svg>";
+        let chars: String = text_chars(svg).into_iter().collect();
+        assert_eq!(chars, " &<ABµ");
+    }
+}
