@@ -13,6 +13,8 @@ pub struct Loaded {
     pub model: Model,
     /// The file, or `None` for the built-in case.
     pub path: Option<PathBuf>,
+    /// The model file's text (the built-in case's when there is no file).
+    pub text: String,
 }
 
 impl Loaded {
@@ -46,5 +48,6 @@ pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
     Ok(Loaded {
         model,
         path: path.map(Path::to_path_buf),
+        text: source_text,
     })
 }

@@ -6,6 +6,7 @@
 mod cmd;
 mod load;
 mod plot;
+mod report;
 mod table;
 
 use std::process::ExitCode;
@@ -26,6 +27,8 @@ enum Command {
     Analyze(cmd::analyze::Args),
     /// One figure (geometry, modes, ...) as SVG or PNG.
     Plot(cmd::plot::Args),
+    /// The whole study as one self-contained HTML report with its figures.
+    Report(cmd::report::Args),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +36,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Analyze(args) => cmd::analyze::run(&args),
         Command::Plot(args) => cmd::plot::run(&args),
+        Command::Report(args) => cmd::report::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -21,6 +21,9 @@ pub enum Kind {
     Geometry,
     /// The natural frequencies and each mode's modal effective mass fractions per DOF.
     Modes,
+    /// One output's response to one Table A2 impulse: the analytic sum of sines, with any
+    /// available simulation overlaid and its residual below.
+    Response,
 }
 
 /// Arguments of `hexaflex plot`.
@@ -41,10 +44,29 @@ pub struct Args {
     /// attachment-point displacement drawn at 15% of the platform's size.
     #[arg(long, requires = "mode", value_parser = finite_f64)]
     pub modal_coordinate: Option<f64>,
+    /// response: the input that receives the impulse (fx, fy, fz, tx, ty, tz).
+    #[arg(long, default_value = "fx", value_parser = input_name)]
+    pub input: usize,
+    /// response: the output DOF to draw (x, y, z, rx, ry, rz).
+    #[arg(long, default_value = "x", value_parser = dof_name)]
+    pub output: usize,
+    /// response: the impulse (N s for forces, N m s for torques).
+    #[arg(long, default_value_t = TABLE_A2_IMPULSE, value_parser = crate::cmd::analyze::positive_f64)]
+    pub impulse: f64,
+    /// response: the time span (s); default: ten periods of the output's slowest oscillation.
+    #[arg(long, value_parser = crate::cmd::analyze::positive_f64)]
+    pub duration: Option<f64>,
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
 }
+
+/// Periods of the slowest oscillation shown by default: enough to see the beating of two
+/// modes, few enough to see each period.
+const DEFAULT_PERIODS: f64 = 10.0;
+
+/// Largest number of samples of a drawn response (before decimation), a limit on memory.
+const MAX_SAMPLES: f64 = 2e6;
 
 /// A clap value parser for a finite number.
 pub fn finite_f64(s: &str) -> Result<f64, String> {
@@ -81,6 +103,11 @@ pub fn input_name(s: &str) -> Result<usize, String> {
 pub fn run(args: &Args) -> Result<()> {
     // Check the file name before any work, so a bad extension fails fast.
     Format::of_path(&args.out)?;
+    if args.kind != Kind::Response
+        && (args.duration.is_some() || args.input != 0 || args.output != 0)
+    {
+        anyhow::bail!("--input, --output and --duration apply to `plot response` only");
+    }
     if args.mode.is_some() && args.kind != Kind::Geometry {
         anyhow::bail!("--mode applies to `plot geometry` only");
     }
@@ -109,6 +136,70 @@ pub fn run(args: &Args) -> Result<()> {
             let mass = ModalMass::new(&analysis.modes, &to_dynamic(&analysis.mass_matrix));
             plot::modes::figure(&model.name, &analysis.modes, &mass, &DOF_NAMES)?
         }
+        Kind::Response => {
+            let analysis = Analysis::try_new(model, args.impulse).context("modal analysis")?;
+            response_figure(&model.name, &analysis, args)?
+        }
     };
     figure.save(&args.out)
+}
+
+/// The response figure of one Table A2 case (analytic; simulations join it when their
+/// simulators are part of the build).
+fn response_figure(name: &str, analysis: &Analysis, args: &Args) -> Result<Figure> {
+    let response = &analysis.table_a2[args.input];
+    let terms = response.terms(args.output);
+    let input = hexaflex::response::INPUT_NAMES[args.input];
+    let output = DOF_NAMES[args.output];
+    if terms.is_empty() {
+        anyhow::bail!(
+            "--output {output}: the {input} impulse does not move {output} (outputs with a response: {})",
+            (0..6)
+                .filter(|&d| !response.terms(d).is_empty())
+                .map(|d| DOF_NAMES[d])
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let slowest = terms
+        .iter()
+        .map(|t| t.frequency_hz)
+        .filter(|f| *f > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let fastest = terms.iter().map(|t| t.frequency_hz).fold(0.0, f64::max);
+    let duration = args.duration.unwrap_or(if slowest.is_finite() {
+        DEFAULT_PERIODS / slowest
+    } else {
+        1.0
+    });
+    // 50 samples per period of the fastest oscillation, at least 2000 in all.
+    let samples = (50.0 * fastest * duration).clamp(2000.0, MAX_SAMPLES);
+    if 50.0 * fastest * duration > MAX_SAMPLES {
+        anyhow::bail!(
+            "--duration {duration} s: more than {MAX_SAMPLES:e} samples at 50 per period of {fastest:.1} Hz; give a shorter duration"
+        );
+    }
+    let n = samples as usize;
+    let points: Vec<(f64, f64)> = (0..=n)
+        .map(|i| {
+            let t = duration * i as f64 / n as f64;
+            (t, terms.iter().map(|x| x.value(t)).sum())
+        })
+        .collect();
+    let unit_in = if args.input < 3 { "N s" } else { "N m s" };
+    let plot = plot::response::ResponsePlot {
+        title: format!("{name}: {output} response to an {input} impulse"),
+        subtitle: format!(
+            "Impulse {} {unit_in} on {input} at t = 0, platform at rest; analytic sum of sines (Eqs. 11-18)",
+            args.impulse
+        ),
+        output,
+        rotation: args.output >= 3,
+        analytic: plot::response::Curve {
+            label: "analytic (equivalent stiffness model)".to_string(),
+            points,
+        },
+        simulations: Vec::new(),
+    };
+    plot::response::figure(&plot)
 }

@@ -4,7 +4,8 @@
 //! results and draws them.
 //!
 //! One file per figure kind: [`geometry`] (top and side views, optionally a mode shape),
-//! [`modes`] (frequencies and modal effective mass fractions).
+//! [`modes`] (frequencies and modal effective mass fractions), [`response`] (time responses
+//! with residuals).
 //!
 //! Conventions: SI units on every axis label (scaled to mm, µm, ms where that reads better, the
 //! label says so); the DOF order and frames are the library's (`[x, y, z, rx, ry, rz]`, platform
@@ -14,6 +15,7 @@ pub mod font;
 pub mod geometry;
 pub mod legend;
 pub mod modes;
+pub mod response;
 pub mod style;
 pub mod svg;
 

@@ -1,0 +1,347 @@
+//! The report's sections, in reading order: provenance, summary, model, geometry, stiffness and
+//! mass, modes, Table A2. Each section writes its tables and adds its figures.
+
+use anyhow::{Context, Result};
+use hexaflex::analysis::to_dynamic;
+use hexaflex::modal_mass::ModalMass;
+use hexaflex::model::ATHENA_TOML;
+use hexaflex::response::INPUT_NAMES;
+use hexaflex::stiffness::DOF_NAMES;
+use hexaflex::{Analysis, Model};
+
+use super::checks::{self, Check, Relation};
+use super::html::{Page, esc, fixed, sci};
+use super::{FIGURES_DIR, Report, sha256_hex};
+use crate::load::Loaded;
+use crate::plot::{self, Figure};
+
+/// Reports progress while the report is built (a progress bar, or nothing).
+pub trait Progress {
+    /// Starts a step with this description.
+    fn step(&mut self, what: &str);
+}
+
+/// What the report is built from.
+pub struct Inputs<'a> {
+    /// The model and where it came from.
+    pub loaded: &'a Loaded,
+    /// The model file's text (the built-in case's for no file).
+    pub text: &'a str,
+    /// The Table A2 impulse (N s, N m s).
+    pub impulse: f64,
+}
+
+fn unit_of(dof: usize) -> &'static str {
+    if dof < 3 { "m" } else { "rad" }
+}
+
+/// Builds the whole report.
+pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report> {
+    let model: &Model = &inputs.loaded.model;
+    progress.step("core model");
+    let analysis = Analysis::try_new(model, inputs.impulse).context("modal analysis")?;
+    let paper_case = inputs.text == ATHENA_TOML;
+    let checks = checks::core(&analysis, paper_case);
+    let mut figures: Vec<Figure> = Vec::new();
+    let mut body = Page::new();
+    let mut nav: Vec<(String, String)> = Vec::new();
+
+    progress.step("geometry figure");
+    figures.push(plot::geometry::figure(model, None)?);
+    progress.step("mode figures");
+    let mass = ModalMass::new(&analysis.modes, &to_dynamic(&analysis.mass_matrix));
+    figures.push(plot::modes::figure(&model.name, &analysis.modes, &mass, &DOF_NAMES)?);
+    for j in 0..analysis.modes.len() {
+        figures.push(plot::geometry::figure(
+            model,
+            Some((
+                &analysis.modes,
+                plot::geometry::ModeRequest {
+                    index: j,
+                    modal_coordinate: None,
+                },
+            )),
+        )?);
+    }
+
+    progress.step("writing the page");
+    let hash = sha256_hex(inputs.text.as_bytes());
+    let version = env!("CARGO_PKG_VERSION");
+    body.raw(&format!("<h1>{}</h1>", esc(&model.name)));
+    body.p(&format!(
+        "A hexaflex report: the flexible model of a hexapod, its modes and responses (\"Derivation and Verification of a Flexible Hexapod Model for Multi-Body Space Observatories\", with the paper's errata corrected)."
+    ));
+    let failed = checks.iter().filter(|c| !c.passed()).count();
+    // Provenance.
+    body.table(
+        "meta",
+        "Provenance",
+        &["item", "value"],
+        &[
+            vec!["software".into(), format!("hexaflex {}", esc(version))],
+            vec!["model".into(), esc(&inputs.loaded.origin())],
+            vec!["model file SHA-256".into(), format!("<code>{hash}</code>")],
+            vec![
+                "Table A2 impulse".into(),
+                format!("{} N s (forces), N m s (torques)", fixed(inputs.impulse, 4)),
+            ],
+        ],
+    );
+
+    // Summary.
+    nav.push(("summary".into(), "Summary".into()));
+    body.h2("summary", "Summary: checks against their thresholds");
+    let verdict = if failed == 0 {
+        format!(
+            "<span class=\"verdict pass\">PASS: all {} checks within their thresholds</span>",
+            checks.len()
+        )
+    } else {
+        format!(
+            "<span class=\"verdict fail\">FAIL: {failed} of {} checks outside their thresholds</span>",
+            checks.len()
+        )
+    };
+    body.p_html(&verdict);
+    summary_table(&mut body, &checks);
+
+    // Model.
+    nav.push(("model".into(), "Model and units".into()));
+    body.h2("model", "Model and units");
+    body.table(
+        "meta",
+        "Units and conventions",
+        &["quantity", "unit / convention"],
+        &[
+            vec!["lengths, positions".into(), "m (platform frame {P} at equilibrium; z from the base towards the platform)".into()],
+            vec!["angles".into(), "rad (degrees only in model keys ending in _deg)".into()],
+            vec!["DOF order".into(), "[x, y, z, rx, ry, rz]: translation and small rotation of the platform at the reference point".into()],
+            vec!["wrenches".into(), "[fx, fy, fz, tx, ty, tz]: N and N m about the reference point".into()],
+            vec!["stiffness K".into(), "N/m, N/rad, N m/m and N m/rad by block".into()],
+            vec!["mass matrix M".into(), "kg, kg m and kg m² by block".into()],
+            vec!["impulses".into(), "N s and N m s".into()],
+            vec!["frequencies".into(), "Hz".into()],
+        ],
+    );
+    body.table(
+        "meta",
+        "Platform and reference point",
+        &["quantity", "value"],
+        &[
+            vec!["platform mass".into(), format!("{} kg", fixed(model.platform.mass_kg, 4))],
+            vec![
+                "centre of mass".into(),
+                vec3(&model.platform.center_of_mass_m, "m"),
+            ],
+            vec!["reference point".into(), vec3(&model.reference_m, "m")],
+            vec![
+                "base".into(),
+                match model.base {
+                    hexaflex::model::Base::Fixed => "fixed".into(),
+                    hexaflex::model::Base::Free(b) => format!("free body, {} kg", fixed(b.mass_kg, 3)),
+                },
+            ],
+        ],
+    );
+    body.h3("Model file");
+    body.p(&format!("{} (SHA-256 {hash})", inputs.loaded.origin()));
+    body.pre(inputs.text);
+
+    // Geometry.
+    nav.push(("geometry".into(), "Geometry".into()));
+    body.h2("geometry", "Geometry");
+    if let Some((p, d)) = model.geometry.six_three() {
+        body.table(
+            "derived",
+            "6-3 parameters and derived quantities (Eqs. 1-5)",
+            &["symbol", "quantity", "value"],
+            &[
+                vec!["r_P".into(), "platform radius".into(), format!("{} mm", fixed(1e3 * p.platform_radius_m, 4))],
+                vec!["r_B".into(), "base radius".into(), format!("{} mm", fixed(1e3 * p.base_radius_m, 4))],
+                vec!["β".into(), "base angle".into(), format!("{} deg", fixed(p.base_angle_rad.to_degrees(), 4))],
+                vec!["l".into(), "leg length".into(), format!("{} mm", fixed(1e3 * p.leg_length_m, 4))],
+                vec!["s".into(), "bipod base length (Eq. 1)".into(), format!("{} mm", fixed(1e3 * d.bipod_base_length_m, 4))],
+                vec!["α".into(), "bipod angle at the platform (Eq. 2)".into(), format!("{} deg", fixed(d.bipod_angle_rad.to_degrees(), 4))],
+                vec!["d".into(), "bipod middle to platform radius (Eq. 3)".into(), format!("{} mm", fixed(1e3 * d.offset_m, 4))],
+                vec!["h".into(), "platform height above the base (Eq. 4)".into(), format!("{} mm", fixed(1e3 * d.height_m, 4))],
+                vec!["γ".into(), "leg angle from the vertical (Eq. 5)".into(), format!("{} deg", fixed(d.leg_angle_rad.to_degrees(), 4))],
+            ],
+        );
+    }
+    let k_axial = model.axial_stiffnesses_n_per_m();
+    let legs = model.geometry.legs();
+    let rows: Vec<Vec<String>> = (0..6)
+        .map(|i| {
+            let (b, p) = (legs[i].base_point_m, legs[i].platform_point_m);
+            vec![
+                format!("{}", i + 1),
+                fixed(b.x, 5),
+                fixed(b.y, 5),
+                fixed(b.z, 5),
+                fixed(p.x, 5),
+                fixed(p.y, 5),
+                fixed(p.z, 5),
+                fixed(legs[i].length_m, 6),
+                sci(k_axial[i], 6),
+            ]
+        })
+        .collect();
+    body.table(
+        "legs",
+        "Attachment points (m, platform frame), leg lengths (m) and axial stiffnesses (N/m)",
+        &["leg", "base x", "base y", "base z", "platform x", "platform y", "platform z", "length", "k axial"],
+        &rows,
+    );
+    body.figure(
+        &fig_src("geometry"),
+        "Top and side views of the hexapod",
+        "Top and side views of the attachment points, the numbered legs, the reference point and the platform frame axes, at equal scale.",
+    );
+
+    // Stiffness and mass.
+    nav.push(("matrices".into(), "K and M".into()));
+    body.h2("matrices", "Stiffness K and mass matrix M");
+    let r = model.reference_m;
+    body.matrix(
+        &format!(
+            "K at the reference point ({}, {}, {}) m, platform frame (N/m, N/rad, N m/rad)",
+            fixed(r.x, 4),
+            fixed(r.y, 4),
+            fixed(r.z, 4)
+        ),
+        &analysis.stiffness.matrix,
+        &DOF_NAMES,
+    );
+    body.matrix(
+        "M at the reference point (kg, kg m, kg m²)",
+        &analysis.mass_matrix,
+        &DOF_NAMES,
+    );
+
+    // Modes.
+    nav.push(("modes".into(), "Modes".into()));
+    body.h2("modes", "Natural modes");
+    let f = analysis.modes.frequencies_hz();
+    let shapes = analysis.modes.shapes();
+    let mut header = vec!["mode", "frequency (Hz)", "dominant DOFs (effective mass)"];
+    let shape_heads: Vec<String> = DOF_NAMES.iter().map(|d| format!("φ {d}")).collect();
+    header.extend(shape_heads.iter().map(String::as_str));
+    let rows: Vec<Vec<String>> = (0..analysis.modes.len())
+        .map(|j| {
+            let max = shapes.column(j).iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+            let mut named: Vec<(usize, f64)> = (0..6)
+                .map(|r| (r, mass.fraction(j, r)))
+                .filter(|&(_, v)| v >= 0.01)
+                .collect();
+            named.sort_by(|a, b| b.1.total_cmp(&a.1));
+            let mut row = vec![
+                format!("{}", j + 1),
+                fixed(f[j], 4),
+                named
+                    .iter()
+                    .map(|&(r, v)| format!("{} {}%", DOF_NAMES[r], fixed(100.0 * v, 1)))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            ];
+            row.extend((0..6).map(|r| {
+                let v = shapes[(r, j)];
+                sci(if v.abs() < 1e-12 * max { 0.0 } else { v }, 5)
+            }));
+            row
+        })
+        .collect();
+    body.table(
+        "modes",
+        "Frequencies, effective mass fractions and mass-normalised mode shapes (ΦᵀMΦ = I; m/√kg, rad/√kg)",
+        &header,
+        &rows,
+    );
+    body.figure(
+        &fig_src("modes"),
+        "Mode chart: frequencies and effective mass fractions",
+        "Natural frequencies (left) and the share of each DOF's mass carried by each mode (right; columns sum to 100%).",
+    );
+    for j in 0..analysis.modes.len() {
+        body.figure(
+            &fig_src(&format!("mode-shape-{}", j + 1)),
+            &format!("Mode {} shape", j + 1),
+            &format!(
+                "Mode {} at {} Hz: the platform displaced along the mode shape (exaggerated), the rest pose dashed.",
+                j + 1,
+                fixed(f[j], 2)
+            ),
+        );
+    }
+
+    // Table A2.
+    nav.push(("table-a2".into(), "Table A2".into()));
+    body.h2("table-a2", "Impulse responses (Table A2)");
+    body.p(&format!(
+        "x_i(t) = Σ A sin(2π f t) for an impulse of {} N s (forces) or N m s (torques) on one input; terms at one frequency merged.",
+        fixed(inputs.impulse, 4)
+    ));
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for (k, response) in analysis.table_a2.iter().enumerate() {
+        for d in 0..6 {
+            for t in response.terms(d) {
+                rows.push(vec![
+                    INPUT_NAMES[k].to_string(),
+                    DOF_NAMES[d].to_string(),
+                    fixed(t.frequency_hz, 4),
+                    format!("{} {}", sci(t.amplitude, 7), unit_of(d)),
+                ]);
+            }
+        }
+    }
+    body.table(
+        "table-a2",
+        "Analytic oscillations of each output for each Table A2 input",
+        &["input", "output", "frequency (Hz)", "amplitude"],
+        &rows,
+    );
+
+    let html = body.document(&format!("hexaflex report: {}", model.name), &nav);
+    Ok(Report {
+        html,
+        figures,
+        checks,
+    })
+}
+
+fn fig_src(name: &str) -> String {
+    format!("{FIGURES_DIR}/{name}.svg")
+}
+
+fn vec3(v: &hexaflex::math::Vec3, unit: &str) -> String {
+    format!("({}, {}, {}) {unit}", fixed(v.x, 4), fixed(v.y, 4), fixed(v.z, 4))
+}
+
+/// The summary table: one row per check.
+fn summary_table(body: &mut Page, checks: &[Check]) {
+    let rows: Vec<Vec<String>> = checks
+        .iter()
+        .map(|c| {
+            let rel = match c.relation {
+                Relation::AtMost => "≤",
+                Relation::Above => ">",
+            };
+            vec![
+                esc(c.section),
+                esc(&c.name),
+                sci(c.value, 3),
+                format!("{rel} {}", sci(c.threshold, 2)),
+                if c.passed() {
+                    "<span class=\"pass\">pass</span>".into()
+                } else {
+                    "<span class=\"fail\">FAIL</span>".into()
+                },
+            ]
+        })
+        .collect();
+    body.table(
+        "summary",
+        "Every check of this report",
+        &["section", "check", "value", "threshold", "result"],
+        &rows,
+    );
+}
