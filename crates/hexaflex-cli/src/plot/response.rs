@@ -79,7 +79,12 @@ pub fn si_prefix(max_abs: f64) -> (&'static str, f64) {
 
 fn extent(points: &[(f64, f64)]) -> (f64, f64, f64, f64) {
     points.iter().fold(
-        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY),
+        (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ),
         |(a, b, c, d), &(x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
     )
 }
@@ -100,7 +105,11 @@ fn panel<DB: DrawingBackend>(
     let (t0, t1, lo, hi) = extent(&all);
     let (prefix, factor) = si_prefix(lo.abs().max(hi.abs()));
     let (y0, y1) = padded(lo * factor, hi * factor, 0.06);
-    let (t0, t1) = if t1 > t0 { (t0 * 1e3, t1 * 1e3) } else { (0.0, 1.0) };
+    let (t0, t1) = if t1 > t0 {
+        (t0 * 1e3, t1 * 1e3)
+    } else {
+        (0.0, 1.0)
+    };
     let mut chart = ChartBuilder::on(area)
         .margin(10)
         .margin_top(34)
@@ -233,7 +242,12 @@ pub fn figure(plot: &ResponsePlot<'_>) -> Result<Figure> {
                 .zip(&sims)
                 .map(|(s, &t)| (Swatch::Line(t), s.curve.label.clone())),
         );
-        legend::draw(&root, &items, (32, SIZE_PX.1 as i32 - 30), SIZE_PX.0 as i32 - 24)?;
+        legend::draw(
+            &root,
+            &items,
+            (32, SIZE_PX.1 as i32 - 30),
+            SIZE_PX.0 as i32 - 24,
+        )?;
         root.present().map_err(draw_err("response"))?;
     }
     let svg = svg::finish(&raw, &tags, &plot.title)?;

@@ -19,9 +19,9 @@
 //! Further sections (verification, validation, strut mass) add their own checks with the
 //! thresholds of their issues.
 
+use hexaflex::Analysis;
 use hexaflex::analysis::to_dynamic;
 use hexaflex::modal_mass::ModalMass;
-use hexaflex::Analysis;
 use nalgebra::DMatrix;
 
 /// One check's outcome.
@@ -50,7 +50,12 @@ pub enum Relation {
 
 impl Check {
     /// A check that passes when `value ≤ threshold`.
-    pub fn at_most(section: &'static str, name: impl Into<String>, value: f64, threshold: f64) -> Self {
+    pub fn at_most(
+        section: &'static str,
+        name: impl Into<String>,
+        value: f64,
+        threshold: f64,
+    ) -> Self {
         Self {
             section,
             name: name.into(),
@@ -61,7 +66,12 @@ impl Check {
     }
 
     /// A check that passes when `value > threshold`.
-    pub fn above(section: &'static str, name: impl Into<String>, value: f64, threshold: f64) -> Self {
+    pub fn above(
+        section: &'static str,
+        name: impl Into<String>,
+        value: f64,
+        threshold: f64,
+    ) -> Self {
         Self {
             section,
             name: name.into(),
@@ -171,7 +181,9 @@ pub fn core(analysis: &Analysis, paper_case: bool) -> Vec<Check> {
             0.5e-4,
         ));
         let f = analysis.modes.frequencies_hz();
-        let f_err = (0..6).map(|j| (f[j] - EQ30_HZ[j]).abs()).fold(0.0, f64::max);
+        let f_err = (0..6)
+            .map(|j| (f[j] - EQ30_HZ[j]).abs())
+            .fold(0.0, f64::max);
         out.push(Check::at_most(
             S,
             "Paper's case: frequencies against Eq. 30's printed values (Hz)",

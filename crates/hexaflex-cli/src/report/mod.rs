@@ -81,13 +81,20 @@ pub fn write_dir(report: &Report, out: &Path) -> Result<()> {
     let tmp = tempfile::Builder::new()
         .prefix(".hexaflex-report-")
         .tempdir_in(&parent)
-        .with_context(|| format!("--out {}: cannot write in {}", out.display(), parent.display()))?;
+        .with_context(|| {
+            format!(
+                "--out {}: cannot write in {}",
+                out.display(),
+                parent.display()
+            )
+        })?;
     let figures = tmp.path().join(FIGURES_DIR);
     std::fs::create_dir(&figures)
         .with_context(|| format!("cannot create {}", figures.display()))?;
     for f in &report.figures {
         let path = figures.join(format!("{}.svg", f.name));
-        std::fs::write(&path, &f.svg).with_context(|| format!("cannot write {}", path.display()))?;
+        std::fs::write(&path, &f.svg)
+            .with_context(|| format!("cannot write {}", path.display()))?;
     }
     let index = tmp.path().join("index.html");
     std::fs::write(&index, &report.html)
@@ -112,17 +119,24 @@ pub fn write_dir(report: &Report, out: &Path) -> Result<()> {
         std::fs::remove_dir(&old).ok();
         std::fs::rename(out, &old).with_context(|| {
             let _ = std::fs::remove_dir_all(&tmp_path);
-            format!("--out {}: cannot replace the existing report", out.display())
+            format!(
+                "--out {}: cannot replace the existing report",
+                out.display()
+            )
         })?;
         if let Err(e) = std::fs::rename(&tmp_path, out) {
             let _ = std::fs::rename(&old, out);
             let _ = std::fs::remove_dir_all(&tmp_path);
-            return Err(e).with_context(|| format!("--out {}: cannot move the report into place", out.display()));
+            return Err(e).with_context(|| {
+                format!("--out {}: cannot move the report into place", out.display())
+            });
         }
         std::fs::remove_dir_all(&old).ok();
     } else if let Err(e) = std::fs::rename(&tmp_path, out) {
         let _ = std::fs::remove_dir_all(&tmp_path);
-        return Err(e).with_context(|| format!("--out {}: cannot move the report into place", out.display()));
+        return Err(e).with_context(|| {
+            format!("--out {}: cannot move the report into place", out.display())
+        });
     }
     Ok(())
 }

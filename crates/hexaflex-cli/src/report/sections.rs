@@ -50,7 +50,12 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     figures.push(plot::geometry::figure(model, None)?);
     progress.step("mode figures");
     let mass = ModalMass::new(&analysis.modes, &to_dynamic(&analysis.mass_matrix));
-    figures.push(plot::modes::figure(&model.name, &analysis.modes, &mass, &DOF_NAMES)?);
+    figures.push(plot::modes::figure(
+        &model.name,
+        &analysis.modes,
+        &mass,
+        &DOF_NAMES,
+    )?);
     for j in 0..analysis.modes.len() {
         figures.push(plot::geometry::figure(
             model,
@@ -128,7 +133,10 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         "Platform and reference point",
         &["quantity", "value"],
         &[
-            vec!["platform mass".into(), format!("{} kg", fixed(model.platform.mass_kg, 4))],
+            vec![
+                "platform mass".into(),
+                format!("{} kg", fixed(model.platform.mass_kg, 4)),
+            ],
             vec![
                 "centre of mass".into(),
                 vec3(&model.platform.center_of_mass_m, "m"),
@@ -138,7 +146,9 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
                 "base".into(),
                 match model.base {
                     hexaflex::model::Base::Fixed => "fixed".into(),
-                    hexaflex::model::Base::Free(b) => format!("free body, {} kg", fixed(b.mass_kg, 3)),
+                    hexaflex::model::Base::Free(b) => {
+                        format!("free body, {} kg", fixed(b.mass_kg, 3))
+                    }
                 },
             ],
         ],
@@ -156,15 +166,51 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
             "6-3 parameters and derived quantities (Eqs. 1-5)",
             &["symbol", "quantity", "value"],
             &[
-                vec!["r_P".into(), "platform radius".into(), format!("{} mm", fixed(1e3 * p.platform_radius_m, 4))],
-                vec!["r_B".into(), "base radius".into(), format!("{} mm", fixed(1e3 * p.base_radius_m, 4))],
-                vec!["β".into(), "base angle".into(), format!("{} deg", fixed(p.base_angle_rad.to_degrees(), 4))],
-                vec!["l".into(), "leg length".into(), format!("{} mm", fixed(1e3 * p.leg_length_m, 4))],
-                vec!["s".into(), "bipod base length (Eq. 1)".into(), format!("{} mm", fixed(1e3 * d.bipod_base_length_m, 4))],
-                vec!["α".into(), "bipod angle at the platform (Eq. 2)".into(), format!("{} deg", fixed(d.bipod_angle_rad.to_degrees(), 4))],
-                vec!["d".into(), "bipod middle to platform radius (Eq. 3)".into(), format!("{} mm", fixed(1e3 * d.offset_m, 4))],
-                vec!["h".into(), "platform height above the base (Eq. 4)".into(), format!("{} mm", fixed(1e3 * d.height_m, 4))],
-                vec!["γ".into(), "leg angle from the vertical (Eq. 5)".into(), format!("{} deg", fixed(d.leg_angle_rad.to_degrees(), 4))],
+                vec![
+                    "r_P".into(),
+                    "platform radius".into(),
+                    format!("{} mm", fixed(1e3 * p.platform_radius_m, 4)),
+                ],
+                vec![
+                    "r_B".into(),
+                    "base radius".into(),
+                    format!("{} mm", fixed(1e3 * p.base_radius_m, 4)),
+                ],
+                vec![
+                    "β".into(),
+                    "base angle".into(),
+                    format!("{} deg", fixed(p.base_angle_rad.to_degrees(), 4)),
+                ],
+                vec![
+                    "l".into(),
+                    "leg length".into(),
+                    format!("{} mm", fixed(1e3 * p.leg_length_m, 4)),
+                ],
+                vec![
+                    "s".into(),
+                    "bipod base length (Eq. 1)".into(),
+                    format!("{} mm", fixed(1e3 * d.bipod_base_length_m, 4)),
+                ],
+                vec![
+                    "α".into(),
+                    "bipod angle at the platform (Eq. 2)".into(),
+                    format!("{} deg", fixed(d.bipod_angle_rad.to_degrees(), 4)),
+                ],
+                vec![
+                    "d".into(),
+                    "bipod middle to platform radius (Eq. 3)".into(),
+                    format!("{} mm", fixed(1e3 * d.offset_m, 4)),
+                ],
+                vec![
+                    "h".into(),
+                    "platform height above the base (Eq. 4)".into(),
+                    format!("{} mm", fixed(1e3 * d.height_m, 4)),
+                ],
+                vec![
+                    "γ".into(),
+                    "leg angle from the vertical (Eq. 5)".into(),
+                    format!("{} deg", fixed(d.leg_angle_rad.to_degrees(), 4)),
+                ],
             ],
         );
     }
@@ -189,7 +235,17 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     body.table(
         "legs",
         "Attachment points (m, platform frame), leg lengths (m) and axial stiffnesses (N/m)",
-        &["leg", "base x", "base y", "base z", "platform x", "platform y", "platform z", "length", "k axial"],
+        &[
+            "leg",
+            "base x",
+            "base y",
+            "base z",
+            "platform x",
+            "platform y",
+            "platform z",
+            "length",
+            "k axial",
+        ],
         &rows,
     );
     body.figure(
@@ -313,7 +369,12 @@ fn fig_src(name: &str) -> String {
 }
 
 fn vec3(v: &hexaflex::math::Vec3, unit: &str) -> String {
-    format!("({}, {}, {}) {unit}", fixed(v.x, 4), fixed(v.y, 4), fixed(v.z, 4))
+    format!(
+        "({}, {}, {}) {unit}",
+        fixed(v.x, 4),
+        fixed(v.y, 4),
+        fixed(v.z, 4)
+    )
 }
 
 /// The summary table: one row per check.

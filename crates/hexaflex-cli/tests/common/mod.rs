@@ -1,0 +1,137 @@
+//! Helpers shared by the figure, report and browser tests: running the command, and reading
+//! SVG (as strict XML, with quick-xml) and HTML (with html5ever, through scraper).
+
+#![allow(dead_code)]
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use quick_xml::events::Event;
+
+/// The `hexaflex` binary.
+pub fn hexaflex() -> Command {
+    Command::cargo_bin("hexaflex").expect("the hexaflex binary is built")
+}
+
+/// The second example model: a 6-6 hexapod given by points.
+pub fn gough66() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/gough66.toml")
+}
+
+/// What a test needs to know of an SVG figure.
+#[derive(Debug, Default)]
+pub struct SvgFacts {
+    /// The distinct `data-series` labels.
+    pub series: BTreeSet<String>,
+    /// The content of every `<text>` element, trimmed.
+    pub texts: Vec<String>,
+    /// The `<title>`.
+    pub title: String,
+    /// Whether a `<style>` carries an `@font-face` with a base64 data URL.
+    pub embedded_font: bool,
+    /// Every `href`, `xlink:href` and `src` attribute value, and every `url(...)` in styles.
+    pub references: Vec<String>,
+}
+
+/// Parses `svg` as XML (panicking on any well-formedness error) and collects its facts.
+pub fn parse_svg(svg: &str) -> SvgFacts {
+    let mut reader = quick_xml::Reader::from_str(svg);
+    reader.config_mut().check_end_names = true;
+    let mut facts = SvgFacts::default();
+    let mut stack: Vec<String> = Vec::new();
+    let mut text = String::new();
+    let mut root_seen = false;
+    loop {
+        let event = reader.read_event().unwrap_or_else(|e| {
+            panic!(
+                "SVG is not well-formed XML at {}: {e}",
+                reader.buffer_position()
+            )
+        });
+        match event {
+            Event::Start(e) => {
+                let name = element(&e, &mut facts, &mut root_seen);
+                stack.push(name);
+                text.clear();
+            }
+            Event::Empty(e) => {
+                element(&e, &mut facts, &mut root_seen);
+            }
+            Event::End(_) => {
+                if let Some(name) = stack.pop() {
+                    match name.as_str() {
+                        "text" => facts.texts.push(text.trim().to_string()),
+                        "title" => facts.title = text.trim().to_string(),
+                        "style" => {
+                            facts.embedded_font |= text.contains("@font-face")
+                                && text.contains("data:font/ttf;base64,");
+                            for part in text.split("url(").skip(1) {
+                                facts
+                                    .references
+                                    .push(part.split(')').next().unwrap_or("").to_string());
+                            }
+                        }
+                        _ => {}
+                    }
+                }
+                text.clear();
+            }
+            Event::Text(t) => text.push_str(&t.decode().expect("UTF-8 text")),
+            Event::GeneralRef(r) => match r.resolve_char_ref().expect("character reference") {
+                Some(c) => text.push(c),
+                None => text.push(match r.decode().expect("entity").as_ref() {
+                    "amp" => '&',
+                    "lt" => '<',
+                    "gt" => '>',
+                    "quot" => '"',
+                    "apos" => '\'',
+                    other => panic!("unknown entity &{other};"),
+                }),
+            },
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    assert!(root_seen, "no <svg> element");
+    assert!(stack.is_empty(), "unclosed elements: {stack:?}");
+    facts
+}
+
+/// Records an element's attributes; returns its name.
+fn element(
+    e: &quick_xml::events::BytesStart<'_>,
+    facts: &mut SvgFacts,
+    root_seen: &mut bool,
+) -> String {
+    let name = String::from_utf8_lossy(e.name().as_ref()).to_string();
+    if !*root_seen {
+        assert_eq!(name, "svg", "the root element is <svg>");
+        *root_seen = true;
+    }
+    for a in e.attributes() {
+        let a = a.expect("well-formed attribute");
+        let key = String::from_utf8_lossy(a.key.as_ref()).to_string();
+        let value = a.unescape_value().expect("attribute value").to_string();
+        match key.as_str() {
+            "data-series" => {
+                facts.series.insert(value);
+            }
+            "href" | "xlink:href" | "src" => facts.references.push(value),
+            _ => {}
+        }
+    }
+    name
+}
+
+/// Whether `reference` points to the network.
+pub fn is_remote(reference: &str) -> bool {
+    let r = reference
+        .trim()
+        .trim_matches(|c| c == '"' || c == '\'')
+        .to_ascii_lowercase();
+    r.starts_with("http:")
+        || r.starts_with("https:")
+        || r.starts_with("//")
+        || r.starts_with("ftp:")
+}

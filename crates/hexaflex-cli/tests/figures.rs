@@ -1,0 +1,244 @@
+//! `hexaflex plot`: every figure kind renders for the paper's case and for a second, different
+//! model (a 6-6 hexapod given by points); the SVGs are well-formed XML with the expected data
+//! series, labelled axes and an embedded font, and reference nothing on the network; PNGs
+//! decode and are not blank; bad requests fail cleanly and write nothing.
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use common::{SvgFacts, gough66, hexaflex, is_remote, parse_svg};
+
+/// Runs `hexaflex plot ARGS --out DIR/NAME` and parses the SVG.
+fn plot_svg(args: &[&str], model: Option<&Path>) -> SvgFacts {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("figure.svg");
+    let mut cmd = hexaflex();
+    cmd.arg("plot").args(args);
+    if let Some(m) = model {
+        cmd.arg(m);
+    }
+    cmd.arg("--out").arg(&out).arg("--quiet").assert().success();
+    let svg = std::fs::read_to_string(&out).unwrap();
+    let facts = parse_svg(&svg);
+    assert!(facts.embedded_font, "the SVG embeds its font");
+    assert!(
+        facts.references.iter().all(|r| !is_remote(r)),
+        "remote references: {:?}",
+        facts.references
+    );
+    facts
+}
+
+fn set(items: &[&str]) -> BTreeSet<String> {
+    items.iter().map(|s| s.to_string()).collect()
+}
+
+fn has_text(facts: &SvgFacts, text: &str) -> bool {
+    facts.texts.iter().any(|t| t == text)
+}
+
+const GEOMETRY_SERIES: [&str; 5] = [
+    "legs",
+    "base attachment points",
+    "platform attachment points",
+    "reference point",
+    "platform frame axes",
+];
+
+#[test]
+fn geometry_renders_for_both_models() {
+    for (model, name) in [
+        (None, "ATHENA hexapod case study"),
+        (Some(gough66()), "6-6 Gough-Stewart bench mount"),
+    ] {
+        let facts = plot_svg(&["geometry"], model.as_deref());
+        assert_eq!(facts.series, set(&GEOMETRY_SERIES), "{name}");
+        for label in [
+            "x (m)",
+            "y (m)",
+            "z (m)",
+            "Top view (looking down −z)",
+            "Side view (from −y)",
+        ] {
+            assert!(
+                has_text(&facts, label),
+                "{name}: no axis label {label:?}: {:?}",
+                facts.texts
+            );
+        }
+        for leg in 1..=6 {
+            assert!(
+                has_text(&facts, &leg.to_string()),
+                "{name}: leg {leg} not numbered"
+            );
+        }
+        assert!(facts.title.contains(name), "{}", facts.title);
+    }
+}
+
+#[test]
+fn a_mode_shape_is_drawn_beside_the_rest_pose() {
+    let facts = plot_svg(&["geometry", "--mode", "3"], None);
+    let mut expected = set(&GEOMETRY_SERIES);
+    expected.insert("rest pose".into());
+    assert_eq!(facts.series, expected);
+    // Mode 3 of the paper's case is the 193.28 Hz torsion about z (PAPER-NOTES: 193.2751 Hz).
+    assert!(
+        facts
+            .texts
+            .iter()
+            .any(|t| t.starts_with("Mode 3 at 193.28 Hz (effective mass: rz 100%)")),
+        "{:?}",
+        facts.texts
+    );
+    let facts = plot_svg(
+        &["geometry", "--mode", "6", "--modal-coordinate", "0.2"],
+        Some(&gough66()),
+    );
+    assert!(facts.series.contains("rest pose"));
+    assert!(facts.texts.iter().any(|t| t.contains("q = 0.200")));
+}
+
+#[test]
+fn the_mode_chart_shows_six_frequencies_and_the_fractions_per_dof() {
+    for model in [None, Some(gough66())] {
+        let facts = plot_svg(&["modes"], model.as_deref());
+        let mut expected = set(&["natural frequency"]);
+        for d in ["x", "y", "z", "rx", "ry", "rz"] {
+            expected.insert(format!("effective mass fraction {d}"));
+            assert!(has_text(&facts, d), "no DOF column {d}");
+        }
+        assert_eq!(facts.series, expected);
+        assert!(has_text(&facts, "Natural frequency (Hz)"));
+        assert!(has_text(
+            &facts,
+            "Modal effective mass fraction per DOF (%)"
+        ));
+        for j in 1..=6 {
+            assert!(has_text(&facts, &format!("mode {j}")));
+        }
+    }
+    // The paper's frequencies (Eq. 30, PAPER-NOTES): 120.2847 (twice), 193.2751, 351.6652,
+    // 399.7358 (twice); z and rz are pure modes, 100% each.
+    let facts = plot_svg(&["modes"], None);
+    for f in ["120.28 Hz", "193.28 Hz", "351.67 Hz", "399.74 Hz"] {
+        assert!(has_text(&facts, f), "no {f}");
+    }
+    assert_eq!(facts.texts.iter().filter(|t| *t == "100.0").count(), 2);
+}
+
+#[test]
+fn the_response_figure_labels_time_and_the_output_with_units() {
+    // fx -> x: 1.31 µm at 120 Hz (Table A2), so the axis is in µm.
+    let facts = plot_svg(&["response", "--input", "fx", "--output", "x"], None);
+    assert_eq!(
+        facts.series,
+        set(&["analytic (equivalent stiffness model)"])
+    );
+    assert!(has_text(&facts, "Time (ms)"));
+    assert!(has_text(&facts, "x (µm)"), "{:?}", facts.texts);
+    let facts = plot_svg(
+        &[
+            "response",
+            "--input",
+            "tz",
+            "--output",
+            "rz",
+            "--duration",
+            "0.02",
+        ],
+        Some(&gough66()),
+    );
+    assert!(
+        facts
+            .texts
+            .iter()
+            .any(|t| t.starts_with("rz (") && t.ends_with("rad)"))
+    );
+    assert!(has_text(&facts, "Time (ms)"));
+}
+
+#[test]
+fn a_png_decodes_and_is_not_blank() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("modes.png");
+    hexaflex()
+        .args(["plot", "modes", "--quiet", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let png = resvg::tiny_skia::Pixmap::load_png(&out).expect("a PNG");
+    assert_eq!((png.width(), png.height()), (2400, 1200));
+    let ink = png
+        .pixels()
+        .iter()
+        .filter(|p| p.red() < 200 || p.green() < 200 || p.blue() < 200)
+        .count();
+    let fraction = ink as f64 / png.pixels().len() as f64;
+    assert!(fraction > 0.02, "only {fraction:.4} of the image is drawn");
+}
+
+/// Runs a `plot` that must fail; returns stderr and checks nothing was written to `dir`.
+fn plot_fails(args: &[&str], dir: &Path) -> String {
+    let out = hexaflex()
+        .arg("plot")
+        .args(args)
+        .arg("--quiet")
+        .assert()
+        .failure();
+    let stderr = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    let left: Vec<_> = std::fs::read_dir(dir).unwrap().collect();
+    assert!(left.is_empty(), "files left behind: {left:?}");
+    stderr
+}
+
+#[test]
+fn bad_requests_fail_with_one_clear_line_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = |name: &str| dir.path().join(name).to_string_lossy().to_string();
+    let e = plot_fails(&["spectrum", "--out", &file("a.svg")], dir.path());
+    assert!(e.contains("invalid value 'spectrum'"), "{e}");
+    let e = plot_fails(&["modes", "--out", &file("a.pdf")], dir.path());
+    assert!(e.contains("unknown figure format `.pdf`"), "{e}");
+    let e = plot_fails(
+        &["response", "--output", "q", "--out", &file("a.svg")],
+        dir.path(),
+    );
+    assert!(e.contains("unknown DOF `q`"), "{e}");
+    let e = plot_fails(
+        &["response", "--input", "mx", "--out", &file("a.svg")],
+        dir.path(),
+    );
+    assert!(e.contains("unknown input `mx`"), "{e}");
+    let e = plot_fails(
+        &[
+            "response",
+            "--input",
+            "fz",
+            "--output",
+            "x",
+            "--out",
+            &file("a.svg"),
+        ],
+        dir.path(),
+    );
+    assert!(e.contains("does not move x"), "{e}");
+    let e = plot_fails(
+        &["geometry", "--mode", "7", "--out", &file("a.svg")],
+        dir.path(),
+    );
+    assert!(e.contains("modes 1 to 6"), "{e}");
+    let e = plot_fails(&["geometry", "--out", &file("missing/a.svg")], dir.path());
+    assert!(
+        e.starts_with("error: cannot write") && e.lines().count() == 1,
+        "{e}"
+    );
+    // An unwritable place (even for root): /proc does not take new files.
+    let e = plot_fails(
+        &["geometry", "--out", "/proc/hexaflex-test.svg"],
+        dir.path(),
+    );
+    assert!(e.contains("cannot write /proc/hexaflex-test.svg"), "{e}");
+}

@@ -1,0 +1,247 @@
+//! `hexaflex report`: the page is valid HTML5 (no parse error), holds the tables it promises,
+//! references only figures that exist beside it (each a well-formed SVG) and nothing on the
+//! network; it carries the model file and its hash; bad output paths fail cleanly and leave
+//! nothing half-written.
+
+mod common;
+
+use std::path::Path;
+
+use common::{gough66, hexaflex, is_remote, parse_svg};
+use scraper::{Html, Selector};
+use sha2::Digest;
+
+/// Runs `hexaflex report [MODEL] --out DIR/report` and returns the parsed page and its text.
+fn report(model: Option<&Path>, dir: &Path) -> (Html, String) {
+    let out = dir.join("report");
+    let mut cmd = hexaflex();
+    cmd.arg("report");
+    if let Some(m) = model {
+        cmd.arg(m);
+    }
+    cmd.arg("--out").arg(&out).arg("--quiet").assert().success();
+    let text = std::fs::read_to_string(out.join("index.html")).unwrap();
+    let html = Html::parse_document(&text);
+    assert!(
+        html.errors.is_empty(),
+        "HTML parse errors: {:?}",
+        html.errors
+    );
+    (html, text)
+}
+
+fn select<'a>(html: &'a Html, css: &str) -> Vec<scraper::ElementRef<'a>> {
+    html.select(&Selector::parse(css).unwrap()).collect()
+}
+
+fn text_of(e: &scraper::ElementRef<'_>) -> String {
+    e.text().collect::<String>()
+}
+
+/// The rows (cells as text) of the table whose caption starts with `caption`.
+fn table(html: &Html, caption: &str) -> Vec<Vec<String>> {
+    let tables = select(html, "table");
+    let t = tables
+        .iter()
+        .find(|t| {
+            t.select(&Selector::parse("caption").unwrap())
+                .next()
+                .is_some_and(|c| text_of(&c).starts_with(caption))
+        })
+        .unwrap_or_else(|| panic!("no table captioned {caption:?}"));
+    t.select(&Selector::parse("tbody tr").unwrap())
+        .map(|r| {
+            r.select(&Selector::parse("td").unwrap())
+                .map(|c| text_of(&c))
+                .collect()
+        })
+        .collect()
+}
+
+fn sha256(bytes: &[u8]) -> String {
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+#[test]
+fn the_papers_report_is_valid_complete_and_self_contained() {
+    let dir = tempfile::tempdir().unwrap();
+    let (html, text) = report(None, dir.path());
+    let root = dir.path().join("report");
+    // Tables it promises.
+    for caption in [
+        "Provenance",
+        "Every check of this report",
+        "Units and conventions",
+        "6-3 parameters and derived quantities",
+        "Attachment points",
+        "K at the reference point",
+        "M at the reference point",
+        "Frequencies, effective mass fractions",
+        "Analytic oscillations",
+    ] {
+        table(&html, caption);
+    }
+    // Table A2 has 18 oscillations (the paper's table; README).
+    assert_eq!(table(&html, "Analytic oscillations").len(), 18);
+    // Six modes at the paper's frequencies (PAPER-NOTES: 120.2847 ... 399.7358 Hz).
+    let modes = table(&html, "Frequencies, effective mass fractions");
+    let f: Vec<f64> = modes.iter().map(|r| r[1].parse().unwrap()).collect();
+    for (got, want) in f
+        .iter()
+        .zip([120.2847, 120.2847, 193.2751, 351.6652, 399.7358, 399.7358])
+    {
+        assert!((got - want).abs() < 1e-3, "{got} vs {want}");
+    }
+    // Every check passes, and the paper's comparisons are among them.
+    let checks = table(&html, "Every check of this report");
+    assert!(checks.iter().all(|r| r[4] == "pass"), "{checks:?}");
+    assert!(
+        checks
+            .iter()
+            .filter(|r| r[1].starts_with("Paper's case"))
+            .count()
+            >= 2
+    );
+    assert!(text.contains("PASS: all"));
+    // Provenance: the version and the hash of the built-in model file's text.
+    let prov = table(&html, "Provenance");
+    assert_eq!(
+        prov[0][1],
+        format!("hexaflex {}", env!("CARGO_PKG_VERSION"))
+    );
+    let model_text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/athena.toml"),
+    )
+    .unwrap();
+    assert_eq!(prov[2][1], sha256(model_text.as_bytes()));
+    let pre = select(&html, "pre");
+    assert!(
+        pre.iter().any(|p| text_of(p) == model_text),
+        "the model file is shown verbatim"
+    );
+    // Every figure referenced exists and is a well-formed SVG with an embedded font; nothing
+    // points to the network; no script.
+    let imgs = select(&html, "img");
+    assert!(imgs.len() >= 8, "{} figures", imgs.len());
+    for img in &imgs {
+        let src = img.value().attr("src").unwrap();
+        assert!(!is_remote(src), "{src}");
+        let svg = std::fs::read_to_string(root.join(src)).unwrap_or_else(|e| panic!("{src}: {e}"));
+        let facts = parse_svg(&svg);
+        assert!(facts.embedded_font, "{src}");
+        assert!(
+            facts.references.iter().all(|r| !is_remote(r)),
+            "{src}: {:?}",
+            facts.references
+        );
+        assert!(img.value().attr("alt").is_some_and(|a| !a.is_empty()));
+    }
+    for e in select(&html, "[src], [href]") {
+        for attr in ["src", "href"] {
+            if let Some(v) = e.value().attr(attr) {
+                assert!(!is_remote(v), "{attr}={v}");
+            }
+        }
+    }
+    assert!(select(&html, "script").is_empty() && select(&html, "link").is_empty());
+    // No temporary directory is left beside the report.
+    let left: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert_eq!(left, ["report"]);
+}
+
+#[test]
+fn a_points_model_gets_its_own_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let (html, _) = report(Some(&gough66()), dir.path());
+    let legs = table(&html, "Attachment points");
+    assert_eq!(legs.len(), 6);
+    assert_eq!(legs[0][1], "0.49240");
+    // No 6-3 table and no paper comparison for a model that is not the paper's.
+    assert!(
+        select(&html, "caption")
+            .iter()
+            .all(|c| !text_of(c).starts_with("6-3"))
+    );
+    let checks = table(&html, "Every check of this report");
+    assert!(checks.iter().all(|r| !r[1].starts_with("Paper's case")));
+    assert!(checks.iter().all(|r| r[4] == "pass"), "{checks:?}");
+    let text = std::fs::read_to_string(gough66()).unwrap();
+    assert!(select(&html, "pre").iter().any(|p| text_of(p) == text));
+}
+
+#[test]
+fn a_second_run_replaces_the_report_and_figures_can_be_exported() {
+    let dir = tempfile::tempdir().unwrap();
+    report(None, dir.path());
+    let figures = dir.path().join("figs");
+    std::fs::create_dir(&figures).unwrap();
+    hexaflex()
+        .args(["report", "--quiet", "--out"])
+        .arg(dir.path().join("report"))
+        .arg("--figures")
+        .arg(&figures)
+        .arg(gough66())
+        .assert()
+        .success();
+    let page = std::fs::read_to_string(dir.path().join("report/index.html")).unwrap();
+    assert!(page.contains("6-6 Gough-Stewart bench mount"));
+    for name in ["geometry.svg", "modes.svg", "mode-shape-1.svg"] {
+        parse_svg(&std::fs::read_to_string(figures.join(name)).unwrap());
+    }
+}
+
+#[test]
+fn bad_output_paths_fail_cleanly_and_leave_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let fails = |out: &Path| {
+        let a = hexaflex()
+            .args(["report", "--quiet", "--out"])
+            .arg(out)
+            .assert()
+            .failure();
+        let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert_eq!(e.lines().count(), 1, "{e}");
+        e
+    };
+    // A missing parent directory.
+    let e = fails(&dir.path().join("missing/report"));
+    assert!(e.contains("does not exist"), "{e}");
+    // A directory that is not a report is never replaced.
+    let other = dir.path().join("photos");
+    std::fs::create_dir(&other).unwrap();
+    std::fs::write(other.join("cat.jpg"), b"meow").unwrap();
+    let e = fails(&other);
+    assert!(e.contains("refusing to replace"), "{e}");
+    assert_eq!(std::fs::read(other.join("cat.jpg")).unwrap(), b"meow");
+    // A file in the way.
+    std::fs::write(dir.path().join("file"), b"x").unwrap();
+    let e = fails(&dir.path().join("file"));
+    assert!(e.contains("not a directory"), "{e}");
+    // An unwritable place (even for root).
+    let e = fails(Path::new("/proc/hexaflex-report"));
+    assert!(e.contains("/proc/hexaflex-report"), "{e}");
+    assert!(!Path::new("/proc/hexaflex-report").exists());
+    // Nothing was left behind.
+    let mut left: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["file", "photos"]);
+    // --figures must be an existing directory; checked before anything is written.
+    let a = hexaflex()
+        .args(["report", "--quiet", "--out"])
+        .arg(dir.path().join("r"))
+        .arg("--figures")
+        .arg(dir.path().join("nope"))
+        .assert()
+        .failure();
+    assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("--figures"));
+    assert!(!dir.path().join("r").exists());
+}
