@@ -245,3 +245,47 @@ fn bad_output_paths_fail_cleanly_and_leave_nothing() {
     assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("--figures"));
     assert!(!dir.path().join("r").exists());
 }
+
+#[test]
+fn the_readme_figures_exist_and_match_what_the_report_writes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let shown: Vec<&str> = readme
+        .split("](docs/figures/")
+        .skip(1)
+        .map(|rest| rest.split(')').next().unwrap())
+        .collect();
+    assert!(
+        shown.len() >= 3,
+        "the README shows the report's headline figures"
+    );
+    for name in &shown {
+        let svg = std::fs::read_to_string(root.join("docs/figures").join(name))
+            .unwrap_or_else(|e| panic!("docs/figures/{name}: {e}"));
+        assert!(parse_svg(&svg).embedded_font);
+    }
+    // docs/figures holds exactly the figures the documented command writes.
+    let dir = tempfile::tempdir().unwrap();
+    let figures = dir.path().join("figures");
+    std::fs::create_dir(&figures).unwrap();
+    hexaflex()
+        .args(["report", "--quiet", "--out"])
+        .arg(dir.path().join("report"))
+        .arg("--figures")
+        .arg(&figures)
+        .assert()
+        .success();
+    let names = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(
+        names(&root.join("docs/figures")),
+        names(&figures),
+        "regenerate docs/figures with the README's command"
+    );
+}

@@ -141,7 +141,16 @@ pub fn run(args: &Args) -> Result<()> {
             response_figure(&model.name, &analysis, args)?
         }
     };
-    figure.save(&args.out)
+    figure.save(&args.out)?;
+    if !args.quiet {
+        eprintln!(
+            "wrote {}: {} ({})",
+            args.out.display(),
+            figure.title,
+            figure.series.join(", ")
+        );
+    }
+    Ok(())
 }
 
 /// The response figure of one Table A2 case (analytic; simulations join it when their

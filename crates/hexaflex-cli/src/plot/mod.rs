@@ -5,15 +5,21 @@
 //!
 //! One file per figure kind: [`geometry`] (top and side views, optionally a mode shape),
 //! [`modes`] (frequencies and modal effective mass fractions), [`response`] (time responses
-//! with residuals).
+//! with residuals), [`bode`] (magnitude and phase with a zoomed panel), [`histogram`] (Monte
+//! Carlo samples), [`lines`] (one-parameter sweeps) and [`heatmap`] (two-parameter sweeps and
+//! workspace maps).
 //!
 //! Conventions: SI units on every axis label (scaled to mm, µm, ms where that reads better, the
 //! label says so); the DOF order and frames are the library's (`[x, y, z, rx, ry, rz]`, platform
 //! frame `{P}`); legends name the model and the method behind each series.
 
+pub mod bode;
 pub mod font;
 pub mod geometry;
+pub mod heatmap;
+pub mod histogram;
 pub mod legend;
+pub mod lines;
 pub mod modes;
 pub mod response;
 pub mod style;

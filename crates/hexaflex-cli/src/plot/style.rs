@@ -19,11 +19,6 @@
 
 use plotters::style::{RGBColor, ShapeStyle};
 
-/// Figure width (px) of a single-panel figure; the SVGs scale (they carry a `viewBox`).
-pub const WIDTH_PX: u32 = 900;
-/// Figure height (px) of a single-panel figure: about the golden ratio of the width.
-pub const HEIGHT_PX: u32 = 560;
-
 /// Title size (px): readable at half size on a page.
 pub const TITLE_PX: f64 = 21.0;
 /// Axis label size (px).

@@ -73,9 +73,9 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     let hash = sha256_hex(inputs.text.as_bytes());
     let version = env!("CARGO_PKG_VERSION");
     body.raw(&format!("<h1>{}</h1>", esc(&model.name)));
-    body.p(&format!(
-        "A hexaflex report: the flexible model of a hexapod, its modes and responses (\"Derivation and Verification of a Flexible Hexapod Model for Multi-Body Space Observatories\", with the paper's errata corrected)."
-    ));
+    body.p(
+        "A hexaflex report: the flexible model of a hexapod, its modes and responses (\"Derivation and Verification of a Flexible Hexapod Model for Multi-Body Space Observatories\", with the paper's errata corrected).",
+    );
     let failed = checks.iter().filter(|c| !c.passed()).count();
     // Provenance.
     body.table(
@@ -250,7 +250,7 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     );
     body.figure(
         &fig_src("geometry"),
-        "Top and side views of the hexapod",
+        &figures[0].title,
         "Top and side views of the attachment points, the numbered legs, the reference point and the platform frame axes, at equal scale.",
     );
 
@@ -314,13 +314,13 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     );
     body.figure(
         &fig_src("modes"),
-        "Mode chart: frequencies and effective mass fractions",
+        &figures[1].title,
         "Natural frequencies (left) and the share of each DOF's mass carried by each mode (right; columns sum to 100%).",
     );
     for j in 0..analysis.modes.len() {
         body.figure(
             &fig_src(&format!("mode-shape-{}", j + 1)),
-            &format!("Mode {} shape", j + 1),
+            &format!("{}, mode {}", figures[2 + j].title, j + 1),
             &format!(
                 "Mode {} at {} Hz: the platform displaced along the mode shape (exaggerated), the rest pose dashed.",
                 j + 1,
@@ -338,11 +338,11 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     ));
     let mut rows: Vec<Vec<String>> = Vec::new();
     for (k, response) in analysis.table_a2.iter().enumerate() {
-        for d in 0..6 {
+        for (d, dof) in DOF_NAMES.iter().enumerate() {
             for t in response.terms(d) {
                 rows.push(vec![
                     INPUT_NAMES[k].to_string(),
-                    DOF_NAMES[d].to_string(),
+                    dof.to_string(),
                     fixed(t.frequency_hz, 4),
                     format!("{} {}", sci(t.amplitude, 7), unit_of(d)),
                 ]);

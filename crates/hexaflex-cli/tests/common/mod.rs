@@ -112,7 +112,10 @@ fn element(
     for a in e.attributes() {
         let a = a.expect("well-formed attribute");
         let key = String::from_utf8_lossy(a.key.as_ref()).to_string();
-        let value = a.unescape_value().expect("attribute value").to_string();
+        let value = a
+            .normalized_value(quick_xml::XmlVersion::Implicit1_0)
+            .expect("attribute value")
+            .to_string();
         match key.as_str() {
             "data-series" => {
                 facts.series.insert(value);

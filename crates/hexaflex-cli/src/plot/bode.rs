@@ -1,0 +1,324 @@
+//! Bode diagrams like the paper's Figs. 8-9: the magnitude (dB) and phase (deg) of the transfer
+//! from one input wrench component to one output DOF, on a logarithmic frequency axis, for the
+//! equivalent model and each strut-mass ratio; beside them, the magnitude zoomed around one
+//! chosen mode on a linear frequency axis, where the shifts between the models show.
+//!
+//! Magnitudes are in dB of the SI ratio (`20 log10 |H|`, `|H|` in m/N, rad/(N m), ...);
+//! phases are wrapped to (−180°, 180°].
+//!
+//! (Drawn by the subcommands that produce these results; until those are part of the build,
+//! only this module's tests use it.)
+#![cfg_attr(not(test), allow(dead_code))]
+
+use anyhow::{Result, bail};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::legend::{self, Swatch};
+use super::style::{self, SeriesStyle, TagColor, Tags};
+use super::{Figure, draw_err, padded, svg};
+
+/// Figure size (px).
+const SIZE_PX: (u32, u32) = (1300, 820);
+
+/// One frequency-response curve.
+#[derive(Debug, Clone)]
+pub struct BodeCurve {
+    /// Legend label (the model: "equivalent model", "strut mass ratio 1%").
+    pub label: String,
+    /// `|H|` (SI output per input) at each frequency.
+    pub magnitude: Vec<f64>,
+    /// Phase (deg) at each frequency.
+    pub phase_deg: Vec<f64>,
+}
+
+/// What to draw.
+#[derive(Debug, Clone)]
+pub struct BodePlot {
+    /// Title.
+    pub title: String,
+    /// A line under the title.
+    pub subtitle: String,
+    /// Frequencies (Hz, ascending, positive), shared by the curves.
+    pub frequencies_hz: Vec<f64>,
+    /// The curves, the equivalent model first.
+    pub curves: Vec<BodeCurve>,
+    /// The magnitude's unit (`m/N`, `rad/(N m)`, ...).
+    pub unit: String,
+    /// The zoomed panel: the mode's frequency and the half-width of the window (Hz).
+    pub zoom: Option<(f64, f64)>,
+    /// File stem of the figure.
+    pub name: String,
+}
+
+fn db(m: f64) -> f64 {
+    20.0 * m.max(f64::MIN_POSITIVE).log10()
+}
+
+/// Draws magnitude or phase curves on a log-frequency chart.
+#[allow(clippy::too_many_arguments)]
+fn log_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    f: &[f64],
+    curves: &[(Vec<f64>, TagColor)],
+    y_desc: &str,
+    x_desc: Option<&str>,
+    range: (f64, f64),
+    heading: &str,
+) -> Result<()> {
+    let (f0, f1) = (f[0], f[f.len() - 1]);
+    let mut chart = ChartBuilder::on(area)
+        .margin(10)
+        .margin_top(32)
+        .margin_right(20)
+        .x_label_area_size(if x_desc.is_some() { 48 } else { 28 })
+        .y_label_area_size(78)
+        .build_cartesian_2d((f0..f1).log_scale(), range.0..range.1)
+        .map_err(draw_err("bode"))?;
+    let mut mesh = chart.configure_mesh();
+    mesh.y_desc(y_desc)
+        .axis_desc_style(style::text(style::LABEL_PX, style::INK))
+        .label_style(style::text(style::TICK_PX, style::INK))
+        .light_line_style(WHITE)
+        .bold_line_style(style::GRID)
+        .axis_style(style::INK)
+        .x_label_formatter(&|v| format!("{v:.0}"));
+    if let Some(x) = x_desc {
+        mesh.x_desc(x);
+    }
+    mesh.draw().map_err(draw_err("bode"))?;
+    area.draw(&Text::new(
+        heading.to_string(),
+        (90, 6),
+        style::text(style::LABEL_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
+    ))
+    .map_err(draw_err("bode"))?;
+    for (values, tag) in curves {
+        chart
+            .draw_series(LineSeries::new(
+                f.iter()
+                    .copied()
+                    .zip(values.iter().copied())
+                    .filter(|(_, v)| v.is_finite()),
+                tag.stroke(),
+            ))
+            .map_err(draw_err("bode"))?;
+    }
+    Ok(())
+}
+
+/// The Bode figure.
+pub fn figure(plot: &BodePlot) -> Result<Figure> {
+    super::font::register();
+    let f = &plot.frequencies_hz;
+    if f.len() < 2 || f.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        bail!("a Bode diagram needs at least two positive frequencies");
+    }
+    if plot
+        .curves
+        .iter()
+        .any(|c| c.magnitude.len() != f.len() || c.phase_deg.len() != f.len())
+    {
+        bail!("every Bode curve needs one value per frequency");
+    }
+    let mut tags = Tags::new();
+    let tagged: Vec<TagColor> = plot
+        .curves
+        .iter()
+        .enumerate()
+        .map(|(i, c)| tags.series(c.label.clone(), SeriesStyle::nth(i)))
+        .collect();
+    let mags: Vec<(Vec<f64>, TagColor)> = plot
+        .curves
+        .iter()
+        .zip(&tagged)
+        .map(|(c, &t)| (c.magnitude.iter().map(|&m| db(m)).collect(), t))
+        .collect();
+    let phases: Vec<(Vec<f64>, TagColor)> = plot
+        .curves
+        .iter()
+        .zip(&tagged)
+        .map(|(c, &t)| (c.phase_deg.clone(), t))
+        .collect();
+    let finite = |v: &[(Vec<f64>, TagColor)]| {
+        v.iter()
+            .flat_map(|(x, _)| x.iter().copied())
+            .filter(|x| x.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            })
+    };
+    let (lo, hi) = finite(&mags);
+    let mag_range = padded(lo, hi, 0.05);
+    let mut raw = String::new();
+    {
+        let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err("bode"))?;
+        root.draw(&Text::new(
+            plot.title.clone(),
+            (24, 16),
+            style::text(style::TITLE_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
+        ))
+        .map_err(draw_err("bode"))?;
+        root.draw(&Text::new(
+            plot.subtitle.clone(),
+            (24, 46),
+            style::text(style::NOTE_PX, style::MUTED).pos(Pos::new(HPos::Left, VPos::Top)),
+        ))
+        .map_err(draw_err("bode"))?;
+        let body = root.margin(70, 64, 8, 8);
+        let (main, side) = match plot.zoom {
+            Some(_) => {
+                let (a, b) = body.split_horizontally(body.dim_in_pixel().0 * 63 / 100);
+                (a, Some(b))
+            }
+            None => (body, None),
+        };
+        let h = main.dim_in_pixel().1;
+        let (top, bottom) = main.split_vertically(h / 2);
+        let mag_desc = format!("|H| (dB re 1 {})", plot.unit);
+        log_panel(&top, f, &mags, &mag_desc, None, mag_range, "Magnitude")?;
+        log_panel(
+            &bottom,
+            f,
+            &phases,
+            "Phase (deg)",
+            Some("Frequency (Hz)"),
+            (-190.0, 190.0),
+            "Phase",
+        )?;
+        if let (Some(area), Some((centre, half))) = (side, plot.zoom) {
+            let (z0, z1) = (centre - half, centre + half);
+            let inside: Vec<(Vec<(f64, f64)>, TagColor)> = mags
+                .iter()
+                .map(|(v, t)| {
+                    (
+                        f.iter()
+                            .copied()
+                            .zip(v.iter().copied())
+                            .filter(|(x, y)| *x >= z0 && *x <= z1 && y.is_finite())
+                            .collect(),
+                        *t,
+                    )
+                })
+                .collect();
+            let (lo, hi) = inside
+                .iter()
+                .flat_map(|(p, _)| p.iter().map(|q| q.1))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+                    (a.min(y), b.max(y))
+                });
+            let range = if lo.is_finite() {
+                padded(lo, hi, 0.05)
+            } else {
+                mag_range
+            };
+            let mut chart = ChartBuilder::on(&area)
+                .margin(10)
+                .margin_top(32)
+                .margin_left(16)
+                .x_label_area_size(48)
+                .y_label_area_size(78)
+                .build_cartesian_2d(z0..z1, range.0..range.1)
+                .map_err(draw_err("bode"))?;
+            chart
+                .configure_mesh()
+                .x_desc("Frequency (Hz)")
+                .y_desc(mag_desc.clone())
+                .axis_desc_style(style::text(style::LABEL_PX, style::INK))
+                .label_style(style::text(style::TICK_PX, style::INK))
+                .light_line_style(WHITE)
+                .bold_line_style(style::GRID)
+                .axis_style(style::INK)
+                .x_labels(5)
+                .draw()
+                .map_err(draw_err("bode"))?;
+            area.draw(&Text::new(
+                format!("Zoom: magnitude near {centre:.1} Hz"),
+                (94, 6),
+                style::text(style::LABEL_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
+            ))
+            .map_err(draw_err("bode"))?;
+            for (points, tag) in &inside {
+                chart
+                    .draw_series(LineSeries::new(points.iter().copied(), tag.stroke()))
+                    .map_err(draw_err("bode"))?;
+            }
+        }
+        let items: Vec<(Swatch, String)> = plot
+            .curves
+            .iter()
+            .zip(&tagged)
+            .map(|(c, &t)| (Swatch::Line(t), c.label.clone()))
+            .collect();
+        legend::draw(
+            &root,
+            &items,
+            (32, SIZE_PX.1 as i32 - 34),
+            SIZE_PX.0 as i32 - 24,
+        )?;
+        root.present().map_err(draw_err("bode"))?;
+    }
+    let svg = svg::finish(&raw, &tags, &plot.title)?;
+    Ok(Figure {
+        name: plot.name.clone(),
+        title: plot.title.clone(),
+        svg,
+        series: tags.labels(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A single-DOF oscillator's receptance `1 / (k - m ω²)` (undamped): its magnitude falls
+    /// 40 dB per decade above resonance and its phase steps from 0 to −180°.
+    fn oscillator(f: &[f64], f_n: f64) -> BodeCurve {
+        let k = 1e7;
+        let (magnitude, phase_deg) = f
+            .iter()
+            .map(|&x| {
+                let h = 1.0 / (k * (1.0 - (x / f_n).powi(2)));
+                (h.abs(), if h >= 0.0 { 0.0 } else { -180.0 })
+            })
+            .unzip();
+        BodeCurve {
+            label: format!("oscillator at {f_n} Hz"),
+            magnitude,
+            phase_deg,
+        }
+    }
+
+    #[test]
+    fn a_bode_figure_has_one_series_per_curve_in_every_panel() {
+        let f: Vec<f64> = (0..400)
+            .map(|i| 10f64.powf(1.0 + 2.0 * f64::from(i) / 399.0))
+            .collect();
+        let plot = BodePlot {
+            title: "test".into(),
+            subtitle: "two oscillators".into(),
+            frequencies_hz: f.clone(),
+            curves: vec![oscillator(&f, 120.0), oscillator(&f, 118.0)],
+            unit: "m/N".into(),
+            zoom: Some((120.0, 10.0)),
+            name: "bode-test".into(),
+        };
+        let fig = figure(&plot).unwrap();
+        assert_eq!(fig.series, ["oscillator at 120 Hz", "oscillator at 118 Hz"]);
+        // Three panels draw each curve: magnitude, phase, zoom.
+        for label in &fig.series {
+            let n = fig.svg.matches(&format!("data-series=\"{label}\"")).count();
+            assert!(n >= 4, "{label}: {n}");
+        }
+        for axis in ["|H| (dB re 1 m/N)", "Phase (deg)", "Frequency (Hz)"] {
+            assert!(fig.svg.contains(axis), "{axis}");
+        }
+        let bad = BodePlot {
+            frequencies_hz: vec![1.0],
+            ..plot
+        };
+        assert!(figure(&bad).is_err());
+    }
+}

@@ -1,0 +1,190 @@
+//! A line chart of several quantities against one parameter: the natural frequencies along a
+//! one-parameter sweep (`hexaflex sweep --param NAME=FROM:TO:N`), one series per mode.
+//!
+//! (Drawn by the subcommands that produce these results; until those are part of the build,
+//! only this module's tests use it.)
+#![cfg_attr(not(test), allow(dead_code))]
+
+use anyhow::{Result, bail};
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::legend::{self, Swatch};
+use super::style::{self, SeriesStyle, TagColor, Tags};
+use super::{Figure, draw_err, padded, svg};
+
+/// Figure size (px).
+const SIZE_PX: (u32, u32) = (1000, 640);
+
+/// Markers are drawn on sweeps with at most this many points (more would blur into the line).
+const MARKERS_UP_TO: usize = 40;
+
+/// What to draw.
+#[derive(Debug, Clone)]
+pub struct LineChart {
+    /// Title.
+    pub title: String,
+    /// A line under the title.
+    pub subtitle: String,
+    /// The parameter's axis label, with unit.
+    pub x_label: String,
+    /// The quantity's axis label, with unit.
+    pub y_label: String,
+    /// The parameter values (ascending).
+    pub xs: Vec<f64>,
+    /// Each series: a label and one value per parameter value (NaN where the model failed).
+    pub series: Vec<(String, Vec<f64>)>,
+    /// File stem of the figure.
+    pub name: String,
+}
+
+/// The line chart.
+pub fn figure(chart: &LineChart) -> Result<Figure> {
+    super::font::register();
+    if chart.xs.len() < 2 || chart.series.iter().any(|(_, v)| v.len() != chart.xs.len()) {
+        bail!("a line chart needs at least two points and one value per point in each series");
+    }
+    let mut tags = Tags::new();
+    let tagged: Vec<TagColor> = chart
+        .series
+        .iter()
+        .enumerate()
+        .map(|(i, (label, _))| tags.series(label.clone(), SeriesStyle::nth(i)))
+        .collect();
+    let (x0, x1) = (chart.xs[0], chart.xs[chart.xs.len() - 1]);
+    let (lo, hi) = chart
+        .series
+        .iter()
+        .flat_map(|(_, v)| v.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    let (y0, y1) = if lo.is_finite() {
+        padded(lo, hi, 0.05)
+    } else {
+        (0.0, 1.0)
+    };
+    let mut raw = String::new();
+    {
+        let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err("line chart"))?;
+        root.draw(&Text::new(
+            chart.title.clone(),
+            (24, 16),
+            style::text(style::TITLE_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
+        ))
+        .map_err(draw_err("line chart"))?;
+        root.draw(&Text::new(
+            chart.subtitle.clone(),
+            (24, 46),
+            style::text(style::NOTE_PX, style::MUTED).pos(Pos::new(HPos::Left, VPos::Top)),
+        ))
+        .map_err(draw_err("line chart"))?;
+        let body = root.margin(70, 60, 8, 8);
+        let mut c = ChartBuilder::on(&body)
+            .margin(10)
+            .margin_right(24)
+            .x_label_area_size(50)
+            .y_label_area_size(90)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(draw_err("line chart"))?;
+        c.configure_mesh()
+            .x_desc(chart.x_label.clone())
+            .y_desc(chart.y_label.clone())
+            .axis_desc_style(style::text(style::LABEL_PX, style::INK))
+            .label_style(style::text(style::TICK_PX, style::INK))
+            .light_line_style(WHITE)
+            .bold_line_style(style::GRID)
+            .axis_style(style::INK)
+            .draw()
+            .map_err(draw_err("line chart"))?;
+        for ((_, values), tag) in chart.series.iter().zip(&tagged) {
+            // A failed point breaks the line rather than bridging it.
+            let mut run: Vec<(f64, f64)> = Vec::new();
+            for (&x, &v) in chart
+                .xs
+                .iter()
+                .zip(values)
+                .chain(std::iter::once((&f64::NAN, &f64::NAN)))
+            {
+                if v.is_finite() {
+                    run.push((x, v));
+                } else if !run.is_empty() {
+                    c.draw_series(LineSeries::new(run.drain(..), tag.stroke()))
+                        .map_err(draw_err("line chart"))?;
+                }
+            }
+            if chart.xs.len() <= MARKERS_UP_TO {
+                c.draw_series(
+                    chart
+                        .xs
+                        .iter()
+                        .zip(values)
+                        .filter(|(_, v)| v.is_finite())
+                        .map(|(&x, &v)| Circle::new((x, v), 3, tag.fill())),
+                )
+                .map_err(draw_err("line chart"))?;
+            }
+        }
+        let items: Vec<(Swatch, String)> = chart
+            .series
+            .iter()
+            .zip(&tagged)
+            .map(|((label, _), &t)| (Swatch::Line(t), label.clone()))
+            .collect();
+        legend::draw(
+            &root,
+            &items,
+            (32, SIZE_PX.1 as i32 - 34),
+            SIZE_PX.0 as i32 - 24,
+        )?;
+        root.present().map_err(draw_err("line chart"))?;
+    }
+    let svg = svg::finish(&raw, &tags, &chart.title)?;
+    Ok(Figure {
+        name: chart.name.clone(),
+        title: chart.title.clone(),
+        svg,
+        series: tags.labels(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sweep_draws_one_series_per_mode_and_breaks_at_failures() {
+        let xs: Vec<f64> = (0..11).map(|i| 10.0 + 5.0 * f64::from(i)).collect();
+        let series: Vec<(String, Vec<f64>)> = (1..=6)
+            .map(|j| {
+                let v = xs
+                    .iter()
+                    .map(|x| {
+                        if *x == 35.0 {
+                            f64::NAN
+                        } else {
+                            100.0 * f64::from(j) + x
+                        }
+                    })
+                    .collect();
+                (format!("mode {j}"), v)
+            })
+            .collect();
+        let fig = figure(&LineChart {
+            title: "sweep".into(),
+            subtitle: "s".into(),
+            x_label: "base_angle_deg (deg)".into(),
+            y_label: "Natural frequency (Hz)".into(),
+            xs,
+            series,
+            name: "sweep".into(),
+        })
+        .unwrap();
+        assert_eq!(fig.series.len(), 6);
+        // Each mode: two line runs, ten markers, one legend swatch.
+        assert_eq!(fig.svg.matches("data-series=\"mode 3\"").count(), 13);
+        assert!(fig.svg.contains("base_angle_deg (deg)"));
+    }
+}
