@@ -36,13 +36,21 @@
 pub mod analysis;
 pub mod geometry;
 pub mod inertia;
+pub mod kinematics;
 pub mod leg;
+pub mod limits;
 pub mod math;
 pub mod model;
 pub mod modes;
+pub mod pose;
+pub mod requirements;
 pub mod response;
+pub mod spacecraft;
+pub mod state_space;
 pub mod stiffness;
 pub mod system;
+pub mod two_port;
+pub mod workspace;
 
 pub use analysis::Analysis;
 pub use model::{Model, ModelError, Warning};

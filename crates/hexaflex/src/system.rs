@@ -17,6 +17,10 @@
 //!
 //!   with `M_B` the base body's mass matrix at `o`. The system has six rigid-body modes.
 //!
+//! * Free base with flexible appendages (`[[appendages]]`): the modal coordinates of each
+//!   appendage follow, named `<name>_q<j>`, coupled to the base in hybrid coordinates (see
+//!   [`crate::spacecraft`]).
+//!
 //! Forces `f` are the wrenches at `o` on each body (force, moment about `o`), in `{P}` axes.
 
 use nalgebra::DMatrix;
@@ -89,13 +93,28 @@ impl LinearSystem {
             },
             Base::Free(body) => {
                 let m_b = to_dynamic(&body.mass_matrix_at(&model.reference_m));
-                Self {
+                let two_body = Self {
                     mass: block_diagonal(&m_p, &m_b),
                     damping: link(&c),
                     stiffness: link(&k),
                     dofs: names
                         .chain(DOF_NAMES.iter().map(|s| format!("base_{s}")))
                         .collect(),
+                };
+                if model.appendages.is_empty() {
+                    return two_body;
+                }
+                let (mass, damping, stiffness, dofs) = crate::spacecraft::with_appendages(
+                    &two_body,
+                    &model.appendages,
+                    &model.reference_m,
+                    6,
+                );
+                Self {
+                    mass,
+                    damping,
+                    stiffness,
+                    dofs,
                 }
             }
         }

@@ -67,6 +67,9 @@ fn hexapod() -> impl Strategy<Value = Model> {
                     },
                     reference_m: Vec3::from(reference),
                     base: Base::Fixed,
+                    limits: Default::default(),
+                    appendages: Vec::new(),
+                    requirements: Default::default(),
                 }
             },
         )

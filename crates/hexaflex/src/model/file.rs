@@ -21,6 +21,12 @@ pub struct ModelFile {
     /// The body the legs stand on: fixed (default) or free (a spacecraft main body).
     #[serde(default)]
     pub base: BaseTable,
+    /// Flexible appendages (solar arrays, antennas) on a free main body, as cantilevered modal
+    /// data.
+    #[serde(default)]
+    pub appendages: Vec<AppendageTable>,
+    /// Design requirements checked by `hexaflex check`.
+    pub requirements: Option<RequirementsTable>,
 }
 
 /// How the attachment points are given.
@@ -79,6 +85,15 @@ pub struct LegTable {
     pub damping: Option<f64>,
     /// Axial preload `T` at equilibrium (N, tension positive). Default 0.
     pub preload: Option<f64>,
+    /// `[min, max]` change of the leg's length from its home length (m; shortening negative).
+    /// Default: no stroke limit.
+    pub stroke: Option<[f64; 2]>,
+    /// Largest angle between the leg and its home direction at the base joint (deg).
+    /// Default: no limit.
+    pub max_base_joint_angle_deg: Option<f64>,
+    /// Largest angle between the leg and its home direction at the platform joint (deg).
+    /// Default: no limit.
+    pub max_platform_joint_angle_deg: Option<f64>,
     /// Six per-leg overrides of the keys above.
     pub per_leg: Option<Vec<LegTable>>,
 }
@@ -129,4 +144,41 @@ pub struct BaseTable {
     pub inertia: Option<[[f64; 3]; 3]>,
     /// Centre of mass (m, platform frame at equilibrium), free base. Default: the origin.
     pub center_of_mass: Option<[f64; 3]>,
+}
+
+/// One `[[appendages]]` entry: a flexible appendage cantilevered on the main body.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AppendageTable {
+    /// A label (default `appendage<k>`, numbered from 1).
+    pub name: Option<String>,
+    /// Where the appendage is clamped to the main body (m, platform frame at equilibrium).
+    pub attachment_point: [f64; 3],
+    /// Cantilevered natural frequencies (Hz), one per mode.
+    pub frequencies_hz: Vec<f64>,
+    /// Modal damping ratios, one per mode. Default: 0 (undamped).
+    pub damping_ratios: Option<Vec<f64>>,
+    /// The 6xN participation matrix `L` at the attachment point, platform axes: six rows
+    /// (`x, y, z, rx, ry, rz`) of N entries.
+    pub participation: Vec<Vec<f64>>,
+}
+
+/// `[requirements]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RequirementsTable {
+    /// Lowest acceptable first natural frequency of the hexapod on a hard-mounted base (Hz).
+    pub min_first_frequency_hz: Option<f64>,
+    /// Largest acceptable axial leg force under the quasi-static load (N).
+    pub max_leg_force_n: Option<f64>,
+    /// Largest acceptable elastic leg length change under the quasi-static load (m).
+    pub max_leg_deflection_m: Option<f64>,
+    /// Quasi-static acceleration of the base (m/s^2, platform axes). Default: none.
+    pub quasi_static_acceleration: Option<[f64; 3]>,
+    /// Quasi-static external wrench on the platform at the reference point (N, N m).
+    /// Default: none.
+    pub quasi_static_wrench: Option<[f64; 6]>,
+    /// Smallest acceptable distance between a hexapod mode and an appendage mode of the
+    /// free-floating spacecraft (Hz).
+    pub min_mode_separation_hz: Option<f64>,
 }

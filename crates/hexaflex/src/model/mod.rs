@@ -21,6 +21,9 @@ mod validate;
 use crate::geometry::{Geometry, GeometryError, LEG_COUNT};
 use crate::inertia::{InertiaError, RigidBody};
 use crate::leg::LegProperties;
+use crate::limits::LegLimits;
+use crate::requirements::Requirements;
+use crate::spacecraft::Appendage;
 use crate::math::Vec3;
 use crate::stiffness::StiffnessError;
 
@@ -46,6 +49,12 @@ pub struct Model {
     pub reference_m: Vec3,
     /// The body the legs stand on.
     pub base: Base,
+    /// Each leg's stroke and joint angle limits, in leg order (default: none).
+    pub limits: [LegLimits; LEG_COUNT],
+    /// Flexible appendages on a free base (default: none).
+    pub appendages: Vec<Appendage>,
+    /// Design requirements checked by `hexaflex check` (default: none).
+    pub requirements: Requirements,
 }
 
 /// The body the legs stand on.
@@ -114,6 +123,9 @@ pub enum Problem {
     /// The legs do not restrain the platform.
     #[error(transparent)]
     Stiffness(#[from] StiffnessError),
+    /// A value is inconsistent with the rest of the model.
+    #[error("{0}")]
+    Invalid(String),
 }
 
 /// A model-file error: the key, its line when known, and the problem.

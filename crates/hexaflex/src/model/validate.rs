@@ -1,12 +1,18 @@
 //! Validation of a parsed [`ModelFile`] into a typed [`Model`]: required keys per kind,
 //! positivity, geometry, inertia and the stiffness's rank.
 
-use super::file::{BaseKind, BaseTable, GeometryKind, GeometryTable, LegKind, LegTable, ModelFile};
+use super::file::{
+    AppendageTable, BaseKind, BaseTable, GeometryKind, GeometryTable, LegKind, LegTable,
+    ModelFile, RequirementsTable,
+};
 use super::{Base, Model, ModelError, Problem, Warning};
 use crate::geometry::{Geometry, GeometryError, LEG_COUNT, SixThree};
 use crate::inertia::{RigidBody, check_inertia};
 use crate::leg::{AxialStiffness, LegProperties};
-use crate::math::{Mat3, Vec3};
+use crate::limits::LegLimits;
+use crate::math::{Mat3, Vec3, Vec6};
+use crate::requirements::Requirements;
+use crate::spacecraft::Appendage;
 use crate::stiffness::{check_restrains_all_motions, hexapod_stiffness};
 
 /// The name given to a model whose file has no `name`.
@@ -25,6 +31,9 @@ pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelE
     )?;
     let base = validate_base(&file.base, &mut warnings)?;
     let reference_m = Vec3::from(file.reference.point);
+    let limits = validate_limits(&file.legs, &geometry)?;
+    let appendages = validate_appendages(&file.appendages, &base, &reference_m)?;
+    let requirements = validate_requirements(file.requirements.as_ref(), &appendages)?;
     let model = Model {
         name: file
             .name
@@ -35,6 +44,9 @@ pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelE
         platform,
         reference_m,
         base,
+        limits,
+        appendages,
+        requirements,
     };
     let k = hexapod_stiffness(
         &model.geometry,
@@ -280,4 +292,237 @@ fn validate_base(b: &BaseTable, warnings: &mut Vec<Warning>) -> Result<Base, Mod
             .map(Base::Free)
         }
     }
+}
+
+/// Each leg's stroke and joint limits, from its `per_leg` entry or the shared `[legs]` table.
+fn validate_limits(
+    legs: &LegTable,
+    geometry: &Geometry,
+) -> Result<[LegLimits; LEG_COUNT], ModelError> {
+    let mut out = [LegLimits::default(); LEG_COUNT];
+    for (i, lim) in out.iter_mut().enumerate() {
+        let entry = legs.per_leg.as_ref().and_then(|e| e.get(i));
+        let pick = |name: &str, own: Option<f64>, shared: Option<f64>| match own {
+            Some(v) => (format!("legs.per_leg[{i}].{name}"), Some(v)),
+            None => (format!("legs.{name}"), shared),
+        };
+        let (key, stroke) = match entry.and_then(|e| e.stroke) {
+            Some(s) => (format!("legs.per_leg[{i}].stroke"), Some(s)),
+            None => ("legs.stroke".to_string(), legs.stroke),
+        };
+        if let Some([min_m, max_m]) = stroke {
+            let home_m = geometry.legs()[i].length_m;
+            if !(min_m <= 0.0 && max_m >= 0.0 && min_m < max_m) {
+                return Err(ModelError::new(
+                    key,
+                    Problem::Invalid(format!(
+                        "stroke [{min_m}, {max_m}] m must be [min, max] changes of the leg length with min <= 0 <= max and min < max (the home pose is inside)"
+                    )),
+                ));
+            }
+            if min_m <= -home_m {
+                return Err(ModelError::new(
+                    key,
+                    Problem::Invalid(format!(
+                        "stroke minimum {min_m} m would shorten leg {} (home length {home_m:.6} m) to nothing",
+                        i + 1
+                    )),
+                ));
+            }
+            lim.stroke_m = Some((min_m, max_m));
+        }
+        for (name, own, shared, slot) in [
+            (
+                "max_base_joint_angle_deg",
+                entry.and_then(|e| e.max_base_joint_angle_deg),
+                legs.max_base_joint_angle_deg,
+                &mut lim.max_base_joint_angle_rad,
+            ),
+            (
+                "max_platform_joint_angle_deg",
+                entry.and_then(|e| e.max_platform_joint_angle_deg),
+                legs.max_platform_joint_angle_deg,
+                &mut lim.max_platform_joint_angle_rad,
+            ),
+        ] {
+            let (key, value) = pick(name, own, shared);
+            if let Some(deg) = value {
+                if !(deg > 0.0 && deg < 180.0) {
+                    return Err(ModelError::new(
+                        key,
+                        Problem::Invalid(format!(
+                            "joint angle limit {deg} deg must lie strictly between 0 and 180 deg"
+                        )),
+                    ));
+                }
+                *slot = Some(deg.to_radians());
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The `[[appendages]]` entries: modal data checked, shapes consistent, and the main body's
+/// residual mass positive definite.
+fn validate_appendages(
+    tables: &[AppendageTable],
+    base: &Base,
+    reference_m: &Vec3,
+) -> Result<Vec<Appendage>, ModelError> {
+    if tables.is_empty() {
+        return Ok(Vec::new());
+    }
+    let Base::Free(body) = base else {
+        return Err(ModelError::new(
+            "appendages",
+            Problem::NotAllowed(
+                "appendages are carried by a free main body: set base.kind = \"free\"".into(),
+            ),
+        ));
+    };
+    let mut out: Vec<Appendage> = Vec::with_capacity(tables.len());
+    for (k, t) in tables.iter().enumerate() {
+        let key = format!("appendages[{k}]");
+        let name = t.name.clone().unwrap_or_else(|| format!("appendage{}", k + 1));
+        if name.is_empty()
+            || !name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            return Err(ModelError::new(
+                format!("{key}.name"),
+                Problem::Invalid(format!(
+                    "name `{name}` must be non-empty letters, digits, `_` or `-` (it names the appendage's DOFs)"
+                )),
+            ));
+        }
+        if out.iter().any(|a| a.name == name) {
+            return Err(ModelError::new(
+                format!("{key}.name"),
+                Problem::Invalid(format!("name `{name}` is used by another appendage")),
+            ));
+        }
+        let n = t.frequencies_hz.len();
+        if n == 0 {
+            return Err(ModelError::new(
+                format!("{key}.frequencies_hz"),
+                Problem::Invalid("needs at least one mode".into()),
+            ));
+        }
+        for (j, &f) in t.frequencies_hz.iter().enumerate() {
+            if !(f > 0.0) {
+                return Err(ModelError::new(
+                    format!("{key}.frequencies_hz[{j}]"),
+                    Problem::Invalid(format!(
+                        "appendage frequency must be positive (got {f} Hz): a cantilevered appendage has no rigid-body mode"
+                    )),
+                ));
+            }
+        }
+        let damping = t.damping_ratios.clone().unwrap_or_else(|| vec![0.0; n]);
+        if damping.len() != n {
+            return Err(ModelError::new(
+                format!("{key}.damping_ratios"),
+                Problem::Invalid(format!(
+                    "needs one damping ratio per mode: {n} (got {})",
+                    damping.len()
+                )),
+            ));
+        }
+        for (j, &z) in damping.iter().enumerate() {
+            if z < 0.0 {
+                return Err(ModelError::new(
+                    format!("{key}.damping_ratios[{j}]"),
+                    Problem::Negative(z),
+                ));
+            }
+        }
+        let shape_error = |got: String| {
+            ModelError::new(
+                format!("{key}.participation"),
+                Problem::Invalid(format!(
+                    "participation matrix must be 6x{n} (six rows x, y, z, rx, ry, rz of one entry per mode), got {got}"
+                )),
+            )
+        };
+        let p = &t.participation;
+        if p.len() != 6 {
+            return Err(shape_error(format!("{} rows", p.len())));
+        }
+        if let Some((r, row)) = p.iter().enumerate().find(|(_, row)| row.len() != n) {
+            return Err(shape_error(format!("{} entries in row {}", row.len(), r + 1)));
+        }
+        out.push(Appendage {
+            name,
+            attachment_point_m: Vec3::from(t.attachment_point),
+            frequencies_hz: t.frequencies_hz.clone(),
+            damping_ratios: damping,
+            participation: nalgebra::DMatrix::from_fn(6, n, |r, c| p[r][c]),
+        });
+    }
+    // The main body without the appendages' modal masses must keep a positive mass matrix.
+    let mut residual = crate::analysis::to_dynamic(&body.mass_matrix_at(reference_m));
+    for a in &out {
+        let l = a.participation_at(reference_m);
+        residual -= &l * l.transpose();
+    }
+    if residual.cholesky().is_none() {
+        return Err(ModelError::new(
+            "appendages",
+            Problem::Invalid(
+                "the appendages' modal masses exceed the main body's: base.mass and base.inertia must include the appendages (M_B - L L^T must stay positive definite)".into(),
+            ),
+        ));
+    }
+    Ok(out)
+}
+
+fn validate_requirements(
+    table: Option<&RequirementsTable>,
+    appendages: &[Appendage],
+) -> Result<Requirements, ModelError> {
+    let Some(t) = table else {
+        return Ok(Requirements::default());
+    };
+    let pos = |name: &str, v: Option<f64>| -> Result<Option<f64>, ModelError> {
+        match v {
+            Some(x) if !(x > 0.0) => Err(ModelError::new(
+                format!("requirements.{name}"),
+                Problem::NotPositive(x),
+            )),
+            _ => Ok(v),
+        }
+    };
+    let r = Requirements {
+        min_first_frequency_hz: pos("min_first_frequency_hz", t.min_first_frequency_hz)?,
+        max_leg_force_n: pos("max_leg_force_n", t.max_leg_force_n)?,
+        max_leg_deflection_m: pos("max_leg_deflection_m", t.max_leg_deflection_m)?,
+        quasi_static_acceleration_m_per_s2: Vec3::from(
+            t.quasi_static_acceleration.unwrap_or_default(),
+        ),
+        quasi_static_wrench: Vec6::from(t.quasi_static_wrench.unwrap_or_default()),
+        min_mode_separation_hz: pos("min_mode_separation_hz", t.min_mode_separation_hz)?,
+    };
+    for (name, v) in [
+        ("max_leg_force_n", r.max_leg_force_n),
+        ("max_leg_deflection_m", r.max_leg_deflection_m),
+    ] {
+        if v.is_some() && !r.has_load() {
+            return Err(ModelError::new(
+                format!("requirements.{name}"),
+                Problem::Missing(
+                    "a load case: requirements.quasi_static_acceleration or requirements.quasi_static_wrench".into(),
+                ),
+            ));
+        }
+    }
+    if r.min_mode_separation_hz.is_some() && appendages.is_empty() {
+        return Err(ModelError::new(
+            "requirements.min_mode_separation_hz",
+            Problem::NotAllowed(
+                "separates hexapod and appendage modes: needs [[appendages]] on a free base".into(),
+            ),
+        ));
+    }
+    Ok(r)
 }

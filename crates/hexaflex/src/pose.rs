@@ -1,0 +1,159 @@
+//! The hexapod's stiffness, modes and frequencies at any pose of its workspace.
+//!
+//! # What "K at a pose" means
+//!
+//! The hexapod is *commanded* to the pose: each actuated leg is set to the length the pose
+//! needs (inverse kinematics, [`crate::kinematics`]), so the legs' free lengths are the
+//! commanded lengths and the pose is an unstressed equilibrium. Its stiffness is then the core
+//! model's, evaluated on the posed geometry:
+//!
+//! ```text
+//! K(q) = Σᵢ kᵢ(lᵢ) Jᵢ(q)ᵀ Jᵢ(q),     kᵢ(l) = E A / l (beam legs) or k (axial legs)
+//! ```
+//!
+//! with `Jᵢ(q)` the Jacobian rows at the displaced reference point in the displaced platform
+//! frame's axes `{P'}` (see [`crate::kinematics`]). This is the Hessian of the legs' strain
+//! energy `U = Σᵢ ½ kᵢ (lᵢ - lᵢ*)²` (free lengths `lᵢ*` = commanded lengths) at the pose: the
+//! tension terms `kᵢ (lᵢ - lᵢ*) ∇²lᵢ` vanish because every leg is at its free length. (A
+//! passive hexapod pushed away from home, its legs keeping the home free lengths, would be
+//! stressed and add those terms; that is not what a commanded pose is.) The model's preload, as
+//! in the core `K`, adds no geometric stiffness here.
+//!
+//! The mass matrix in `{P'}` axes at the displaced reference point is the home one (the
+//! platform carries its own frame), so the modes at a pose solve `K(q) v = λ M v`.
+//!
+//! At the home pose the posed geometry is the model's, bit for bit, and so is `K`.
+
+use nalgebra::DMatrix;
+
+use crate::analysis::to_dynamic;
+use crate::geometry::{Geometry, LEG_COUNT};
+use crate::kinematics::{KinematicsError, Pose, jacobian, posed_geometry};
+use crate::limits::{JointAngles, LimitViolation, check_limits, joint_angles};
+use crate::math::{Mat6, Vec3};
+use crate::model::Model;
+use crate::modes::{Modes, ModesError};
+use crate::stiffness::{Stiffness, StiffnessError, check_restrains_all_motions, hexapod_stiffness};
+
+/// Why a pose cannot be analysed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PoseError {
+    /// A coordinate of the pose is NaN or infinite.
+    #[error("pose coordinates must be finite numbers")]
+    NotFinite,
+    /// The legs cannot reach the pose.
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+    /// The pose is outside the stroke or joint limits.
+    #[error("pose is unreachable: {0}")]
+    Limit(#[from] LimitViolation),
+    /// The legs do not restrain the platform at the pose.
+    #[error("singular configuration at this pose: {0}")]
+    Singular(#[from] StiffnessError),
+    /// The eigenproblem failed.
+    #[error(transparent)]
+    Modes(#[from] ModesError),
+}
+
+/// A hexapod at a commanded pose: legs, stiffness and modes (see the module doc).
+#[derive(Debug, Clone)]
+pub struct PoseAnalysis {
+    /// The pose.
+    pub pose: Pose,
+    /// The legs in the displaced platform frame `{P'}`.
+    pub geometry: Geometry,
+    /// Commanded leg lengths (m).
+    pub leg_lengths_m: [f64; LEG_COUNT],
+    /// Their change from the home lengths (m).
+    pub leg_length_changes_m: [f64; LEG_COUNT],
+    /// Each leg's axial stiffness at its commanded length (N/m).
+    pub axial_stiffness_n_per_m: [f64; LEG_COUNT],
+    /// The joint angles.
+    pub joint_angles: JointAngles,
+    /// The leg Jacobian (rows `Jᵢ`) at the displaced reference point, `{P'}` axes.
+    pub jacobian: Mat6,
+    /// `K(q)` at the displaced reference point in `{P'}` axes; its `reference_m` is the
+    /// reference point's coordinates in `{P'}` (the same numbers as at home).
+    pub stiffness: Stiffness,
+    /// The modes of `(K(q), M)`.
+    pub modes: Modes,
+}
+
+impl PoseAnalysis {
+    /// The model commanded to `pose`: kinematics, limits, stiffness, modes.
+    pub fn try_new(model: &Model, pose: &Pose) -> Result<Self, PoseError> {
+        if !(pose.translation_m.iter().all(|v| v.is_finite())
+            && pose.rotation.coords.iter().all(|v| v.is_finite()))
+        {
+            return Err(PoseError::NotFinite);
+        }
+        let reference = model.reference_m;
+        let geometry = posed_geometry(&model.geometry, &reference, pose)?;
+        let angles = joint_angles(&model.geometry, &geometry, &pose.rotation_matrix());
+        check_limits(&model.limits, &model.geometry, &geometry, &angles)?;
+        let legs = geometry.legs();
+        let leg_lengths_m = legs.map(|l| l.length_m);
+        let home = model.geometry.legs();
+        let leg_length_changes_m = std::array::from_fn(|i| leg_lengths_m[i] - home[i].length_m);
+        let axial_stiffness_n_per_m =
+            std::array::from_fn(|i| model.legs[i].axial.stiffness_n_per_m(leg_lengths_m[i]));
+        let stiffness = hexapod_stiffness(&geometry, &axial_stiffness_n_per_m, &reference);
+        check_restrains_all_motions(&stiffness.matrix, geometry.length_scale_m(&reference))?;
+        let modes = Modes::try_new(
+            &to_dynamic(&stiffness.matrix),
+            &to_dynamic(&model.mass_matrix()),
+        )?;
+        Ok(Self {
+            pose: *pose,
+            jacobian: jacobian(&geometry, &reference),
+            geometry,
+            leg_lengths_m,
+            leg_length_changes_m,
+            axial_stiffness_n_per_m,
+            joint_angles: angles,
+            stiffness,
+            modes,
+        })
+    }
+
+    /// The displaced reference point `o + t` (m, `{P}` at equilibrium).
+    pub fn displaced_reference_m(&self, model: &Model) -> Vec3 {
+        model.reference_m + self.pose.translation_m
+    }
+
+    /// `K(q)` as a dynamically sized matrix.
+    pub fn stiffness_dynamic(&self) -> DMatrix<f64> {
+        to_dynamic(&self.stiffness.matrix)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_home_pose_is_the_core_model_bit_for_bit() {
+        let model = Model::athena();
+        let a = PoseAnalysis::try_new(&model, &Pose::home()).unwrap();
+        assert_eq!(a.stiffness, model.stiffness());
+        assert_eq!(a.leg_length_changes_m, [0.0; 6]);
+    }
+
+    #[test]
+    fn a_longer_leg_is_softer() {
+        // Rising along z lengthens every leg: k = EA/l drops and the legs turn towards z.
+        let model = Model::athena();
+        let up = PoseAnalysis::try_new(
+            &model,
+            &Pose::new(Vec3::new(0.0, 0.0, 0.02), Vec3::zeros()),
+        )
+        .unwrap();
+        for (k, k0) in up
+            .axial_stiffness_n_per_m
+            .iter()
+            .zip(model.axial_stiffnesses_n_per_m())
+        {
+            assert!(*k < k0);
+        }
+    }
+}

@@ -1,0 +1,356 @@
+//! State-space models for control design: `(A, B, C, D)` of a model's linear system with named
+//! inputs and outputs.
+//!
+//! # Model
+//!
+//! From `M ẍ + C ẋ + K x = F u` ([`crate::system::LinearSystem`]: the fixed-base hexapod, the
+//! free base, or the free-floating spacecraft with appendages) and the outputs
+//! `y = Cx x + Cv ẋ`, with the states ordered `s = [x; ẋ]`:
+//!
+//! ```text
+//! A = [    0        I    ]     B = [   0    ]     C = [Cx  Cv]     D = 0
+//!     [ -M⁻¹K   -M⁻¹C    ]         [ M⁻¹ F  ]
+//! ```
+//!
+//! `M⁻¹` is applied through the Cholesky factor of `M`. Every DOF is a twist component at the
+//! reference point `o` in `{P}` axes (platform, then base), or an appendage's modal
+//! coordinate.
+//!
+//! # Inputs (columns of `F`)
+//!
+//! * `fx, fy, fz, tx, ty, tz`: a wrench on the platform at `o` (N, N m);
+//! * `base_fx`, ..., `base_tz`: a wrench on the main body at `o` (free base only);
+//! * `leg1`, ..., `leg6`: an actuator force along leg `i` (N, positive extending the leg,
+//!   pushing the platform away from the base). It enters as `Jᵢᵀ f` on the platform and
+//!   `-Jᵢᵀ f` on the base, `Jᵢ = [uᵢᵀ, (rᵢ × uᵢ)ᵀ]` at `o` ([`crate::leg::jacobian_row`]).
+//!
+//! # Outputs (rows of `Cx`, `Cv`)
+//!
+//! * a DOF name (`x`, ..., `rz`, `base_x`, ..., `<appendage>_q<j>`): its displacement;
+//! * `<dof>_dot`: its velocity;
+//! * `leg1`, ..., `leg6`: the leg's length change `Jᵢ (x_P - x_B)` (m), `leg<i>_dot` its rate.
+//!
+//! # Frequency response
+//!
+//! `H(jω) = C (jω I - A)⁻¹ B + D`, by LU decomposition with partial pivoting (Golub and Van
+//! Loan, §3.4) of the complex matrix.
+
+use nalgebra::{Complex, DMatrix};
+
+use crate::geometry::LEG_COUNT;
+use crate::leg::jacobian_row;
+use crate::math::Vec3;
+use crate::model::{Base, Model};
+use crate::stiffness::DOF_NAMES;
+use crate::system::LinearSystem;
+
+/// The names of the platform wrench inputs, in DOF order.
+pub const WRENCH_INPUTS: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
+
+/// Why a state-space model cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StateSpaceError {
+    /// An input name is not one this model has.
+    #[error("unknown input `{name}` (this model's inputs: {known})")]
+    UnknownInput {
+        /// The name given.
+        name: String,
+        /// The names this model accepts.
+        known: String,
+    },
+    /// An output name is not one this model has.
+    #[error("unknown output `{name}` (this model's outputs: {known})")]
+    UnknownOutput {
+        /// The name given.
+        name: String,
+        /// The names this model accepts.
+        known: String,
+    },
+    /// A main-body input or output on a model whose base is fixed.
+    #[error("{kind} `{name}` belongs to the main body, but the base is fixed (base.kind = \"fixed\")")]
+    FixedBase {
+        /// `input` or `output`.
+        kind: &'static str,
+        /// The name.
+        name: String,
+    },
+    /// A name is listed twice.
+    #[error("{kind} `{name}` is listed twice")]
+    Duplicate {
+        /// `input` or `output`.
+        kind: &'static str,
+        /// The name.
+        name: String,
+    },
+    /// No input or no output.
+    #[error("at least one {0} is needed")]
+    Empty(&'static str),
+    /// The mass matrix has no Cholesky factor.
+    #[error("mass matrix is not positive definite")]
+    MassNotPositiveDefinite,
+}
+
+/// A continuous-time state-space model with named states, inputs and outputs (SI units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateSpace {
+    /// `A` (n x n), n = 2 x DOFs.
+    pub a: DMatrix<f64>,
+    /// `B` (n x inputs).
+    pub b: DMatrix<f64>,
+    /// `C` (outputs x n).
+    pub c: DMatrix<f64>,
+    /// `D` (outputs x inputs), zero.
+    pub d: DMatrix<f64>,
+    /// State names: the DOFs, then `<dof>_dot`.
+    pub states: Vec<String>,
+    /// Input names.
+    pub inputs: Vec<String>,
+    /// Output names.
+    pub outputs: Vec<String>,
+    /// The unit of each state.
+    pub state_units: Vec<&'static str>,
+    /// The unit of each input.
+    pub input_units: Vec<&'static str>,
+    /// The unit of each output.
+    pub output_units: Vec<&'static str>,
+    /// The reference point `o` where the twists and wrenches are taken (m, `{P}`).
+    pub reference_m: Vec3,
+}
+
+/// The unit of a DOF's displacement and of its rate.
+fn dof_units(name: &str) -> (&'static str, &'static str) {
+    let base = name.strip_prefix("base_").unwrap_or(name);
+    match base {
+        "x" | "y" | "z" => ("m", "m/s"),
+        "rx" | "ry" | "rz" => ("rad", "rad/s"),
+        _ => ("kg^0.5 m", "kg^0.5 m/s"),
+    }
+}
+
+/// The inputs a model offers, in order.
+pub fn input_names(model: &Model) -> Vec<String> {
+    let mut out: Vec<String> = WRENCH_INPUTS.iter().map(|s| s.to_string()).collect();
+    if matches!(model.base, Base::Free(_)) {
+        out.extend(WRENCH_INPUTS.iter().map(|s| format!("base_{s}")));
+    }
+    out.extend((1..=LEG_COUNT).map(|i| format!("leg{i}")));
+    out
+}
+
+/// The outputs a model offers, in order.
+pub fn output_names(model: &Model) -> Vec<String> {
+    let dofs = LinearSystem::of_model(model).dofs().to_vec();
+    let legs: Vec<String> = (1..=LEG_COUNT).map(|i| format!("leg{i}")).collect();
+    let mut out = dofs.clone();
+    out.extend(legs.iter().cloned());
+    out.extend(dofs.iter().map(|d| format!("{d}_dot")));
+    out.extend(legs.iter().map(|l| format!("{l}_dot")));
+    out
+}
+
+impl StateSpace {
+    /// The state-space model of a model's linear system with the named inputs and outputs.
+    pub fn try_new(
+        model: &Model,
+        inputs: &[String],
+        outputs: &[String],
+    ) -> Result<Self, StateSpaceError> {
+        let sys = LinearSystem::of_model(model);
+        let n = sys.len();
+        let free = matches!(model.base, Base::Free(_));
+        let jac: Vec<[f64; 6]> = model
+            .geometry
+            .legs()
+            .iter()
+            .map(|l| jacobian_row(l, &model.reference_m).into())
+            .collect();
+        check_names("input", inputs)?;
+        check_names("output", outputs)?;
+        // F: one column per input.
+        let mut f = DMatrix::zeros(n, inputs.len());
+        let mut input_units = Vec::with_capacity(inputs.len());
+        for (col, name) in inputs.iter().enumerate() {
+            let unknown = || StateSpaceError::UnknownInput {
+                name: name.clone(),
+                known: input_names(model).join(", "),
+            };
+            if let Some(leg) = leg_index(name) {
+                for k in 0..6 {
+                    f[(k, col)] = jac[leg][k];
+                    if free {
+                        f[(6 + k, col)] = -jac[leg][k];
+                    }
+                }
+                input_units.push("N");
+            } else {
+                let (offset, axis) = match name.strip_prefix("base_") {
+                    Some(rest) if free => (6, rest),
+                    Some(_) => {
+                        return Err(StateSpaceError::FixedBase {
+                            kind: "input",
+                            name: name.clone(),
+                        });
+                    }
+                    None => (0, name.as_str()),
+                };
+                let k = WRENCH_INPUTS
+                    .iter()
+                    .position(|w| *w == axis)
+                    .ok_or_else(unknown)?;
+                f[(offset + k, col)] = 1.0;
+                input_units.push(if k < 3 { "N" } else { "N m" });
+            }
+        }
+        // Cx, Cv: one row per output.
+        let mut cx = DMatrix::zeros(outputs.len(), n);
+        let mut cv = DMatrix::zeros(outputs.len(), n);
+        let mut output_units = Vec::with_capacity(outputs.len());
+        for (row, name) in outputs.iter().enumerate() {
+            let (stem, rate) = match name.strip_suffix("_dot") {
+                Some(stem) => (stem, true),
+                None => (name.as_str(), false),
+            };
+            let target = if rate { &mut cv } else { &mut cx };
+            if let Some(leg) = leg_index(stem) {
+                for k in 0..6 {
+                    target[(row, k)] = jac[leg][k];
+                    if free {
+                        target[(row, 6 + k)] = -jac[leg][k];
+                    }
+                }
+                output_units.push(if rate { "m/s" } else { "m" });
+            } else if let Some(k) = sys.dof_index(stem) {
+                target[(row, k)] = 1.0;
+                let (u, du) = dof_units(stem);
+                output_units.push(if rate { du } else { u });
+            } else if !free && stem.starts_with("base_") {
+                return Err(StateSpaceError::FixedBase {
+                    kind: "output",
+                    name: name.clone(),
+                });
+            } else {
+                return Err(StateSpaceError::UnknownOutput {
+                    name: name.clone(),
+                    known: output_names(model).join(", "),
+                });
+            }
+        }
+        let m = (sys.mass() + sys.mass().transpose()) * 0.5;
+        let chol = m
+            .cholesky()
+            .ok_or(StateSpaceError::MassNotPositiveDefinite)?;
+        let minv_k = chol.solve(sys.stiffness());
+        let minv_c = chol.solve(sys.damping());
+        let minv_f = chol.solve(&f);
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        a.view_mut((0, n), (n, n)).fill_with_identity();
+        a.view_mut((n, 0), (n, n)).copy_from(&(-minv_k));
+        a.view_mut((n, n), (n, n)).copy_from(&(-minv_c));
+        let mut b = DMatrix::zeros(2 * n, inputs.len());
+        b.view_mut((n, 0), (n, inputs.len())).copy_from(&minv_f);
+        let mut c = DMatrix::zeros(outputs.len(), 2 * n);
+        c.view_mut((0, 0), (outputs.len(), n)).copy_from(&cx);
+        c.view_mut((0, n), (outputs.len(), n)).copy_from(&cv);
+        let dofs = sys.dofs();
+        let states = dofs
+            .iter()
+            .cloned()
+            .chain(dofs.iter().map(|d| format!("{d}_dot")))
+            .collect();
+        let state_units = dofs
+            .iter()
+            .map(|d| dof_units(d).0)
+            .chain(dofs.iter().map(|d| dof_units(d).1))
+            .collect();
+        Ok(Self {
+            a,
+            b,
+            c,
+            d: DMatrix::zeros(outputs.len(), inputs.len()),
+            states,
+            inputs: inputs.to_vec(),
+            outputs: outputs.to_vec(),
+            state_units,
+            input_units,
+            output_units,
+            reference_m: model.reference_m,
+        })
+    }
+
+    /// `H(jω) = C (jω I - A)⁻¹ B + D` at the angular frequency `omega` (rad/s), or `None` when
+    /// `jω` is an eigenvalue of `A` (an undamped resonance, or `ω = 0` with rigid-body modes).
+    pub fn frequency_response(&self, omega: f64) -> Option<DMatrix<Complex<f64>>> {
+        let n = self.a.nrows();
+        let s = Complex::new(0.0, omega);
+        let lhs = DMatrix::from_fn(n, n, |i, j| {
+            let diag = if i == j { s } else { Complex::new(0.0, 0.0) };
+            diag - Complex::new(self.a[(i, j)], 0.0)
+        });
+        let rhs = self.b.map(|v| Complex::new(v, 0.0));
+        let x = lhs.lu().solve(&rhs)?;
+        let c = self.c.map(|v| Complex::new(v, 0.0));
+        let d = self.d.map(|v| Complex::new(v, 0.0));
+        Some(c * x + d)
+    }
+}
+
+/// `leg<i>` with `1 ≤ i ≤ 6`, as the index `i - 1`.
+fn leg_index(name: &str) -> Option<usize> {
+    let i: usize = name.strip_prefix("leg")?.parse().ok()?;
+    (1..=LEG_COUNT).contains(&i).then(|| i - 1)
+}
+
+fn check_names(kind: &'static str, names: &[String]) -> Result<(), StateSpaceError> {
+    if names.is_empty() {
+        return Err(StateSpaceError::Empty(kind));
+    }
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            return Err(StateSpaceError::Duplicate {
+                kind,
+                name: n.clone(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The DOF names of the fixed-base system, for documentation and defaults.
+pub fn platform_dofs() -> Vec<String> {
+    DOF_NAMES.iter().map(|s| s.to_string()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_static_force_gives_the_static_deflection() {
+        // At ω → 0 the fixed-base response is K⁻¹.
+        let model = Model::athena();
+        let ss = StateSpace::try_new(&model, &platform_dofs_inputs(), &platform_dofs()).unwrap();
+        let h = ss.frequency_response(1e-6).unwrap();
+        let kinv = model.stiffness().matrix.try_inverse().unwrap();
+        for i in 0..6 {
+            for j in 0..6 {
+                let rel = (h[(i, j)].re - kinv[(i, j)]).abs() / kinv.amax();
+                assert!(rel < 1e-9, "{i} {j}: {rel}");
+            }
+        }
+    }
+
+    fn platform_dofs_inputs() -> Vec<String> {
+        WRENCH_INPUTS.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn unknown_names_are_errors() {
+        let model = Model::athena();
+        let e = StateSpace::try_new(&model, &["fq".into()], &["x".into()]).unwrap_err();
+        assert!(e.to_string().starts_with("unknown input `fq`"), "{e}");
+        let e = StateSpace::try_new(&model, &["base_fx".into()], &["x".into()]).unwrap_err();
+        assert!(matches!(e, StateSpaceError::FixedBase { .. }));
+        let e = StateSpace::try_new(&model, &["fx".into()], &["leg7".into()]).unwrap_err();
+        assert!(matches!(e, StateSpaceError::UnknownOutput { .. }));
+    }
+}
