@@ -5,7 +5,10 @@
 
 mod cmd;
 mod load;
+mod npy;
+mod output;
 mod table;
+mod values;
 
 use std::process::ExitCode;
 
@@ -23,12 +26,30 @@ struct Cli {
 enum Command {
     /// Derived geometry, stiffness K, mass matrix M, modes and the Table A2 oscillations.
     Analyze(cmd::analyze::Args),
+    /// The hexapod commanded to a pose: leg lengths, joint angles, stiffness and frequencies.
+    Pose(cmd::pose::Args),
+    /// Forward kinematics: the platform pose of six leg lengths (Newton's method).
+    Forward(cmd::forward::Args),
+    /// Frequencies over a grid of poses, the lowest, and a search for the worst-case pose.
+    Workspace(cmd::workspace::Args),
+    /// The free-floating spacecraft's coupled modes and which subsystems interact.
+    Spacecraft(cmd::spacecraft::Args),
+    /// State-space model (A, B, C, D) or two-port stiffness for control design and multibody tools.
+    Export(cmd::export::Args),
+    /// Checks the model's [requirements]; exits non-zero when one fails.
+    Check(cmd::check::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Analyze(args) => cmd::analyze::run(&args),
+        Command::Pose(args) => cmd::pose::run(&args),
+        Command::Forward(args) => cmd::forward::run(&args),
+        Command::Workspace(args) => cmd::workspace::run(&args),
+        Command::Spacecraft(args) => cmd::spacecraft::run(&args),
+        Command::Export(args) => cmd::export::run(&args),
+        Command::Check(args) => cmd::check::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

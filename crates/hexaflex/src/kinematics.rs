@@ -59,8 +59,8 @@ use crate::math::{Mat3, Mat6, Vec3, Vec6};
 /// steps far from home, and bounds the time spent on lengths no pose reaches.
 pub const FORWARD_MAX_ITERATIONS: usize = 50;
 
-/// Default residual tolerance of forward kinematics, relative to the longest leg: 1e-14 is
-/// about 50 rounding units of a leg length, so the pose it gives is within about 1e-14 m and
+/// Default residual tolerance of forward kinematics, relative to the larger of the longest leg
+/// and the mechanism's size: 1e-14 is about 50 rounding units of a coordinate, so the pose it gives is within about 1e-14 m and
 /// 1e-14 rad of the exact one (the leg lengths' own round-off is a few units).
 pub const FORWARD_TOLERANCE_REL: f64 = 1e-14;
 
@@ -76,7 +76,7 @@ const MAX_HALVINGS: usize = 30;
 pub enum KinematicsError {
     /// The pose puts a leg's two ends on top of each other.
     #[error("pose is unreachable: {0}")]
-    Degenerate(#[from] GeometryError),
+    Degenerate(GeometryError),
     /// The Jacobian is singular: a singular configuration.
     #[error(
         "singular configuration: the leg Jacobian's reciprocal condition number is {rcond:.3e} (below {SINGULAR_RCOND:e})"
@@ -100,6 +100,12 @@ pub enum KinematicsError {
         /// Whether it stopped because no step reduced the residual.
         stalled: bool,
     },
+}
+
+impl From<GeometryError> for KinematicsError {
+    fn from(e: GeometryError) -> Self {
+        Self::Degenerate(e)
+    }
 }
 
 /// A platform pose: the reference point's displacement and a rotation about it.
@@ -257,7 +263,8 @@ pub struct ForwardOptions {
     pub start: Pose,
     /// Iteration cap.
     pub max_iterations: usize,
-    /// Residual tolerance relative to the longest target length.
+    /// Residual tolerance relative to the larger of the longest target length and the
+    /// mechanism's size ([`Geometry::length_scale_m`]).
     pub tolerance_rel: f64,
 }
 
@@ -289,9 +296,13 @@ pub fn forward(
     lengths_m: &[f64; LEG_COUNT],
     options: &ForwardOptions,
 ) -> Result<ForwardSolution, KinematicsError> {
-    let scale = lengths_m.iter().fold(0.0_f64, |a, l| a.max(l.abs()));
-    let tolerance_m = options.tolerance_rel * scale;
+    // Lengths are differences of coordinates: their round-off scales with the larger of the
+    // legs and the mechanism.
     let length_scale = home.length_scale_m(reference_m);
+    let scale = lengths_m
+        .iter()
+        .fold(length_scale, |a, l| a.max(l.abs()));
+    let tolerance_m = options.tolerance_rel * scale;
     let residual = |pose: &Pose| -> Result<(Geometry, Vec6, f64), KinematicsError> {
         let g = posed_geometry(home, reference_m, pose)?;
         let r = Vec6::from_fn(|i, _| g.legs()[i].length_m - lengths_m[i]);

@@ -46,13 +46,27 @@ pub enum PoseError {
     Kinematics(#[from] KinematicsError),
     /// The pose is outside the stroke or joint limits.
     #[error("pose is unreachable: {0}")]
-    Limit(#[from] LimitViolation),
+    Limit(LimitViolation),
     /// The legs do not restrain the platform at the pose.
     #[error("singular configuration at this pose: {0}")]
-    Singular(#[from] StiffnessError),
+    Singular(StiffnessError),
     /// The eigenproblem failed.
     #[error(transparent)]
     Modes(#[from] ModesError),
+}
+
+// Manual conversions: the messages above already include the inner error, so it is not also
+// given as the error's source (which would print it twice in a chain).
+impl From<LimitViolation> for PoseError {
+    fn from(e: LimitViolation) -> Self {
+        Self::Limit(e)
+    }
+}
+
+impl From<StiffnessError> for PoseError {
+    fn from(e: StiffnessError) -> Self {
+        Self::Singular(e)
+    }
 }
 
 /// A hexapod at a commanded pose: legs, stiffness and modes (see the module doc).

@@ -1,3 +1,9 @@
 //! One module per subcommand.
 
 pub mod analyze;
+pub mod check;
+pub mod export;
+pub mod forward;
+pub mod pose;
+pub mod spacecraft;
+pub mod workspace;

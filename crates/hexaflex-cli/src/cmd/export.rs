@@ -1,0 +1,306 @@
+//! `hexaflex export`: the state-space model `(A, B, C, D)` of a model's linear system with
+//! named inputs and outputs, or the hexapod's 12x12 two-port stiffness, as JSON, NumPy `.npy`
+//! files, CSV files, a MATLAB script or a Python script. Files are written atomically.
+
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::{Args as ClapArgs, ValueEnum};
+use hexaflex::Model;
+use hexaflex::math::Vec3;
+use hexaflex::state_space::{StateSpace, WRENCH_INPUTS, platform_dofs};
+use hexaflex::two_port::{TwoPortStiffness, base_centroid_m};
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+use crate::load::{Loaded, load};
+use crate::npy;
+use crate::output::{emit, write_atomically};
+use crate::values::{Names, names, vec3};
+
+/// Export formats.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// One JSON object (stdout, or `--out FILE`).
+    Json,
+    /// One `.npy` file per matrix and `system.json`, in the directory `--out DIR`.
+    Npy,
+    /// One `.csv` file per matrix (with row and column names) and `system.json`, in `--out DIR`.
+    Csv,
+    /// A MATLAB script that rebuilds the model with `ss(A, B, C, D)`.
+    Matlab,
+    /// A Python script that rebuilds the model with python-control's `StateSpace`.
+    Python,
+}
+
+/// Arguments of `hexaflex export`.
+#[derive(ClapArgs)]
+pub struct Args {
+    /// Model file (TOML). Without one, the paper's built-in case study.
+    pub model: Option<PathBuf>,
+    /// Inputs, comma-separated: fx,fy,fz,tx,ty,tz (platform wrench), base_fx..base_tz (main
+    /// body, free base), leg1..leg6 (leg forces). Default: the platform wrench.
+    #[arg(long, value_parser = names)]
+    pub inputs: Option<Names>,
+    /// Outputs, comma-separated: DOF names (x..rz, base_x..base_rz, <appendage>_q<j>), leg1..leg6
+    /// (leg length changes), each with `_dot` for its rate. Default: the platform DOFs.
+    #[arg(long, value_parser = names)]
+    pub outputs: Option<Names>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Json)]
+    pub format: Format,
+    /// Output file (json, matlab, python; default stdout) or directory (npy, csv; required).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Export the hexapod's 12x12 two-port stiffness instead of a state-space model.
+    #[arg(long)]
+    pub two_port: bool,
+    /// The two-port's base reference point `X,Y,Z` (m, platform frame). Default: the centroid
+    /// of the base attachment points.
+    #[arg(long, value_parser = vec3, allow_hyphen_values = true, requires = "two_port")]
+    pub base_point: Option<[f64; 3]>,
+    /// Print no warnings.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// A set of named matrices with their metadata, ready for any format.
+struct Export {
+    /// `(name, matrix, row names, column names)`.
+    matrices: Vec<(&'static str, DMatrix<f64>, Vec<String>, Vec<String>)>,
+    /// The metadata as JSON (without the matrices).
+    meta: serde_json::Map<String, serde_json::Value>,
+    /// Python / MATLAB code that builds the final object from the matrices.
+    python_tail: String,
+    matlab_tail: String,
+}
+
+#[derive(Serialize)]
+struct Units {
+    states: Vec<&'static str>,
+    inputs: Vec<&'static str>,
+    outputs: Vec<&'static str>,
+    time: &'static str,
+}
+
+/// Runs the subcommand.
+pub fn run(args: &Args) -> Result<()> {
+    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let export = if args.two_port {
+        if args.inputs.is_some() || args.outputs.is_some() {
+            bail!("--inputs and --outputs do not apply to --two-port");
+        }
+        let base = args
+            .base_point
+            .map_or_else(|| base_centroid_m(&loaded.model.geometry), Vec3::from);
+        two_port(&loaded, &base)?
+    } else {
+        let inputs = args.inputs.clone().map_or_else(
+            || WRENCH_INPUTS.iter().map(|s| s.to_string()).collect(),
+            |n| n.0,
+        );
+        let outputs = args.outputs.clone().map_or_else(platform_dofs, |n| n.0);
+        let ss = StateSpace::try_new(&loaded.model, &inputs, &outputs)?;
+        state_space(&loaded, &ss)?
+    };
+    match args.format {
+        Format::Json => emit(args.out.as_deref(), &(json(&export)? + "\n")),
+        Format::Matlab => emit(args.out.as_deref(), &matlab(&export)),
+        Format::Python => emit(args.out.as_deref(), &python(&export)),
+        Format::Npy | Format::Csv => {
+            let Some(dir) = args.out.as_deref() else {
+                bail!("--format npy and csv write one file per matrix: give --out DIR");
+            };
+            directory(dir, &export, args.format == Format::Npy)
+        }
+    }
+}
+
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+fn state_space(loaded: &Loaded, ss: &StateSpace) -> Result<Export> {
+    let model: &Model = &loaded.model;
+    let mut meta = serde_json::Map::new();
+    meta.insert("name".into(), model.name.clone().into());
+    meta.insert("source".into(), loaded.origin().into());
+    meta.insert("kind".into(), "state-space".into());
+    meta.insert("states".into(), serde_json::to_value(&ss.states)?);
+    meta.insert("inputs".into(), serde_json::to_value(&ss.inputs)?);
+    meta.insert("outputs".into(), serde_json::to_value(&ss.outputs)?);
+    meta.insert(
+        "units".into(),
+        serde_json::to_value(Units {
+            states: ss.state_units.clone(),
+            inputs: ss.input_units.clone(),
+            outputs: ss.output_units.clone(),
+            time: "s",
+        })?,
+    );
+    meta.insert(
+        "reference_point".into(),
+        serde_json::to_value(<[f64; 3]>::from(ss.reference_m))?,
+    );
+    meta.insert(
+        "frame".into(),
+        "twists and wrenches at the reference point, platform frame at equilibrium; states [x; dx/dt]; leg inputs are forces along the leg (positive extending), leg outputs length changes".into(),
+    );
+    let s = &ss.states;
+    let names = |v: &[String]| v.to_vec();
+    Ok(Export {
+        matrices: vec![
+            ("A", ss.a.clone(), names(s), names(s)),
+            ("B", ss.b.clone(), names(s), names(&ss.inputs)),
+            ("C", ss.c.clone(), names(&ss.outputs), names(s)),
+            ("D", ss.d.clone(), names(&ss.outputs), names(&ss.inputs)),
+        ],
+        meta,
+        python_tail: "sys = control.StateSpace(A, B, C, D, states=states, inputs=inputs, outputs=outputs)\n".into(),
+        matlab_tail: "sys = ss(A, B, C, D);\nsys.StateName = states;\nsys.InputName = inputs;\nsys.OutputName = outputs;\n".into(),
+    })
+}
+
+fn two_port(loaded: &Loaded, base: &Vec3) -> Result<Export> {
+    let t = TwoPortStiffness::new(&loaded.model, base);
+    let mut meta = serde_json::Map::new();
+    meta.insert("name".into(), loaded.model.name.clone().into());
+    meta.insert("source".into(), loaded.origin().into());
+    meta.insert("kind".into(), "two-port stiffness".into());
+    meta.insert("dofs".into(), serde_json::to_value(&t.dofs)?);
+    meta.insert(
+        "platform_reference_point".into(),
+        serde_json::to_value(<[f64; 3]>::from(t.platform_reference_m))?,
+    );
+    meta.insert(
+        "base_reference_point".into(),
+        serde_json::to_value(<[f64; 3]>::from(t.base_reference_m))?,
+    );
+    meta.insert(
+        "units".into(),
+        "N/m, N/rad, N m/m, N m/rad by block; DOFs [x_P; x_B]: platform twist at its reference point, base twist at its own, both in platform axes at equilibrium".into(),
+    );
+    let d = t.dofs.clone();
+    Ok(Export {
+        matrices: vec![("K", t.matrix, d.clone(), d)],
+        meta,
+        python_tail: String::new(),
+        matlab_tail: String::new(),
+    })
+}
+
+fn json(e: &Export) -> Result<String> {
+    let mut out = e.meta.clone();
+    for (name, m, _, _) in &e.matrices {
+        let key = if *name == "K" { "stiffness" } else { name };
+        out.insert(key.to_string(), serde_json::to_value(rows(m))?);
+    }
+    Ok(serde_json::to_string_pretty(&out)?)
+}
+
+/// A number that MATLAB, Python and CSV readers all parse back to the same `f64`.
+fn num(x: f64) -> String {
+    format!("{x:e}")
+}
+
+fn quoted(v: &[String], q: char) -> String {
+    v.iter()
+        .map(|s| format!("{q}{s}{q}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn python(e: &Export) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "r\"\"\"{} exported by hexaflex {}.\n\n{}\n\"\"\"\nimport numpy as np",
+        e.meta["kind"].as_str().unwrap_or(""),
+        env!("CARGO_PKG_VERSION"),
+        serde_json::to_string_pretty(&e.meta).unwrap_or_default()
+    );
+    if !e.python_tail.is_empty() {
+        o.push_str("import control\n");
+    }
+    o.push('\n');
+    for (name, m, r, c) in &e.matrices {
+        let _ = writeln!(o, "{name} = np.array([");
+        for row in m.row_iter() {
+            let v: Vec<String> = row.iter().map(|x| num(*x)).collect();
+            let _ = writeln!(o, "    [{}],", v.join(", "));
+        }
+        let _ = writeln!(o, "]).reshape({}, {})", m.nrows(), m.ncols());
+        if *name == "K" {
+            let _ = writeln!(o, "dofs = [{}]", quoted(r, '"'));
+        } else if *name == "A" {
+            let _ = writeln!(o, "states = [{}]", quoted(r, '"'));
+        } else if *name == "B" {
+            let _ = writeln!(o, "inputs = [{}]", quoted(c, '"'));
+        } else if *name == "C" {
+            let _ = writeln!(o, "outputs = [{}]", quoted(r, '"'));
+        }
+        o.push('\n');
+    }
+    o.push_str(&e.python_tail);
+    o
+}
+
+fn matlab(e: &Export) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "% {} exported by hexaflex {}.",
+        e.meta["kind"].as_str().unwrap_or(""),
+        env!("CARGO_PKG_VERSION")
+    );
+    for line in serde_json::to_string_pretty(&e.meta)
+        .unwrap_or_default()
+        .lines()
+    {
+        let _ = writeln!(o, "% {line}");
+    }
+    for (name, m, r, c) in &e.matrices {
+        let _ = writeln!(o, "{name} = zeros({}, {});", m.nrows(), m.ncols());
+        if m.nrows() > 0 && m.ncols() > 0 {
+            let _ = writeln!(o, "{name} = [");
+            for row in m.row_iter() {
+                let v: Vec<String> = row.iter().map(|x| num(*x)).collect();
+                let _ = writeln!(o, "  {}", v.join(" "));
+            }
+            let _ = writeln!(o, "];");
+        }
+        if *name == "K" {
+            let _ = writeln!(o, "dofs = {{{}}};", quoted(r, '\''));
+        } else if *name == "A" {
+            let _ = writeln!(o, "states = {{{}}};", quoted(r, '\''));
+        } else if *name == "B" {
+            let _ = writeln!(o, "inputs = {{{}}};", quoted(c, '\''));
+        } else if *name == "C" {
+            let _ = writeln!(o, "outputs = {{{}}};", quoted(r, '\''));
+        }
+    }
+    o.push_str(&e.matlab_tail);
+    o
+}
+
+fn directory(dir: &Path, e: &Export, npy_files: bool) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    for (name, m, r, c) in &e.matrices {
+        if npy_files {
+            write_atomically(&dir.join(format!("{name}.npy")), &npy::matrix(m))?;
+        } else {
+            let mut o = String::new();
+            let _ = writeln!(o, ",{}", c.join(","));
+            for (i, row) in m.row_iter().enumerate() {
+                let v: Vec<String> = row.iter().map(|x| num(*x)).collect();
+                let _ = writeln!(o, "{},{}", r[i], v.join(","));
+            }
+            write_atomically(&dir.join(format!("{name}.csv")), o.as_bytes())?;
+        }
+    }
+    write_atomically(
+        &dir.join("system.json"),
+        (serde_json::to_string_pretty(&e.meta)? + "\n").as_bytes(),
+    )
+}
