@@ -15,7 +15,10 @@ use hexaflex::system::LinearSystem;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde_json::Value;
 
-const SPACECRAFT_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/spacecraft.toml");
+const SPACECRAFT_PATH: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../examples/spacecraft.toml"
+);
 
 fn run(args: &[&str]) -> (i32, String, String) {
     let out = Command::cargo_bin("hexaflex")
@@ -130,7 +133,11 @@ fn channel_relative_error(a: &[DMatrix<Complex<f64>>], b: &[DMatrix<Complex<f64>
         let peak = |r: usize| b.iter().map(|h| h[(r, c)].norm()).fold(0.0, f64::max);
         let column = (0..rows).map(peak).fold(0.0, f64::max);
         for r in 0..rows {
-            let scale = if peak(r) < 1e-12 * column { column } else { peak(r) };
+            let scale = if peak(r) < 1e-12 * column {
+                column
+            } else {
+                peak(r)
+            };
             let err = a
                 .iter()
                 .zip(b)
@@ -187,7 +194,12 @@ fn the_json_export_reproduces_the_second_order_frequency_response() {
     }
     let model = spacecraft();
     let n = LinearSystem::of_model(&model).len();
-    let (a, b, c, d) = (matrix(&v["A"]), matrix(&v["B"]), matrix(&v["C"]), matrix(&v["D"]));
+    let (a, b, c, d) = (
+        matrix(&v["A"]),
+        matrix(&v["B"]),
+        matrix(&v["C"]),
+        matrix(&v["D"]),
+    );
     assert_eq!(a.shape(), (2 * n, 2 * n));
     assert_eq!(b.shape(), (2 * n, INPUTS.len()));
     assert_eq!(c.shape(), (OUTPUTS.len(), 2 * n));
@@ -366,12 +378,7 @@ fn matlab_csv_and_json_hold_the_same_bits() {
 
 #[test]
 fn the_two_port_stiffness_is_the_sum_over_legs_at_both_reference_points() {
-    let out = ok(&[
-        "export",
-        "-q",
-        "--two-port",
-        "--base-point=0.1,0,-0.6",
-    ]);
+    let out = ok(&["export", "-q", "--two-port", "--base-point=0.1,0,-0.6"]);
     let v: Value = serde_json::from_str(&out).unwrap();
     let k2 = matrix(&v["stiffness"]);
     assert_eq!(k2.shape(), (12, 12));
@@ -390,7 +397,10 @@ fn the_two_port_stiffness_is_the_sum_over_legs_at_both_reference_points() {
         direct += k * &g * g.transpose();
     }
     assert!((&k2 - &direct).amax() < 1e-12 * direct.amax());
-    assert_eq!(v["base_reference_point"], serde_json::json!([0.1, 0.0, -0.6]));
+    assert_eq!(
+        v["base_reference_point"],
+        serde_json::json!([0.1, 0.0, -0.6])
+    );
     assert_eq!(v["dofs"][6], "base_x");
 }
 
@@ -438,7 +448,14 @@ fn a_failed_write_leaves_nothing_behind() {
     // A second export replaces the first whole.
     let path = dir.path().join("sys.json");
     ok(&["export", "-q", "--out", path.to_str().unwrap()]);
-    ok(&["export", "-q", "--inputs", "fz", "--out", path.to_str().unwrap()]);
+    ok(&[
+        "export",
+        "-q",
+        "--inputs",
+        "fz",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     assert_eq!(v["inputs"], serde_json::json!(["fz"]));
     let leftovers = std::fs::read_dir(dir.path()).unwrap().count();

@@ -116,7 +116,13 @@ fn forward_returns_the_pose_that_pose_commands() {
         .iter()
         .map(|l| format!("{l:e}"))
         .collect();
-    let fwd = json(&["forward", "-q", "--json", "--leg-lengths", &lengths.join(",")]);
+    let fwd = json(&[
+        "forward",
+        "-q",
+        "--json",
+        "--leg-lengths",
+        &lengths.join(","),
+    ]);
     let t = floats(&fwd["translation"]);
     let r = floats(&fwd["rotation_deg"]);
     for (a, b) in t.iter().zip([-0.003, 0.001, 0.002]) {
@@ -136,7 +142,11 @@ fn a_pose_beyond_the_stroke_is_an_error() {
     let m = model.to_str().unwrap();
     assert_fails(
         &["pose", m, "--translation=0,0,0.02"],
-        &["pose is unreachable", "leg 1 beyond its stroke", "[-0.01, 0.01] m"],
+        &[
+            "pose is unreachable",
+            "leg 1 beyond its stroke",
+            "[-0.01, 0.01] m",
+        ],
     );
     // Within the stroke it works.
     assert_eq!(run(&["pose", m, "--translation=0,0,0.005"]).0, 0);
@@ -160,7 +170,11 @@ fn forward_kinematics_that_does_not_converge_is_an_error() {
             "--leg-lengths",
             "0.685,0.685,0.685,0.685,0.685,1.5",
         ],
-        &["forward kinematics did not converge after", "iteration(s)", "residual"],
+        &[
+            "forward kinematics did not converge after",
+            "iteration(s)",
+            "residual",
+        ],
     );
     assert_fails(
         &[
@@ -193,10 +207,19 @@ fn forward_with_a_length_beyond_the_stroke_is_an_error() {
 #[test]
 fn malformed_options_name_the_option() {
     for (args, needle) in [
-        (vec!["pose", "--translation", "1,2"], "expected 3 comma-separated numbers"),
-        (vec!["pose", "--rotation-deg", "1,x,2"], "`x` is not a number"),
+        (
+            vec!["pose", "--translation", "1,2"],
+            "expected 3 comma-separated numbers",
+        ),
+        (
+            vec!["pose", "--rotation-deg", "1,x,2"],
+            "`x` is not a number",
+        ),
         (vec!["forward", "--leg-lengths", "1,2,3"], "expected 6"),
-        (vec!["workspace", "--z", "0:1:1"], "count must be at least 2"),
+        (
+            vec!["workspace", "--z", "0:1:1"],
+            "count must be at least 2",
+        ),
     ] {
         let (code, stdout, stderr) = run(&args);
         assert_eq!(code, 2, "{stderr}");
@@ -272,7 +295,47 @@ fn a_workspace_with_nothing_reachable_is_an_error() {
         &["mode 7 does not exist"],
     );
     assert_fails(
-        &["workspace", "-q", "--x=0:1:1000", "--y=0:1:1000", "--z=0:1:1000"],
+        &[
+            "workspace",
+            "-q",
+            "--x=0:1:1000",
+            "--y=0:1:1000",
+            "--z=0:1:1000",
+        ],
         &["more than the 1000000 allowed"],
     );
+}
+
+/// The README's output blocks of this feature's commands (`pose`, `forward`, `workspace`,
+/// `spacecraft`, `check`) are what the commands print today.
+#[test]
+fn readme_blocks_show_the_current_output() {
+    let readme = include_str!("../../../README.md");
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    for marker in [
+        "pose-output",
+        "forward-output",
+        "workspace-output",
+        "spacecraft-output",
+        "check-output",
+    ] {
+        let start_tag = format!("<!-- {marker}:start -->\n```text\n$ hexaflex ");
+        let start = readme.find(&start_tag).expect(marker) + start_tag.len();
+        let end = readme
+            .find(&format!("```\n<!-- {marker}:end -->"))
+            .expect(marker);
+        let (command, shown) = readme[start..end].split_once('\n').unwrap();
+        let out = Command::cargo_bin("hexaflex")
+            .unwrap()
+            .current_dir(root)
+            .args(command.split_whitespace())
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{marker}");
+        assert_eq!(
+            shown.trim_end(),
+            String::from_utf8(out.stdout).unwrap().trim_end(),
+            "regenerate the README block {marker} from `hexaflex {command}`"
+        );
+    }
 }

@@ -67,7 +67,10 @@ fn the_coupling_report_lists_rigid_hexapod_and_appendage_modes() {
     assert!(first_hexapod["shift_percent"].as_f64().unwrap() > 0.0);
     let (code, text, _) = run_on(SPACECRAFT, &["spacecraft"]);
     assert_eq!(code, 0);
-    assert!(text.contains("Closest hexapod and appendage modes"), "{text}");
+    assert!(
+        text.contains("Closest hexapod and appendage modes"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -117,7 +120,10 @@ fn a_failed_requirement_exits_non_zero_after_the_report() {
 
 #[test]
 fn appendage_data_errors_name_the_key() {
-    let text = with("frequencies_hz = [0.9, 2.6, 5.8]", "frequencies_hz = [0.9, 0.0, 5.8]");
+    let text = with(
+        "frequencies_hz = [0.9, 2.6, 5.8]",
+        "frequencies_hz = [0.9, 0.0, 5.8]",
+    );
     assert_model_fails(
         &text,
         &[
@@ -126,7 +132,10 @@ fn appendage_data_errors_name_the_key() {
             &line_of(&text, "frequencies_hz = [0.9, 0.0"),
         ],
     );
-    let text = with("frequencies_hz = [0.9, 2.6, 5.8]", "frequencies_hz = [0.9, -2.6, 5.8]");
+    let text = with(
+        "frequencies_hz = [0.9, 2.6, 5.8]",
+        "frequencies_hz = [0.9, -2.6, 5.8]",
+    );
     assert_model_fails(&text, &["got -2.6 Hz"]);
     let text = with("  [0.0,  0.0,  0.0],\n", "");
     assert_model_fails(
@@ -145,10 +154,19 @@ fn appendage_data_errors_name_the_key() {
     );
     assert_model_fails(
         &text,
-        &["appendages[0].damping_ratios", "one damping ratio per mode: 3 (got 2)"],
+        &[
+            "appendages[0].damping_ratios",
+            "one damping ratio per mode: 3 (got 2)",
+        ],
     );
-    let text = with("kind = \"free\"\nmass = 500.0", "kind = \"free\"\nmass = 20.0");
-    assert_model_fails(&text, &["appendages: ", "modal masses exceed the main body's"]);
+    let text = with(
+        "kind = \"free\"\nmass = 500.0",
+        "kind = \"free\"\nmass = 20.0",
+    );
+    assert_model_fails(
+        &text,
+        &["appendages: ", "modal masses exceed the main body's"],
+    );
     let text = with("name = \"array_minus_y\"", "name = \"array_plus_y\"");
     assert_model_fails(&text, &["appendages[1].name", "used by another appendage"]);
     let text = with("name = \"array_minus_y\"", "name = \"array minus y\"");
@@ -158,7 +176,10 @@ fn appendage_data_errors_name_the_key() {
         .replace("inertia = [[350, 0, 0], [0, 180, 0], [0, 0, 340]]\n", "")
         .replace("center_of_mass = [0.0, 0.0, -1.4]\n", "");
     assert_model_fails(&text, &["appendages: not allowed", "base.kind = \"free\""]);
-    let text = with("frequencies_hz = [0.9, 2.6, 5.8]", "frequencies = [0.9, 2.6, 5.8]");
+    let text = with(
+        "frequencies_hz = [0.9, 2.6, 5.8]",
+        "frequencies = [0.9, 2.6, 5.8]",
+    );
     assert_model_fails(&text, &["appendages[0]", "unknown field `frequencies`"]);
 }
 
@@ -167,14 +188,24 @@ fn limit_and_requirement_errors_name_the_key() {
     let text = with("stroke = [-0.01, 0.01]", "stroke = [0.01, -0.01]");
     assert_model_fails(
         &text,
-        &["legs.stroke", "min <= 0 <= max", &line_of(&text, "stroke =")],
+        &[
+            "legs.stroke",
+            "min <= 0 <= max",
+            &line_of(&text, "stroke ="),
+        ],
     );
     let text = with("stroke = [-0.01, 0.01]", "stroke = [-0.9, 0.01]");
     assert_model_fails(&text, &["legs.stroke", "to nothing"]);
-    let text = with("max_base_joint_angle_deg = 5.0", "max_base_joint_angle_deg = 190.0");
+    let text = with(
+        "max_base_joint_angle_deg = 5.0",
+        "max_base_joint_angle_deg = 190.0",
+    );
     assert_model_fails(
         &text,
-        &["legs.max_base_joint_angle_deg", "strictly between 0 and 180"],
+        &[
+            "legs.max_base_joint_angle_deg",
+            "strictly between 0 and 180",
+        ],
     );
     let text = with(
         "quasi_static_acceleration = [30.0, 0.0, 75.0]   # launch: 3 g lateral, 7.5 g axial (m/s^2)\n",
@@ -184,7 +215,10 @@ fn limit_and_requirement_errors_name_the_key() {
         &text,
         &["requirements.max_leg_force_n", "missing: a load case"],
     );
-    let text = with("min_mode_separation_hz = 50.0", "min_mode_separation_hz = -5.0");
+    let text = with(
+        "min_mode_separation_hz = 50.0",
+        "min_mode_separation_hz = -5.0",
+    );
     assert_model_fails(
         &text,
         &["requirements.min_mode_separation_hz", "must be positive"],
@@ -195,7 +229,10 @@ fn limit_and_requirement_errors_name_the_key() {
     );
     assert_model_fails(
         &text,
-        &["requirements.min_mode_separation_hz", "needs [[appendages]]"],
+        &[
+            "requirements.min_mode_separation_hz",
+            "needs [[appendages]]",
+        ],
     );
 }
 

@@ -299,9 +299,7 @@ pub fn forward(
     // Lengths are differences of coordinates: their round-off scales with the larger of the
     // legs and the mechanism.
     let length_scale = home.length_scale_m(reference_m);
-    let scale = lengths_m
-        .iter()
-        .fold(length_scale, |a, l| a.max(l.abs()));
+    let scale = lengths_m.iter().fold(length_scale, |a, l| a.max(l.abs()));
     let tolerance_m = options.tolerance_rel * scale;
     let residual = |pose: &Pose| -> Result<(Geometry, Vec6, f64), KinematicsError> {
         let g = posed_geometry(home, reference_m, pose)?;

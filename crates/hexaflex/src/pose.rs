@@ -157,11 +157,9 @@ mod tests {
     fn a_longer_leg_is_softer() {
         // Rising along z lengthens every leg: k = EA/l drops and the legs turn towards z.
         let model = Model::athena();
-        let up = PoseAnalysis::try_new(
-            &model,
-            &Pose::new(Vec3::new(0.0, 0.0, 0.02), Vec3::zeros()),
-        )
-        .unwrap();
+        let up =
+            PoseAnalysis::try_new(&model, &Pose::new(Vec3::new(0.0, 0.0, 0.02), Vec3::zeros()))
+                .unwrap();
         for (k, k0) in up
             .axial_stiffness_n_per_m
             .iter()

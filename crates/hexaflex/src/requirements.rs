@@ -213,9 +213,9 @@ impl RequirementsReport {
         };
         if let Some(load) = &load {
             let worst = |v: &[f64; 6]| {
-                v.iter()
-                    .enumerate()
-                    .fold((0, 0.0_f64), |a, (i, x)| if x.abs() > a.1 { (i, x.abs()) } else { a })
+                v.iter().enumerate().fold((0, 0.0_f64), |a, (i, x)| {
+                    if x.abs() > a.1 { (i, x.abs()) } else { a }
+                })
             };
             if let Some(limit) = r.max_leg_force_n {
                 let (i, f) = worst(&load.leg_forces_n);

@@ -140,7 +140,8 @@ pub fn with_appendages(
         let l = app.participation_at(reference_m);
         let count = app.mode_count();
         m.view_mut((base, col), (6, count)).copy_from(&l);
-        m.view_mut((col, base), (count, 6)).copy_from(&l.transpose());
+        m.view_mut((col, base), (count, 6))
+            .copy_from(&l.transpose());
         for (j, omega) in app.angular_frequencies().enumerate() {
             m[(col + j, col + j)] = 1.0;
             k[(col + j, col + j)] = omega * omega;
@@ -262,10 +263,14 @@ impl CouplingReport {
             for f in &mut fractions {
                 *f /= total;
             }
-            let (dominant, largest) = fractions
-                .iter()
-                .enumerate()
-                .fold((0, f64::MIN), |acc, (i, &f)| if f > acc.1 { (i, f) } else { acc });
+            let (dominant, largest) =
+                fractions
+                    .iter()
+                    .enumerate()
+                    .fold(
+                        (0, f64::MIN),
+                        |acc, (i, &f)| if f > acc.1 { (i, f) } else { acc },
+                    );
             let (subsystem, uncoupled_hz) = if dominant == 0 {
                 // The platform's motion relative to the base, matched to a fixed-base mode.
                 let rel = phi.rows(0, 6) - phi.rows(6, 6);

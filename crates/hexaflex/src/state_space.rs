@@ -67,7 +67,9 @@ pub enum StateSpaceError {
         known: String,
     },
     /// A main-body input or output on a model whose base is fixed.
-    #[error("{kind} `{name}` belongs to the main body, but the base is fixed (base.kind = \"fixed\")")]
+    #[error(
+        "{kind} `{name}` belongs to the main body, but the base is fixed (base.kind = \"fixed\")"
+    )]
     FixedBase {
         /// `input` or `output`.
         kind: &'static str,

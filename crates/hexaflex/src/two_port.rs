@@ -57,8 +57,9 @@ impl TwoPortStiffness {
         link.view_mut((0, 6), (6, 6)).copy_from(&(-&k));
         link.view_mut((6, 0), (6, 6)).copy_from(&(-&k));
         let mut g = DMatrix::identity(12, 12);
-        g.view_mut((6, 6), (6, 6))
-            .copy_from(&to_dynamic(&transport(&(model.reference_m - base_reference_m))));
+        g.view_mut((6, 6), (6, 6)).copy_from(&to_dynamic(&transport(
+            &(model.reference_m - base_reference_m),
+        )));
         let matrix = g.transpose() * link * g;
         Self {
             matrix,

@@ -187,10 +187,7 @@ proptest! {
 fn the_stiffness_moves_away_from_home_and_the_hessian_follows() {
     // A pose far enough that K differs from the home K by much more than the tolerance.
     let model = Model::athena();
-    let pose = Pose::new(
-        Vec3::new(0.02, -0.01, 0.03),
-        Vec3::new(0.03, -0.02, 0.05),
-    );
+    let pose = Pose::new(Vec3::new(0.02, -0.01, 0.03), Vec3::new(0.03, -0.02, 0.05));
     let a = PoseAnalysis::try_new(&model, &pose).unwrap();
     let home = model.stiffness().matrix;
     let change = (a.stiffness.matrix - home).amax() / home.amax();
@@ -206,7 +203,10 @@ fn a_pose_beyond_the_stroke_is_unreachable() {
         "cross_section = 1e-4\nstroke = [-0.005, 0.005]",
     ))
     .unwrap();
-    let ok = PoseAnalysis::try_new(&model, &Pose::new(Vec3::new(0.0, 0.0, 0.004), Vec3::zeros()));
+    let ok = PoseAnalysis::try_new(
+        &model,
+        &Pose::new(Vec3::new(0.0, 0.0, 0.004), Vec3::zeros()),
+    );
     assert!(ok.is_ok());
     let e = PoseAnalysis::try_new(&model, &Pose::new(Vec3::new(0.0, 0.0, 0.02), Vec3::zeros()))
         .unwrap_err();

@@ -41,7 +41,8 @@ impl PointMassCase {
     fn total(&self) -> RigidBody {
         let mass = self.m0 + self.ma;
         let c = (self.c0 * self.m0 + self.pm * self.ma) / mass;
-        let steiner = |m: f64, r: Vec3| m * (r.norm_squared() * Mat3::identity() - r * r.transpose());
+        let steiner =
+            |m: f64, r: Vec3| m * (r.norm_squared() * Mat3::identity() - r * r.transpose());
         RigidBody {
             mass_kg: mass,
             inertia_kg_m2: self.i0 + steiner(self.m0, self.c0 - c) + steiner(self.ma, self.pm - c),
@@ -148,9 +149,13 @@ fn the_z_and_rz_modes_are_the_two_body_closed_forms() {
     // With both centres of mass at o, z and rz decouple: ω² = k (1/m_P + 1/m_B).
     let (mb, ib) = (37.0, Vec3::new(20.0, 22.0, 31.0));
     let model = on_free_base(mb, ib);
-    let f = LinearSystem::of_model(&model).modes().unwrap().frequencies_hz();
+    let f = LinearSystem::of_model(&model)
+        .modes()
+        .unwrap()
+        .frequencies_hz();
     let k = model.stiffness().matrix;
-    let two_body = |k: f64, a: f64, b: f64| (k * (1.0 / a + 1.0 / b)).sqrt() / std::f64::consts::TAU;
+    let two_body =
+        |k: f64, a: f64, b: f64| (k * (1.0 / a + 1.0 / b)).sqrt() / std::f64::consts::TAU;
     let fz = two_body(k[(2, 2)], model.platform.mass_kg, mb);
     let frz = two_body(k[(5, 5)], model.platform.inertia_kg_m2[(2, 2)], ib.z);
     for target in [fz, frz] {
@@ -176,10 +181,7 @@ fn free_floating_frequencies_tend_to_the_fixed_base_ones_as_one_over_the_mass() 
     let errors: Vec<Vec<f64>> = scales
         .iter()
         .map(|&s| {
-            let m = on_free_base(
-                s * platform.mass_kg,
-                s * platform.inertia_kg_m2.diagonal(),
-            );
+            let m = on_free_base(s * platform.mass_kg, s * platform.inertia_kg_m2.diagonal());
             let f = LinearSystem::of_model(&m).modes().unwrap().frequencies_hz();
             (0..6).map(|j| f[6 + j] / fixed[j] - 1.0).collect()
         })
@@ -192,7 +194,11 @@ fn free_floating_frequencies_tend_to_the_fixed_base_ones_as_one_over_the_mass() 
             assert!((rate - 1.0).abs() < 0.02, "mode {}: rate {rate}", j + 1);
         }
         // At s = 10 the shift is about half the mass ratio (ω ∝ sqrt(1 + 1/s)).
-        assert!(errors[0][j] > 0.03 && errors[0][j] < 0.06, "{}", errors[0][j]);
+        assert!(
+            errors[0][j] > 0.03 && errors[0][j] < 0.06,
+            "{}",
+            errors[0][j]
+        );
         assert!(errors[3][j] < 1e-4);
     }
 }
@@ -206,7 +212,10 @@ fn the_example_spacecraft_has_rigid_hexapod_and_appendage_modes() {
     assert_eq!(report.modes.len(), 12 + 6);
     assert_eq!(count(Subsystem::RigidBody), 6);
     assert_eq!(count(Subsystem::Hexapod), 6);
-    assert_eq!(count(Subsystem::Appendage(0)) + count(Subsystem::Appendage(1)), 6);
+    assert_eq!(
+        count(Subsystem::Appendage(0)) + count(Subsystem::Appendage(1)),
+        6
+    );
     for m in &report.modes {
         if m.subsystem == Subsystem::RigidBody {
             continue;

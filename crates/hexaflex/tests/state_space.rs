@@ -113,9 +113,10 @@ fn compare(model: &Model, inputs: &[&str], outputs: &[&str]) -> f64 {
 
 #[test]
 fn fixed_base_response_matches_the_second_order_model() {
-    let (model, _) = Model::from_toml_str(
-        &hexaflex::model::ATHENA_TOML.replace("cross_section = 1e-4", "cross_section = 1e-4\ndamping = 300.0"),
-    )
+    let (model, _) = Model::from_toml_str(&hexaflex::model::ATHENA_TOML.replace(
+        "cross_section = 1e-4",
+        "cross_section = 1e-4\ndamping = 300.0",
+    ))
     .unwrap();
     let rel = compare(&model, &["fx", "ty", "leg3"], &["x", "ry", "z_dot"]);
     eprintln!("fixed base: channel-relative difference {rel:e}");
@@ -138,15 +139,20 @@ fn spacecraft_response_matches_the_second_order_model() {
 fn leg_extension_outputs_are_the_jacobian_of_the_relative_motion() {
     let (model, _) = Model::from_toml_str(SPACECRAFT).unwrap();
     let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
-    let ss = StateSpace::try_new(&model, &names(&["leg2"]), &names(&["leg2", "x", "base_x"]))
-        .unwrap();
+    let ss =
+        StateSpace::try_new(&model, &names(&["leg2"]), &names(&["leg2", "x", "base_x"])).unwrap();
     let u = input_vector(&model, 12, "leg2");
     // leg2 = J₂ (x_P - x_B) = (the leg2 input vector restricted to the 12 hexapod DOFs) · x.
     let omega = 700.0;
     let h = ss.frequency_response(omega).unwrap();
     let sys = LinearSystem::of_model(&model);
     let n = sys.len();
-    let full = direct_response(&model, &["leg2"], &sys.dofs().iter().map(|s| s.as_str()).collect::<Vec<_>>(), omega);
+    let full = direct_response(
+        &model,
+        &["leg2"],
+        &sys.dofs().iter().map(|s| s.as_str()).collect::<Vec<_>>(),
+        omega,
+    );
     let mut ext = Complex::new(0.0, 0.0);
     for k in 0..12 {
         ext += full[(k, 0)] * u[k];

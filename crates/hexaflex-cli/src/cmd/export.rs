@@ -65,10 +65,27 @@ pub struct Args {
     pub quiet: bool,
 }
 
+/// A matrix with its name and the names of its rows and columns.
+struct Named {
+    name: &'static str,
+    matrix: DMatrix<f64>,
+    rows: Vec<String>,
+    cols: Vec<String>,
+}
+
+/// `Named` from its parts.
+fn named(name: &'static str, matrix: DMatrix<f64>, rows: Vec<String>, cols: Vec<String>) -> Named {
+    Named {
+        name,
+        matrix,
+        rows,
+        cols,
+    }
+}
+
 /// A set of named matrices with their metadata, ready for any format.
 struct Export {
-    /// `(name, matrix, row names, column names)`.
-    matrices: Vec<(&'static str, DMatrix<f64>, Vec<String>, Vec<String>)>,
+    matrices: Vec<Named>,
     /// The metadata as JSON (without the matrices).
     meta: serde_json::Map<String, serde_json::Value>,
     /// Python / MATLAB code that builds the final object from the matrices.
@@ -151,10 +168,10 @@ fn state_space(loaded: &Loaded, ss: &StateSpace) -> Result<Export> {
     let names = |v: &[String]| v.to_vec();
     Ok(Export {
         matrices: vec![
-            ("A", ss.a.clone(), names(s), names(s)),
-            ("B", ss.b.clone(), names(s), names(&ss.inputs)),
-            ("C", ss.c.clone(), names(&ss.outputs), names(s)),
-            ("D", ss.d.clone(), names(&ss.outputs), names(&ss.inputs)),
+            named("A", ss.a.clone(), names(s), names(s)),
+            named("B", ss.b.clone(), names(s), names(&ss.inputs)),
+            named("C", ss.c.clone(), names(&ss.outputs), names(s)),
+            named("D", ss.d.clone(), names(&ss.outputs), names(&ss.inputs)),
         ],
         meta,
         python_tail: "sys = control.StateSpace(A, B, C, D, states=states, inputs=inputs, outputs=outputs)\n".into(),
@@ -183,20 +200,37 @@ fn two_port(loaded: &Loaded, base: &Vec3) -> Result<Export> {
     );
     let d = t.dofs.clone();
     Ok(Export {
-        matrices: vec![("K", t.matrix, d.clone(), d)],
+        matrices: vec![named("K", t.matrix, d.clone(), d)],
         meta,
         python_tail: String::new(),
         matlab_tail: String::new(),
     })
 }
 
+/// One JSON object: the matrices (row-major, one row per line) then the metadata.
 fn json(e: &Export) -> Result<String> {
-    let mut out = e.meta.clone();
-    for (name, m, _, _) in &e.matrices {
-        let key = if *name == "K" { "stiffness" } else { name };
-        out.insert(key.to_string(), serde_json::to_value(rows(m))?);
+    let mut entries: Vec<String> = Vec::new();
+    for m in &e.matrices {
+        let key = if m.name == "K" { "stiffness" } else { m.name };
+        let rows = rows(&m.matrix)
+            .iter()
+            .map(serde_json::to_string)
+            .collect::<Result<Vec<_>, _>>()?;
+        let value = if rows.is_empty() {
+            "[]".to_string()
+        } else {
+            format!("[\n    {}\n  ]", rows.join(",\n    "))
+        };
+        entries.push(format!("  {}: {value}", serde_json::to_string(key)?));
     }
-    Ok(serde_json::to_string_pretty(&out)?)
+    for (k, v) in &e.meta {
+        entries.push(format!(
+            "  {}: {}",
+            serde_json::to_string(k)?,
+            serde_json::to_string(v)?
+        ));
+    }
+    Ok(format!("{{\n{}\n}}", entries.join(",\n")))
 }
 
 /// A number that MATLAB, Python and CSV readers all parse back to the same `f64`.
@@ -224,7 +258,13 @@ fn python(e: &Export) -> String {
         o.push_str("import control\n");
     }
     o.push('\n');
-    for (name, m, r, c) in &e.matrices {
+    for Named {
+        name,
+        matrix: m,
+        rows: r,
+        cols: c,
+    } in &e.matrices
+    {
         let _ = writeln!(o, "{name} = np.array([");
         for row in m.row_iter() {
             let v: Vec<String> = row.iter().map(|x| num(*x)).collect();
@@ -260,7 +300,13 @@ fn matlab(e: &Export) -> String {
     {
         let _ = writeln!(o, "% {line}");
     }
-    for (name, m, r, c) in &e.matrices {
+    for Named {
+        name,
+        matrix: m,
+        rows: r,
+        cols: c,
+    } in &e.matrices
+    {
         let _ = writeln!(o, "{name} = zeros({}, {});", m.nrows(), m.ncols());
         if m.nrows() > 0 && m.ncols() > 0 {
             let _ = writeln!(o, "{name} = [");
@@ -286,7 +332,13 @@ fn matlab(e: &Export) -> String {
 
 fn directory(dir: &Path, e: &Export, npy_files: bool) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    for (name, m, r, c) in &e.matrices {
+    for Named {
+        name,
+        matrix: m,
+        rows: r,
+        cols: c,
+    } in &e.matrices
+    {
         if npy_files {
             write_atomically(&dir.join(format!("{name}.npy")), &npy::matrix(m))?;
         } else {

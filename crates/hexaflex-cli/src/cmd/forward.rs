@@ -93,12 +93,23 @@ pub fn run(args: &Args) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         let mut o = String::new();
+        // Nine decimals; round-off below the last one is shown as 0, not -0.
+        let d = |x: f64| if x.abs() < 5e-10 { 0.0 } else { x };
         let v = |x: [f64; 3], s: f64| {
-            format!("[{:.9}, {:.9}, {:.9}]", x[0] * s, x[1] * s, x[2] * s)
+            format!(
+                "[{:.9}, {:.9}, {:.9}]",
+                d(x[0] * s),
+                d(x[1] * s),
+                d(x[2] * s)
+            )
         };
         let _ = writeln!(o, "{}: forward kinematics", report.name);
         let _ = writeln!(o, "  translation   {} mm", v(report.translation, 1e3));
-        let _ = writeln!(o, "  rotation      {} deg (rotation vector)", v(report.rotation_deg, 1.0));
+        let _ = writeln!(
+            o,
+            "  rotation      {} deg (rotation vector)",
+            v(report.rotation_deg, 1.0)
+        );
         let _ = writeln!(
             o,
             "  converged in {} Newton iteration(s), largest leg length residual {:.3e} m",

@@ -161,7 +161,11 @@ fn text(r: &Report) -> String {
         "\nStiffness K at the displaced reference point {} m, displaced platform axes (N/m, N/rad, N m/rad)",
         v(r.displaced_reference_point, 1.0)
     );
-    let max = r.stiffness.iter().flatten().fold(0.0_f64, |a, x| a.max(x.abs()));
+    let max = r
+        .stiffness
+        .iter()
+        .flatten()
+        .fold(0.0_f64, |a, x| a.max(x.abs()));
     let k = Mat6::from_fn(|i, j| {
         let x = r.stiffness[i][j];
         if x.abs() < SHOW_AS_ZERO * max { 0.0 } else { x }

@@ -91,7 +91,9 @@ pub fn run(args: &Args) -> Result<()> {
     let out = match args.format {
         Format::Text => text(&loaded.model.name, &map),
         Format::Csv => csv(&map),
-        Format::Json => serde_json::to_string_pretty(&Report::new(&loaded.model.name, &map))? + "\n",
+        Format::Json => {
+            serde_json::to_string_pretty(&Report::new(&loaded.model.name, &map))? + "\n"
+        }
     };
     emit(args.out.as_deref(), &out)
 }

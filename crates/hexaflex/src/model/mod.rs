@@ -22,9 +22,9 @@ use crate::geometry::{Geometry, GeometryError, LEG_COUNT};
 use crate::inertia::{InertiaError, RigidBody};
 use crate::leg::LegProperties;
 use crate::limits::LegLimits;
+use crate::math::Vec3;
 use crate::requirements::Requirements;
 use crate::spacecraft::Appendage;
-use crate::math::Vec3;
 use crate::stiffness::StiffnessError;
 
 pub use file::ModelFile;

@@ -2,8 +2,8 @@
 //! positivity, geometry, inertia and the stiffness's rank.
 
 use super::file::{
-    AppendageTable, BaseKind, BaseTable, GeometryKind, GeometryTable, LegKind, LegTable,
-    ModelFile, RequirementsTable,
+    AppendageTable, BaseKind, BaseTable, GeometryKind, GeometryTable, LegKind, LegTable, ModelFile,
+    RequirementsTable,
 };
 use super::{Base, Model, ModelError, Problem, Warning};
 use crate::geometry::{Geometry, GeometryError, LEG_COUNT, SixThree};
@@ -383,7 +383,10 @@ fn validate_appendages(
     let mut out: Vec<Appendage> = Vec::with_capacity(tables.len());
     for (k, t) in tables.iter().enumerate() {
         let key = format!("appendages[{k}]");
-        let name = t.name.clone().unwrap_or_else(|| format!("appendage{}", k + 1));
+        let name = t
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("appendage{}", k + 1));
         if name.is_empty()
             || !name
                 .chars()
@@ -410,7 +413,7 @@ fn validate_appendages(
             ));
         }
         for (j, &f) in t.frequencies_hz.iter().enumerate() {
-            if !(f > 0.0) {
+            if f <= 0.0 {
                 return Err(ModelError::new(
                     format!("{key}.frequencies_hz[{j}]"),
                     Problem::Invalid(format!(
@@ -450,7 +453,11 @@ fn validate_appendages(
             return Err(shape_error(format!("{} rows", p.len())));
         }
         if let Some((r, row)) = p.iter().enumerate().find(|(_, row)| row.len() != n) {
-            return Err(shape_error(format!("{} entries in row {}", row.len(), r + 1)));
+            return Err(shape_error(format!(
+                "{} entries in row {}",
+                row.len(),
+                r + 1
+            )));
         }
         out.push(Appendage {
             name,
@@ -486,7 +493,7 @@ fn validate_requirements(
     };
     let pos = |name: &str, v: Option<f64>| -> Result<Option<f64>, ModelError> {
         match v {
-            Some(x) if !(x > 0.0) => Err(ModelError::new(
+            Some(x) if x <= 0.0 => Err(ModelError::new(
                 format!("requirements.{name}"),
                 Problem::NotPositive(x),
             )),
