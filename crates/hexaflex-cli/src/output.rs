@@ -24,13 +24,20 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
-/// Prints `text` on stdout, or writes it atomically to `out`.
+/// Prints `text` on stdout (a closed pipe is not an error), or writes it atomically to `out`.
 pub fn emit(out: Option<&Path>, text: &str) -> Result<()> {
     match out {
         Some(path) => write_atomically(path, text.as_bytes()),
         None => {
-            print!("{text}");
-            Ok(())
+            let mut stdout = std::io::stdout().lock();
+            match stdout
+                .write_all(text.as_bytes())
+                .and_then(|()| stdout.flush())
+            {
+                // The reader went away (`| head`): nothing more to say, and no panic.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+                r => r.context("cannot write to stdout"),
+            }
         }
     }
 }

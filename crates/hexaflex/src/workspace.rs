@@ -30,8 +30,9 @@ use crate::math::Vec3;
 use crate::model::Model;
 use crate::pose::{PoseAnalysis, PoseError};
 
-/// The largest grid the map accepts: a million poses take about ten seconds, and a typo in a
-/// count should not start an hour-long run.
+/// The largest grid the map accepts: a million poses (each a kinematic solution and a 6x6
+/// eigenproblem, about 0.6 ms in a debug build) is already a long run, and a typo in a count
+/// should not start one of hours.
 pub const MAX_GRID_POINTS: usize = 1_000_000;
 
 /// The pose coordinate names, in grid order, with their units.

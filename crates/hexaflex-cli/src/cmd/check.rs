@@ -10,6 +10,7 @@ use hexaflex::requirements::RequirementsReport;
 use serde::Serialize;
 
 use crate::load::load;
+use crate::output::emit;
 
 /// Arguments of `hexaflex check`.
 #[derive(ClapArgs)]
@@ -80,9 +81,14 @@ pub fn run(args: &Args) -> Result<()> {
         }),
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        emit(
+            None,
+            &(serde_json::to_string_pretty(&report)?
+                + "
+"),
+        )?;
     } else {
-        print!("{}", text(&report));
+        emit(None, &text(&report))?;
     }
     if r.outcomes.is_empty() && !args.quiet {
         eprintln!(

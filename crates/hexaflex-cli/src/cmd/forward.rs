@@ -13,6 +13,7 @@ use serde::Serialize;
 
 use crate::cmd::pose::pose_of;
 use crate::load::load;
+use crate::output::emit;
 use crate::values::{six, vec3};
 
 /// Arguments of `hexaflex forward`.
@@ -90,7 +91,12 @@ pub fn run(args: &Args) -> Result<()> {
         },
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        emit(
+            None,
+            &(serde_json::to_string_pretty(&report)?
+                + "
+"),
+        )?;
     } else {
         let mut o = String::new();
         // Nine decimals; round-off below the last one is shown as 0, not -0.
@@ -115,7 +121,7 @@ pub fn run(args: &Args) -> Result<()> {
             "  converged in {} Newton iteration(s), largest leg length residual {:.3e} m",
             report.iterations, report.residual_m
         );
-        print!("{o}");
+        emit(None, &o)?;
     }
     Ok(())
 }

@@ -14,6 +14,7 @@ use hexaflex::stiffness::DOF_NAMES;
 use serde::Serialize;
 
 use crate::load::{Loaded, load};
+use crate::output::emit;
 use crate::table::matrix6;
 use crate::values::vec3;
 
@@ -52,9 +53,14 @@ pub fn run(args: &Args) -> Result<()> {
     let analysis = PoseAnalysis::try_new(&loaded.model, &pose)?;
     let report = Report::new(&loaded, &analysis);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        emit(
+            None,
+            &(serde_json::to_string_pretty(&report)?
+                + "
+"),
+        )?;
     } else {
-        print!("{}", text(&report));
+        emit(None, &text(&report))?;
     }
     Ok(())
 }

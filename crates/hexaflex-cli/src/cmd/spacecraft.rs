@@ -11,6 +11,7 @@ use hexaflex::spacecraft::{CouplingReport, INTERACTION_FRACTION, Subsystem};
 use serde::Serialize;
 
 use crate::load::load;
+use crate::output::emit;
 
 /// Arguments of `hexaflex spacecraft`.
 #[derive(ClapArgs)]
@@ -95,7 +96,12 @@ pub fn run(args: &Args) -> Result<()> {
         }),
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        emit(
+            None,
+            &(serde_json::to_string_pretty(&report)?
+                + "
+"),
+        )?;
         return Ok(());
     }
     let mut o = String::new();
@@ -154,7 +160,7 @@ pub fn run(args: &Args) -> Result<()> {
             cl.hexapod_mode, cl.appendage_mode, cl.separation_hz
         );
     }
-    print!("{o}");
+    emit(None, &o)?;
     Ok(())
 }
 
