@@ -72,7 +72,9 @@ pub enum SpacecraftError {
     Modes(#[from] ModesError),
 }
 
-/// A flexible appendage cantilevered on the main body (see the module doc).
+/// A flexible appendage cantilevered on the main body (see the module doc). `frequencies_hz`,
+/// `damping_ratios` and the columns of `participation` agree in number (the model file's
+/// validation ensures it; a hand-built value must too).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Appendage {
     /// A label, used in DOF names (`<name>_q<j>`).

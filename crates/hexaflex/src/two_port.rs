@@ -42,7 +42,8 @@ pub struct TwoPortStiffness {
     pub dofs: Vec<String>,
 }
 
-/// The centroid of the base attachment points (m, `{P}`), the default base reference point.
+/// The centroid of the base attachment points (m, `{P}`), the default base reference point: the
+/// centre of the base's attachment pattern, where an interface frame is usually placed.
 pub fn base_centroid_m(geometry: &Geometry) -> Vec3 {
     geometry.base_points().iter().sum::<Vec3>() / geometry.base_points().len() as f64
 }

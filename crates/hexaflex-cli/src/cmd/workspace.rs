@@ -49,7 +49,8 @@ pub struct Args {
     /// Rotation vector component z (deg).
     #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
     pub rz_deg: AxisSpec,
-    /// The mode whose frequency is minimised, from 1 (the first natural frequency).
+    /// The mode whose frequency is minimised, from 1. Default 1: the first natural frequency,
+    /// the one stiffness requirements bound.
     #[arg(long, default_value_t = 1)]
     pub mode: usize,
     /// Iteration cap of the Nelder-Mead search.

@@ -150,13 +150,15 @@ pub struct BaseTable {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct AppendageTable {
-    /// A label (default `appendage<k>`, numbered from 1).
+    /// A label (default `appendage<k>`, numbered from 1 in file order, so DOF names stay
+    /// unique).
     pub name: Option<String>,
     /// Where the appendage is clamped to the main body (m, platform frame at equilibrium).
     pub attachment_point: [f64; 3],
     /// Cantilevered natural frequencies (Hz), one per mode.
     pub frequencies_hz: Vec<f64>,
-    /// Modal damping ratios, one per mode. Default: 0 (undamped).
+    /// Modal damping ratios, one per mode. Default: 0 (undamped: no damping is assumed that the
+    /// data does not give, which also keeps resonance peaks conservative).
     pub damping_ratios: Option<Vec<f64>>,
     /// The 6xN participation matrix `L` at the attachment point, platform axes: six rows
     /// (`x, y, z, rx, ry, rz`) of N entries.
