@@ -242,3 +242,38 @@ fn bad_requests_fail_with_one_clear_line_and_write_nothing() {
     );
     assert!(e.contains("cannot write /proc/hexaflex-test.svg"), "{e}");
 }
+
+#[test]
+fn the_workspace_map_is_a_heat_map_over_two_coordinates_or_lines_over_one() {
+    for model in [None, Some(gough66())] {
+        let facts = plot_svg(
+            &["workspace", "--x", "-0.01:0.01:5", "--rz-deg", "-1:1:4"],
+            model.as_deref(),
+        );
+        assert!(
+            facts.series.contains("mode 1 frequency (Hz)"),
+            "{:?}",
+            facts.series
+        );
+        assert!(
+            facts
+                .series
+                .iter()
+                .any(|s| s.starts_with("worst case found: "))
+        );
+        assert_eq!(facts.series.len(), 2);
+        assert!(has_text(&facts, "x translation (mm)"));
+        assert!(has_text(&facts, "rz rotation (deg)"));
+        assert!(has_text(&facts, "mode 1 frequency (Hz)"));
+    }
+    let facts = plot_svg(&["workspace", "--z", "-0.01:0.01:7"], None);
+    let modes: Vec<String> = (1..=6).map(|j| format!("mode {j}")).collect();
+    assert_eq!(facts.series, modes.into_iter().collect());
+    assert!(has_text(&facts, "Natural frequency (Hz)"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("w.svg").to_string_lossy().to_string();
+    let e = plot_fails(&["workspace", "--out", &out], dir.path());
+    assert!(e.contains("sweep one or two pose coordinates"), "{e}");
+    let e = plot_fails(&["modes", "--x", "-1:1:3", "--out", &out], dir.path());
+    assert!(e.contains("apply to `plot workspace` only"), "{e}");
+}

@@ -9,9 +9,11 @@ use hexaflex::analysis::to_dynamic;
 use hexaflex::modal_mass::ModalMass;
 use hexaflex::response::TABLE_A2_IMPULSE;
 use hexaflex::stiffness::DOF_NAMES;
+use hexaflex::workspace::{Axis, Grid, NelderMead, WorkspaceMap};
 
 use crate::load::load;
 use crate::plot::{self, Figure, Format};
+use crate::values::{AxisSpec, axis};
 
 /// The figures `hexaflex plot` draws.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -24,6 +26,9 @@ pub enum Kind {
     /// One output's response to one Table A2 impulse: the analytic sum of sines, with any
     /// available simulation overlaid and its residual below.
     Response,
+    /// A mode's frequency over a grid of poses: a heat map over two swept coordinates (the
+    /// worst pose marked), or all six frequencies along one.
+    Workspace,
 }
 
 /// Arguments of `hexaflex plot`.
@@ -37,9 +42,28 @@ pub struct Args {
     /// Output file; `.svg` or `.png` (the format follows the extension).
     #[arg(long, short)]
     pub out: PathBuf,
-    /// geometry: draw the platform displaced along this mode (1 = lowest frequency).
+    /// geometry: draw the platform displaced along this mode (1 = lowest frequency);
+    /// workspace: the mode whose frequency is mapped (default 1).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub mode: Option<u32>,
+    /// workspace: translation x of the reference point (m), VALUE or MIN:MAX:COUNT.
+    #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
+    pub x: AxisSpec,
+    /// workspace: translation y (m).
+    #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
+    pub y: AxisSpec,
+    /// workspace: translation z (m).
+    #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
+    pub z: AxisSpec,
+    /// workspace: rotation vector component x (deg).
+    #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
+    pub rx_deg: AxisSpec,
+    /// workspace: rotation vector component y (deg).
+    #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
+    pub ry_deg: AxisSpec,
+    /// workspace: rotation vector component z (deg).
+    #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
+    pub rz_deg: AxisSpec,
     /// geometry --mode: the modal coordinate q (kg^½ m) to displace by; default: the largest
     /// attachment-point displacement drawn at 15% of the platform's size.
     #[arg(long, requires = "mode", value_parser = finite_f64)]
@@ -108,8 +132,19 @@ pub fn run(args: &Args) -> Result<()> {
     {
         anyhow::bail!("--input, --output and --duration apply to `plot response` only");
     }
-    if args.mode.is_some() && args.kind != Kind::Geometry {
-        anyhow::bail!("--mode applies to `plot geometry` only");
+    if args.mode.is_some() && !matches!(args.kind, Kind::Geometry | Kind::Workspace) {
+        anyhow::bail!("--mode applies to `plot geometry` and `plot workspace` only");
+    }
+    let axes = [
+        args.x,
+        args.y,
+        args.z,
+        args.rx_deg,
+        args.ry_deg,
+        args.rz_deg,
+    ];
+    if args.kind != Kind::Workspace && axes.iter().any(|a| a.count > 1 || a.min != 0.0) {
+        anyhow::bail!("--x ... --rz-deg apply to `plot workspace` only");
     }
     let loaded = load(args.model.as_deref(), args.quiet)?;
     let model = &loaded.model;
@@ -139,6 +174,25 @@ pub fn run(args: &Args) -> Result<()> {
         Kind::Response => {
             let analysis = Analysis::try_new(model, args.impulse).context("modal analysis")?;
             response_figure(&model.name, &analysis, args)?
+        }
+        Kind::Workspace => {
+            let r = 1f64.to_radians();
+            let to_axis = |s: &AxisSpec, scale: f64| Axis {
+                min: s.min * scale,
+                max: s.max * scale,
+                count: s.count,
+            };
+            let grid = Grid::try_new([
+                to_axis(&args.x, 1.0),
+                to_axis(&args.y, 1.0),
+                to_axis(&args.z, 1.0),
+                to_axis(&args.rx_deg, r),
+                to_axis(&args.ry_deg, r),
+                to_axis(&args.rz_deg, r),
+            ])?;
+            let mode = args.mode.unwrap_or(1) as usize;
+            let map = WorkspaceMap::try_new(model, &grid, mode, &NelderMead::default())?;
+            plot::workspace::figure(&model.name, &map)?
         }
     };
     figure.save(&args.out)?;

@@ -8,10 +8,6 @@
 //! colour-blind readers, and its lightness rises monotonically, so it survives grayscale
 //! printing. Stored as nine anchors of the original 256-entry table, interpolated linearly in
 //! sRGB (the error against the full table is below 2 of 255 per channel).
-//!
-//! (Drawn by the subcommands that produce these results; until those are part of the build,
-//! only this module's tests use it.)
-#![cfg_attr(not(test), allow(dead_code))]
 
 use anyhow::{Result, bail};
 use plotters::prelude::*;

@@ -1,9 +1,5 @@
 //! A line chart of several quantities against one parameter: the natural frequencies along a
 //! one-parameter sweep (`hexaflex sweep --param NAME=FROM:TO:N`), one series per mode.
-//!
-//! (Drawn by the subcommands that produce these results; until those are part of the build,
-//! only this module's tests use it.)
-#![cfg_attr(not(test), allow(dead_code))]
 
 use anyhow::{Result, bail};
 use plotters::prelude::*;

@@ -24,6 +24,7 @@ pub mod modes;
 pub mod response;
 pub mod style;
 pub mod svg;
+pub mod workspace;
 
 use std::path::Path;
 

@@ -7,6 +7,7 @@ use hexaflex::modal_mass::ModalMass;
 use hexaflex::model::ATHENA_TOML;
 use hexaflex::response::INPUT_NAMES;
 use hexaflex::stiffness::DOF_NAMES;
+use hexaflex::workspace::{Axis, Grid, NelderMead, WorkspaceMap};
 use hexaflex::{Analysis, Model};
 
 use super::checks::{self, Check, Relation};
@@ -67,6 +68,33 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
                 },
             )),
         )?);
+    }
+
+    progress.step("workspace map");
+    let span_m = WORKSPACE_SPAN_OF_LEG
+        * model
+            .geometry
+            .legs()
+            .iter()
+            .map(|l| l.length_m)
+            .sum::<f64>()
+        / 6.0;
+    let swept = Axis {
+        min: -span_m,
+        max: span_m,
+        count: WORKSPACE_COUNT,
+    };
+    let grid = Grid::try_new([
+        swept,
+        swept,
+        Axis::fixed(0.0),
+        Axis::fixed(0.0),
+        Axis::fixed(0.0),
+        Axis::fixed(0.0),
+    ])?;
+    let workspace = WorkspaceMap::try_new(model, &grid, 1, &NelderMead::default());
+    if let Ok(map) = &workspace {
+        figures.push(plot::workspace::figure(&model.name, map)?);
     }
 
     progress.step("writing the page");
@@ -356,6 +384,44 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         &rows,
     );
 
+    // Workspace.
+    nav.push(("workspace".into(), "Workspace".into()));
+    body.h2(
+        "workspace",
+        "Workspace: the first frequency over platform translations",
+    );
+    match &workspace {
+        Ok(map) => {
+            let worst = map.worst_case.map_or_else(
+                || format!("lowest on the grid {} Hz", fixed(map.grid_worst_hz(), 4)),
+                |w| {
+                    format!(
+                        "worst case {} Hz at x = {} mm, y = {} mm ({} Nelder-Mead iterations{})",
+                        fixed(w.frequency_hz, 4),
+                        fixed(1e3 * w.coordinates[0], 2),
+                        fixed(1e3 * w.coordinates[1], 2),
+                        w.iterations,
+                        if w.converged { "" } else { ", not converged" }
+                    )
+                },
+            );
+            body.p(&format!(
+                "Mode 1 over x, y translations of ±{} mm ({}% of the mean leg length), {} × {} poses, {} reachable; {worst}.",
+                fixed(1e3 * span_m, 1),
+                fixed(100.0 * WORKSPACE_SPAN_OF_LEG, 0),
+                WORKSPACE_COUNT,
+                WORKSPACE_COUNT,
+                map.reachable()
+            ));
+            body.figure(
+                &fig_src("workspace"),
+                &format!("{}: mode 1 frequency over the workspace", model.name),
+                "The first natural frequency at each commanded pose (legs at their commanded lengths, k = EA/l recomputed), the worst pose marked.",
+            );
+        }
+        Err(e) => body.p(&format!("No workspace map: {e}.")),
+    }
+
     let html = body.document(&format!("hexaflex report: {}", model.name), &nav);
     Ok(Report {
         html,
@@ -363,6 +429,14 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         checks,
     })
 }
+
+/// Half-width of the report's workspace grid, as a fraction of the mean leg length: 3%, about
+/// ±20 mm for the paper's case, the order of a pointing hexapod's positioning stroke.
+const WORKSPACE_SPAN_OF_LEG: f64 = 0.03;
+
+/// Grid points per swept axis of the report's workspace map: 15 × 15 = 225 poses, a smooth map
+/// at a few milliseconds.
+const WORKSPACE_COUNT: usize = 15;
 
 fn fig_src(name: &str) -> String {
     format!("{FIGURES_DIR}/{name}.svg")
