@@ -277,3 +277,57 @@ fn the_workspace_map_is_a_heat_map_over_two_coordinates_or_lines_over_one() {
     let e = plot_fails(&["modes", "--x", "-1:1:3", "--out", &out], dir.path());
     assert!(e.contains("apply to `plot workspace` only"), "{e}");
 }
+
+#[test]
+fn the_bode_diagram_has_magnitude_phase_and_a_zoom() {
+    for model in [None, Some(gough66())] {
+        let facts = plot_svg(
+            &["bode", "--input", "fx", "--output", "ry"],
+            model.as_deref(),
+        );
+        assert_eq!(facts.series, set(&["equivalent stiffness model"]));
+        for label in [
+            "|H| (dB re 1 rad/N)",
+            "Phase (deg)",
+            "Frequency (Hz)",
+            "Magnitude",
+            "Phase",
+        ] {
+            assert!(has_text(&facts, label), "{label}: {:?}", facts.texts);
+        }
+        assert!(
+            facts
+                .texts
+                .iter()
+                .any(|t| t.starts_with("Zoom: magnitude near "))
+        );
+    }
+    // The paper's fx -> ry response starts at its 120.28 Hz mode (Table A2).
+    let facts = plot_svg(&["bode", "--input", "fx", "--output", "ry"], None);
+    assert!(
+        has_text(&facts, "Zoom: magnitude near 120.3 Hz"),
+        "{:?}",
+        facts.texts
+    );
+    let facts = plot_svg(
+        &[
+            "bode",
+            "--input",
+            "tz",
+            "--output",
+            "rz",
+            "--zoom-mode",
+            "3",
+        ],
+        None,
+    );
+    assert!(has_text(&facts, "|H| (dB re 1 rad/(N m))"));
+    assert!(has_text(&facts, "Zoom: magnitude near 193.3 Hz"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("b.svg").to_string_lossy().to_string();
+    let e = plot_fails(
+        &["bode", "--from-hz", "100", "--to-hz", "10", "--out", &out],
+        dir.path(),
+    );
+    assert!(e.contains("--to-hz 10 must exceed --from-hz 100"), "{e}");
+}

@@ -26,6 +26,9 @@ pub enum Kind {
     /// One output's response to one Table A2 impulse: the analytic sum of sines, with any
     /// available simulation overlaid and its residual below.
     Response,
+    /// Magnitude and phase from --input to --output over --from-hz..--to-hz, with a zoomed
+    /// panel around one mode (--zoom-mode).
+    Bode,
     /// A mode's frequency over a grid of poses: a heat map over two swept coordinates (the
     /// worst pose marked), or all six frequencies along one.
     Workspace,
@@ -80,10 +83,27 @@ pub struct Args {
     /// response: the time span (s); default: ten periods of the output's slowest oscillation.
     #[arg(long, value_parser = crate::cmd::analyze::positive_f64)]
     pub duration: Option<f64>,
+    /// bode: lowest frequency (Hz).
+    #[arg(long, default_value_t = 10.0, value_parser = crate::cmd::analyze::positive_f64)]
+    pub from_hz: f64,
+    /// bode: highest frequency (Hz).
+    #[arg(long, default_value_t = 1000.0, value_parser = crate::cmd::analyze::positive_f64)]
+    pub to_hz: f64,
+    /// bode: frequencies on the logarithmic grid.
+    #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u32).range(2..=1_000_000))]
+    pub points: u32,
+    /// bode: the mode to zoom on (1 = lowest); default: the lowest mode the input excites in
+    /// the output.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    pub zoom_mode: Option<u32>,
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
 }
+
+/// Half-width of the Bode zoom window, as a fraction of the mode's frequency: ±5%, wide enough
+/// for the few-percent shifts of strut mass, narrow enough to separate them.
+const ZOOM_HALF_WIDTH: f64 = 0.05;
 
 /// Periods of the slowest oscillation shown by default: enough to see the beating of two
 /// modes, few enough to see each period.
@@ -127,10 +147,19 @@ pub fn input_name(s: &str) -> Result<usize, String> {
 pub fn run(args: &Args) -> Result<()> {
     // Check the file name before any work, so a bad extension fails fast.
     Format::of_path(&args.out)?;
-    if args.kind != Kind::Response
+    if !matches!(args.kind, Kind::Response | Kind::Bode)
         && (args.duration.is_some() || args.input != 0 || args.output != 0)
     {
-        anyhow::bail!("--input, --output and --duration apply to `plot response` only");
+        anyhow::bail!(
+            "--input, --output and --duration apply to `plot response` and `plot bode` only"
+        );
+    }
+    if args.kind == Kind::Bode && args.to_hz <= args.from_hz {
+        anyhow::bail!(
+            "--to-hz {} must exceed --from-hz {}",
+            args.to_hz,
+            args.from_hz
+        );
     }
     if args.mode.is_some() && !matches!(args.kind, Kind::Geometry | Kind::Workspace) {
         anyhow::bail!("--mode applies to `plot geometry` and `plot workspace` only");
@@ -174,6 +203,21 @@ pub fn run(args: &Args) -> Result<()> {
         Kind::Response => {
             let analysis = Analysis::try_new(model, args.impulse).context("modal analysis")?;
             response_figure(&model.name, &analysis, args)?
+        }
+        Kind::Bode => {
+            let analysis = Analysis::try_new(model, TABLE_A2_IMPULSE).context("modal analysis")?;
+            bode_figure(
+                model,
+                &analysis,
+                &BodeRequest {
+                    input: args.input,
+                    output: args.output,
+                    from_hz: args.from_hz,
+                    to_hz: args.to_hz,
+                    points: args.points as usize,
+                    zoom_mode: args.zoom_mode.map(|m| m as usize),
+                },
+            )?
         }
         Kind::Workspace => {
             let r = 1f64.to_radians();
@@ -265,4 +309,102 @@ fn response_figure(name: &str, analysis: &Analysis, args: &Args) -> Result<Figur
         simulations: Vec::new(),
     };
     plot::response::figure(&plot)
+}
+
+/// Points of the dense linear grid in the zoom window.
+const ZOOM_POINTS: usize = 400;
+
+/// What a Bode figure shows.
+pub struct BodeRequest {
+    /// Input index (`fx` ... `tz`).
+    pub input: usize,
+    /// Output DOF index.
+    pub output: usize,
+    /// Lowest frequency (Hz).
+    pub from_hz: f64,
+    /// Highest frequency (Hz).
+    pub to_hz: f64,
+    /// Points of the log grid.
+    pub points: usize,
+    /// The mode to zoom on (from 1), or the lowest excited one.
+    pub zoom_mode: Option<usize>,
+}
+
+/// The zoom: the chosen mode's frequency, or the lowest mode this input moves this output with.
+fn zoom_frequency(analysis: &Analysis, args: &BodeRequest) -> Result<Option<f64>> {
+    let freqs = analysis.modes.frequencies_hz();
+    let excited = analysis.table_a2[args.input].terms(args.output);
+    Ok(match args.zoom_mode {
+        Some(m) => {
+            let j = m - 1;
+            if j >= freqs.len() {
+                anyhow::bail!("--zoom-mode {m}: the model has modes 1 to {}", freqs.len());
+            }
+            Some(freqs[j])
+        }
+        None => excited.first().map(|t| t.frequency_hz),
+    })
+}
+
+/// The Bode figure of the equivalent model from `--input` to `--output` (the strut-mass curves
+/// join it when the multibody model is part of the build).
+pub fn bode_figure(
+    model: &hexaflex::Model,
+    analysis: &Analysis,
+    args: &BodeRequest,
+) -> Result<Figure> {
+    let input = hexaflex::response::INPUT_NAMES[args.input];
+    let output = DOF_NAMES[args.output];
+    let ss = hexaflex::state_space::StateSpace::try_new(
+        model,
+        &[input.to_string()],
+        &[output.to_string()],
+    )?;
+    let n = args.points;
+    let (a, b) = (args.from_hz.ln(), args.to_hz.ln());
+    let zoom_hz = zoom_frequency(analysis, args)?;
+    // The log grid, plus a dense linear one in the zoom window so the zoomed peak is smooth.
+    let mut grid: Vec<f64> = (0..n)
+        .map(|i| (a + (b - a) * i as f64 / (n - 1) as f64).exp())
+        .collect();
+    if let Some(f) = zoom_hz {
+        let (lo, hi) = (f * (1.0 - ZOOM_HALF_WIDTH), f * (1.0 + ZOOM_HALF_WIDTH));
+        grid.extend((0..ZOOM_POINTS).map(|i| lo + (hi - lo) * i as f64 / (ZOOM_POINTS - 1) as f64));
+        grid.retain(|f| *f >= args.from_hz && *f <= args.to_hz);
+        grid.sort_by(f64::total_cmp);
+    }
+    let mut frequencies_hz = Vec::with_capacity(grid.len());
+    let mut magnitude = Vec::with_capacity(grid.len());
+    let mut phase_deg = Vec::with_capacity(grid.len());
+    for f in grid {
+        // A frequency exactly on an undamped pole has no finite response: it is left out.
+        if let Some(h) = ss.frequency_response(std::f64::consts::TAU * f) {
+            let h = h[(0, 0)];
+            frequencies_hz.push(f);
+            magnitude.push(h.norm());
+            phase_deg.push(h.arg().to_degrees());
+        }
+    }
+    let unit = format!(
+        "{}/{}",
+        if args.output < 3 { "m" } else { "rad" },
+        if args.input < 3 { "N" } else { "(N m)" }
+    );
+    plot::bode::figure(&plot::bode::BodePlot {
+        title: format!("{}: {input} → {output} frequency response", model.name),
+        subtitle: format!(
+            "H(jω) = C (jωI − A)⁻¹ B of the equivalent stiffness model, undamped; {n} log-spaced frequencies"
+        ),
+        frequencies_hz,
+        curves: vec![plot::bode::BodeCurve {
+            label: "equivalent stiffness model".to_string(),
+            magnitude,
+            phase_deg,
+        }],
+        unit,
+        zoom: zoom_hz
+            .filter(|f| *f > args.from_hz && *f < args.to_hz)
+            .map(|f| (f, ZOOM_HALF_WIDTH * f)),
+        name: format!("bode-{input}-{output}"),
+    })
 }

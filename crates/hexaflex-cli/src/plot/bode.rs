@@ -5,10 +5,6 @@
 //!
 //! Magnitudes are in dB of the SI ratio (`20 log10 |H|`, `|H|` in m/N, rad/(N m), ...);
 //! phases are wrapped to (−180°, 180°].
-//!
-//! (Drawn by the subcommands that produce these results; until those are part of the build,
-//! only this module's tests use it.)
-#![cfg_attr(not(test), allow(dead_code))]
 
 use anyhow::{Result, bail};
 use plotters::coord::Shift;
@@ -52,6 +48,20 @@ pub struct BodePlot {
     pub name: String,
 }
 
+/// A log-axis tick label, shown only at 1, 2 and 5 times a power of ten (the others would
+/// crowd each decade).
+fn log_tick(v: &f64) -> String {
+    let mantissa = v / 10f64.powf(v.log10().floor());
+    if [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .any(|m| (mantissa - m).abs() < 1e-6)
+    {
+        format!("{}", (v * 1e6).round() / 1e6)
+    } else {
+        String::new()
+    }
+}
+
 fn db(m: f64) -> f64 {
     20.0 * m.max(f64::MIN_POSITIVE).log10()
 }
@@ -83,7 +93,7 @@ fn log_panel<DB: DrawingBackend>(
         .light_line_style(WHITE)
         .bold_line_style(style::GRID)
         .axis_style(style::INK)
-        .x_label_formatter(&|v| format!("{v:.0}"));
+        .x_label_formatter(&log_tick);
     if let Some(x) = x_desc {
         mesh.x_desc(x);
     }
@@ -289,6 +299,13 @@ mod tests {
             magnitude,
             phase_deg,
         }
+    }
+
+    #[test]
+    fn log_ticks_label_one_two_five() {
+        assert_eq!(log_tick(&200.0), "200");
+        assert_eq!(log_tick(&0.5), "0.5");
+        assert_eq!(log_tick(&700.0), "");
     }
 
     #[test]

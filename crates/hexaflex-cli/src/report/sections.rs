@@ -97,6 +97,22 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         figures.push(plot::workspace::figure(&model.name, map)?);
     }
 
+    progress.step("frequency responses");
+    for &(input, output) in &BODE_CASES {
+        figures.push(crate::cmd::plot::bode_figure(
+            model,
+            &analysis,
+            &crate::cmd::plot::BodeRequest {
+                input,
+                output,
+                from_hz: BODE_FROM_HZ,
+                to_hz: BODE_TO_HZ,
+                points: BODE_POINTS,
+                zoom_mode: None,
+            },
+        )?);
+    }
+
     progress.step("writing the page");
     let hash = sha256_hex(inputs.text.as_bytes());
     let version = env!("CARGO_PKG_VERSION");
@@ -384,6 +400,22 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         &rows,
     );
 
+    // Frequency responses.
+    nav.push(("bode".into(), "Frequency responses".into()));
+    body.h2("bode", "Frequency responses (Bode diagrams)");
+    body.p(&format!(
+        "Magnitude and phase of H(jω) = C (jωI − A)⁻¹ B of the equivalent stiffness model (undamped), {} to {} Hz, zoomed around the lowest mode each input excites in the output.",
+        BODE_FROM_HZ, BODE_TO_HZ
+    ));
+    for &(input, output) in &BODE_CASES {
+        let (i, o) = (INPUT_NAMES[input], DOF_NAMES[output]);
+        body.figure(
+            &fig_src(&format!("bode-{i}-{o}")),
+            &format!("{}: {i} → {o} frequency response", model.name),
+            &format!("From the {i} input to the {o} output."),
+        );
+    }
+
     // Workspace.
     nav.push(("workspace".into(), "Workspace".into()));
     body.h2(
@@ -429,6 +461,16 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         checks,
     })
 }
+
+/// The report's Bode diagrams: a force to its translation (fx → x) and a torque to its
+/// rotation (tx → rx), the transfers of the paper's Figs. 8-9.
+const BODE_CASES: [(usize, usize); 2] = [(0, 0), (3, 3)];
+/// The band of the report's Bode diagrams (Hz): a decade below the paper's lowest mode to past
+/// its highest.
+const BODE_FROM_HZ: f64 = 10.0;
+const BODE_TO_HZ: f64 = 1000.0;
+/// Log-grid points of the report's Bode diagrams.
+const BODE_POINTS: usize = 2000;
 
 /// Half-width of the report's workspace grid, as a fraction of the mean leg length: 3%, about
 /// ±20 mm for the paper's case, the order of a pointing hexapod's positioning stroke.
