@@ -1,14 +1,17 @@
-//! The core pipeline on a validated model: leg stiffnesses, `K`, `M`, modes and the Table A2
-//! impulse responses, all at the model's reference point in the platform frame.
+//! The pipeline on a validated model: leg stiffnesses, `K` (every term: axial, bending,
+//! joints, geometric), `C`, `M`, the undamped and damped modes and the Table A2 impulse
+//! responses, all at the model's reference point in the platform frame.
 
 use nalgebra::DMatrix;
 
+use crate::damping::{DampedMode, DampedSystem};
 use crate::geometry::LEG_COUNT;
+use crate::leg::stiffness_at;
 use crate::math::Mat6;
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};
-use crate::response::{ImpulseResponse, table_a2};
-use crate::stiffness::{Stiffness, hexapod_stiffness};
+use crate::response::{ImpulseResponse, table_a2, table_a2_damped};
+use crate::stiffness::Stiffness;
 
 impl Model {
     /// Each leg's axial stiffness (N/m) at its equilibrium length.
@@ -20,20 +23,31 @@ impl Model {
         })
     }
 
-    /// The hexapod stiffness `K` at the reference point (Eqs. 25-27, corrected).
-    pub fn stiffness(&self) -> Stiffness {
-        hexapod_stiffness(
-            &self.geometry,
-            &self.axial_stiffnesses_n_per_m(),
-            &self.reference_m,
-        )
+    /// The legs' elastic stiffness at the reference point: `Σ K_i` (Eqs. 19-27, corrected),
+    /// without the geometric stiffness. For axial-only legs this is the core model's
+    /// [`crate::stiffness::hexapod_stiffness`], bit for bit.
+    pub fn elastic_stiffness(&self) -> Mat6 {
+        self.geometry
+            .legs()
+            .iter()
+            .zip(&self.legs)
+            .map(|(leg, props)| stiffness_at(leg, props, &self.reference_m))
+            .sum()
     }
 
-    /// The legs' axial dampers aggregated like the stiffness: `C = Σ cᵢ Jᵢᵀ Jᵢ` at the
-    /// reference point (N s/m, ...). Zero when no leg has a damper.
-    pub fn damping_matrix(&self) -> Mat6 {
-        let c = std::array::from_fn(|i| self.legs[i].damping_n_s_per_m);
-        hexapod_stiffness(&self.geometry, &c, &self.reference_m).matrix
+    /// The hexapod stiffness `K` at the reference point: the legs' elastic stiffness plus the
+    /// geometric stiffness of their preloads and the platform's weight ([`crate::preload`]).
+    pub fn stiffness(&self) -> Stiffness {
+        let elastic = self.elastic_stiffness();
+        let matrix = if self.is_loaded() {
+            elastic + self.geometric_stiffness()
+        } else {
+            elastic
+        };
+        Stiffness {
+            matrix,
+            reference_m: self.reference_m,
+        }
     }
 
     /// The platform's mass matrix `M` at the reference point.
@@ -42,7 +56,7 @@ impl Model {
     }
 }
 
-/// Everything the core model derives from a [`Model`].
+/// Everything the model derives from a [`Model`].
 #[derive(Debug, Clone)]
 pub struct Analysis {
     /// `K` at the reference point.
@@ -51,21 +65,37 @@ pub struct Analysis {
     pub mass_matrix: Mat6,
     /// The natural modes of `(K, M)`.
     pub modes: Modes,
-    /// The six Table A2 responses, in input order `fx, fy, fz, tx, ty, tz`.
+    /// `C` at the reference point (zero for an undamped model).
+    pub damping_matrix: Mat6,
+    /// The damped modes, in the order of the natural modes; `None` for an undamped model.
+    pub damped_modes: Option<Vec<DampedMode>>,
+    /// The six Table A2 responses, in input order `fx, fy, fz, tx, ty, tz` (decaying sines for
+    /// a damped model).
     pub table_a2: Vec<ImpulseResponse>,
 }
 
 impl Analysis {
-    /// Runs the core pipeline with the given Table A2 impulse (N s, N m s).
+    /// Runs the pipeline with the given Table A2 impulse (N s, N m s).
     pub fn try_new(model: &Model, impulse: f64) -> Result<Self, ModesError> {
         let stiffness = model.stiffness();
         let mass_matrix = model.mass_matrix();
         let modes = Modes::try_new(&to_dynamic(&stiffness.matrix), &to_dynamic(&mass_matrix))?;
-        let table_a2 = table_a2(&modes, impulse);
+        let damping_matrix = model.damping_matrix();
+        let (damped_modes, table_a2) = if damping_matrix == Mat6::zeros() {
+            (None, table_a2(&modes, impulse))
+        } else {
+            let system = DampedSystem::try_new(&modes, &to_dynamic(&damping_matrix))?;
+            (
+                Some(system.modes().to_vec()),
+                table_a2_damped(&system, impulse)?,
+            )
+        };
         Ok(Self {
             stiffness,
             mass_matrix,
             modes,
+            damping_matrix,
+            damped_modes,
             table_a2,
         })
     }

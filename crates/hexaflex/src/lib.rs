@@ -34,12 +34,14 @@
 //! ```
 
 pub mod analysis;
+pub mod damping;
 pub mod geometry;
 pub mod inertia;
 pub mod leg;
 pub mod math;
 pub mod model;
 pub mod modes;
+pub mod preload;
 pub mod response;
 pub mod stiffness;
 pub mod system;

@@ -41,6 +41,9 @@ pub enum ModesError {
     /// `M` has no Cholesky factor.
     #[error("mass matrix is not positive definite")]
     MassNotPositiveDefinite,
+    /// The damped modes or the damped response cannot be computed.
+    #[error(transparent)]
+    Damping(#[from] crate::damping::DampingError),
     /// `K` has a clearly negative eigenvalue: the equilibrium is unstable.
     #[error(
         "stiffness matrix has a negative eigenvalue {eigenvalue:.6e} (rad/s)^2: unstable equilibrium"

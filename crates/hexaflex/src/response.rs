@@ -18,9 +18,23 @@
 //! [`crate::modes::REPEATED_TOLERANCE`] (relative) are merged, and terms smaller than
 //! [`NEGLIGIBLE_AMPLITUDE`] times the largest term of the whole response (all outputs of the
 //! same impulse) are dropped.
+//!
+//! # With damping
+//!
+//! `M ẍ + C ẋ + K x = w δ(t)` rings in decaying sines ([`crate::damping`]):
+//!
+//! ```text
+//! x_i(t) = Σ_k exp(-σ_k t) (A_ik sin(ω_k t) + B_ik cos(ω_k t))
+//! ```
+//!
+//! with damped frequency `ω_k` and decay rate `σ_k = ζ_k ω_n,k` (1/s). With classical damping
+//! each mode is `Φ_ij u_j / ω_d,j exp(-σ_j t) sin(ω_d,j t)` and `B = 0`; with non-classical
+//! damping the complex modes give both parts (their `B` sum to zero at `t = 0`). Terms are
+//! merged when both their frequencies and their decay rates are repeated.
 
 use nalgebra::DVector;
 
+use crate::damping::{DampedSystem, DampingError, Pole};
 use crate::modes::{Modes, repeated};
 
 /// Terms below this fraction of the response's largest term are dropped as round-off.
@@ -32,41 +46,75 @@ pub const TABLE_A2_IMPULSE: f64 = 0.01;
 /// The names of the six impulse inputs, in DOF order.
 pub const INPUT_NAMES: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
 
-/// One oscillation of one output DOF.
+/// One oscillation of one output DOF: `exp(-σ t) (A sin(ω t) + B cos(ω t))`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Term {
-    /// Frequency `f = ω / 2π` (Hz). Zero for a rigid-body drift.
+    /// Frequency `f = ω / 2π` (Hz), damped when the system is. Zero for a rigid-body drift.
     pub frequency_hz: f64,
-    /// Amplitude (m or rad) of `sin(ω t)`; for a drift (`f = 0`), the rate (m/s or rad/s) that
-    /// multiplies `t`.
+    /// Amplitude `A` (m or rad) of `sin(ω t)`; for a drift (`f = 0`), the rate (m/s or rad/s)
+    /// that multiplies `t`.
     pub amplitude: f64,
+    /// Decay rate `σ` of the envelope `exp(-σ t)` (1/s); 0 without damping.
+    #[serde(rename = "decay_rate", skip_serializing_if = "is_zero")]
+    pub decay_rate_per_s: f64,
+    /// Amplitude `B` (m or rad) of `cos(ω t)`: non-zero only with non-classical damping.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub cos_amplitude: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Term {
+    /// An undamped term `A sin(2π f t)` (a drift `A t` when `f = 0`).
+    pub fn new(frequency_hz: f64, amplitude: f64) -> Self {
+        Self {
+            frequency_hz,
+            amplitude,
+            decay_rate_per_s: 0.0,
+            cos_amplitude: 0.0,
+        }
+    }
+
+    /// The size of the oscillation, `√(A² + B²)` (m or rad).
+    pub fn magnitude(&self) -> f64 {
+        self.amplitude.hypot(self.cos_amplitude)
+    }
+
+    /// The `n`-th time derivative at `t` (s), `n = 0, 1, 2`.
+    fn derivative(&self, t: f64, order: u32) -> f64 {
+        let omega = std::f64::consts::TAU * self.frequency_hz;
+        let sigma = self.decay_rate_per_s;
+        if omega == 0.0 && sigma == 0.0 {
+            // A drift A t.
+            return match order {
+                0 => self.amplitude * t,
+                1 => self.amplitude,
+                _ => 0.0,
+            };
+        }
+        // d/dt e^{-σt}(a sin + b cos) = e^{-σt}((-σ a - ω b) sin + (ω a - σ b) cos).
+        let (mut a, mut b) = (self.amplitude, self.cos_amplitude);
+        for _ in 0..order {
+            (a, b) = (-sigma * a - omega * b, omega * a - sigma * b);
+        }
+        (-sigma * t).exp() * (a * (omega * t).sin() + b * (omega * t).cos())
+    }
+
     /// The term's value at time `t` (s).
     pub fn value(&self, t: f64) -> f64 {
-        let omega = std::f64::consts::TAU * self.frequency_hz;
-        if omega == 0.0 {
-            self.amplitude * t
-        } else {
-            self.amplitude * (omega * t).sin()
-        }
+        self.derivative(t, 0)
     }
 
     /// The term's rate of change at time `t` (s).
     pub fn rate(&self, t: f64) -> f64 {
-        let omega = std::f64::consts::TAU * self.frequency_hz;
-        if omega == 0.0 {
-            self.amplitude
-        } else {
-            self.amplitude * omega * (omega * t).cos()
-        }
+        self.derivative(t, 1)
     }
 
     /// The term's second derivative at time `t` (s).
     pub fn acceleration(&self, t: f64) -> f64 {
-        let omega = std::f64::consts::TAU * self.frequency_hz;
-        -self.amplitude * omega * omega * (omega * t).sin()
+        self.derivative(t, 2)
     }
 }
 
@@ -108,10 +156,7 @@ impl ImpulseResponse {
                         Some(last) if repeated(last.frequency_hz, frequencies[j]) => {
                             last.amplitude += amplitude
                         }
-                        _ => terms.push(Term {
-                            frequency_hz: frequencies[j],
-                            amplitude,
-                        }),
+                        _ => terms.push(Term::new(frequencies[j], amplitude)),
                     }
                 }
                 terms
@@ -128,6 +173,62 @@ impl ImpulseResponse {
             impulse: impulse.clone(),
             outputs,
         }
+    }
+
+    /// The response of a damped system to the impulse `impulse` (N s, N m s), as decaying
+    /// sines (module doc). Fails for an over-damped mode, whose response does not oscillate.
+    ///
+    /// # Panics
+    ///
+    /// If `impulse` does not have one entry per DOF of `system` (a programming error).
+    pub fn try_damped(system: &DampedSystem, impulse: &DVector<f64>) -> Result<Self, DampingError> {
+        let n = system.len();
+        assert_eq!(
+            impulse.len(),
+            n,
+            "impulse size must match the number of DOFs"
+        );
+        let poles: Vec<Pole> = system.impulse_poles(impulse)?;
+        let mut outputs: Vec<Vec<Term>> = (0..n)
+            .map(|i| {
+                let mut terms: Vec<Term> = Vec::new();
+                for p in &poles {
+                    let term = Term {
+                        frequency_hz: p.frequency_hz,
+                        amplitude: p.sin_amplitude[i],
+                        decay_rate_per_s: p.decay_rate_per_s,
+                        cos_amplitude: p.cos_amplitude[i],
+                    };
+                    match terms.last_mut() {
+                        Some(last)
+                            if repeated(last.frequency_hz, term.frequency_hz)
+                                && repeated(last.decay_rate_per_s, term.decay_rate_per_s) =>
+                        {
+                            last.amplitude += term.amplitude;
+                            last.cos_amplitude += term.cos_amplitude;
+                        }
+                        _ => terms.push(term),
+                    }
+                }
+                terms
+            })
+            .collect();
+        let largest = outputs
+            .iter()
+            .flatten()
+            .fold(0.0_f64, |a, t| a.max(t.magnitude()));
+        for terms in &mut outputs {
+            terms.retain(|t| t.magnitude() > NEGLIGIBLE_AMPLITUDE * largest);
+            for t in terms.iter_mut() {
+                if t.cos_amplitude.abs() <= NEGLIGIBLE_AMPLITUDE * largest {
+                    t.cos_amplitude = 0.0;
+                }
+            }
+        }
+        Ok(Self {
+            impulse: impulse.clone(),
+            outputs,
+        })
     }
 
     /// The impulse that excites the response (N s, N m s).
@@ -184,6 +285,20 @@ pub fn table_a2(modes: &Modes, impulse: f64) -> Vec<ImpulseResponse> {
             let mut w = DVector::zeros(modes.len());
             w[k] = impulse;
             ImpulseResponse::new(modes, &w)
+        })
+        .collect()
+}
+
+/// The six Table A2 cases of a damped system (see [`table_a2`]).
+pub fn table_a2_damped(
+    system: &DampedSystem,
+    impulse: f64,
+) -> Result<Vec<ImpulseResponse>, DampingError> {
+    (0..system.len())
+        .map(|k| {
+            let mut w = DVector::zeros(system.len());
+            w[k] = impulse;
+            ImpulseResponse::try_damped(system, &w)
         })
         .collect()
 }

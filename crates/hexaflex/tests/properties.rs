@@ -67,6 +67,7 @@ fn hexapod() -> impl Strategy<Value = Model> {
                     },
                     reference_m: Vec3::from(reference),
                     base: Base::Fixed,
+                    ..Model::athena()
                 }
             },
         )

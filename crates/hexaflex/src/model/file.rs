@@ -21,6 +21,12 @@ pub struct ModelFile {
     /// The body the legs stand on: fixed (default) or free (a spacecraft main body).
     #[serde(default)]
     pub base: BaseTable,
+    /// The environment: gravity for a ground test (default: none, as in orbit).
+    #[serde(default)]
+    pub environment: EnvironmentTable,
+    /// Modal damping of the hexapod's modes (default: none).
+    #[serde(default)]
+    pub damping: DampingTable,
 }
 
 /// How the attachment points are given.
@@ -59,8 +65,59 @@ pub struct GeometryTable {
 pub enum LegKind {
     /// `stiffness` (N/m) given directly.
     Axial,
-    /// `youngs_modulus` (Pa) and `cross_section` (m²): `k = E A / l`.
+    /// `youngs_modulus` (Pa) and `cross_section` (m²): `k = E A / l`; with a bending section,
+    /// a full beam.
     Beam,
+    /// The whole leg's 6x6 `matrix` at `matrix_point`.
+    Matrix,
+    /// The leg's finite-element `modal_summary` file (Section 3.3.1).
+    ModalSummary,
+}
+
+/// Which beam theory (`legs.beam_theory`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BeamTheoryName {
+    /// Euler-Bernoulli: no shear deformation.
+    EulerBernoulli,
+    /// Timoshenko: with shear deformation.
+    Timoshenko,
+}
+
+/// A named cross-section whose properties follow from its area (`legs.section`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SectionName {
+    /// A solid circle: `I = A² / (4π)`, `J = A² / (2π)`, Cowper's shear coefficient.
+    SolidCircle,
+}
+
+/// How the leg ends are held (`legs.end_conditions`): base end first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EndConditionsName {
+    /// Spherical joints at both ends.
+    Pinned,
+    /// Rigid connections at both ends.
+    Clamped,
+    /// Clamped at the base, spherical at the platform.
+    ClampedPinned,
+    /// Spherical at the base, clamped at the platform.
+    PinnedClamped,
+}
+
+/// `[legs.joints]`: flexure joints (N m/rad). A key that is absent follows the end condition.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointsTable {
+    /// Base joint, about `x_L` and `y_L` (N m/rad).
+    pub base_bending_stiffness: Option<f64>,
+    /// Base joint, about `z_L` (N m/rad).
+    pub base_torsion_stiffness: Option<f64>,
+    /// Platform joint, about `x_L` and `y_L` (N m/rad).
+    pub platform_bending_stiffness: Option<f64>,
+    /// Platform joint, about `z_L` (N m/rad).
+    pub platform_torsion_stiffness: Option<f64>,
 }
 
 /// `[legs]`, and each entry of `legs.per_leg` (which may not nest another `per_leg`).
@@ -79,6 +136,35 @@ pub struct LegTable {
     pub damping: Option<f64>,
     /// Axial preload `T` at equilibrium (N, tension positive). Default 0.
     pub preload: Option<f64>,
+    /// Hysteretic loss factor `η` of the leg. Default 0.
+    pub loss_factor: Option<f64>,
+    /// Shear modulus `G` (Pa) of a beam leg (or `poissons_ratio`).
+    pub shear_modulus: Option<f64>,
+    /// Poisson's ratio `ν` of a beam leg: `G = E / (2 (1 + ν))`.
+    pub poissons_ratio: Option<f64>,
+    /// Second moment of area about `x_L` (m⁴).
+    pub second_moment_x: Option<f64>,
+    /// Second moment of area about `y_L` (m⁴).
+    pub second_moment_y: Option<f64>,
+    /// Torsion constant `J` (m⁴).
+    pub torsion_constant: Option<f64>,
+    /// A named section deriving `I_x`, `I_y`, `J` from `cross_section`.
+    pub section: Option<SectionName>,
+    /// `"euler-bernoulli"` (default) or `"timoshenko"`.
+    pub beam_theory: Option<BeamTheoryName>,
+    /// Timoshenko shear coefficient `κ`.
+    pub shear_coefficient: Option<f64>,
+    /// How the leg ends are held where no flexure is given.
+    pub end_conditions: Option<EndConditionsName>,
+    /// Flexure joints.
+    pub joints: Option<JointsTable>,
+    /// The whole leg's 6x6 stiffness in leg axes (SI units).
+    pub matrix: Option<[[f64; 6]; 6]>,
+    /// Where `matrix` is given (m, leg axes, relative to the platform point). Default: the
+    /// platform point.
+    pub matrix_point: Option<[f64; 3]>,
+    /// Path of the leg's modal summary (TOML), relative to the model file.
+    pub modal_summary: Option<String>,
     /// Six per-leg overrides of the keys above.
     pub per_leg: Option<Vec<LegTable>>,
 }
@@ -129,4 +215,22 @@ pub struct BaseTable {
     pub inertia: Option<[[f64; 3]; 3]>,
     /// Centre of mass (m, platform frame at equilibrium), free base. Default: the origin.
     pub center_of_mass: Option<[f64; 3]>,
+}
+
+/// `[environment]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentTable {
+    /// Gravity (m/s², platform frame). Default: zero, as in orbit.
+    #[serde(default)]
+    pub gravity: [f64; 3],
+}
+
+/// `[damping]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingTable {
+    /// Damping ratios of the six hexapod modes (fixed base, ascending undamped frequency),
+    /// each in `[0, 1)`.
+    pub modal_ratios: Option<Vec<f64>>,
 }

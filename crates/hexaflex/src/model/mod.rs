@@ -15,6 +15,7 @@
 //! (the same file, compiled in), so [`Model::athena`] and the file always agree.
 
 pub mod file;
+mod leg_physics;
 mod locate;
 mod validate;
 
@@ -46,6 +47,12 @@ pub struct Model {
     pub reference_m: Vec3,
     /// The body the legs stand on.
     pub base: Base,
+    /// Gravity (m/s², platform frame): zero in orbit, `[0, 0, -9.81]` for a ground test with
+    /// `z` up. It loads the legs with the platform's weight ([`crate::preload`]).
+    pub gravity_m_per_s2: Vec3,
+    /// Given damping ratios of the six modes of the platform on its legs (fixed base,
+    /// ascending undamped frequency), `None` for none ([`crate::damping`]).
+    pub modal_damping: Option<[f64; LEG_COUNT]>,
 }
 
 /// The body the legs stand on.
@@ -114,6 +121,26 @@ pub enum Problem {
     /// The legs do not restrain the platform.
     #[error(transparent)]
     Stiffness(#[from] StiffnessError),
+    /// A value is out of its physical range (the message says which and why).
+    #[error("{0}")]
+    Invalid(String),
+    /// A leg's joints and strut make it infinitely stiff in some motion.
+    #[error(transparent)]
+    Chain(#[from] crate::leg::ChainError),
+    /// A beam section is not physical.
+    #[error(transparent)]
+    Beam(#[from] crate::leg::beam::BeamError),
+    /// A leg stiffness matrix is not symmetric positive semi-definite.
+    #[error(transparent)]
+    LegMatrix(#[from] crate::leg::matrix::LegMatrixError),
+    /// A file the model refers to (a modal summary) cannot be read or is wrong.
+    #[error("{file}: {error}")]
+    File {
+        /// The path as written in the model file.
+        file: String,
+        /// What is wrong inside it (its own key and line).
+        error: Box<ModelError>,
+    },
 }
 
 /// A model-file error: the key, its line when known, and the problem.
@@ -153,11 +180,33 @@ impl std::fmt::Display for ModelError {
 
 impl std::error::Error for ModelError {}
 
+/// Reads a file the model refers to (a leg's `modal_summary`), given the path as written in
+/// the model file; returns its text or why it cannot be read.
+pub type Resolver<'a> = dyn Fn(&str) -> Result<String, String> + 'a;
+
+/// The resolver of a model given as text alone: it refers to no file.
+fn no_files(path: &str) -> Result<String, String> {
+    Err(format!(
+        "cannot read `{path}`: this model was given as text alone; load it with Model::from_toml_str_with and a resolver (the hexaflex command reads it relative to the model file)"
+    ))
+}
+
 impl Model {
-    /// Parses and validates a model from TOML text. Returns the model and any warnings.
+    /// Parses and validates a model from TOML text. Returns the model and any warnings. A
+    /// model that refers to files (a leg's `modal_summary`) needs
+    /// [`Model::from_toml_str_with`].
     pub fn from_toml_str(source: &str) -> Result<(Self, Vec<Warning>), ModelError> {
+        Self::from_toml_str_with(source, &no_files)
+    }
+
+    /// Parses and validates a model from TOML text, reading the files it refers to with
+    /// `resolve` (the path as written → the file's text).
+    pub fn from_toml_str_with(
+        source: &str,
+        resolve: &Resolver<'_>,
+    ) -> Result<(Self, Vec<Warning>), ModelError> {
         let file = ModelFile::from_toml_str(source)?;
-        Self::try_from_file(&file).map_err(|mut e| {
+        Self::try_from_file_with(&file, resolve).map_err(|mut e| {
             e.line = line_of_key(source, &e.key);
             e
         })
@@ -165,7 +214,15 @@ impl Model {
 
     /// Validates an already-parsed model file (no line numbers in errors).
     pub fn try_from_file(file: &ModelFile) -> Result<(Self, Vec<Warning>), ModelError> {
-        validate::validate(file)
+        validate::validate(file, &no_files)
+    }
+
+    /// Validates an already-parsed model file, reading the files it refers to with `resolve`.
+    pub fn try_from_file_with(
+        file: &ModelFile,
+        resolve: &Resolver<'_>,
+    ) -> Result<(Self, Vec<Warning>), ModelError> {
+        validate::validate(file, resolve)
     }
 
     /// The paper's case study (Table A1), built in.
@@ -182,35 +239,41 @@ impl ModelFile {
     /// Parses TOML text into the raw schema: syntax, unknown keys, missing keys, types and
     /// non-finite numbers are checked here.
     pub fn from_toml_str(source: &str) -> Result<Self, ModelError> {
-        let table: toml::Table = toml::from_str(source).map_err(|e| ModelError {
-            key: String::new(),
-            line: e.span().map(|s| line_of_offset(source, s.start)),
-            problem: Problem::Syntax(e.message().trim().replace('\n', " ")),
-        })?;
-        let with_line = |mut e: ModelError| {
-            e.line = line_of_key(source, &e.key);
-            e
-        };
-        check_finite(&toml::Value::Table(table.clone()), &mut String::new()).map_err(with_line)?;
-        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-            let path = e.path().to_string();
-            let message = e.inner().message().trim().replace('\n', " ");
-            let mut key = if path == "." { String::new() } else { path };
-            // Name the unknown key itself, not only its table.
-            if let Some(field) = message
-                .strip_prefix("unknown field `")
-                .and_then(|m| m.split('`').next())
-                && key.rsplit('.').next() != Some(field)
-            {
-                key = if key.is_empty() {
-                    field.to_string()
-                } else {
-                    format!("{key}.{field}")
-                };
-            }
-            with_line(ModelError::new(key, Problem::Schema(message)))
-        })
+        parse_toml(source)
     }
+}
+
+/// Parses TOML text into a serde schema: syntax, unknown keys, missing keys, types and
+/// non-finite numbers are checked, each error naming its key and line.
+pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(source: &str) -> Result<T, ModelError> {
+    let table: toml::Table = toml::from_str(source).map_err(|e| ModelError {
+        key: String::new(),
+        line: e.span().map(|s| line_of_offset(source, s.start)),
+        problem: Problem::Syntax(e.message().trim().replace('\n', " ")),
+    })?;
+    let with_line = |mut e: ModelError| {
+        e.line = line_of_key(source, &e.key);
+        e
+    };
+    check_finite(&toml::Value::Table(table.clone()), &mut String::new()).map_err(with_line)?;
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let path = e.path().to_string();
+        let message = e.inner().message().trim().replace('\n', " ");
+        let mut key = if path == "." { String::new() } else { path };
+        // Name the unknown key itself, not only its table.
+        if let Some(field) = message
+            .strip_prefix("unknown field `")
+            .and_then(|m| m.split('`').next())
+            && key.rsplit('.').next() != Some(field)
+        {
+            key = if key.is_empty() {
+                field.to_string()
+            } else {
+                format!("{key}.{field}")
+            };
+        }
+        with_line(ModelError::new(key, Problem::Schema(message)))
+    })
 }
 
 /// Rejects NaN and infinite numbers anywhere in the tree, naming the first one's key.

@@ -1,21 +1,28 @@
 //! Validation of a parsed [`ModelFile`] into a typed [`Model`]: required keys per kind,
-//! positivity, geometry, inertia and the stiffness's rank.
+//! positivity, geometry, inertia and the stiffness's rank. The legs' physics beyond the axial
+//! term, the loads and the damping are checked in [`super::leg_physics`].
 
 use super::file::{BaseKind, BaseTable, GeometryKind, GeometryTable, LegKind, LegTable, ModelFile};
-use super::{Base, Model, ModelError, Problem, Warning};
+use super::leg_physics::{self, LegContext};
+use super::{Base, Model, ModelError, Problem, Resolver, Warning};
 use crate::geometry::{Geometry, GeometryError, LEG_COUNT, SixThree};
 use crate::inertia::{RigidBody, check_inertia};
 use crate::leg::{AxialStiffness, LegProperties};
 use crate::math::{Mat3, Vec3};
-use crate::stiffness::{check_restrains_all_motions, hexapod_stiffness};
+use crate::stiffness::check_restrains_all_motions;
 
 /// The name given to a model whose file has no `name`.
 const DEFAULT_NAME: &str = "unnamed hexapod";
 
-pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelError> {
+pub(super) fn validate(
+    file: &ModelFile,
+    resolve: &Resolver<'_>,
+) -> Result<(Model, Vec<Warning>), ModelError> {
     let mut warnings = Vec::new();
     let geometry = validate_geometry(&file.geometry)?;
-    let legs = validate_legs(&file.legs)?;
+    let mut context = LegContext::new(&geometry, resolve);
+    let legs = validate_legs(&file.legs, &mut context)?;
+    warnings.append(&mut context.warnings);
     let platform = validate_body(
         "platform",
         file.platform.mass,
@@ -25,6 +32,8 @@ pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelE
     )?;
     let base = validate_base(&file.base, &mut warnings)?;
     let reference_m = Vec3::from(file.reference.point);
+    let gravity_m_per_s2 = leg_physics::gravity(&file.environment, &base)?;
+    let modal_damping = leg_physics::modal_ratios(&file.damping)?;
     let model = Model {
         name: file
             .name
@@ -35,19 +44,22 @@ pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelE
         platform,
         reference_m,
         base,
+        gravity_m_per_s2,
+        modal_damping,
     };
-    let k = hexapod_stiffness(
-        &model.geometry,
-        &model.axial_stiffnesses_n_per_m(),
-        &reference_m,
-    );
-    check_restrains_all_motions(&k.matrix, model.geometry.length_scale_m(&reference_m))
-        .map_err(|e| ModelError::new("geometry", e))?;
+    // The elastic stiffness; for axial legs exactly the core model's axial K.
+    check_restrains_all_motions(
+        &model.elastic_stiffness(),
+        model.geometry.length_scale_m(&reference_m),
+    )
+    .map_err(|e| ModelError::new("geometry", e))?;
+    leg_physics::check_loads(&model, &file.legs, &mut warnings)?;
+    leg_physics::check_damping(&model, file)?;
     Ok((model, warnings))
 }
 
 /// A required positive number.
-fn positive(key: &str, value: Option<f64>, why: &str) -> Result<f64, ModelError> {
+pub(super) fn positive(key: &str, value: Option<f64>, why: &str) -> Result<f64, ModelError> {
     let v = value.ok_or_else(|| ModelError::new(key, Problem::Missing(why.to_string())))?;
     if v > 0.0 {
         Ok(v)
@@ -57,7 +69,7 @@ fn positive(key: &str, value: Option<f64>, why: &str) -> Result<f64, ModelError>
 }
 
 /// A key that must be absent for the given reason.
-fn absent<T>(key: &str, value: &Option<T>, why: &str) -> Result<(), ModelError> {
+pub(super) fn absent<T>(key: &str, value: &Option<T>, why: &str) -> Result<(), ModelError> {
     match value {
         Some(_) => Err(ModelError::new(key, Problem::NotAllowed(why.to_string()))),
         None => Ok(()),
@@ -131,9 +143,12 @@ fn six_points(key: &str, points: &Option<Vec<[f64; 3]>>) -> Result<[Vec3; LEG_CO
     Ok(std::array::from_fn(|i| Vec3::from(points[i])))
 }
 
-fn validate_legs(legs: &LegTable) -> Result<[LegProperties; LEG_COUNT], ModelError> {
+fn validate_legs(
+    legs: &LegTable,
+    context: &mut LegContext<'_>,
+) -> Result<[LegProperties; LEG_COUNT], ModelError> {
     let Some(entries) = &legs.per_leg else {
-        let props = validate_leg("legs", legs, &LegTable::default())?;
+        let props = validate_leg("legs", legs, &LegTable::default(), None, context)?;
         return Ok([props; LEG_COUNT]);
     };
     if entries.len() != LEG_COUNT {
@@ -153,33 +168,44 @@ fn validate_legs(legs: &LegTable) -> Result<[LegProperties; LEG_COUNT], ModelErr
             &entry.per_leg,
             "per_leg entries cannot nest",
         )?;
-        out.push(validate_leg(&key, entry, legs)?);
+        out.push(validate_leg(&key, entry, legs, Some(i), context)?);
     }
     Ok(std::array::from_fn(|i| out[i]))
 }
 
-/// One leg from its own table `entry` (at `key`), falling back on the shared `[legs]` table.
+/// One leg from its own table `entry` (at `key`), falling back on the shared `[legs]` table;
+/// `leg` is its index for a `per_leg` entry, `None` when `[legs]` applies to all six.
 fn validate_leg(
     key: &str,
     entry: &LegTable,
     shared: &LegTable,
+    leg: Option<usize>,
+    context: &mut LegContext<'_>,
 ) -> Result<LegProperties, ModelError> {
     let own_axial = entry.stiffness.is_some();
     let own_beam = entry.youngs_modulus.is_some() || entry.cross_section.is_some();
-    let kind = match (entry.kind, own_axial, own_beam) {
-        (Some(kind), _, _) => kind,
-        (None, true, true) => {
+    let own_other = leg_physics::own_kind(entry);
+    let kind = match (entry.kind, own_axial, own_beam, own_other) {
+        (Some(kind), _, _, _) => kind,
+        (None, true, true, _) => {
             return Err(ModelError::new(
                 format!("{key}.stiffness"),
                 Problem::NotAllowed("give `stiffness` (axial) or `youngs_modulus` and `cross_section` (beam), not both".into()),
             ));
         }
-        (None, true, false) => LegKind::Axial,
-        (None, false, true) => LegKind::Beam,
-        (None, false, false) => shared.kind.ok_or_else(|| {
+        (None, true, false, None) => LegKind::Axial,
+        (None, false, true, None) => LegKind::Beam,
+        (None, false, false, Some(kind)) => kind,
+        (None, _, _, Some(_)) => {
+            return Err(ModelError::new(
+                key,
+                Problem::NotAllowed("give one of `stiffness` (axial), `youngs_modulus` and `cross_section` (beam), `matrix` or `modal_summary`".into()),
+            ));
+        }
+        (None, false, false, None) => shared.kind.ok_or_else(|| {
             ModelError::new(
                 "legs.kind",
-                Problem::Missing("\"axial\" or \"beam\"".into()),
+                Problem::Missing("\"axial\", \"beam\", \"matrix\" or \"modal-summary\"".into()),
             )
         })?,
     };
@@ -215,7 +241,21 @@ fn validate_leg(
                 cross_section_m2: positive(&ka, a, "required for beam legs (m^2)")?,
             }
         }
+        LegKind::Matrix | LegKind::ModalSummary => {
+            let not = "not with a leg given as a matrix or a modal summary";
+            absent(&format!("{key}.stiffness"), &entry.stiffness, not)?;
+            absent(&format!("{key}.youngs_modulus"), &entry.youngs_modulus, not)?;
+            absent(&format!("{key}.cross_section"), &entry.cross_section, not)?;
+            // Replaced by the matrix's axial term below.
+            AxialStiffness::Direct {
+                stiffness_n_per_m: 0.0,
+            }
+        }
     };
+    let (axial, elastic) =
+        leg_physics::elastic(key, entry, shared, kind, axial, leg, context)?;
+    let (kl, loss) = pick("loss_factor", entry.loss_factor, shared.loss_factor);
+    let loss_factor = leg_physics::loss_factor(&kl, loss)?;
     let (kd, damping) = pick("damping", entry.damping, shared.damping);
     let damping_n_s_per_m = damping.unwrap_or(0.0);
     if damping_n_s_per_m < 0.0 {
@@ -226,6 +266,8 @@ fn validate_leg(
         axial,
         damping_n_s_per_m,
         preload_n: preload.unwrap_or(0.0),
+        elastic,
+        loss_factor,
     })
 }
 

@@ -23,11 +23,37 @@
 //! by the tests). Eq. 23 as printed puts `-[r]×` in the lower-left block, which produces no
 //! coupling at all for an axial leg; [`crate::math::transport`] uses the consistent form
 //! (`PAPER-NOTES.md` item 3).
+//!
+//! # Beyond the axial term
+//!
+//! [`LegElastic`] says what else the leg's `K_L` holds:
+//!
+//! * [`LegElastic::AxialOnly`]: the paper's leg, an axial strut between spherical joints. This
+//!   path is the core model's, bit for bit.
+//! * [`LegElastic::Chain`]: base joint, strut and platform joint in series ([`chain`]): a rigid
+//!   strut or a beam ([`beam`], Euler-Bernoulli or Timoshenko) between rigid, spherical or
+//!   flexure joints ([`joint`]).
+//! * [`LegElastic::Matrix`]: the whole leg's 6x6 given directly at a stated point of the leg, or
+//!   built from the leg's finite-element modal summary ([`modal_summary`], Eqs. 21-22), and
+//!   transported to the platform point ([`matrix`], Eq. 24).
+//!
+//! Preload (geometric stiffness) and damping are not part of `K_L`: see [`crate::preload`] and
+//! [`crate::damping`].
+
+pub mod beam;
+pub mod chain;
+pub mod joint;
+pub mod matrix;
+pub mod modal_summary;
 
 use nalgebra::Rotation3;
 
 use crate::geometry::LegGeometry;
 use crate::math::{Mat6, Vec3, Vec6, rotate_matrix, transport_matrix};
+
+pub use chain::{ChainError, LegChain, Strut};
+pub use matrix::LegMatrix;
+pub use modal_summary::{AxialReduction, ModalProvenance};
 
 /// How a leg's axial stiffness is given.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,12 +88,37 @@ impl AxialStiffness {
 /// A leg's physical properties, independent of where it is mounted.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegProperties {
-    /// The axial stiffness model.
+    /// The axial stiffness model (for a [`LegElastic::Matrix`] leg, the matrix's axial term).
     pub axial: AxialStiffness,
     /// Axial damper coefficient `c` (N s/m), 0 for none.
     pub damping_n_s_per_m: f64,
     /// Axial preload `T` at equilibrium (N, tension positive), 0 for none.
     pub preload_n: f64,
+    /// What the leg's stiffness holds beyond the axial term (default: nothing, the paper's
+    /// leg).
+    pub elastic: LegElastic,
+    /// The leg's hysteretic loss factor `η` (0 for none), turned into modal damping by the
+    /// modal strain energy method ([`crate::damping`]).
+    pub loss_factor: f64,
+}
+
+/// What a leg's 6x6 stiffness holds beyond its axial term (see the module doc).
+// The variants are small fixed-size values (a 6x6 matrix at most): boxing them would cost
+// `LegProperties` its `Copy`, which the model's `[LegProperties; 6]` relies on.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LegElastic {
+    /// The paper's leg: an axial strut between spherical joints, `K_L = diag(0, 0, k, 0, 0, 0)`.
+    AxialOnly,
+    /// Base joint, strut and platform joint in series.
+    Chain(LegChain),
+    /// The whole leg's 6x6, given directly or from a modal summary.
+    Matrix {
+        /// The matrix, at the platform point in leg axes.
+        matrix: LegMatrix,
+        /// The modal summary's mode it came from, if any.
+        modal: Option<ModalProvenance>,
+    },
 }
 
 impl LegProperties {
@@ -77,6 +128,43 @@ impl LegProperties {
             axial,
             damping_n_s_per_m: 0.0,
             preload_n: 0.0,
+            elastic: LegElastic::AxialOnly,
+            loss_factor: 0.0,
+        }
+    }
+
+    /// The leg's 6x6 stiffness `K_L` at its platform point, leg frame, for a leg of length
+    /// `length_m` (Eq. 19 with every term the leg has).
+    pub fn leg_frame_stiffness(&self, length_m: f64) -> Mat6 {
+        let k = self.axial.stiffness_n_per_m(length_m);
+        match &self.elastic {
+            LegElastic::AxialOnly => axial_leg_frame_stiffness(k),
+            LegElastic::Chain(chain) => chain.stiffness_at_platform_point(k, length_m),
+            LegElastic::Matrix { matrix, .. } => *matrix.at_platform_point(),
+        }
+    }
+
+    /// The leg-frame stiffness split into `[axial, bending, joints]`, which sum to
+    /// [`Self::leg_frame_stiffness`]: the axial term `diag(0, 0, k, 0, 0, 0)`; what the strut's
+    /// bending, shear and torsion add (a beam's, or the non-axial part of a given matrix); and
+    /// what the flexure joints add (the chain minus the same chain with its flexures freed).
+    pub fn leg_frame_parts(&self, length_m: f64) -> [Mat6; 3] {
+        let k = self.axial.stiffness_n_per_m(length_m);
+        let axial = axial_leg_frame_stiffness(k);
+        match &self.elastic {
+            LegElastic::AxialOnly => [axial, Mat6::zeros(), Mat6::zeros()],
+            LegElastic::Chain(chain) => {
+                let full = chain.stiffness_at_platform_point(k, length_m);
+                let freed = chain
+                    .without_flexures()
+                    .stiffness_at_platform_point(k, length_m);
+                [axial, freed - axial, full - freed]
+            }
+            LegElastic::Matrix { matrix, .. } => {
+                let full = *matrix.at_platform_point();
+                let axial = axial_leg_frame_stiffness(full[(2, 2)]);
+                [axial, full - axial, Mat6::zeros()]
+            }
         }
     }
 }
@@ -115,6 +203,22 @@ pub fn axial_stiffness_at(leg: &LegGeometry, k_axial_n_per_m: f64, reference_m: 
         &leg.platform_point_m,
         reference_m,
     )
+}
+
+/// One leg's full stiffness (Eq. 19 with every term) seen at the reference point in `{P}`.
+/// For an [`LegElastic::AxialOnly`] leg this is [`axial_stiffness_at`], bit for bit.
+pub fn stiffness_at(leg: &LegGeometry, props: &LegProperties, reference_m: &Vec3) -> Mat6 {
+    match props.elastic {
+        LegElastic::AxialOnly => {
+            axial_stiffness_at(leg, props.axial.stiffness_n_per_m(leg.length_m), reference_m)
+        }
+        _ => leg_frame_to_platform(
+            &props.leg_frame_stiffness(leg.length_m),
+            &leg.frame(),
+            &leg.platform_point_m,
+            reference_m,
+        ),
+    }
 }
 
 #[cfg(test)]
