@@ -36,8 +36,18 @@ pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
         ),
         None => (ATHENA_TOML.to_string(), "built-in model".to_string()),
     };
-    let (model, warnings) =
-        Model::from_toml_str(&source_text).map_err(|e| anyhow!("{label}: {e}"))?;
+    // Files the model refers to (a leg's modal summary) are relative to the model's directory.
+    let directory = path.and_then(Path::parent).map(Path::to_path_buf);
+    let resolve = |referenced: &str| -> Result<String, String> {
+        let full = match &directory {
+            Some(d) => d.join(referenced),
+            None => PathBuf::from(referenced),
+        };
+        std::fs::read_to_string(&full)
+            .map_err(|e| format!("cannot read {}: {e}", full.display()))
+    };
+    let (model, warnings) = Model::from_toml_str_with(&source_text, &resolve)
+        .map_err(|e| anyhow!("{label}: {e}"))?;
     if !quiet {
         for w in warnings {
             eprintln!("warning: {label}: {w}");

@@ -34,6 +34,7 @@
 //! ```
 
 pub mod analysis;
+pub mod contributions;
 pub mod damping;
 pub mod geometry;
 pub mod inertia;

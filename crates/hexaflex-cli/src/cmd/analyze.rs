@@ -5,7 +5,13 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
+use hexaflex::contributions::{FrequencyContributions, frequency_contributions};
+use hexaflex::damping::DampedMode;
+use hexaflex::leg::joint::{Joint, Rotational};
+use hexaflex::leg::{LegElastic, LegProperties, ModalProvenance, Strut};
+use hexaflex::leg::beam::BeamTheory;
 use hexaflex::math::Mat6;
+use hexaflex::preload::{buckling_load_n, gravity_effect};
 use hexaflex::response::{INPUT_NAMES, TABLE_A2_IMPULSE, Term};
 use hexaflex::stiffness::DOF_NAMES;
 use hexaflex::{Analysis, Model};
@@ -44,7 +50,7 @@ pub fn positive_f64(s: &str) -> Result<f64, String> {
 pub fn run(args: &Args) -> Result<()> {
     let loaded = load(args.model.as_deref(), args.quiet)?;
     let analysis = Analysis::try_new(&loaded.model, args.impulse).context("modal analysis")?;
-    let report = Report::new(&loaded, &analysis, args.impulse);
+    let report = Report::try_new(&loaded, &analysis, args.impulse)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -67,6 +73,41 @@ pub struct Report {
     frequencies_hz: Vec<f64>,
     mode_shapes: Vec<Vec<f64>>,
     impulse_responses: Vec<ImpulseReport>,
+    /// Each leg's model beyond the axial term, its axial force, damper and loss factor.
+    leg_physics: Vec<LegReport>,
+    /// The frequencies of the axial terms alone and what bending, joints and preload add.
+    frequency_contributions: FrequencyContributions,
+    /// The 1 g ground test against 0 g flight, with gravity.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gravity: Option<GravityReport>,
+    /// `C` at the reference point, when the model is damped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    damping_matrix: Option<[[f64; 6]; 6]>,
+    /// The damped modes in the order of the natural frequencies, when the model is damped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    damped_modes: Option<Vec<DampedMode>>,
+}
+
+#[derive(Serialize)]
+struct LegReport {
+    model: String,
+    axial_stiffness_n_per_m: f64,
+    tension_n: f64,
+    damping_n_s_per_m: f64,
+    loss_factor: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    buckling_load_n: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    modal_summary: Option<ModalProvenance>,
+}
+
+#[derive(Serialize)]
+struct GravityReport {
+    gravity_m_per_s2: [f64; 3],
+    ground_leg_tensions_n: [f64; 6],
+    ground_frequencies_hz: Vec<f64>,
+    flight_frequencies_hz: Vec<f64>,
+    flight_minus_ground_hz: Vec<f64>,
 }
 
 #[derive(Serialize)]
@@ -78,6 +119,9 @@ struct Units {
     mass_matrix: &'static str,
     impulse: &'static str,
     mode_shapes: &'static str,
+    damping_matrix: &'static str,
+    decay_rate: &'static str,
+    tension: &'static str,
 }
 
 const UNITS: Units = Units {
@@ -88,6 +132,9 @@ const UNITS: Units = Units {
     mass_matrix: "kg, kg m, kg m^2 by block",
     impulse: "N s for forces, N m s for torques",
     mode_shapes: "mass-normalised (Phi^T M Phi = I), one vector per mode in DOF order",
+    damping_matrix: "N s/m (translation block), N s/rad and N m s/m (coupling), N m s/rad (rotation block)",
+    decay_rate: "1/s: terms are exp(-decay_rate t) (amplitude sin(2 pi f t) + cos_amplitude cos(2 pi f t))",
+    tension: "N, tension positive",
 };
 
 #[derive(Serialize)]
@@ -124,7 +171,80 @@ struct ImpulseReport {
 #[derive(Serialize)]
 struct OutputReport {
     dof: &'static str,
-    terms: Vec<Term>,
+    terms: Vec<TermReport>,
+}
+
+/// One term as JSON: with damping, every term carries its `decay_rate` (1/s).
+#[derive(Serialize)]
+struct TermReport {
+    frequency_hz: f64,
+    amplitude: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    decay_rate: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    cos_amplitude: Option<f64>,
+}
+
+impl TermReport {
+    fn new(t: &Term, damped: bool) -> Self {
+        Self {
+            frequency_hz: t.frequency_hz,
+            amplitude: t.amplitude,
+            decay_rate: damped.then_some(t.decay_rate_per_s),
+            cos_amplitude: (t.cos_amplitude != 0.0).then_some(t.cos_amplitude),
+        }
+    }
+}
+
+/// A joint in words.
+fn describe_joint(j: &Joint) -> String {
+    let r = |x: &Rotational| match x {
+        Rotational::Rigid => "rigid".to_string(),
+        Rotational::Spring { n_m_per_rad } if *n_m_per_rad == 0.0 => "free".to_string(),
+        Rotational::Spring { n_m_per_rad } => format!("{n_m_per_rad:.4e} N m/rad"),
+    };
+    if *j == Joint::RIGID {
+        "clamped".into()
+    } else if *j == Joint::SPHERICAL {
+        "spherical".into()
+    } else {
+        format!("flexure (bending {}, torsion {})", r(&j.bending), r(&j.torsion))
+    }
+}
+
+/// A leg's model in words.
+fn describe_leg(p: &LegProperties) -> String {
+    match &p.elastic {
+        LegElastic::AxialOnly => "axial strut, spherical joints".into(),
+        LegElastic::Chain(c) => {
+            let strut = match c.strut() {
+                Strut::Rigid => "rigid strut".to_string(),
+                Strut::Beam(b) => match b.theory() {
+                    BeamTheory::EulerBernoulli => "Euler-Bernoulli beam".to_string(),
+                    BeamTheory::Timoshenko { shear_coefficient } => {
+                        format!("Timoshenko beam (kappa {shear_coefficient:.4})")
+                    }
+                },
+            };
+            format!(
+                "{strut}; base {}; platform {}",
+                describe_joint(c.base()),
+                describe_joint(c.platform())
+            )
+        }
+        LegElastic::Matrix { matrix, modal: None } => {
+            let h = matrix.point_m();
+            format!("6x6 leg matrix given at [{}, {}, {}] m", h.x, h.y, h.z)
+        }
+        LegElastic::Matrix {
+            modal: Some(m), ..
+        } => format!(
+            "modal summary: axial mode {} at {:.2} Hz retains {:.1}% of the axial mass",
+            m.mode,
+            m.frequency_hz,
+            100.0 * m.retained_fraction
+        ),
+    }
 }
 
 fn rows(m: &Mat6) -> [[f64; 6]; 6] {
@@ -132,7 +252,7 @@ fn rows(m: &Mat6) -> [[f64; 6]; 6] {
 }
 
 impl Report {
-    fn new(loaded: &Loaded, a: &Analysis, impulse: f64) -> Self {
+    fn try_new(loaded: &Loaded, a: &Analysis, impulse: f64) -> Result<Self> {
         let model: &Model = &loaded.model;
         let g = &model.geometry;
         let derived = g.six_three().map(|(p, d)| Derived {
@@ -147,7 +267,37 @@ impl Report {
             leg_angle_deg: d.leg_angle_rad.to_degrees(),
         });
         let legs = g.legs();
-        Self {
+        let damped = a.damped_modes.is_some();
+        let tensions = model.leg_tensions_n();
+        let leg_physics = (0..6)
+            .map(|i| {
+                let p = &model.legs[i];
+                LegReport {
+                    model: describe_leg(p),
+                    axial_stiffness_n_per_m: p.axial.stiffness_n_per_m(legs[i].length_m),
+                    tension_n: tensions[i],
+                    damping_n_s_per_m: p.damping_n_s_per_m,
+                    loss_factor: p.loss_factor,
+                    buckling_load_n: buckling_load_n(model, i).map(|(p, _)| p),
+                    modal_summary: match &p.elastic {
+                        LegElastic::Matrix { modal, .. } => *modal,
+                        _ => None,
+                    },
+                }
+            })
+            .collect();
+        let frequency_contributions =
+            frequency_contributions(model).context("frequency contributions")?;
+        let gravity = gravity_effect(model)
+            .context("ground test and flight")?
+            .map(|e| GravityReport {
+                gravity_m_per_s2: e.gravity_m_per_s2.into(),
+                ground_leg_tensions_n: e.ground_tensions_n,
+                ground_frequencies_hz: e.ground_hz.iter().copied().collect(),
+                flight_frequencies_hz: e.flight_hz.iter().copied().collect(),
+                flight_minus_ground_hz: e.difference_hz().iter().copied().collect(),
+            });
+        Ok(Self {
             name: model.name.clone(),
             source: loaded.origin(),
             units: UNITS,
@@ -184,12 +334,17 @@ impl Report {
                     outputs: (0..6)
                         .map(|d| OutputReport {
                             dof: DOF_NAMES[d],
-                            terms: r.terms(d).to_vec(),
+                            terms: r.terms(d).iter().map(|t| TermReport::new(t, damped)).collect(),
                         })
                         .collect(),
                 })
                 .collect(),
-        }
+            leg_physics,
+            frequency_contributions,
+            gravity,
+            damping_matrix: damped.then(|| rows(&a.damping_matrix)),
+            damped_modes: a.damped_modes.clone(),
+        })
     }
 }
 
@@ -275,6 +430,7 @@ fn text(loaded: &Loaded, r: &Report) -> String {
             r.leg_stiffness_n_per_m[i]
         );
     }
+    leg_physics_text(&mut o, loaded, r);
     let p = r.reference_point;
     let _ = writeln!(
         o,
@@ -309,27 +465,196 @@ fn text(loaded: &Loaded, r: &Report) -> String {
         }
         o.push('\n');
     }
-    let _ = writeln!(
-        o,
-        "\nImpulse responses (Table A2): x_i(t) = sum of amplitude * sin(2 pi f t); impulse {} N s or N m s",
-        r.impulse_responses.first().map_or(0.0, |i| i.impulse)
-    );
-    let _ = writeln!(
-        o,
-        "  input  output  {:>14} {:>14}",
-        "frequency Hz", "amplitude"
-    );
+    contributions_text(&mut o, r);
+    damping_text(&mut o, r);
+    let impulse = r.impulse_responses.first().map_or(0.0, |i| i.impulse);
+    let with_cos = r
+        .impulse_responses
+        .iter()
+        .flat_map(|c| &c.outputs)
+        .flat_map(|x| &x.terms)
+        .any(|t| t.cos_amplitude.is_some());
+    if r.damped_modes.is_none() {
+        let _ = writeln!(
+            o,
+            "\nImpulse responses (Table A2): x_i(t) = sum of amplitude * sin(2 pi f t); impulse {impulse} N s or N m s"
+        );
+        let _ = writeln!(
+            o,
+            "  input  output  {:>14} {:>14}",
+            "frequency Hz", "amplitude"
+        );
+    } else if with_cos {
+        let _ = writeln!(
+            o,
+            "\nImpulse responses (Table A2): x_i(t) = sum of exp(-decay t) (amplitude sin(2 pi f t) + cos amplitude cos(2 pi f t)); impulse {impulse} N s or N m s"
+        );
+        let _ = writeln!(
+            o,
+            "  input  output  {:>14} {:>12} {:>14} {:>16}",
+            "frequency Hz", "decay 1/s", "amplitude", "cos amplitude"
+        );
+    } else {
+        let _ = writeln!(
+            o,
+            "\nImpulse responses (Table A2): x_i(t) = sum of amplitude * exp(-decay t) sin(2 pi f t); impulse {impulse} N s or N m s"
+        );
+        let _ = writeln!(
+            o,
+            "  input  output  {:>14} {:>12} {:>14}",
+            "frequency Hz", "decay 1/s", "amplitude"
+        );
+    }
     for case in &r.impulse_responses {
         for out in case.outputs.iter().filter(|x| !x.terms.is_empty()) {
             let unit = if out.dof.starts_with('r') { "rad" } else { "m" };
             for t in &out.terms {
-                let _ = writeln!(
-                    o,
-                    "  {:<6} {:<6}  {:>14.4} {:>14.6e} {unit}",
-                    case.input, out.dof, t.frequency_hz, t.amplitude
-                );
+                match t.decay_rate {
+                    None => {
+                        let _ = writeln!(
+                            o,
+                            "  {:<6} {:<6}  {:>14.4} {:>14.6e} {unit}",
+                            case.input, out.dof, t.frequency_hz, t.amplitude
+                        );
+                    }
+                    Some(decay) => {
+                        let cos = match (with_cos, t.cos_amplitude) {
+                            (false, _) => String::new(),
+                            (true, None) => format!(" {:>16}", "0"),
+                            (true, Some(b)) => format!(" {b:>16.6e}"),
+                        };
+                        let _ = writeln!(
+                            o,
+                            "  {:<6} {:<6}  {:>14.4} {:>12.4} {:>14.6e}{cos} {unit}",
+                            case.input, out.dof, t.frequency_hz, decay, t.amplitude
+                        );
+                    }
+                }
             }
         }
     }
     o
+}
+
+/// The legs' physics beyond the axial term, when a leg has any (or is loaded or damped).
+fn leg_physics_text(o: &mut String, loaded: &Loaded, r: &Report) {
+    let model = &loaded.model;
+    let plain = model
+        .legs
+        .iter()
+        .all(|l| l.elastic == LegElastic::AxialOnly && l.damping_n_s_per_m == 0.0 && l.loss_factor == 0.0)
+        && !model.is_loaded();
+    if plain {
+        return;
+    }
+    let _ = writeln!(o, "\nLeg physics (tension positive)");
+    let _ = writeln!(
+        o,
+        "  leg {:>12} {:>12} {:>11} {:>13}  model",
+        "tension N", "damper N s/m", "loss factor", "buckling N"
+    );
+    for (i, l) in r.leg_physics.iter().enumerate() {
+        let buckling = l
+            .buckling_load_n
+            .map_or_else(|| "-".to_string(), |b| format!("{b:.4e}"));
+        let _ = writeln!(
+            o,
+            "  {:>3} {:>12.4e} {:>12.4e} {:>11.4} {:>13}  {}",
+            i + 1,
+            l.tension_n,
+            l.damping_n_s_per_m,
+            l.loss_factor,
+            buckling,
+            l.model
+        );
+    }
+    if let Some(g) = &r.gravity {
+        let v = g.gravity_m_per_s2;
+        let _ = writeln!(
+            o,
+            "\nGround test (gravity [{}, {}, {}] m/s^2) against flight (0 g)",
+            v[0], v[1], v[2]
+        );
+        let _ = writeln!(
+            o,
+            "  mode  {:>13} {:>13} {:>20}",
+            "ground Hz", "flight Hz", "flight - ground Hz"
+        );
+        for j in 0..g.ground_frequencies_hz.len() {
+            let _ = writeln!(
+                o,
+                "  {:>4}  {:>13.6} {:>13.6} {:>+20.4e}",
+                j + 1,
+                g.ground_frequencies_hz[j],
+                g.flight_frequencies_hz[j],
+                g.flight_minus_ground_hz[j]
+            );
+        }
+    }
+}
+
+/// What bending, joints and preload add to each frequency, when anything does.
+fn contributions_text(o: &mut String, r: &Report) {
+    let c = &r.frequency_contributions;
+    if !c.beyond_axial() {
+        return;
+    }
+    let _ = writeln!(
+        o,
+        "\nStiffness contributions to the natural frequencies (Hz; parts added in turn)"
+    );
+    let _ = writeln!(
+        o,
+        "  mode {:>12} {:>12} {:>12} {:>12} {:>12}",
+        "axial", "+bending", "+joints", "+preload", "total"
+    );
+    let total = c.total_hz();
+    for j in 0..c.axial_hz.len() {
+        let inc = |x: f64| {
+            if x == 0.0 {
+                format!("{:>12}", "0")
+            } else {
+                format!("{x:>+12.4e}")
+            }
+        };
+        let _ = writeln!(
+            o,
+            "  {:>4} {:>12.4} {} {} {} {:>12.4}",
+            j + 1,
+            c.axial_hz[j],
+            inc(c.bending_hz[j]),
+            inc(c.joints_hz[j]),
+            inc(c.preload_hz[j]),
+            total[j]
+        );
+    }
+}
+
+/// `C` and the damped modes, when the model is damped.
+fn damping_text(o: &mut String, r: &Report) {
+    let (Some(c), Some(modes)) = (&r.damping_matrix, &r.damped_modes) else {
+        return;
+    };
+    let _ = writeln!(
+        o,
+        "\nDamping matrix C at the reference point (N s/m, N s/rad, N m s/rad)"
+    );
+    o.push_str(&matrix6(&cleaned(c), &DOF_NAMES));
+    let _ = writeln!(o, "\nDamped modes (in the order of the natural modes)");
+    let _ = writeln!(
+        o,
+        "  mode {:>13} {:>13} {:>14} {:>12}",
+        "natural Hz", "damped Hz", "damping ratio", "decay 1/s"
+    );
+    for (j, m) in modes.iter().enumerate() {
+        let _ = writeln!(
+            o,
+            "  {:>4} {:>13.4} {:>13.4} {:>14.6} {:>12.4}",
+            j + 1,
+            m.natural_frequency_hz,
+            m.frequency_hz,
+            m.damping_ratio,
+            m.decay_rate_per_s
+        );
+    }
 }

@@ -155,6 +155,14 @@ impl LegProperties {
             LegElastic::AxialOnly => [axial, Mat6::zeros(), Mat6::zeros()],
             LegElastic::Chain(chain) => {
                 let full = chain.stiffness_at_platform_point(k, length_m);
+                if !chain.base().has_flexure() && !chain.platform().has_flexure() {
+                    return [axial, full - axial, Mat6::zeros()];
+                }
+                if *chain.strut() == Strut::Rigid {
+                    // Freed of its flexures a rigid strut is the axial leg exactly (a rigid
+                    // joint would leave it rigid, which `LegChain` refuses).
+                    return [axial, Mat6::zeros(), full - axial];
+                }
                 let freed = chain
                     .without_flexures()
                     .stiffness_at_platform_point(k, length_m);
