@@ -43,11 +43,10 @@ pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
             Some(d) => d.join(referenced),
             None => PathBuf::from(referenced),
         };
-        std::fs::read_to_string(&full)
-            .map_err(|e| format!("cannot read {}: {e}", full.display()))
+        std::fs::read_to_string(&full).map_err(|e| format!("cannot read {}: {e}", full.display()))
     };
-    let (model, warnings) = Model::from_toml_str_with(&source_text, &resolve)
-        .map_err(|e| anyhow!("{label}: {e}"))?;
+    let (model, warnings) =
+        Model::from_toml_str_with(&source_text, &resolve).map_err(|e| anyhow!("{label}: {e}"))?;
     if !quiet {
         for w in warnings {
             eprintln!("warning: {label}: {w}");

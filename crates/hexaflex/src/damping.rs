@@ -60,7 +60,9 @@ pub const SCHUR_MAX_ITERATIONS: usize = 10_000;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DampingError {
     /// `C` resists a rigid-body motion of a free system.
-    #[error("the damping resists a rigid-body motion (mode {mode}): dampers must act between bodies")]
+    #[error(
+        "the damping resists a rigid-body motion (mode {mode}): dampers must act between bodies"
+    )]
     RigidModeDamped {
         /// The mode, numbered from 1.
         mode: usize,
@@ -332,8 +334,8 @@ fn general_modes(
             a[(ne + i, ne + k)] = -ct[(ji, jk)];
         }
     }
-    let schur =
-        Schur::try_new(a.clone(), f64::EPSILON, SCHUR_MAX_ITERATIONS).ok_or(DampingError::NoConvergence)?;
+    let schur = Schur::try_new(a.clone(), f64::EPSILON, SCHUR_MAX_ITERATIONS)
+        .ok_or(DampingError::NoConvergence)?;
     let eigenvalues = schur.complex_eigenvalues();
     let size = eigenvalues.iter().fold(0.0_f64, |m, l| m.max(l.norm()));
     let oscillating_tolerance = 1e-12 * size;
@@ -364,7 +366,11 @@ fn general_modes(
         let wn = (r1 * r2).abs().sqrt();
         list.push(DampedMode {
             frequency_hz: 0.0,
-            damping_ratio: if wn > 0.0 { -(r1 + r2) / (2.0 * wn) } else { 1.0 },
+            damping_ratio: if wn > 0.0 {
+                -(r1 + r2) / (2.0 * wn)
+            } else {
+                1.0
+            },
             natural_frequency_hz: wn / std::f64::consts::TAU,
             decay_rate_per_s: -(r1 + r2) / 2.0,
         });
@@ -423,10 +429,7 @@ fn general_modes(
         full.set_column(ne + k, &v.map(|x| x.conj()));
     }
     let phi_e = DMatrix::from_fn(n, ne, |r, c| Complex::new(shapes[(r, elastic[c])], 0.0));
-    let shapes_out = vectors
-        .iter()
-        .map(|v| &phi_e * v.rows(0, ne))
-        .collect();
+    let shapes_out = vectors.iter().map(|v| &phi_e * v.rows(0, ne)).collect();
     Ok((
         modes,
         Some(General {

@@ -109,7 +109,10 @@ impl Model {
         let moment = (self.platform.center_of_mass_m - o).cross(&w);
         let wrench = Vec6::new(w.x, w.y, w.z, moment.x, moment.y, moment.z);
         let jt = jacobian(self, &o).transpose();
-        let t = jt.lu().solve(&wrench).ok_or(PreloadError::SingularJacobian)?;
+        let t = jt
+            .lu()
+            .solve(&wrench)
+            .ok_or(PreloadError::SingularJacobian)?;
         // A nearly singular Jacobian gives tensions that do not balance the weight.
         if (jt * t - wrench).norm() > 1e-9 * wrench.norm() {
             return Err(PreloadError::SingularJacobian);

@@ -7,9 +7,9 @@ use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
 use hexaflex::contributions::{FrequencyContributions, frequency_contributions};
 use hexaflex::damping::DampedMode;
+use hexaflex::leg::beam::BeamTheory;
 use hexaflex::leg::joint::{Joint, Rotational};
 use hexaflex::leg::{LegElastic, LegProperties, ModalProvenance, Strut};
-use hexaflex::leg::beam::BeamTheory;
 use hexaflex::math::Mat6;
 use hexaflex::preload::{buckling_load_n, gravity_effect};
 use hexaflex::response::{INPUT_NAMES, TABLE_A2_IMPULSE, Term};
@@ -208,7 +208,11 @@ fn describe_joint(j: &Joint) -> String {
     } else if *j == Joint::SPHERICAL {
         "spherical".into()
     } else {
-        format!("flexure (bending {}, torsion {})", r(&j.bending), r(&j.torsion))
+        format!(
+            "flexure (bending {}, torsion {})",
+            r(&j.bending),
+            r(&j.torsion)
+        )
     }
 }
 
@@ -232,13 +236,14 @@ fn describe_leg(p: &LegProperties) -> String {
                 describe_joint(c.platform())
             )
         }
-        LegElastic::Matrix { matrix, modal: None } => {
+        LegElastic::Matrix {
+            matrix,
+            modal: None,
+        } => {
             let h = matrix.point_m();
             format!("6x6 leg matrix given at [{}, {}, {}] m", h.x, h.y, h.z)
         }
-        LegElastic::Matrix {
-            modal: Some(m), ..
-        } => format!(
+        LegElastic::Matrix { modal: Some(m), .. } => format!(
             "modal summary: axial mode {} at {:.2} Hz retains {:.1}% of the axial mass",
             m.mode,
             m.frequency_hz,
@@ -334,7 +339,11 @@ impl Report {
                     outputs: (0..6)
                         .map(|d| OutputReport {
                             dof: DOF_NAMES[d],
-                            terms: r.terms(d).iter().map(|t| TermReport::new(t, damped)).collect(),
+                            terms: r
+                                .terms(d)
+                                .iter()
+                                .map(|t| TermReport::new(t, damped))
+                                .collect(),
                         })
                         .collect(),
                 })
@@ -539,11 +548,9 @@ fn text(loaded: &Loaded, r: &Report) -> String {
 /// The legs' physics beyond the axial term, when a leg has any (or is loaded or damped).
 fn leg_physics_text(o: &mut String, loaded: &Loaded, r: &Report) {
     let model = &loaded.model;
-    let plain = model
-        .legs
-        .iter()
-        .all(|l| l.elastic == LegElastic::AxialOnly && l.damping_n_s_per_m == 0.0 && l.loss_factor == 0.0)
-        && !model.is_loaded();
+    let plain = model.legs.iter().all(|l| {
+        l.elastic == LegElastic::AxialOnly && l.damping_n_s_per_m == 0.0 && l.loss_factor == 0.0
+    }) && !model.is_loaded();
     if plain {
         return;
     }
@@ -608,8 +615,7 @@ fn contributions_text(o: &mut String, r: &Report) {
         "  mode {:>12} {:>12} {:>12} {:>12} {:>12}",
         "axial", "+bending", "+joints", "+preload", "total"
     );
-    let total = c.total_hz();
-    for j in 0..c.axial_hz.len() {
+    for (j, total) in c.total_hz().iter().enumerate() {
         let inc = |x: f64| {
             if x == 0.0 {
                 format!("{:>12}", "0")
@@ -625,7 +631,7 @@ fn contributions_text(o: &mut String, r: &Report) {
             inc(c.bending_hz[j]),
             inc(c.joints_hz[j]),
             inc(c.preload_hz[j]),
-            total[j]
+            total
         );
     }
 }

@@ -351,7 +351,14 @@ mod tests {
     #[test]
     fn bad_sections_are_rejected() {
         assert!(matches!(
-            BeamSection::try_new(70e9, 26e9, 1e-4, [0.0, 1e-9], 1e-9, BeamTheory::EulerBernoulli),
+            BeamSection::try_new(
+                70e9,
+                26e9,
+                1e-4,
+                [0.0, 1e-9],
+                1e-9,
+                BeamTheory::EulerBernoulli
+            ),
             Err(BeamError::NotPositive { .. })
         ));
         assert!(matches!(

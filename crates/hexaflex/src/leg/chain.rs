@@ -96,7 +96,10 @@ impl LegChain {
         let n = complement(&free);
         let reduced = n.transpose() * &c * &n;
         let eigen = SymmetricEigen::new(reduced.clone());
-        let max = eigen.eigenvalues.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        let max = eigen
+            .eigenvalues
+            .iter()
+            .fold(0.0_f64, |a, v| a.max(v.abs()));
         if let Some(i) = (0..eigen.eigenvalues.len())
             .find(|&i| eigen.eigenvalues[i] <= NULL_TOLERANCE * max.max(1.0))
         {
@@ -146,7 +149,10 @@ impl LegChain {
             // part should round-off say otherwise.
             None => {
                 let eigen = SymmetricEigen::new(reduced);
-                let max = eigen.eigenvalues.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+                let max = eigen
+                    .eigenvalues
+                    .iter()
+                    .fold(0.0_f64, |a, v| a.max(v.abs()));
                 let inv = eigen.eigenvalues.map(|v| {
                     if v > NULL_TOLERANCE * max {
                         1.0 / v
@@ -154,9 +160,7 @@ impl LegChain {
                         0.0
                     }
                 });
-                &eigen.eigenvectors
-                    * DMatrix::from_diagonal(&inv)
-                    * eigen.eigenvectors.transpose()
+                &eigen.eigenvectors * DMatrix::from_diagonal(&inv) * eigen.eigenvectors.transpose()
             }
         };
         let k_scaled = &n * inverse * n.transpose();
@@ -181,7 +185,11 @@ impl LegChain {
         match &self.strut {
             Strut::Rigid => {
                 // Axial compliance 1/k on δz, scaled by 1/l².
-                c[(2, 2)] = if unit { 1.0 } else { 1.0 / (k_axial_n_per_m * l * l) };
+                c[(2, 2)] = if unit {
+                    1.0
+                } else {
+                    1.0 / (k_axial_n_per_m * l * l)
+                };
             }
             Strut::Beam(beam) => {
                 let cb = beam.cantilever_compliance(l);
@@ -240,7 +248,10 @@ fn complement(free: &[Vec6]) -> DMatrix<f64> {
     }
     let f = DMatrix::from_fn(6, free.len(), |r, c| free[c][r]);
     let eigen = SymmetricEigen::new(&f * f.transpose());
-    let max = eigen.eigenvalues.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let max = eigen
+        .eigenvalues
+        .iter()
+        .fold(0.0_f64, |a, v| a.max(v.abs()));
     let null: Vec<usize> = (0..6)
         .filter(|&i| eigen.eigenvalues[i] <= NULL_TOLERANCE * max)
         .collect();
@@ -309,8 +320,7 @@ mod tests {
 
     #[test]
     fn a_clamped_clamped_beam_is_the_beam() {
-        let chain =
-            LegChain::try_new(Strut::Beam(beam()), Joint::RIGID, Joint::RIGID).unwrap();
+        let chain = LegChain::try_new(Strut::Beam(beam()), Joint::RIGID, Joint::RIGID).unwrap();
         let l = 0.685;
         let k = chain.stiffness_at_platform_point(0.0, l);
         let expected = beam().cantilever_compliance(l).try_inverse().unwrap();
@@ -319,8 +329,7 @@ mod tests {
 
     #[test]
     fn a_beam_clamped_at_the_base_and_pinned_at_the_platform_is_3ei_over_l3() {
-        let chain =
-            LegChain::try_new(Strut::Beam(beam()), Joint::RIGID, Joint::SPHERICAL).unwrap();
+        let chain = LegChain::try_new(Strut::Beam(beam()), Joint::RIGID, Joint::SPHERICAL).unwrap();
         let l = 0.685;
         let k = chain.stiffness_at_platform_point(0.0, l);
         let ei = 70e9 * beam().second_moments_m4()[0];

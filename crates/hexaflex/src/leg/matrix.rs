@@ -70,7 +70,10 @@ pub fn check_stiffness_matrix(k: &Mat6) -> Result<Mat6, LegMatrixError> {
     }
     let sym = (k + k.transpose()) * 0.5;
     let eigen = SymmetricEigen::new(sym);
-    let max = eigen.eigenvalues.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let max = eigen
+        .eigenvalues
+        .iter()
+        .fold(0.0_f64, |a, v| a.max(v.abs()));
     let min = eigen.eigenvalues.min();
     if min < -PSD_TOLERANCE * max {
         return Err(LegMatrixError::NotPositiveSemiDefinite { eigenvalue: min });
@@ -148,6 +151,9 @@ mod tests {
             check_stiffness_matrix(&k),
             Err(LegMatrixError::NotPositiveSemiDefinite { .. })
         ));
-        assert_eq!(check_stiffness_matrix(&Mat6::zeros()), Err(LegMatrixError::Zero));
+        assert_eq!(
+            check_stiffness_matrix(&Mat6::zeros()),
+            Err(LegMatrixError::Zero)
+        );
     }
 }

@@ -217,9 +217,11 @@ pub fn axial_stiffness_at(leg: &LegGeometry, k_axial_n_per_m: f64, reference_m: 
 /// For an [`LegElastic::AxialOnly`] leg this is [`axial_stiffness_at`], bit for bit.
 pub fn stiffness_at(leg: &LegGeometry, props: &LegProperties, reference_m: &Vec3) -> Mat6 {
     match props.elastic {
-        LegElastic::AxialOnly => {
-            axial_stiffness_at(leg, props.axial.stiffness_n_per_m(leg.length_m), reference_m)
-        }
+        LegElastic::AxialOnly => axial_stiffness_at(
+            leg,
+            props.axial.stiffness_n_per_m(leg.length_m),
+            reference_m,
+        ),
         _ => leg_frame_to_platform(
             &props.leg_frame_stiffness(leg.length_m),
             &leg.frame(),

@@ -306,23 +306,26 @@ impl ModalSummary {
     /// Returns it with any warnings (a low retained fraction, a shape that disagrees with the
     /// fractions).
     pub fn axial_reduction(&self) -> Result<(AxialReduction, Vec<String>), ModelError> {
-        let dominant = |f: &[f64; 6]| {
-            (0..6).fold(0, |best, d| if f[d] > f[best] { d } else { best })
-        };
+        let dominant =
+            |f: &[f64; 6]| (0..6).fold(0, |best, d| if f[d] > f[best] { d } else { best });
         let axial: Vec<usize> = (0..self.modes.len())
             .filter(|&k| {
                 let f = &self.modes[k].effective_mass_fraction;
                 f[2] > 0.0 && dominant(f) == 2
             })
             .collect();
-        let Some(&selected) = axial.iter().fold(None, |best: Option<&usize>, k| match best {
-            Some(b) if self.modes[*b].effective_mass_fraction[2]
-                >= self.modes[*k].effective_mass_fraction[2] =>
-            {
+        let Some(&selected) = axial
+            .iter()
+            .fold(None, |best: Option<&usize>, k| match best {
                 Some(b)
-            }
-            _ => Some(k),
-        }) else {
+                    if self.modes[*b].effective_mass_fraction[2]
+                        >= self.modes[*k].effective_mass_fraction[2] =>
+                {
+                    Some(b)
+                }
+                _ => Some(k),
+            })
+        else {
             return Err(err(
                 "modes",
                 Problem::Invalid(
@@ -374,7 +377,10 @@ impl ModalSummary {
                 format!("modes[{selected}].shape"),
                 Problem::Invalid("the axial mode gives a zero stiffness".into()),
             ),
-            other => err(format!("modes[{selected}]"), Problem::Invalid(other.to_string())),
+            other => err(
+                format!("modes[{selected}]"),
+                Problem::Invalid(other.to_string()),
+            ),
         })?;
         let mut warnings = Vec::new();
         let retained = fractions[2];

@@ -128,7 +128,12 @@ pub(super) fn elastic(
                     .map_or(Strut::Rigid, Strut::Beam),
                 _ => Strut::Rigid,
             };
-            let (ke, ends) = pick(key, "end_conditions", entry.end_conditions, shared.end_conditions);
+            let (ke, ends) = pick(
+                key,
+                "end_conditions",
+                entry.end_conditions,
+                shared.end_conditions,
+            );
             let default_ends = match strut {
                 Strut::Beam(_) => EndConditionsName::Clamped,
                 Strut::Rigid => EndConditionsName::Pinned,
@@ -307,10 +312,30 @@ fn beam_section(
     youngs_modulus_pa: f64,
     area_m2: f64,
 ) -> Result<Option<BeamSection>, ModelError> {
-    let (kg, g) = pick(key, "shear_modulus", entry.shear_modulus, shared.shear_modulus);
-    let (kn, nu) = pick(key, "poissons_ratio", entry.poissons_ratio, shared.poissons_ratio);
-    let (kix, ix) = pick(key, "second_moment_x", entry.second_moment_x, shared.second_moment_x);
-    let (kiy, iy) = pick(key, "second_moment_y", entry.second_moment_y, shared.second_moment_y);
+    let (kg, g) = pick(
+        key,
+        "shear_modulus",
+        entry.shear_modulus,
+        shared.shear_modulus,
+    );
+    let (kn, nu) = pick(
+        key,
+        "poissons_ratio",
+        entry.poissons_ratio,
+        shared.poissons_ratio,
+    );
+    let (kix, ix) = pick(
+        key,
+        "second_moment_x",
+        entry.second_moment_x,
+        shared.second_moment_x,
+    );
+    let (kiy, iy) = pick(
+        key,
+        "second_moment_y",
+        entry.second_moment_y,
+        shared.second_moment_y,
+    );
     let (kj, j) = pick(
         key,
         "torsion_constant",
@@ -455,9 +480,7 @@ pub(super) fn gravity(environment: &EnvironmentTable, base: &Base) -> Result<Vec
 }
 
 /// `[damping] modal_ratios`: six ratios, each in `[0, 1)`.
-pub(super) fn modal_ratios(
-    damping: &DampingTable,
-) -> Result<Option<[f64; LEG_COUNT]>, ModelError> {
+pub(super) fn modal_ratios(damping: &DampingTable) -> Result<Option<[f64; LEG_COUNT]>, ModelError> {
     let Some(ratios) = &damping.modal_ratios else {
         return Ok(None);
     };
@@ -539,11 +562,17 @@ pub(super) fn check_loads(
     }
     // Stability: the loaded K (scaled like the rank check) must stay positive definite.
     let k = model.stiffness().matrix;
-    let l = model.geometry.length_scale_m(&model.reference_m).max(f64::MIN_POSITIVE);
+    let l = model
+        .geometry
+        .length_scale_m(&model.reference_m)
+        .max(f64::MIN_POSITIVE);
     let s = Vec6::new(1.0, 1.0, 1.0, 1.0 / l, 1.0 / l, 1.0 / l);
     let scaled = Mat6::from_fn(|i, j| s[i] * k[(i, j)] * s[j]);
     let eigen = nalgebra::SymmetricEigen::new((scaled + scaled.transpose()) * 0.5);
-    let max = eigen.eigenvalues.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let max = eigen
+        .eigenvalues
+        .iter()
+        .fold(0.0_f64, |a, v| a.max(v.abs()));
     let min = eigen.eigenvalues.min();
     if min <= SINGULAR_TOLERANCE * max {
         let key = if preloaded {

@@ -252,8 +252,7 @@ fn validate_leg(
             }
         }
     };
-    let (axial, elastic) =
-        leg_physics::elastic(key, entry, shared, kind, axial, leg, context)?;
+    let (axial, elastic) = leg_physics::elastic(key, entry, shared, kind, axial, leg, context)?;
     let (kl, loss) = pick("loss_factor", entry.loss_factor, shared.loss_factor);
     let loss_factor = leg_physics::loss_factor(&kl, loss)?;
     let (kd, damping) = pick("damping", entry.damping, shared.damping);
