@@ -332,3 +332,25 @@ fn gravity_on_a_free_base_is_refused() {
     );
     assert_fails(&[("m.toml", &text)], &["environment.gravity", "free fall"]);
 }
+
+#[test]
+fn the_readme_shows_the_current_leg_physics_output() {
+    let readme = include_str!("../../../README.md");
+    let marker = "<!-- leg-physics-output:start -->\n```text\n";
+    let start = readme.find(marker).expect("start marker") + marker.len();
+    let end = readme
+        .find("```\n<!-- leg-physics-output:end -->")
+        .expect("end marker");
+    let (code, text, _) = run(&[
+        examples().join("athena_ground_test.toml").to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0);
+    // Each block of the excerpt is a section of the output, verbatim.
+    for block in readme[start..end].split("\n\n") {
+        assert!(
+            text.contains(block.trim_end()),
+            "regenerate the README block from `hexaflex analyze examples/athena_ground_test.toml`:\n{block}"
+        );
+    }
+}

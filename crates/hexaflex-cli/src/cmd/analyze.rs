@@ -201,7 +201,7 @@ fn describe_joint(j: &Joint) -> String {
     let r = |x: &Rotational| match x {
         Rotational::Rigid => "rigid".to_string(),
         Rotational::Spring { n_m_per_rad } if *n_m_per_rad == 0.0 => "free".to_string(),
-        Rotational::Spring { n_m_per_rad } => format!("{n_m_per_rad:.4e} N m/rad"),
+        Rotational::Spring { n_m_per_rad } => format!("{n_m_per_rad:.3e}"),
     };
     if *j == Joint::RIGID {
         "clamped".into()
@@ -209,7 +209,7 @@ fn describe_joint(j: &Joint) -> String {
         "spherical".into()
     } else {
         format!(
-            "flexure (bending {}, torsion {})",
+            "flexure {} / {} N m/rad (bending / torsion)",
             r(&j.bending),
             r(&j.torsion)
         )
@@ -475,6 +475,7 @@ fn text(loaded: &Loaded, r: &Report) -> String {
         o.push('\n');
     }
     contributions_text(&mut o, r);
+    gravity_text(&mut o, r);
     damping_text(&mut o, r);
     let impulse = r.impulse_responses.first().map_or(0.0, |i| i.impulse);
     let with_cos = r
@@ -575,6 +576,10 @@ fn leg_physics_text(o: &mut String, loaded: &Loaded, r: &Report) {
             l.model
         );
     }
+}
+
+/// The 1 g ground test against 0 g flight, when the model has gravity.
+fn gravity_text(o: &mut String, r: &Report) {
     if let Some(g) = &r.gravity {
         let v = g.gravity_m_per_s2;
         let _ = writeln!(
