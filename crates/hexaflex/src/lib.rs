@@ -12,6 +12,11 @@
 //!                                   ─▶ modes (K v = λ M v) ─▶ response (sums of sines)
 //! ```
 //!
+//! Beyond the paper's axial legs: [`leg`] (beams, flexure joints, a given 6x6, the FE modal
+//! summary), [`preload`] (geometric stiffness, the 1 g ground test), [`damping`] (`C` and the
+//! damped modes) and [`contributions`] (what each part adds to each frequency); `K` and `C`
+//! include them all.
+//!
 //! ## Conventions (fixed throughout)
 //!
 //! * SI units: m, kg, s, N, rad. Angles in model files are in degrees where the key says `_deg`.

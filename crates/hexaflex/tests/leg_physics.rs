@@ -474,3 +474,129 @@ fn the_contributions_add_up_to_the_frequencies() {
         "rigid struts bend nowhere"
     );
 }
+
+#[test]
+fn the_linear_system_carries_the_full_k_and_c_and_bode_peaks_are_finite() {
+    let text = include_str!("../../../examples/athena_clamped_beams.toml");
+    let (model, _) = Model::from_toml_str(text).unwrap();
+    let system = hexaflex::LinearSystem::of_model(&model);
+    assert_eq!(*system.stiffness(), to_dynamic(&model.stiffness().matrix));
+    assert_eq!(*system.damping(), to_dynamic(&model.damping_matrix()));
+    // The vertical mode is pure z: at its natural frequency the receptance z/fz of
+    // (K - ω² M + i ω C) is 1 / (i ω c_zz) with c_zz = 2 ζ ω m, so |H| = 1 / (2 ζ K_zz).
+    let k = system.stiffness().map(|x| nalgebra::Complex::new(x, 0.0));
+    let m = system.mass().map(|x| nalgebra::Complex::new(x, 0.0));
+    let c = system.damping().map(|x| nalgebra::Complex::new(x, 0.0));
+    let f = system.modes().unwrap().frequencies_hz()[3];
+    let w = std::f64::consts::TAU * f;
+    let dynamic =
+        &k - &m * nalgebra::Complex::new(w * w, 0.0) + &c * nalgebra::Complex::new(0.0, w);
+    let h = dynamic.try_inverse().unwrap();
+    let expected = 1.0 / (2.0 * 0.01 * model.stiffness().matrix[(2, 2)]);
+    assert_relative_eq!(h[(2, 2)].norm(), expected, max_relative = 1e-9);
+}
+
+mod properties {
+    use super::*;
+    use hexaflex::leg::beam::{BeamSection, BeamTheory};
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed};
+
+    /// The paper's hexapod with random isotropic legs: rigid struts or Timoshenko beams
+    /// between random rigid, spherical or flexure joints (chains that would be rigid skipped).
+    fn legs() -> impl Strategy<Value = Model> {
+        prop::array::uniform6((
+            any::<bool>(),
+            prop::array::uniform4(prop_oneof![Just(-1.0), Just(0.0), 1e2..1e5_f64]),
+            1e-11..1e-8_f64,
+        ))
+        .prop_map(|legs| {
+            let mut model = Model::athena();
+            for (props, (beam, joints, i)) in model.legs.iter_mut().zip(legs) {
+                let r = |k: f64| {
+                    if k < 0.0 {
+                        Rotational::Rigid
+                    } else {
+                        Rotational::Spring { n_m_per_rad: k }
+                    }
+                };
+                let strut = if beam {
+                    Strut::Beam(
+                        BeamSection::try_new(
+                            70e9,
+                            26e9,
+                            1e-4,
+                            [i, i],
+                            2.0 * i,
+                            BeamTheory::Timoshenko {
+                                shear_coefficient: 0.85,
+                            },
+                        )
+                        .unwrap(),
+                    )
+                } else {
+                    Strut::Rigid
+                };
+                let base = Joint {
+                    bending: r(joints[0]),
+                    torsion: r(joints[1]),
+                };
+                let platform = Joint {
+                    bending: r(joints[2]),
+                    torsion: r(joints[3]),
+                };
+                if let Ok(chain) = LegChain::try_new(strut, base, platform) {
+                    props.elastic = LegElastic::Chain(chain);
+                }
+            }
+            model
+        })
+    }
+
+    fn config() -> Config {
+        Config {
+            cases: 64,
+            rng_seed: RngSeed::Fixed(0x4c45_4753),
+            ..Config::default()
+        }
+    }
+
+    proptest! {
+        #![proptest_config(config())]
+
+        #[test]
+        fn k_is_symmetric_positive_definite_and_at_least_the_axial_k(model in legs()) {
+            let k = model.stiffness().matrix;
+            let scale = k.abs().max();
+            prop_assert!((k - k.transpose()).abs().max() <= 1e-12 * scale);
+            let axial = hexapod_stiffness(&model.geometry, &model.axial_stiffnesses_n_per_m(), &model.reference_m).matrix;
+            // Bending and joints only add: K - K_axial is positive semi-definite.
+            let extra = nalgebra::SymmetricEigen::new(k - axial).eigenvalues;
+            prop_assert!(extra.min() >= -1e-9 * scale, "{extra}");
+        }
+
+        #[test]
+        fn rotating_everything_rotates_k_and_moving_the_reference_keeps_the_frequencies(
+            model in legs(),
+            angles in prop::array::uniform3(-3.0..3.0_f64),
+            shift in prop::array::uniform3(-1.0..1.0_f64),
+        ) {
+            let q = Rotation3::from_euler_angles(angles[0], angles[1], angles[2]);
+            let mut rotated = model.clone();
+            rotated.geometry = hexaflex::geometry::Geometry::try_from_points(
+                model.geometry.base_points().map(|p| q * p),
+                model.geometry.platform_points().map(|p| q * p),
+            ).unwrap();
+            let q6 = hexaflex::math::rotation6(&q);
+            let expected = q6 * model.stiffness().matrix * q6.transpose();
+            prop_assert!(rel_max(&rotated.stiffness().matrix, &expected) < 1e-9);
+            let mut moved_model = model.clone();
+            moved_model.reference_m += Vec3::from(shift);
+            let f0 = Analysis::try_new(&model, 0.01).unwrap().modes.frequencies_hz();
+            let f1 = Analysis::try_new(&moved_model, 0.01).unwrap().modes.frequencies_hz();
+            for (a, b) in f0.iter().zip(f1.iter()) {
+                prop_assert!((a - b).abs() <= 1e-8 * a, "{a} vs {b}");
+            }
+        }
+    }
+}
