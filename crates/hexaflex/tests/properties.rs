@@ -67,9 +67,7 @@ fn hexapod() -> impl Strategy<Value = Model> {
                     },
                     reference_m: Vec3::from(reference),
                     base: Base::Fixed,
-                    limits: Default::default(),
-                    appendages: Vec::new(),
-                    requirements: Default::default(),
+                    ..Model::athena()
                 }
             },
         )
