@@ -100,7 +100,15 @@ impl Page {
         for row in rows {
             self.body.push_str("<tr>");
             for cell in row {
-                let _ = write!(self.body, "<td>{cell}</td>");
+                // Numbers align right (on their digits), words left.
+                let numeric = cell
+                    .trim_start()
+                    .starts_with(|c: char| c.is_ascii_digit() || "−-+.".contains(c));
+                if numeric {
+                    let _ = write!(self.body, "<td class=\"n\">{cell}</td>");
+                } else {
+                    let _ = write!(self.body, "<td>{cell}</td>");
+                }
             }
             self.body.push_str("</tr>\n");
         }
@@ -175,8 +183,8 @@ table { border-collapse: collapse; margin: 0.8rem 0 1.2rem; font-size: 0.9rem; }
 caption { text-align: left; font-weight: bold; padding-bottom: 0.3rem; }
 th, td { border: 1px solid #ccc; padding: 0.2rem 0.55rem; }
 th { background: #eef3f8; }
-td { text-align: right; font-variant-numeric: tabular-nums; }
-td:first-child { text-align: left; }
+td { text-align: left; }
+td.n { text-align: right; font-variant-numeric: tabular-nums; }
 table.matrix td { min-width: 6.5rem; }
 .pass { color: #006d4f; font-weight: bold; }
 .fail { color: #b34700; font-weight: bold; }
