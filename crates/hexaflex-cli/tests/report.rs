@@ -289,3 +289,24 @@ fn the_readme_figures_exist_and_match_what_the_report_writes() {
         "regenerate docs/figures with the README's command"
     );
 }
+
+#[test]
+fn without_a_terminal_there_is_no_progress_bar_and_quiet_prints_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = hexaflex()
+        .args(["report", "--out"])
+        .arg(dir.path().join("r"))
+        .assert()
+        .success();
+    let stderr = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    // The built-in model's inertia warning and the closing line, nothing drawn.
+    assert!(!stderr.contains('\u{1b}') && !stderr.contains('\r'), "{stderr:?}");
+    assert_eq!(stderr.lines().count(), 2, "{stderr}");
+    assert!(stderr.lines().last().unwrap().starts_with("wrote "));
+    let out = hexaflex()
+        .args(["report", "--quiet", "--out"])
+        .arg(dir.path().join("r"))
+        .assert()
+        .success();
+    assert!(out.get_output().stderr.is_empty());
+}
