@@ -300,7 +300,10 @@ fn without_a_terminal_there_is_no_progress_bar_and_quiet_prints_nothing() {
         .success();
     let stderr = String::from_utf8_lossy(&out.get_output().stderr).to_string();
     // The built-in model's inertia warning and the closing line, nothing drawn.
-    assert!(!stderr.contains('\u{1b}') && !stderr.contains('\r'), "{stderr:?}");
+    assert!(
+        !stderr.contains('\u{1b}') && !stderr.contains('\r'),
+        "{stderr:?}"
+    );
     assert_eq!(stderr.lines().count(), 2, "{stderr}");
     assert!(stderr.lines().last().unwrap().starts_with("wrote "));
     let out = hexaflex()
