@@ -202,7 +202,16 @@ pub fn run(args: &Args) -> Result<()> {
         }
         Kind::Response => {
             let analysis = Analysis::try_new(model, args.impulse).context("modal analysis")?;
-            response_figure(&model.name, &analysis, args)?
+            response_figure(
+                &model.name,
+                &analysis,
+                &ResponseRequest {
+                    input: args.input,
+                    output: args.output,
+                    impulse: args.impulse,
+                    duration_s: args.duration,
+                },
+            )?
         }
         Kind::Bode => {
             let analysis = Analysis::try_new(model, TABLE_A2_IMPULSE).context("modal analysis")?;
@@ -251,9 +260,21 @@ pub fn run(args: &Args) -> Result<()> {
     Ok(())
 }
 
+/// What a response figure shows.
+pub struct ResponseRequest {
+    /// Input index (`fx` ... `tz`).
+    pub input: usize,
+    /// Output DOF index.
+    pub output: usize,
+    /// The impulse (N s, N m s).
+    pub impulse: f64,
+    /// The time span (s); `None` for ten periods of the output's slowest oscillation.
+    pub duration_s: Option<f64>,
+}
+
 /// The response figure of one Table A2 case (analytic; simulations join it when their
 /// simulators are part of the build).
-fn response_figure(name: &str, analysis: &Analysis, args: &Args) -> Result<Figure> {
+pub fn response_figure(name: &str, analysis: &Analysis, args: &ResponseRequest) -> Result<Figure> {
     let response = &analysis.table_a2[args.input];
     let terms = response.terms(args.output);
     let input = hexaflex::response::INPUT_NAMES[args.input];
@@ -274,7 +295,7 @@ fn response_figure(name: &str, analysis: &Analysis, args: &Args) -> Result<Figur
         .filter(|f| *f > 0.0)
         .fold(f64::INFINITY, f64::min);
     let fastest = terms.iter().map(|t| t.frequency_hz).fold(0.0, f64::max);
-    let duration = args.duration.unwrap_or(if slowest.is_finite() {
+    let duration = args.duration_s.unwrap_or(if slowest.is_finite() {
         DEFAULT_PERIODS / slowest
     } else {
         1.0

@@ -97,6 +97,21 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         figures.push(plot::workspace::figure(&model.name, map)?);
     }
 
+    for &(input, output) in &BODE_CASES {
+        let mut fig = crate::cmd::plot::response_figure(
+            &model.name,
+            &analysis,
+            &crate::cmd::plot::ResponseRequest {
+                input,
+                output,
+                impulse: inputs.impulse,
+                duration_s: None,
+            },
+        )?;
+        fig.name = format!("response-{}-{}", INPUT_NAMES[input], DOF_NAMES[output]);
+        figures.push(fig);
+    }
+
     progress.step("frequency responses");
     for &(input, output) in &BODE_CASES {
         figures.push(crate::cmd::plot::bode_figure(
@@ -399,6 +414,14 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         &["input", "output", "frequency (Hz)", "amplitude"],
         &rows,
     );
+    for &(input, output) in &BODE_CASES {
+        let (i, o) = (INPUT_NAMES[input], DOF_NAMES[output]);
+        body.figure(
+            &fig_src(&format!("response-{i}-{o}")),
+            &format!("{}: {o} response to an {i} impulse", model.name),
+            &format!("The analytic {o} response to the {i} impulse over ten periods of its slowest oscillation."),
+        );
+    }
 
     // Frequency responses.
     nav.push(("bode".into(), "Frequency responses".into()));
@@ -462,8 +485,8 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     })
 }
 
-/// The report's Bode diagrams: a force to its translation (fx → x) and a torque to its
-/// rotation (tx → rx), the transfers of the paper's Figs. 8-9.
+/// The report's time responses and Bode diagrams: a force to its translation (fx → x) and a
+/// torque to its rotation (tx → rx), the transfers of the paper's Figs. 4-9.
 const BODE_CASES: [(usize, usize); 2] = [(0, 0), (3, 3)];
 /// The band of the report's Bode diagrams (Hz): a decade below the paper's lowest mode to past
 /// its highest.
