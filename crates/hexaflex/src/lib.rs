@@ -35,12 +35,14 @@
 
 pub mod analysis;
 pub mod geometry;
+pub mod identify;
 pub mod inertia;
 pub mod leg;
 pub mod math;
 pub mod model;
 pub mod modes;
 pub mod response;
+pub mod sim;
 pub mod stiffness;
 pub mod system;
 

@@ -1,0 +1,158 @@
+//! Simulating a [`LinearSystem`] `M q̈ + C q̇ + K q = f(t)` from rest under an [`Excitation`],
+//! with any [`Integrator`], sampled into a [`TimeSeries`].
+//!
+//! The run starts at `t = 0` from `q = 0`, `v = M⁻¹ p` (`p` the impulse, zero for the other
+//! excitations), takes `n` fixed steps `h` and keeps every `output_every`-th state (the initial
+//! one included). Loads are mapped onto the DOFs as [`crate::sim::excitation`] describes. The
+//! settings are checked first ([`crate::sim::resolve`]: positive step and span, at most
+//! [`crate::sim::MAX_STEPS`] steps), then an RK4 step against its stability limit
+//! ([`crate::sim::rk4_stable_step`]).
+
+use nalgebra::DVector;
+
+use crate::sim::exact::Exact;
+use crate::sim::newmark::Newmark;
+use crate::sim::rk4::Rk4;
+use crate::sim::{
+    Excitation, Integrator, MAX_STEPS, SimError, SimSettings, Stepper, TimeSeries, resolve,
+    rk4_stable_step, state_matrix,
+};
+use crate::system::LinearSystem;
+
+/// Simulates the system's response (see the module doc).
+pub fn simulate(
+    system: &LinearSystem,
+    excitation: &Excitation,
+    settings: &SimSettings,
+) -> Result<TimeSeries, SimError> {
+    let r = resolve(system, settings)?;
+    run(
+        system,
+        excitation,
+        settings.integrator,
+        r.step_s,
+        r.steps,
+        settings.output_every,
+    )
+}
+
+/// Simulates `steps` steps of `step_s` seconds, keeping every `output_every`-th state.
+pub fn run(
+    system: &LinearSystem,
+    excitation: &Excitation,
+    integrator: Integrator,
+    step_s: f64,
+    steps: u64,
+    output_every: usize,
+) -> Result<TimeSeries, SimError> {
+    if !(step_s.is_finite() && step_s > 0.0) {
+        return Err(SimError::NotPositive {
+            what: "step",
+            value: step_s,
+        });
+    }
+    if steps > MAX_STEPS {
+        return Err(SimError::TooManySteps {
+            steps: steps as f64,
+            limit: MAX_STEPS as f64,
+            min_step_s: step_s * steps as f64 / MAX_STEPS as f64,
+        });
+    }
+    if output_every == 0 {
+        return Err(SimError::NotPositive {
+            what: "output interval",
+            value: 0.0,
+        });
+    }
+    excitation.check()?;
+    let n = system.len();
+    fit_load(n, &DVector::zeros(excitation.load_len()))?;
+    if integrator == Integrator::Rk4
+        && let Some((stable_step_s, frequency_hz)) = rk4_stable_step(system)?
+        && step_s > stable_step_s
+    {
+        return Err(SimError::UnstableStep {
+            integrator,
+            step_s,
+            stable_step_s,
+            frequency_hz,
+        });
+    }
+    let (a, m_inv) = state_matrix(system)?;
+    let mut q = DVector::zeros(n);
+    let mut v = match excitation.impulse() {
+        Some(p) => &m_inv * fit_load(n, p)?,
+        None => DVector::zeros(n),
+    };
+    let forcing = |t: f64| pad(n, excitation.force(t));
+    let force: Option<&dyn Fn(f64) -> DVector<f64>> =
+        (!excitation.is_free()).then_some(&forcing as &dyn Fn(f64) -> DVector<f64>);
+    let mut stepper: Box<dyn Stepper + '_> = match integrator {
+        Integrator::Rk4 => Box::new(Rk4::new(
+            m_inv,
+            system.stiffness(),
+            system.damping(),
+            step_s,
+            force,
+        )),
+        Integrator::Exact => Box::new(Exact::new(&a, &m_inv, step_s, force)),
+        Integrator::Newmark => Box::new(Newmark::try_new(
+            system.mass(),
+            system.damping(),
+            system.stiffness(),
+            step_s,
+            force,
+        )?),
+    };
+    let samples = (steps / output_every as u64) as usize + 1;
+    let mut times_s = Vec::with_capacity(samples);
+    let mut displacements = vec![Vec::with_capacity(samples); n];
+    let mut velocities = vec![Vec::with_capacity(samples); n];
+    let mut record = |t: f64, q: &DVector<f64>, v: &DVector<f64>| {
+        times_s.push(t);
+        for i in 0..n {
+            displacements[i].push(q[i]);
+            velocities[i].push(v[i]);
+        }
+    };
+    record(0.0, &q, &v);
+    for k in 0..steps {
+        stepper.step(k as f64 * step_s, &mut q, &mut v);
+        if (k + 1) % output_every as u64 == 0 {
+            record((k + 1) as f64 * step_s, &q, &v);
+        }
+    }
+    Ok(TimeSeries {
+        times_s,
+        displacements,
+        velocities,
+        dofs: system.dofs().to_vec(),
+        integrator,
+        step_s,
+        steps,
+    })
+}
+
+/// A load vector on `n` DOFs: as is when it has `n` entries, zero-padded when it is a platform
+/// wrench (6 entries) on a larger system, an error otherwise.
+pub fn fit_load(n: usize, load: &DVector<f64>) -> Result<DVector<f64>, SimError> {
+    if load.len() == n || (load.len() == 6 && n > 6) {
+        Ok(pad(n, load.clone()))
+    } else {
+        Err(SimError::LoadSize {
+            expected: n,
+            got: load.len(),
+        })
+    }
+}
+
+/// Zero-pads (or keeps) a checked load.
+fn pad(n: usize, load: DVector<f64>) -> DVector<f64> {
+    if load.len() == n {
+        load
+    } else {
+        let mut out = DVector::zeros(n);
+        out.rows_mut(0, load.len()).copy_from(&load);
+        out
+    }
+}
