@@ -45,6 +45,7 @@ pub mod response;
 pub mod sim;
 pub mod stiffness;
 pub mod system;
+pub mod verification;
 
 pub use analysis::Analysis;
 pub use model::{Model, ModelError, Warning};
