@@ -23,12 +23,15 @@ struct Cli {
 enum Command {
     /// Derived geometry, stiffness K, mass matrix M, modes and the Table A2 oscillations.
     Analyze(cmd::analyze::Args),
+    /// Simulate the linear model, identify its oscillations and compare them with the analytic ones.
+    Verify(cmd::verify::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Analyze(args) => cmd::analyze::run(&args),
+        Command::Verify(args) => cmd::verify::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,711 @@
+//! `hexaflex verify`: the paper's verification (Section 4.3). The linear two-body model is
+//! integrated under each Table A2 impulse, its oscillations identified blind and compared with
+//! the analytic ones; `--convergence` repeats it for RK4 at 10 to 160 steps per period;
+//! `--history FILE` integrates a wrench time history and compares the integrator with the exact
+//! discretisation. Exit status 1 when a check fails.
+
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, anyhow, bail};
+use clap::Args as ClapArgs;
+use hexaflex::LinearSystem;
+use hexaflex::identify::Component;
+use hexaflex::model::Base;
+use hexaflex::response::TABLE_A2_IMPULSE;
+use hexaflex::sim::excitation::History;
+use hexaflex::sim::{
+    self, DEFAULT_PERIODS, DEFAULT_STEPS_PER_PERIOD, Duration, Excitation, Integrator,
+    SimSettings, StepSize, TimeSeries,
+};
+use hexaflex::verification::{
+    CONVERGENCE_STEPS_PER_PERIOD, Convergence, PAPER_TOLERANCE, TermCheck, TermKind,
+    Verification, VerifySettings, convergence, input_name, verify_system,
+};
+use serde::Serialize;
+
+use crate::load::{Loaded, load};
+
+/// The convergence study passes when RK4's observed order is within this range of 4.
+const ORDER_RANGE: std::ops::RangeInclusive<f64> = 3.5..=4.5;
+
+/// The exact discretisation must reach this relative error in the convergence study.
+const EXACT_LIMIT: f64 = 1e-9;
+
+/// Arguments of `hexaflex verify`.
+#[derive(ClapArgs)]
+pub struct Args {
+    /// Model file (TOML). Without one, the paper's built-in case study.
+    pub model: Option<PathBuf>,
+    /// Print one JSON object on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Integration method: rk4, exact (matrix exponential) or newmark (average acceleration).
+    #[arg(long, default_value = "rk4")]
+    pub integrator: Integrator,
+    /// Steps per period of the highest mode [default: 100, the paper's].
+    #[arg(long, value_name = "N", conflicts_with = "dt", allow_hyphen_values = true)]
+    pub steps_per_period: Option<f64>,
+    /// Integration step in seconds (instead of --steps-per-period).
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub dt: Option<f64>,
+    /// Simulated span in seconds [default: 20 periods of the slowest mode].
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub duration: Option<f64>,
+    /// Run one case: fx, fy, fz, tx, ty, tz (or base_fx, ... on a free base).
+    #[arg(long, value_name = "NAME")]
+    pub input: Option<String>,
+    /// Write each case's simulated time series to DIR/verify_<input>.csv.
+    #[arg(long, value_name = "DIR")]
+    pub csv: Option<PathBuf>,
+    /// Convergence study: RK4 at 10, 20, 40, 80 and 160 steps per period, and the exact method.
+    #[arg(long, conflicts_with_all = ["steps_per_period", "dt", "history"])]
+    pub convergence: bool,
+    /// Integrate a wrench history (CSV: time,fx,fy,fz,tx,ty,tz[,base_fx..base_tz]) and compare
+    /// the integrator with the exact discretisation (exact when the sample times fall on steps).
+    #[arg(long, value_name = "FILE")]
+    pub history: Option<PathBuf>,
+    /// Impulse of each case (N s for forces, N m s for torques).
+    #[arg(long, default_value_t = TABLE_A2_IMPULSE, allow_hyphen_values = true)]
+    pub impulse: f64,
+    /// Relative amplitude tolerance.
+    #[arg(long, default_value_t = PAPER_TOLERANCE, value_name = "REL", allow_hyphen_values = true)]
+    pub amplitude_tolerance: f64,
+    /// Relative frequency tolerance.
+    #[arg(long, default_value_t = PAPER_TOLERANCE, value_name = "REL", allow_hyphen_values = true)]
+    pub frequency_tolerance: f64,
+    /// Print no warnings.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// A positive finite option value, or an error naming the option.
+fn positive(option: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        bail!("{option}: must be a positive finite number (got {value})")
+    }
+}
+
+impl Args {
+    fn sim_settings(&self) -> Result<SimSettings> {
+        let step = match (self.dt, self.steps_per_period) {
+            (Some(dt), _) => StepSize::Seconds(positive("--dt", dt)?),
+            (None, Some(n)) => StepSize::PerPeriod(positive("--steps-per-period", n)?),
+            (None, None) => StepSize::PerPeriod(DEFAULT_STEPS_PER_PERIOD),
+        };
+        let duration = match self.duration {
+            Some(t) => Duration::Seconds(positive("--duration", t)?),
+            None => Duration::SlowestPeriods(DEFAULT_PERIODS),
+        };
+        Ok(SimSettings {
+            integrator: self.integrator,
+            step,
+            duration,
+            output_every: 1,
+        })
+    }
+
+    /// The options that set the step and span, for error messages.
+    fn step_options(&self) -> String {
+        let mut parts = vec![format!("--integrator {}", self.integrator)];
+        if let Some(dt) = self.dt {
+            parts.push(format!("--dt {dt:e}"));
+        }
+        if let Some(n) = self.steps_per_period {
+            parts.push(format!("--steps-per-period {n}"));
+        }
+        if let Some(t) = self.duration {
+            parts.push(format!("--duration {t:e}"));
+        }
+        parts.join(" ")
+    }
+}
+
+/// Runs the subcommand.
+pub fn run(args: &Args) -> Result<()> {
+    let sim_settings = args.sim_settings()?;
+    positive("--impulse", args.impulse)?;
+    positive("--amplitude-tolerance", args.amplitude_tolerance)?;
+    positive("--frequency-tolerance", args.frequency_tolerance)?;
+    // Read the history before anything runs, so a bad file stops everything.
+    let history = match &args.history {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read history file {}", p.display()))?;
+            Some(History::from_csv_str(&text).map_err(|e| anyhow!("{}: {e}", p.display()))?)
+        }
+        None => None,
+    };
+    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let system = LinearSystem::of_model(&loaded.model);
+    let inputs = match &args.input {
+        Some(name) => {
+            let i = (0..system.len())
+                .find(|&i| input_name(i) == *name)
+                .ok_or_else(|| {
+                    let names: Vec<String> = (0..system.len()).map(input_name).collect();
+                    anyhow!(
+                        "--input: unknown input `{name}` (expected one of {})",
+                        names.join(", ")
+                    )
+                })?;
+            Some(vec![i])
+        }
+        None => None,
+    };
+    let settings = VerifySettings {
+        sim: sim_settings,
+        impulse: args.impulse,
+        inputs,
+        amplitude_tolerance: args.amplitude_tolerance,
+        frequency_tolerance: args.frequency_tolerance,
+        keep_series: args.csv.is_some(),
+        ..VerifySettings::default()
+    };
+    let context = || args.step_options();
+    if let Some(h) = history {
+        return run_history(args, &loaded, &system, h, &sim_settings);
+    }
+    if args.convergence {
+        let c = convergence(&system, &settings, &CONVERGENCE_STEPS_PER_PERIOD)
+            .with_context(context)?;
+        let pass = convergence_passes(&c);
+        if args.json {
+            let report = ConvergenceJson {
+                name: loaded.model.name.clone(),
+                source: loaded.origin(),
+                base: base_name(&loaded),
+                duration: "20 periods of the slowest mode, unless --duration",
+                errors: "largest relative errors of the primary oscillations over the cases",
+                convergence: c.rows.clone(),
+                observed_order: c.observed_order,
+                observed_amplitude_order: c.observed_amplitude_order,
+                pass,
+            };
+            println!("{}", serde_json::to_string_pretty(&report)?);
+        } else {
+            print!("{}", convergence_text(&loaded, &c));
+        }
+        if !pass {
+            bail!(
+                "convergence check failed: observed order {:.2} (expected {}..{}) or exact method above {EXACT_LIMIT:e}",
+                c.observed_order,
+                ORDER_RANGE.start(),
+                ORDER_RANGE.end()
+            );
+        }
+        return Ok(());
+    }
+    let v = verify_system(&system, &settings).with_context(context)?;
+    // Build every output before writing any, so that nothing is half-written.
+    let files: Vec<(PathBuf, String)> = match &args.csv {
+        Some(dir) => v
+            .cases
+            .iter()
+            .filter_map(|c| {
+                c.series
+                    .as_ref()
+                    .map(|s| (dir.join(format!("verify_{}.csv", c.input)), series_csv(s)))
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    if let Some(dir) = &args.csv {
+        write_files(dir, &files)?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&Report::new(&loaded, &v))?);
+    } else {
+        print!("{}", text(&loaded, &v));
+    }
+    let (passed, total) = v.checks();
+    if !v.pass() {
+        bail!(
+            "verification failed: {} of {total} checked oscillations outside tolerance (see the report)",
+            total - passed
+        );
+    }
+    Ok(())
+}
+
+fn convergence_passes(c: &Convergence) -> bool {
+    let exact_ok = c
+        .rows
+        .iter()
+        .filter(|r| r.integrator == "exact")
+        .all(|r| r.max_amplitude_rel_error < EXACT_LIMIT && r.max_frequency_rel_error < EXACT_LIMIT);
+    ORDER_RANGE.contains(&c.observed_order) && exact_ok
+}
+
+fn base_name(loaded: &Loaded) -> &'static str {
+    match loaded.model.base {
+        Base::Fixed => "fixed",
+        Base::Free(_) => "free",
+    }
+}
+
+/// Creates `dir` and writes every file.
+fn write_files(dir: &Path, files: &[(PathBuf, String)]) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("--csv: cannot create directory {}", dir.display()))?;
+    for (path, body) in files {
+        std::fs::write(path, body)
+            .with_context(|| format!("--csv: cannot write {}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// A time series as CSV: `time_s` and every DOF's displacement.
+fn series_csv(s: &TimeSeries) -> String {
+    let mut out = String::from("time_s");
+    for d in &s.dofs {
+        let _ = write!(out, ",{d}");
+    }
+    out.push('\n');
+    for (k, t) in s.times_s.iter().enumerate() {
+        let _ = write!(out, "{t:e}");
+        for d in &s.displacements {
+            let _ = write!(out, ",{:e}", d[k]);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The JSON shape of `verify --json`.
+#[derive(Serialize)]
+struct Report {
+    name: String,
+    source: String,
+    base: &'static str,
+    dofs: Vec<String>,
+    damped: bool,
+    frequencies_hz: Vec<f64>,
+    integrator: &'static str,
+    step_s: f64,
+    steps_per_period: f64,
+    steps: u64,
+    duration_s: f64,
+    slowest_periods: f64,
+    impulse: f64,
+    identification: &'static str,
+    thresholds: Thresholds,
+    cases: Vec<CaseJson>,
+    checks: usize,
+    passed: usize,
+    pass: bool,
+}
+
+#[derive(Serialize)]
+struct Thresholds {
+    amplitude_rel: f64,
+    frequency_rel: f64,
+}
+
+#[derive(Serialize)]
+struct CaseJson {
+    input: String,
+    outputs: Vec<OutputJson>,
+    silent_outputs: Vec<hexaflex::verification::SilentOutput>,
+    pass: bool,
+}
+
+#[derive(Serialize)]
+struct OutputJson {
+    dof: String,
+    terms: Vec<TermJson>,
+    unexpected_components: Vec<Component>,
+    residual_rms: f64,
+    pass: bool,
+}
+
+#[derive(Serialize)]
+struct TermJson {
+    kind: TermKind,
+    expected_frequency_hz: f64,
+    identified_frequency_hz: Option<f64>,
+    expected_amplitude: f64,
+    identified_amplitude: Option<f64>,
+    frequency_rel_error: Option<f64>,
+    amplitude_rel_error: Option<f64>,
+    frequency_std_hz: Option<f64>,
+    amplitude_std: Option<f64>,
+    identified_phase_rad: Option<f64>,
+    expected_decay_rate_per_s: f64,
+    identified_decay_rate_per_s: Option<f64>,
+    amplitude_checked: bool,
+    checked: bool,
+    pass: bool,
+}
+
+impl TermJson {
+    fn new(t: &TermCheck) -> Self {
+        Self {
+            kind: t.kind,
+            expected_frequency_hz: t.expected.frequency_hz,
+            identified_frequency_hz: t.identified_frequency_hz,
+            expected_amplitude: t.expected.amplitude,
+            identified_amplitude: t.identified_amplitude,
+            frequency_rel_error: t.frequency_rel_error,
+            amplitude_rel_error: t.amplitude_rel_error,
+            frequency_std_hz: t.identified.map(|c| c.frequency_std_hz),
+            amplitude_std: t.amplitude_std,
+            identified_phase_rad: t.identified.map(|c| c.phase_rad),
+            expected_decay_rate_per_s: t.expected.decay_rate_per_s,
+            identified_decay_rate_per_s: t.identified.map(|c| c.decay_rate_per_s),
+            amplitude_checked: t.expected.amplitude_exact,
+            checked: t.checked,
+            pass: t.pass,
+        }
+    }
+}
+
+impl Report {
+    fn new(loaded: &Loaded, v: &Verification) -> Self {
+        let (passed, checks) = v.checks();
+        Self {
+            name: loaded.model.name.clone(),
+            source: loaded.origin(),
+            base: base_name(loaded),
+            dofs: v.dofs.clone(),
+            damped: v.damped,
+            frequencies_hz: v.frequencies_hz.clone(),
+            integrator: v.integrator.name(),
+            step_s: v.step_s,
+            steps_per_period: v.steps_per_period,
+            steps: v.steps,
+            duration_s: v.duration_s,
+            slowest_periods: v.slowest_periods,
+            impulse: v.impulse,
+            identification: "blind: Hann-windowed FFT seeds, variable-projection least squares",
+            thresholds: Thresholds {
+                amplitude_rel: v.amplitude_tolerance,
+                frequency_rel: v.frequency_tolerance,
+            },
+            cases: v
+                .cases
+                .iter()
+                .map(|c| CaseJson {
+                    input: c.input.clone(),
+                    outputs: c
+                        .outputs
+                        .iter()
+                        .map(|o| OutputJson {
+                            dof: o.dof.clone(),
+                            terms: o.terms.iter().map(TermJson::new).collect(),
+                            unexpected_components: o.unexpected.clone(),
+                            residual_rms: o.residual_rms,
+                            pass: o.pass,
+                        })
+                        .collect(),
+                    silent_outputs: c.silent.clone(),
+                    pass: c.pass,
+                })
+                .collect(),
+            checks,
+            passed,
+            pass: v.pass(),
+        }
+    }
+}
+
+/// The JSON shape of `verify --convergence --json`.
+#[derive(Serialize)]
+struct ConvergenceJson {
+    name: String,
+    source: String,
+    base: &'static str,
+    duration: &'static str,
+    errors: &'static str,
+    convergence: Vec<hexaflex::verification::ConvergenceRow>,
+    observed_order: f64,
+    observed_amplitude_order: f64,
+    pass: bool,
+}
+
+/// A relative error for the text report.
+fn rel(x: Option<f64>) -> String {
+    x.map_or_else(|| "-".to_string(), |v| format!("{v:.2e}"))
+}
+
+fn unit(dof: &str) -> &'static str {
+    if dof.trim_start_matches("base_").starts_with('r') {
+        "rad"
+    } else {
+        "m"
+    }
+}
+
+fn text(loaded: &Loaded, v: &Verification) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "Verification (paper Section 4.3): {}\n  model: {}",
+        loaded.model.name,
+        loaded.origin()
+    );
+    let freqs: Vec<String> = v.frequencies_hz.iter().map(|f| format!("{f:.4}")).collect();
+    let _ = writeln!(
+        o,
+        "  system: {} base, {} DOF, {}; modes {} Hz",
+        base_name(loaded),
+        v.dofs.len(),
+        if v.damped { "damped" } else { "undamped" },
+        freqs.join(", ")
+    );
+    let _ = writeln!(
+        o,
+        "  integrator: {}, step {:.6e} s ({:.1} steps per period of {:.4} Hz), {} steps over {:.6} s ({:.1} periods of {:.4} Hz)",
+        v.integrator,
+        v.step_s,
+        v.steps_per_period,
+        v.highest_frequency_hz,
+        v.steps,
+        v.duration_s,
+        v.slowest_periods,
+        v.lowest_frequency_hz
+    );
+    let _ = writeln!(
+        o,
+        "  identification: blind (Hann-windowed FFT seeds, variable-projection least squares{})",
+        if v.damped {
+            ", decay rates; damped amplitudes are not checked"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(
+        o,
+        "  impulse {} N s or N m s; tolerances: amplitude {:e}, frequency {:e} (relative)\n",
+        v.impulse, v.amplitude_tolerance, v.frequency_tolerance
+    );
+    let _ = writeln!(
+        o,
+        "  {:<6} {:<8} {:<9} {:>13} {:>13} {:>9}  {:>19} {:>19} {:>10}  result",
+        "input", "output", "term", "expected Hz", "found Hz", "f error", "expected ampl.", "found ampl.", "A error"
+    );
+    for c in &v.cases {
+        for out in &c.outputs {
+            let u = unit(&out.dof);
+            for t in &out.terms {
+                let kind = match t.kind {
+                    TermKind::Primary => "primary",
+                    TermKind::Secondary => "secondary",
+                    TermKind::Drift => "drift",
+                };
+                let u = if t.kind == TermKind::Drift {
+                    format!("{u}/s")
+                } else {
+                    u.to_string()
+                };
+                let result = if !t.checked {
+                    "not checked"
+                } else if t.pass {
+                    "pass"
+                } else {
+                    "FAIL"
+                };
+                let _ = writeln!(
+                    o,
+                    "  {:<6} {:<8} {:<9} {:>13.6} {:>13} {:>9}  {:>19} {:>19} {:>10}  {result}",
+                    c.input,
+                    out.dof,
+                    kind,
+                    t.expected.frequency_hz,
+                    t.identified_frequency_hz
+                        .map_or("-".to_string(), |f| format!("{f:.6}")),
+                    rel(t.frequency_rel_error),
+                    format!("{:.8e} {u}", t.expected.amplitude),
+                    t.identified_amplitude
+                        .map_or("-".to_string(), |a| format!("{a:.8e} {u}")),
+                    if t.expected.amplitude_exact {
+                        rel(t.amplitude_rel_error)
+                    } else {
+                        format!("({})", rel(t.amplitude_rel_error))
+                    },
+                );
+            }
+            for x in &out.unexpected {
+                let _ = writeln!(
+                    o,
+                    "  {:<6} {:<8} {:<9} {:>13} {:>13.6} {:>9}  {:>19} {:>19}",
+                    c.input,
+                    out.dof,
+                    "unexpect.",
+                    "-",
+                    x.frequency_hz,
+                    "",
+                    "",
+                    format!("{:.8e} {u}", x.amplitude)
+                );
+            }
+        }
+        for s in c.silent.iter().filter(|s| !s.pass) {
+            let _ = writeln!(
+                o,
+                "  {:<6} {:<8} moves by {:.3e} ({:.2e} of the case's largest term), expected still: FAIL",
+                c.input, s.dof, s.peak, s.relative_peak
+            );
+        }
+    }
+    let (passed, total) = v.checks();
+    let _ = write!(o, "\n{passed} of {total} checked oscillations pass");
+    if let Some((a, f)) = v.max_errors(&[TermKind::Primary]) {
+        let _ = write!(
+            o,
+            "; largest primary errors: amplitude {a:.2e}, frequency {f:.2e}"
+        );
+    }
+    o.push('\n');
+    o
+}
+
+fn convergence_text(loaded: &Loaded, c: &Convergence) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "Convergence study: {}\n  model: {}\n  every Table A2 case; largest relative errors of the primary oscillations\n",
+        loaded.model.name,
+        loaded.origin()
+    );
+    let _ = writeln!(
+        o,
+        "  {:<10} {:>12} {:>12} {:>16} {:>16}",
+        "integrator", "steps/period", "step s", "amplitude error", "frequency error"
+    );
+    for r in &c.rows {
+        let _ = writeln!(
+            o,
+            "  {:<10} {:>12} {:>12.4e} {:>16.3e} {:>16.3e}",
+            r.integrator, r.steps_per_period, r.step_s, r.max_amplitude_rel_error, r.max_frequency_rel_error
+        );
+    }
+    let _ = writeln!(
+        o,
+        "\n  observed RK4 order: {:.2} from the frequency errors (RK4's phase error is of order 4)\n  amplitude errors fall at order {:.2} (RK4's dissipation, theta^6/144 per step, is of order 5 over a fixed span)",
+        c.observed_order, c.observed_amplitude_order
+    );
+    o
+}
+
+/// The JSON shape of `verify --history --json`.
+#[derive(Serialize)]
+struct HistoryJson {
+    name: String,
+    source: String,
+    history: String,
+    integrator: &'static str,
+    step_s: f64,
+    steps: u64,
+    duration_s: f64,
+    outputs: Vec<HistoryOutput>,
+}
+
+#[derive(Serialize)]
+struct HistoryOutput {
+    dof: String,
+    peak: f64,
+    max_difference_from_exact: f64,
+    relative_difference: f64,
+}
+
+/// `--history`: the integrator against the exact discretisation at the same step.
+fn run_history(
+    args: &Args,
+    loaded: &Loaded,
+    system: &LinearSystem,
+    history: History,
+    settings: &SimSettings,
+) -> Result<()> {
+    let path = args.history.as_deref().unwrap_or(Path::new("history"));
+    let mut settings = *settings;
+    if args.duration.is_none() {
+        let periods = sim::resolve(system, &settings)
+            .with_context(|| args.step_options())?
+            .duration_s;
+        let end = history.times_s().last().copied().unwrap_or(0.0);
+        settings.duration = Duration::Seconds(periods.max(end));
+    }
+    let excitation = Excitation::History(history);
+    let series = sim::simulate(system, &excitation, &settings)
+        .with_context(|| format!("{}: {}", path.display(), args.step_options()))?;
+    let reference = sim::simulate(
+        system,
+        &excitation,
+        &SimSettings {
+            integrator: Integrator::Exact,
+            ..settings
+        },
+    )
+    .with_context(|| format!("{}: exact reference", path.display()))?;
+    let largest = reference
+        .displacements
+        .iter()
+        .flatten()
+        .fold(0.0_f64, |a, x| a.max(x.abs()));
+    let outputs: Vec<HistoryOutput> = series
+        .dofs
+        .iter()
+        .enumerate()
+        .map(|(i, dof)| {
+            let peak = reference.displacements[i]
+                .iter()
+                .fold(0.0_f64, |a, x| a.max(x.abs()));
+            let diff = series.displacements[i]
+                .iter()
+                .zip(&reference.displacements[i])
+                .fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()));
+            HistoryOutput {
+                dof: dof.clone(),
+                peak,
+                max_difference_from_exact: diff,
+                // A DOF at round-off (below 1e-12 of the largest response) has no meaningful
+                // relative difference.
+                relative_difference: if peak > 1e-12 * largest { diff / peak } else { 0.0 },
+            }
+        })
+        .collect();
+    if let Some(dir) = &args.csv {
+        write_files(dir, &[(dir.join("history.csv"), series_csv(&series))])?;
+    }
+    let report = HistoryJson {
+        name: loaded.model.name.clone(),
+        source: loaded.origin(),
+        history: path.display().to_string(),
+        integrator: series.integrator.name(),
+        step_s: series.step_s,
+        steps: series.steps,
+        duration_s: series.steps as f64 * series.step_s,
+        outputs,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        let mut o = String::new();
+        let _ = writeln!(
+            o,
+            "Wrench history {}: {}\n  model: {}\n  integrator {}, step {:.6e} s, {} steps over {:.6} s; reference: the exact discretisation at the same step\n",
+            report.history, report.name, report.source, report.integrator, report.step_s, report.steps, report.duration_s
+        );
+        let _ = writeln!(
+            o,
+            "  {:<8} {:>14} {:>22} {:>10}",
+            "dof", "peak", "max diff. from exact", "relative"
+        );
+        for r in &report.outputs {
+            let u = unit(&r.dof);
+            let _ = writeln!(
+                o,
+                "  {:<8} {:>14} {:>22} {:>10.2e}",
+                r.dof,
+                format!("{:.4e} {u}", r.peak),
+                format!("{:.4e} {u}", r.max_difference_from_exact),
+                r.relative_difference
+            );
+        }
+        print!("{o}");
+    }
+    Ok(())
+}

@@ -1,0 +1,225 @@
+//! `hexaflex verify`: the JSON shape of the issue, the paper's numbers through the command,
+//! the convergence study, time series files, and every class of bad input (one error line,
+//! non-zero exit, nothing on stdout, nothing written).
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn hexaflex(args: &[&str]) -> (i32, String, String) {
+    let out = Command::cargo_bin("hexaflex")
+        .unwrap()
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+fn json(args: &[&str]) -> Value {
+    let (code, stdout, stderr) = hexaflex(args);
+    assert_eq!(code, 0, "{stderr}");
+    serde_json::from_str(&stdout).unwrap()
+}
+
+fn num(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn verify_json_has_the_issue_s_shape_and_the_paper_s_numbers() {
+    let v = json(&["verify", "-q", "--json"]);
+    assert_eq!(v["integrator"], "rk4");
+    assert!((num(&v["steps_per_period"]) - 100.0).abs() < 1e-9);
+    assert!(num(&v["step_s"]) > 0.0);
+    assert!(num(&v["duration_s"]) * 120.2847 >= 20.0);
+    assert_eq!(v["pass"], true);
+    let cases = v["cases"].as_array().unwrap();
+    let inputs: Vec<&str> = cases.iter().map(|c| c["input"].as_str().unwrap()).collect();
+    assert_eq!(inputs, ["fx", "fy", "fz", "tx", "ty", "tz"]);
+    // The expected terms are `analyze`'s Table A2 oscillations, term for term.
+    let analyze = json(&["analyze", "-q", "--json"]);
+    let mut primaries = 0;
+    for (c, a) in cases.iter().zip(analyze["impulse_responses"].as_array().unwrap()) {
+        let expected: Vec<(String, f64, f64)> = a["outputs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|o| {
+                o["terms"].as_array().unwrap().iter().map(move |t| {
+                    (o["dof"].as_str().unwrap().to_string(), num(&t["frequency_hz"]), num(&t["amplitude"]))
+                })
+            })
+            .collect();
+        let mut got = Vec::new();
+        for o in c["outputs"].as_array().unwrap() {
+            for t in o["terms"].as_array().unwrap() {
+                for key in [
+                    "expected_frequency_hz",
+                    "identified_frequency_hz",
+                    "expected_amplitude",
+                    "identified_amplitude",
+                    "frequency_rel_error",
+                    "amplitude_rel_error",
+                ] {
+                    assert!(t[key].is_number(), "{key} missing in {t}");
+                }
+                let (fe, ae) = (num(&t["frequency_rel_error"]), num(&t["amplitude_rel_error"]));
+                assert!(fe < 1e-5 && ae < 1e-5, "{t}");
+                if t["kind"] == "primary" {
+                    primaries += 1;
+                    assert!(fe < 1e-6, "{t}");
+                }
+                got.push((
+                    o["dof"].as_str().unwrap().to_string(),
+                    num(&t["expected_frequency_hz"]),
+                    num(&t["expected_amplitude"]),
+                ));
+            }
+        }
+        got.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        let mut expected = expected;
+        expected.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(got, expected);
+    }
+    assert_eq!(primaries, 10);
+}
+
+#[test]
+fn the_exact_integrator_reaches_round_off_and_text_output_says_pass() {
+    let v = json(&["verify", "-q", "--json", "--integrator", "exact"]);
+    assert_eq!(v["integrator"], "exact");
+    for t in v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|c| c["outputs"].as_array().unwrap())
+        .flat_map(|o| o["terms"].as_array().unwrap())
+    {
+        assert!(num(&t["frequency_rel_error"]) < 1e-9 && num(&t["amplitude_rel_error"]) < 1e-9, "{t}");
+    }
+    let (code, stdout, _) = hexaflex(&["verify", "-q", "--integrator", "exact", "--input", "fz"]);
+    assert_eq!(code, 0);
+    assert!(stdout.contains("1 of 1 checked oscillations pass"), "{stdout}");
+    assert!(stdout.contains("fz     z        primary"), "{stdout}");
+}
+
+#[test]
+fn the_convergence_study_shows_fourth_order() {
+    let v = json(&["verify", "-q", "--convergence", "--json"]);
+    let order = num(&v["observed_order"]);
+    assert!((3.5..=4.5).contains(&order), "{order}");
+    let rows = v["convergence"].as_array().unwrap();
+    let spp: Vec<f64> = rows
+        .iter()
+        .filter(|r| r["integrator"] == "rk4")
+        .map(|r| num(&r["steps_per_period"]))
+        .collect();
+    assert_eq!(spp, [10.0, 20.0, 40.0, 80.0, 160.0]);
+    for r in rows {
+        assert!(r["max_amplitude_rel_error"].is_number() && r["max_frequency_rel_error"].is_number());
+    }
+    let exact = rows.iter().find(|r| r["integrator"] == "exact").unwrap();
+    assert!(num(&exact["max_amplitude_rel_error"]) < 1e-9);
+    assert_eq!(v["pass"], true);
+}
+
+#[test]
+fn csv_files_hold_each_case_s_time_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("series");
+    let (code, _, stderr) = hexaflex(&["verify", "-q", "--integrator", "exact", "--csv", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    for input in ["fx", "fy", "fz", "tx", "ty", "tz"] {
+        let text = std::fs::read_to_string(out.join(format!("verify_{input}.csv"))).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("time_s,x,y,z,rx,ry,rz"));
+        assert_eq!(lines.count(), 6648);
+    }
+    // fz excites the 351.67 Hz heave mode alone: z(t) = 0.01 / (10 ω) sin(ω t), ω² = K33 / m.
+    let text = std::fs::read_to_string(out.join("verify_fz.csv")).unwrap();
+    let omega = (4.8822e7_f64 / 10.0).sqrt();
+    for line in text.lines().skip(1).step_by(997) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let expected = 0.01 / (10.0 * omega) * (omega * v[0]).sin();
+        assert!((v[3] - expected).abs() < 1e-3 * 0.01 / (10.0 * omega), "{line}");
+    }
+}
+
+#[test]
+fn a_failed_verification_prints_the_report_and_exits_1() {
+    // Newmark's period error at 100 steps per period (3.3e-4) is above the 1e-5 tolerance.
+    let (code, stdout, stderr) = hexaflex(&["verify", "-q", "--integrator", "newmark", "--input", "fz"]);
+    assert_eq!(code, 1);
+    assert!(stdout.contains("FAIL"), "{stdout}");
+    assert!(stderr.starts_with("error: verification failed: 1 of 1"), "{stderr}");
+    // ... and passes with a tolerance that admits it.
+    let (code, _, _) = hexaflex(&["verify", "-q", "--integrator", "newmark", "--input", "fz", "--frequency-tolerance", "1e-3"]);
+    assert_eq!(code, 0);
+}
+
+#[test]
+fn a_wrench_history_is_integrated_and_compared_with_the_exact_method() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("load.csv");
+    std::fs::write(&path, "time,fx,fy,fz,tx,ty,tz\n0,0,0,0,0,0,0\n0.001,10,0,0,0,0,0\n0.002,0,0,0,0,0,0\n").unwrap();
+    let v = json(&["verify", "-q", "--json", "--history", path.to_str().unwrap()]);
+    let outputs = v["outputs"].as_array().unwrap();
+    let x = outputs.iter().find(|o| o["dof"] == "x").unwrap();
+    assert!(num(&x["peak"]) > 1e-7);
+    assert!(num(&x["relative_difference"]) < 1e-4, "{x}");
+}
+
+/// Asserts a clean failure: non-zero exit, nothing on stdout, one error line with every needle.
+fn assert_fails(args: &[&str], needles: &[&str]) {
+    let (code, stdout, stderr) = hexaflex(args);
+    assert_ne!(code, 0, "{args:?}: {stderr}");
+    assert!(stdout.is_empty(), "{args:?}: {stdout}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
+    assert_eq!(errors.len(), 1, "{stderr}");
+    for n in needles {
+        assert!(errors[0].contains(n), "`{n}` not in `{}`", errors[0]);
+    }
+}
+
+#[test]
+fn bad_options_fail_cleanly() {
+    assert_fails(&["verify", "--dt", "0"], &["--dt", "must be a positive"]);
+    assert_fails(&["verify", "--dt", "-1e-5"], &["--dt", "must be a positive"]);
+    assert_fails(&["verify", "--duration", "0"], &["--duration", "must be a positive"]);
+    assert_fails(&["verify", "--duration", "-2"], &["--duration", "must be a positive"]);
+    assert_fails(&["verify", "--steps-per-period", "0"], &["--steps-per-period", "must be a positive"]);
+    assert_fails(&["verify", "--impulse", "0"], &["--impulse", "must be a positive"]);
+    assert_fails(
+        &["verify", "-q", "--dt", "1e-12"],
+        &["--dt 1e-12", "steps exceed the limit of 1e8", "use a step of at least 1.663e-9 s"],
+    );
+    assert_fails(
+        &["verify", "-q", "--dt", "2e-3"],
+        &["rk4 step 2.0000e-3 s is unstable", "399.7358 Hz", "use a step below 1.1261e-3 s"],
+    );
+    assert_fails(&["verify", "-q", "--input", "fw"], &["--input", "unknown input `fw`", "fx, fy"]);
+    assert_fails(&["verify", "--integrator", "euler"], &["unknown integrator `euler`"]);
+}
+
+#[test]
+fn a_malformed_history_names_the_line_and_column_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.csv");
+    let out = dir.path().join("out");
+    std::fs::write(&path, "time,fx,fy,fz,tx,ty,tz\n0,0,0,0,0,0,0\n0.1,1,2,oops,0,0,0\n").unwrap();
+    let p = path.to_str().unwrap();
+    assert_fails(
+        &["verify", "-q", "--history", p, "--csv", out.to_str().unwrap()],
+        &["bad.csv", "line 3, column 4 (fz)", "`oops` is not a number"],
+    );
+    assert!(!out.exists());
+    let missing = dir.path().join("missing.csv");
+    assert_fails(&["verify", "-q", "--history", missing.to_str().unwrap()], &["cannot read history file"]);
+    // An unstable step fails before any file is written.
+    assert_fails(&["verify", "-q", "--dt", "2e-3", "--csv", out.to_str().unwrap()], &["unstable"]);
+    assert!(!out.exists());
+}
