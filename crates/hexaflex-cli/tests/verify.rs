@@ -42,14 +42,21 @@ fn verify_json_has_the_issue_s_shape_and_the_paper_s_numbers() {
     // The expected terms are `analyze`'s Table A2 oscillations, term for term.
     let analyze = json(&["analyze", "-q", "--json"]);
     let mut primaries = 0;
-    for (c, a) in cases.iter().zip(analyze["impulse_responses"].as_array().unwrap()) {
+    for (c, a) in cases
+        .iter()
+        .zip(analyze["impulse_responses"].as_array().unwrap())
+    {
         let expected: Vec<(String, f64, f64)> = a["outputs"]
             .as_array()
             .unwrap()
             .iter()
             .flat_map(|o| {
                 o["terms"].as_array().unwrap().iter().map(move |t| {
-                    (o["dof"].as_str().unwrap().to_string(), num(&t["frequency_hz"]), num(&t["amplitude"]))
+                    (
+                        o["dof"].as_str().unwrap().to_string(),
+                        num(&t["frequency_hz"]),
+                        num(&t["amplitude"]),
+                    )
                 })
             })
             .collect();
@@ -66,7 +73,10 @@ fn verify_json_has_the_issue_s_shape_and_the_paper_s_numbers() {
                 ] {
                     assert!(t[key].is_number(), "{key} missing in {t}");
                 }
-                let (fe, ae) = (num(&t["frequency_rel_error"]), num(&t["amplitude_rel_error"]));
+                let (fe, ae) = (
+                    num(&t["frequency_rel_error"]),
+                    num(&t["amplitude_rel_error"]),
+                );
                 assert!(fe < 1e-5 && ae < 1e-5, "{t}");
                 if t["kind"] == "primary" {
                     primaries += 1;
@@ -98,11 +108,17 @@ fn the_exact_integrator_reaches_round_off_and_text_output_says_pass() {
         .flat_map(|c| c["outputs"].as_array().unwrap())
         .flat_map(|o| o["terms"].as_array().unwrap())
     {
-        assert!(num(&t["frequency_rel_error"]) < 1e-9 && num(&t["amplitude_rel_error"]) < 1e-9, "{t}");
+        assert!(
+            num(&t["frequency_rel_error"]) < 1e-9 && num(&t["amplitude_rel_error"]) < 1e-9,
+            "{t}"
+        );
     }
     let (code, stdout, _) = hexaflex(&["verify", "-q", "--integrator", "exact", "--input", "fz"]);
     assert_eq!(code, 0);
-    assert!(stdout.contains("1 of 1 checked oscillations pass"), "{stdout}");
+    assert!(
+        stdout.contains("1 of 1 checked oscillations pass"),
+        "{stdout}"
+    );
     assert!(stdout.contains("fz     z        primary"), "{stdout}");
 }
 
@@ -119,7 +135,9 @@ fn the_convergence_study_shows_fourth_order() {
         .collect();
     assert_eq!(spp, [10.0, 20.0, 40.0, 80.0, 160.0]);
     for r in rows {
-        assert!(r["max_amplitude_rel_error"].is_number() && r["max_frequency_rel_error"].is_number());
+        assert!(
+            r["max_amplitude_rel_error"].is_number() && r["max_frequency_rel_error"].is_number()
+        );
     }
     let exact = rows.iter().find(|r| r["integrator"] == "exact").unwrap();
     assert!(num(&exact["max_amplitude_rel_error"]) < 1e-9);
@@ -130,7 +148,14 @@ fn the_convergence_study_shows_fourth_order() {
 fn csv_files_hold_each_case_s_time_series() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("series");
-    let (code, _, stderr) = hexaflex(&["verify", "-q", "--integrator", "exact", "--csv", out.to_str().unwrap()]);
+    let (code, _, stderr) = hexaflex(&[
+        "verify",
+        "-q",
+        "--integrator",
+        "exact",
+        "--csv",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{stderr}");
     for input in ["fx", "fy", "fz", "tx", "ty", "tz"] {
         let text = std::fs::read_to_string(out.join(format!("verify_{input}.csv"))).unwrap();
@@ -144,19 +169,35 @@ fn csv_files_hold_each_case_s_time_series() {
     for line in text.lines().skip(1).step_by(997) {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
         let expected = 0.01 / (10.0 * omega) * (omega * v[0]).sin();
-        assert!((v[3] - expected).abs() < 1e-3 * 0.01 / (10.0 * omega), "{line}");
+        assert!(
+            (v[3] - expected).abs() < 1e-3 * 0.01 / (10.0 * omega),
+            "{line}"
+        );
     }
 }
 
 #[test]
 fn a_failed_verification_prints_the_report_and_exits_1() {
     // Newmark's period error at 100 steps per period (3.3e-4) is above the 1e-5 tolerance.
-    let (code, stdout, stderr) = hexaflex(&["verify", "-q", "--integrator", "newmark", "--input", "fz"]);
+    let (code, stdout, stderr) =
+        hexaflex(&["verify", "-q", "--integrator", "newmark", "--input", "fz"]);
     assert_eq!(code, 1);
     assert!(stdout.contains("FAIL"), "{stdout}");
-    assert!(stderr.starts_with("error: verification failed: 1 of 1"), "{stderr}");
+    assert!(
+        stderr.starts_with("error: verification failed: 1 of 1"),
+        "{stderr}"
+    );
     // ... and passes with a tolerance that admits it.
-    let (code, _, _) = hexaflex(&["verify", "-q", "--integrator", "newmark", "--input", "fz", "--frequency-tolerance", "1e-3"]);
+    let (code, _, _) = hexaflex(&[
+        "verify",
+        "-q",
+        "--integrator",
+        "newmark",
+        "--input",
+        "fz",
+        "--frequency-tolerance",
+        "1e-3",
+    ]);
     assert_eq!(code, 0);
 }
 
@@ -164,8 +205,18 @@ fn a_failed_verification_prints_the_report_and_exits_1() {
 fn a_wrench_history_is_integrated_and_compared_with_the_exact_method() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("load.csv");
-    std::fs::write(&path, "time,fx,fy,fz,tx,ty,tz\n0,0,0,0,0,0,0\n0.001,10,0,0,0,0,0\n0.002,0,0,0,0,0,0\n").unwrap();
-    let v = json(&["verify", "-q", "--json", "--history", path.to_str().unwrap()]);
+    std::fs::write(
+        &path,
+        "time,fx,fy,fz,tx,ty,tz\n0,0,0,0,0,0,0\n0.001,10,0,0,0,0,0\n0.002,0,0,0,0,0,0\n",
+    )
+    .unwrap();
+    let v = json(&[
+        "verify",
+        "-q",
+        "--json",
+        "--history",
+        path.to_str().unwrap(),
+    ]);
     let outputs = v["outputs"].as_array().unwrap();
     let x = outputs.iter().find(|o| o["dof"] == "x").unwrap();
     assert!(num(&x["peak"]) > 1e-7);
@@ -188,21 +239,50 @@ fn assert_fails(args: &[&str], needles: &[&str]) {
 #[test]
 fn bad_options_fail_cleanly() {
     assert_fails(&["verify", "--dt", "0"], &["--dt", "must be a positive"]);
-    assert_fails(&["verify", "--dt", "-1e-5"], &["--dt", "must be a positive"]);
-    assert_fails(&["verify", "--duration", "0"], &["--duration", "must be a positive"]);
-    assert_fails(&["verify", "--duration", "-2"], &["--duration", "must be a positive"]);
-    assert_fails(&["verify", "--steps-per-period", "0"], &["--steps-per-period", "must be a positive"]);
-    assert_fails(&["verify", "--impulse", "0"], &["--impulse", "must be a positive"]);
+    assert_fails(
+        &["verify", "--dt", "-1e-5"],
+        &["--dt", "must be a positive"],
+    );
+    assert_fails(
+        &["verify", "--duration", "0"],
+        &["--duration", "must be a positive"],
+    );
+    assert_fails(
+        &["verify", "--duration", "-2"],
+        &["--duration", "must be a positive"],
+    );
+    assert_fails(
+        &["verify", "--steps-per-period", "0"],
+        &["--steps-per-period", "must be a positive"],
+    );
+    assert_fails(
+        &["verify", "--impulse", "0"],
+        &["--impulse", "must be a positive"],
+    );
     assert_fails(
         &["verify", "-q", "--dt", "1e-12"],
-        &["--dt 1e-12", "steps exceed the limit of 1e8", "use a step of at least 1.663e-9 s"],
+        &[
+            "--dt 1e-12",
+            "steps exceed the limit of 1e8",
+            "use a step of at least 1.663e-9 s",
+        ],
     );
     assert_fails(
         &["verify", "-q", "--dt", "2e-3"],
-        &["rk4 step 2.0000e-3 s is unstable", "399.7358 Hz", "use a step below 1.1261e-3 s"],
+        &[
+            "rk4 step 2.0000e-3 s is unstable",
+            "399.7358 Hz",
+            "use a step below 1.1261e-3 s",
+        ],
     );
-    assert_fails(&["verify", "-q", "--input", "fw"], &["--input", "unknown input `fw`", "fx, fy"]);
-    assert_fails(&["verify", "--integrator", "euler"], &["unknown integrator `euler`"]);
+    assert_fails(
+        &["verify", "-q", "--input", "fw"],
+        &["--input", "unknown input `fw`", "fx, fy"],
+    );
+    assert_fails(
+        &["verify", "--integrator", "euler"],
+        &["unknown integrator `euler`"],
+    );
 }
 
 #[test]
@@ -210,16 +290,57 @@ fn a_malformed_history_names_the_line_and_column_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("bad.csv");
     let out = dir.path().join("out");
-    std::fs::write(&path, "time,fx,fy,fz,tx,ty,tz\n0,0,0,0,0,0,0\n0.1,1,2,oops,0,0,0\n").unwrap();
+    std::fs::write(
+        &path,
+        "time,fx,fy,fz,tx,ty,tz\n0,0,0,0,0,0,0\n0.1,1,2,oops,0,0,0\n",
+    )
+    .unwrap();
     let p = path.to_str().unwrap();
     assert_fails(
-        &["verify", "-q", "--history", p, "--csv", out.to_str().unwrap()],
+        &[
+            "verify",
+            "-q",
+            "--history",
+            p,
+            "--csv",
+            out.to_str().unwrap(),
+        ],
         &["bad.csv", "line 3, column 4 (fz)", "`oops` is not a number"],
     );
     assert!(!out.exists());
     let missing = dir.path().join("missing.csv");
-    assert_fails(&["verify", "-q", "--history", missing.to_str().unwrap()], &["cannot read history file"]);
+    assert_fails(
+        &["verify", "-q", "--history", missing.to_str().unwrap()],
+        &["cannot read history file"],
+    );
     // An unstable step fails before any file is written.
-    assert_fails(&["verify", "-q", "--dt", "2e-3", "--csv", out.to_str().unwrap()], &["unstable"]);
+    assert_fails(
+        &[
+            "verify",
+            "-q",
+            "--dt",
+            "2e-3",
+            "--csv",
+            out.to_str().unwrap(),
+        ],
+        &["unstable"],
+    );
     assert!(!out.exists());
+}
+
+#[test]
+fn readme_shows_the_current_verify_output() {
+    let readme = include_str!("../../../README.md");
+    let marker = "<!-- verify-output:start -->\n```text\n";
+    let start = readme.find(marker).expect("start marker") + marker.len();
+    let end = readme
+        .find("```\n<!-- verify-output:end -->")
+        .expect("end marker");
+    let (code, stdout, stderr) = hexaflex(&["verify"]);
+    assert_eq!(code, 0);
+    assert_eq!(
+        readme[start..end].trim_end(),
+        format!("{stderr}{stdout}").trim_end(),
+        "regenerate the README block from `hexaflex verify`"
+    );
 }

@@ -280,7 +280,7 @@ pub fn identify(
 }
 
 /// The signal and the fixed parts of the model.
-struct Problem<'a> {
+struct Problem {
     y: DVector<f64>,
     t: Vec<f64>,
     duration_s: f64,
@@ -289,7 +289,6 @@ struct Problem<'a> {
     trend: bool,
     max_iterations: usize,
     zero_padding: usize,
-    _signal: &'a [f64],
 }
 
 /// A converged (or capped) fit: nonlinear parameters `(ω, σ)` per component and the linear
@@ -318,8 +317,8 @@ const TOLERANCE: f64 = 1e-12;
 /// A basis whose QR diagonal spans more than this ratio is rank deficient.
 const RANK_TOLERANCE: f64 = 1e-12;
 
-impl<'a> Problem<'a> {
-    fn new(signal: &'a [f64], dt_s: f64, options: &IdentifyOptions) -> Self {
+impl Problem {
+    fn new(signal: &[f64], dt_s: f64, options: &IdentifyOptions) -> Self {
         let m = signal.len();
         Self {
             y: DVector::from_column_slice(signal),
@@ -330,7 +329,6 @@ impl<'a> Problem<'a> {
             trend: options.trend,
             max_iterations: options.max_iterations,
             zero_padding: options.zero_padding.max(1),
-            _signal: signal,
         }
     }
 
@@ -384,7 +382,7 @@ impl<'a> Problem<'a> {
         let (lo, hi) = diag
             .iter()
             .fold((f64::INFINITY, 0.0_f64), |(a, b), &x| (a.min(x), b.max(x)));
-        if !(lo > RANK_TOLERANCE * hi) {
+        if lo.is_nan() || lo <= RANK_TOLERANCE * hi {
             return None;
         }
         let q = qr.q();
@@ -454,7 +452,11 @@ impl<'a> Problem<'a> {
                     .map(|(j, &(w, s))| {
                         (
                             w + delta[per * j],
-                            if self.damped { s + delta[per * j + 1] } else { s },
+                            if self.damped {
+                                s + delta[per * j + 1]
+                            } else {
+                                s
+                            },
                         )
                     })
                     .collect();
@@ -575,7 +577,9 @@ impl<'a> Problem<'a> {
                 break;
             };
             *iterations += trial.iterations;
-            let dof = m.saturating_sub(self.parameter_count(trial.theta.len())).max(1);
+            let dof = m
+                .saturating_sub(self.parameter_count(trial.theta.len()))
+                .max(1);
             let sigma2 = trial.rss / dof as f64;
             let gain = current.rss - trial.rss;
             let significant = sigma2 == 0.0 && gain > 0.0 || gain >= threshold * sigma2;
@@ -650,7 +654,9 @@ impl<'a> Problem<'a> {
                 };
                 let quad = |ga: f64, gb: f64| {
                     cov.as_ref().map_or(f64::NAN, |c| {
-                        (ga * ga * c[(ia, ia)] + 2.0 * ga * gb * c[(ia, ib)] + gb * gb * c[(ib, ib)])
+                        (ga * ga * c[(ia, ia)]
+                            + 2.0 * ga * gb * c[(ia, ib)]
+                            + gb * gb * c[(ib, ib)])
                             .max(0.0)
                             .sqrt()
                     })

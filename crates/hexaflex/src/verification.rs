@@ -40,8 +40,8 @@ use crate::model::Model;
 use crate::modes::Modes;
 use crate::response::{INPUT_NAMES, ImpulseResponse, TABLE_A2_IMPULSE};
 use crate::sim::{
-    self, DEFAULT_STEPS_PER_PERIOD, Excitation, Integrator, SimError, SimSettings,
-    StepSize, TimeSeries,
+    self, DEFAULT_STEPS_PER_PERIOD, Excitation, Integrator, SimError, SimSettings, StepSize,
+    TimeSeries,
 };
 use crate::system::LinearSystem;
 
@@ -505,7 +505,12 @@ fn check_output(
         .fold(0.0_f64, |a, t| a.max(t.amplitude.abs()));
     let mut used = vec![false; id.components.len()];
     let mut order: Vec<usize> = (0..terms.len()).collect();
-    order.sort_by(|&a, &b| terms[b].amplitude.abs().total_cmp(&terms[a].amplitude.abs()));
+    order.sort_by(|&a, &b| {
+        terms[b]
+            .amplitude
+            .abs()
+            .total_cmp(&terms[a].amplitude.abs())
+    });
     let mut checks: Vec<Option<TermCheck>> = vec![None; terms.len()];
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     for &i in &order {
@@ -536,9 +541,7 @@ fn check_output(
                 .components
                 .iter()
                 .enumerate()
-                .filter(|(j, c)| {
-                    !used[*j] && rel(c.frequency_hz, e.frequency_hz) <= MATCH_WINDOW
-                })
+                .filter(|(j, c)| !used[*j] && rel(c.frequency_hz, e.frequency_hz) <= MATCH_WINDOW)
                 .min_by(|a, b| {
                     rel(a.1.frequency_hz, e.frequency_hz)
                         .total_cmp(&rel(b.1.frequency_hz, e.frequency_hz))

@@ -54,9 +54,18 @@ fn assert_recovers(id: &Identification, truth: &[Truth], rel: f64, sigmas: f64) 
         let ok = |got: f64, want: f64, std: f64, scale: f64| {
             (got - want).abs() <= (rel * scale).max(sigmas * std)
         };
-        assert!(ok(c.frequency_hz, f, c.frequency_std_hz, f), "frequency {c:?} vs {f}");
-        assert!(ok(c.amplitude, a, c.amplitude_std, a), "amplitude {c:?} vs {a}");
-        assert!(ok(c.phase_rad, p, c.phase_std_rad, 1.0), "phase {c:?} vs {p}");
+        assert!(
+            ok(c.frequency_hz, f, c.frequency_std_hz, f),
+            "frequency {c:?} vs {f}"
+        );
+        assert!(
+            ok(c.amplitude, a, c.amplitude_std, a),
+            "amplitude {c:?} vs {a}"
+        );
+        assert!(
+            ok(c.phase_rad, p, c.phase_std_rad, 1.0),
+            "phase {c:?} vs {p}"
+        );
         assert!(
             ok(c.decay_rate_per_s, s, c.decay_rate_std_per_s, f),
             "decay {c:?} vs {s}"
@@ -103,7 +112,11 @@ fn noisy_signals_are_recovered_within_their_uncertainty() {
         let id = identify(&y, DT, &IdentifyOptions::default()).unwrap();
         assert_recovers(&id, truth, 0.0, 5.0);
         // The residual is the noise.
-        assert!((id.residual_rms / 1e-4 - 1.0).abs() < 0.1, "{}", id.residual_rms);
+        assert!(
+            (id.residual_rms / 1e-4 - 1.0).abs() < 0.1,
+            "{}",
+            id.residual_rms
+        );
     }
 }
 
@@ -116,12 +129,18 @@ fn noisier_data_gives_larger_uncertainty() {
             Noise(7).add(&mut y, noise);
             let id = identify(&y, DT, &IdentifyOptions::default()).unwrap();
             assert_recovers(&id, &TWO, 0.0, 5.0);
-            (id.components[0].frequency_std_hz, id.components[1].amplitude_std)
+            (
+                id.components[0].frequency_std_hz,
+                id.components[1].amplitude_std,
+            )
         })
         .collect();
     // The standard deviations scale with the noise: 100 times the noise, 100 times the std.
     for (lo, hi) in [(stds[0].0, stds[1].0), (stds[0].1, stds[1].1)] {
-        assert!(lo > 0.0 && (hi / lo / 100.0 - 1.0).abs() < 0.2, "{lo:e} -> {hi:e}");
+        assert!(
+            lo > 0.0 && (hi / lo / 100.0 - 1.0).abs() < 0.2,
+            "{lo:e} -> {hi:e}"
+        );
     }
 }
 
@@ -178,7 +197,10 @@ fn a_trend_is_fitted_with_the_oscillations() {
     let id = identify(&y, DT, &options).unwrap();
     assert_recovers(&id, &truth, 1e-9, 0.0);
     let t = id.trend.unwrap();
-    assert!((t.offset - 0.02).abs() < 1e-12 && (t.slope_per_s - 0.5).abs() < 1e-12, "{t:?}");
+    assert!(
+        (t.offset - 0.02).abs() < 1e-12 && (t.slope_per_s - 0.5).abs() < 1e-12,
+        "{t:?}"
+    );
 }
 
 #[test]

@@ -22,7 +22,13 @@ fn oscillator(c: f64) -> LinearSystem {
     LinearSystem::try_new(one(MASS), one(c), one(STIFFNESS), vec!["x".into()]).unwrap()
 }
 
-fn run(system: &LinearSystem, e: &Excitation, integrator: Integrator, steps: u32, span_s: f64) -> TimeSeries {
+fn run(
+    system: &LinearSystem,
+    e: &Excitation,
+    integrator: Integrator,
+    steps: u32,
+    span_s: f64,
+) -> TimeSeries {
     let settings = SimSettings {
         integrator,
         step: StepSize::Seconds(span_s / f64::from(steps)),
@@ -51,14 +57,23 @@ fn orders(
     scale: f64,
 ) -> Vec<f64> {
     let errors: Vec<f64> = (0..4)
-        .map(|i| max_error(&run(system, e, integrator, steps << i, span_s), exact, scale))
+        .map(|i| {
+            max_error(
+                &run(system, e, integrator, steps << i, span_s),
+                exact,
+                scale,
+            )
+        })
         .collect();
     errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
 }
 
 fn assert_order(orders: &[f64], expected: f64, tol: f64) {
     for o in orders {
-        assert!((o - expected).abs() < tol, "orders {orders:?}, expected {expected}");
+        assert!(
+            (o - expected).abs() < tol,
+            "orders {orders:?}, expected {expected}"
+        );
     }
 }
 
@@ -76,8 +91,16 @@ fn free_vibration_converges_at_each_method_s_order() {
     let exact = move |t: f64| a * (OMEGA * t).sin();
     let e = impulse(p);
     // 2 s = 6.4 periods, from 100 steps (θ = ωh = 0.4) up to 800.
-    assert_order(&orders(&sys, &e, Integrator::Rk4, 100, 2.0, &exact, a), 4.0, 0.1);
-    assert_order(&orders(&sys, &e, Integrator::Newmark, 100, 2.0, &exact, a), 2.0, 0.05);
+    assert_order(
+        &orders(&sys, &e, Integrator::Rk4, 100, 2.0, &exact, a),
+        4.0,
+        0.1,
+    );
+    assert_order(
+        &orders(&sys, &e, Integrator::Newmark, 100, 2.0, &exact, a),
+        2.0,
+        0.05,
+    );
     for steps in [10, 100, 1000] {
         let err = max_error(&run(&sys, &e, Integrator::Exact, steps, 2.0), &exact, a);
         assert!(err < 1e-13, "exact method error {err:e} at {steps} steps");
@@ -93,8 +116,16 @@ fn damped_vibration_converges_at_each_method_s_order() {
     let a = p / MASS / wd;
     let exact = move |t: f64| a * (-zeta * OMEGA * t).exp() * (wd * t).sin();
     let e = impulse(p);
-    assert_order(&orders(&sys, &e, Integrator::Rk4, 100, 2.0, &exact, a), 4.0, 0.15);
-    assert_order(&orders(&sys, &e, Integrator::Newmark, 100, 2.0, &exact, a), 2.0, 0.05);
+    assert_order(
+        &orders(&sys, &e, Integrator::Rk4, 100, 2.0, &exact, a),
+        4.0,
+        0.15,
+    );
+    assert_order(
+        &orders(&sys, &e, Integrator::Newmark, 100, 2.0, &exact, a),
+        2.0,
+        0.05,
+    );
     let err = max_error(&run(&sys, &e, Integrator::Exact, 50, 2.0), &exact, a);
     assert!(err < 1e-13, "exact method error {err:e}");
 }
@@ -108,8 +139,16 @@ fn a_step_load_converges_and_is_exact_under_the_first_order_hold() {
         load: DVector::from_element(1, f),
     };
     let scale = f / STIFFNESS;
-    assert_order(&orders(&sys, &e, Integrator::Rk4, 100, 2.0, &exact, scale), 4.0, 0.1);
-    assert_order(&orders(&sys, &e, Integrator::Newmark, 100, 2.0, &exact, scale), 2.0, 0.05);
+    assert_order(
+        &orders(&sys, &e, Integrator::Rk4, 100, 2.0, &exact, scale),
+        4.0,
+        0.1,
+    );
+    assert_order(
+        &orders(&sys, &e, Integrator::Newmark, 100, 2.0, &exact, scale),
+        2.0,
+        0.05,
+    );
     let err = max_error(&run(&sys, &e, Integrator::Exact, 37, 2.0), &exact, scale);
     assert!(err < 1e-13, "exact method error {err:e}");
 }
@@ -120,9 +159,11 @@ fn a_half_sine_pulse_converges_at_each_method_s_order() {
     let (f, pulse) = (5.0, 0.5);
     let big = PI / pulse;
     let r = big / OMEGA;
-    let forced = move |t: f64| f / STIFFNESS / (1.0 - r * r) * ((big * t).sin() - r * (OMEGA * t).sin());
-    let forced_rate =
-        move |t: f64| f / STIFFNESS / (1.0 - r * r) * (big * (big * t).cos() - r * OMEGA * (OMEGA * t).cos());
+    let forced =
+        move |t: f64| f / STIFFNESS / (1.0 - r * r) * ((big * t).sin() - r * (OMEGA * t).sin());
+    let forced_rate = move |t: f64| {
+        f / STIFFNESS / (1.0 - r * r) * (big * (big * t).cos() - r * OMEGA * (OMEGA * t).cos())
+    };
     let exact = move |t: f64| {
         if t <= pulse {
             forced(t)
@@ -137,10 +178,22 @@ fn a_half_sine_pulse_converges_at_each_method_s_order() {
     };
     let scale = f / STIFFNESS;
     // 100 steps over 2 s put a step boundary on the pulse's end (t = 0.5 s).
-    assert_order(&orders(&sys, &e, Integrator::Rk4, 100, 2.0, &exact, scale), 4.0, 0.15);
-    assert_order(&orders(&sys, &e, Integrator::Newmark, 200, 2.0, &exact, scale), 2.0, 0.1);
+    assert_order(
+        &orders(&sys, &e, Integrator::Rk4, 100, 2.0, &exact, scale),
+        4.0,
+        0.15,
+    );
+    assert_order(
+        &orders(&sys, &e, Integrator::Newmark, 200, 2.0, &exact, scale),
+        2.0,
+        0.1,
+    );
     // The first-order hold interpolates the sine linearly: second order on a smooth force.
-    assert_order(&orders(&sys, &e, Integrator::Exact, 200, 2.0, &exact, scale), 2.0, 0.1);
+    assert_order(
+        &orders(&sys, &e, Integrator::Exact, 200, 2.0, &exact, scale),
+        2.0,
+        0.1,
+    );
 }
 
 #[test]
@@ -194,7 +247,10 @@ fn exact_and_newmark_keep_the_energy_over_1e5_steps() {
         let worst = (0..s.len()).fold(0.0_f64, |a, k| a.max((energy(&s, k) / e0 - 1.0).abs()));
         // Round-off: a few ulps per step, N ε = 2.2e-11 for N = 1e5.
         let round_off = 4.0 * s.steps as f64 * f64::EPSILON;
-        assert!(worst < round_off, "{integrator}: relative energy error {worst:e}");
+        assert!(
+            worst < round_off,
+            "{integrator}: relative energy error {worst:e}"
+        );
     }
 }
 
@@ -207,18 +263,28 @@ fn rk4_loses_energy_at_its_known_rate() {
     // R), and |R(iθ)|² = 1 - θ⁶/72 + O(θ⁸).
     let r2 = rk4_amplification(Complex::new(0.0, theta)).norm_sqr();
     let predicted = r2.powf(steps as f64);
-    assert!((measured / predicted - 1.0).abs() < 1e-9, "{measured} vs {predicted}");
+    assert!(
+        (measured / predicted - 1.0).abs() < 1e-9,
+        "{measured} vs {predicted}"
+    );
     let leading = (-(steps as f64) * theta.powi(6) / 72.0).exp();
     let loss = 1.0 - measured;
     assert!(loss > 1e-3, "the drift must be measurable: {loss:e}");
-    assert!(((1.0 - leading) / loss - 1.0).abs() < 0.01, "{loss:e} vs {:e}", 1.0 - leading);
+    assert!(
+        ((1.0 - leading) / loss - 1.0).abs() < 0.01,
+        "{loss:e} vs {:e}",
+        1.0 - leading
+    );
 }
 
 #[test]
 fn the_rk4_stability_limit_is_two_root_two_over_omega() {
     let sys = oscillator(0.0);
     let (stable, f) = rk4_stable_step(&sys).unwrap().unwrap();
-    assert!((stable * OMEGA / 8.0_f64.sqrt() - 1.0).abs() < 1e-9, "{stable}");
+    assert!(
+        (stable * OMEGA / 8.0_f64.sqrt() - 1.0).abs() < 1e-9,
+        "{stable}"
+    );
     assert!((f - OMEGA / TAU).abs() < 1e-12);
     let settings = |h| SimSettings {
         step: StepSize::Seconds(h),
@@ -229,7 +295,10 @@ fn the_rk4_stability_limit_is_two_root_two_over_omega() {
     match simulate(&sys, &impulse(1.0), &settings(1.01 * stable)) {
         Err(e @ SimError::UnstableStep { stable_step_s, .. }) => {
             assert_eq!(stable_step_s, stable);
-            assert!(e.to_string().contains("use a step below 1.4142e-1 s"), "{e}");
+            assert!(
+                e.to_string().contains("use a step below 1.4142e-1 s"),
+                "{e}"
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -253,27 +322,63 @@ fn bad_settings_are_refused() {
         ..SimSettings::default()
     };
     for (step, duration, needle) in [
-        (StepSize::Seconds(0.0), Duration::Seconds(1.0), "step must be a positive"),
-        (StepSize::Seconds(-1e-3), Duration::Seconds(1.0), "step must be a positive"),
-        (StepSize::Seconds(f64::NAN), Duration::Seconds(1.0), "step must be a positive"),
-        (StepSize::PerPeriod(0.0), Duration::Seconds(1.0), "steps per period must be"),
-        (StepSize::Seconds(1e-3), Duration::Seconds(0.0), "duration must be a positive"),
-        (StepSize::Seconds(1e-3), Duration::Seconds(-2.0), "duration must be a positive"),
-        (StepSize::Seconds(1e-3), Duration::SlowestPeriods(0.0), "periods must be"),
+        (
+            StepSize::Seconds(0.0),
+            Duration::Seconds(1.0),
+            "step must be a positive",
+        ),
+        (
+            StepSize::Seconds(-1e-3),
+            Duration::Seconds(1.0),
+            "step must be a positive",
+        ),
+        (
+            StepSize::Seconds(f64::NAN),
+            Duration::Seconds(1.0),
+            "step must be a positive",
+        ),
+        (
+            StepSize::PerPeriod(0.0),
+            Duration::Seconds(1.0),
+            "steps per period must be",
+        ),
+        (
+            StepSize::Seconds(1e-3),
+            Duration::Seconds(0.0),
+            "duration must be a positive",
+        ),
+        (
+            StepSize::Seconds(1e-3),
+            Duration::Seconds(-2.0),
+            "duration must be a positive",
+        ),
+        (
+            StepSize::Seconds(1e-3),
+            Duration::SlowestPeriods(0.0),
+            "periods must be",
+        ),
         (
             StepSize::Seconds(1e-9),
             Duration::Seconds(1.0),
             "1.000e9 steps exceed the limit of 1e8: use a step of at least 1.000e-8 s",
         ),
     ] {
-        let err = simulate(&sys, &e, &with(step, duration)).unwrap_err().to_string();
+        let err = simulate(&sys, &e, &with(step, duration))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains(needle), "`{needle}` not in `{err}`");
     }
     let wrong = Excitation::Impulse {
         load: DVector::from_element(3, 1.0),
     };
     let err = simulate(&sys, &wrong, &SimSettings::default()).unwrap_err();
-    assert_eq!(err, SimError::LoadSize { expected: 1, got: 3 });
+    assert_eq!(
+        err,
+        SimError::LoadSize {
+            expected: 1,
+            got: 3
+        }
+    );
     let nan = Excitation::Step {
         load: DVector::from_element(1, f64::NAN),
     };
@@ -282,24 +387,50 @@ fn bad_settings_are_refused() {
         load: DVector::from_element(1, 1.0),
         duration_s: 0.0,
     };
-    assert!(simulate(&sys, &pulse, &SimSettings::default())
-        .unwrap_err()
-        .to_string()
-        .contains("pulse duration"));
+    assert!(
+        simulate(&sys, &pulse, &SimSettings::default())
+            .unwrap_err()
+            .to_string()
+            .contains("pulse duration")
+    );
 }
 
 #[test]
 fn malformed_csv_histories_name_the_line_and_column() {
     let header = "time,fx,fy,fz,tx,ty,tz\n";
     for (text, needle) in [
-        (format!("{header}0,0,0,0,0,0,0\n0.1,0,0,abc,0,0,0\n"), "line 3, column 4 (fz): `abc` is not a number"),
-        (format!("{header}0,0,0,0,0,0,0\n0.1,0,0,0,0,0\n"), "line 3, column 0: expected 7 fields, found 6"),
-        (format!("{header}0.2,0,0,0,0,0,0\n# c\n0.1,0,0,0,0,0,0\n"), "line 4, column 1 (time): time 0.1 s does not increase (previous 0.2 s)"),
-        (format!("{header}-1,0,0,0,0,0,0\n0.1,0,0,0,0,0,0\n"), "line 2, column 1 (time): time -1 s is negative"),
-        (format!("{header}0,0,0,0,0,0,0\n1,0,0,0,0,0,inf\n"), "line 3, column 7 (tz): `inf` is not finite"),
-        ("time,fx,fy,fq,tx,ty,tz\n0,0,0,0,0,0,0\n".to_string(), "line 1, column 4: header column `fq` should be `fz`"),
-        (format!("{header}0,0,0,0,0,0,0\n"), "at least two samples, found 1"),
-        ("0,1,2\n1,2,3\n".to_string(), "line 1, column 0: a sample has 7 fields"),
+        (
+            format!("{header}0,0,0,0,0,0,0\n0.1,0,0,abc,0,0,0\n"),
+            "line 3, column 4 (fz): `abc` is not a number",
+        ),
+        (
+            format!("{header}0,0,0,0,0,0,0\n0.1,0,0,0,0,0\n"),
+            "line 3, column 0: expected 7 fields, found 6",
+        ),
+        (
+            format!("{header}0.2,0,0,0,0,0,0\n# c\n0.1,0,0,0,0,0,0\n"),
+            "line 4, column 1 (time): time 0.1 s does not increase (previous 0.2 s)",
+        ),
+        (
+            format!("{header}-1,0,0,0,0,0,0\n0.1,0,0,0,0,0,0\n"),
+            "line 2, column 1 (time): time -1 s is negative",
+        ),
+        (
+            format!("{header}0,0,0,0,0,0,0\n1,0,0,0,0,0,inf\n"),
+            "line 3, column 7 (tz): `inf` is not finite",
+        ),
+        (
+            "time,fx,fy,fq,tx,ty,tz\n0,0,0,0,0,0,0\n".to_string(),
+            "line 1, column 4: header column `fq` should be `fz`",
+        ),
+        (
+            format!("{header}0,0,0,0,0,0,0\n"),
+            "at least two samples, found 1",
+        ),
+        (
+            "0,1,2\n1,2,3\n".to_string(),
+            "line 1, column 0: a sample has 7 fields",
+        ),
     ] {
         let err = History::from_csv_str(&text).unwrap_err().to_string();
         assert!(err.contains(needle), "`{needle}` not in `{err}`");

@@ -7,8 +7,8 @@ use std::f64::consts::TAU;
 use hexaflex::model::ATHENA_TOML;
 use hexaflex::sim::{Integrator, SimSettings, StepSize, rk4_amplification};
 use hexaflex::verification::{
-    CONVERGENCE_STEPS_PER_PERIOD, TermKind, Verification, VerifyError, VerifySettings,
-    convergence, verify,
+    CONVERGENCE_STEPS_PER_PERIOD, TermKind, Verification, VerifyError, VerifySettings, convergence,
+    verify,
 };
 use hexaflex::{LinearSystem, Model};
 use nalgebra::Complex;
@@ -24,7 +24,10 @@ fn with(integrator: Integrator) -> VerifySettings {
 }
 
 fn all_terms(v: &Verification) -> impl Iterator<Item = &hexaflex::verification::TermCheck> {
-    v.cases.iter().flat_map(|c| &c.outputs).flat_map(|o| &o.terms)
+    v.cases
+        .iter()
+        .flat_map(|c| &c.outputs)
+        .flat_map(|o| &o.terms)
 }
 
 #[test]
@@ -49,7 +52,11 @@ fn rk4_at_100_steps_per_period_meets_the_paper_s_numbers() {
         let theta = TAU * f * v.step_s;
         let predicted = f * rk4_amplification(Complex::new(0.0, theta)).arg() / theta;
         let got = t.identified_frequency_hz.unwrap();
-        let tolerance = if t.kind == TermKind::Primary { 5e-10 } else { 1e-7 };
+        let tolerance = if t.kind == TermKind::Primary {
+            5e-10
+        } else {
+            1e-7
+        };
         assert!(
             ((got - predicted) / f).abs() < tolerance,
             "{f} Hz: identified {got}, RK4 predicts {predicted}"
@@ -57,7 +64,11 @@ fn rk4_at_100_steps_per_period_meets_the_paper_s_numbers() {
     }
     // DOFs that the analytic model says stay still do.
     for c in &v.cases {
-        assert!(c.silent.iter().all(|s| s.relative_peak < 1e-12), "{:?}", c.silent);
+        assert!(
+            c.silent.iter().all(|s| s.relative_peak < 1e-12),
+            "{:?}",
+            c.silent
+        );
     }
 }
 
@@ -66,7 +77,10 @@ fn the_exact_discretisation_is_at_round_off() {
     let v = verify(&Model::athena(), &with(Integrator::Exact)).unwrap();
     assert!(v.pass());
     for t in all_terms(&v) {
-        let (a, f) = (t.amplitude_rel_error.unwrap(), t.frequency_rel_error.unwrap());
+        let (a, f) = (
+            t.amplitude_rel_error.unwrap(),
+            t.frequency_rel_error.unwrap(),
+        );
         assert!(a < 1e-9 && f < 1e-9, "{t:?}");
     }
 }
@@ -82,7 +96,10 @@ fn newmark_shows_its_period_error_and_fails_the_paper_s_tolerance() {
         let w = TAU * t.expected.frequency_hz;
         let predicted = (2.0 / v.step_s) * (w * v.step_s / 2.0).atan() / TAU;
         let got = t.identified_frequency_hz.unwrap();
-        assert!(((got - predicted) / predicted).abs() < 1e-10, "{got} vs {predicted}");
+        assert!(
+            ((got - predicted) / predicted).abs() < 1e-10,
+            "{got} vs {predicted}"
+        );
         assert!(t.amplitude_rel_error.unwrap() < 1e-9);
     }
 }
@@ -90,13 +107,21 @@ fn newmark_shows_its_period_error_and_fails_the_paper_s_tolerance() {
 #[test]
 fn rk4_converges_at_fourth_order() {
     let sys = LinearSystem::of_model(&Model::athena());
-    let c = convergence(&sys, &VerifySettings::default(), &CONVERGENCE_STEPS_PER_PERIOD).unwrap();
+    let c = convergence(
+        &sys,
+        &VerifySettings::default(),
+        &CONVERGENCE_STEPS_PER_PERIOD,
+    )
+    .unwrap();
     assert!((3.5..=4.5).contains(&c.observed_order), "{c:?}");
     // The amplitude error is RK4's dissipation, θ⁶/144 per step over a fixed span: order 5.
     assert!((4.5..=5.5).contains(&c.observed_amplitude_order), "{c:?}");
     let rk4: Vec<_> = c.rows.iter().filter(|r| r.integrator == "rk4").collect();
     assert_eq!(rk4.len(), 5);
-    assert!(rk4.windows(2).all(|w| w[1].max_frequency_rel_error < w[0].max_frequency_rel_error));
+    assert!(
+        rk4.windows(2)
+            .all(|w| w[1].max_frequency_rel_error < w[0].max_frequency_rel_error)
+    );
     let exact = c.rows.iter().find(|r| r.integrator == "exact").unwrap();
     assert!(exact.max_amplitude_rel_error < 1e-9 && exact.max_frequency_rel_error < 1e-9);
 }
@@ -117,7 +142,12 @@ fn a_free_base_has_six_rigid_modes_and_six_flexible_ones_that_the_simulation_fin
     let v = verify(&model, &with(Integrator::Exact)).unwrap();
     assert!(v.pass());
     assert_eq!(v.frequencies_hz.iter().filter(|&&f| f == 0.0).count(), 6);
-    let flexible: Vec<f64> = v.frequencies_hz.iter().copied().filter(|&f| f > 0.0).collect();
+    let flexible: Vec<f64> = v
+        .frequencies_hz
+        .iter()
+        .copied()
+        .filter(|&f| f > 0.0)
+        .collect();
     assert_eq!(flexible.len(), 6);
     // Every identified oscillation is one of the 12-DOF eigenfrequencies, and every
     // eigenfrequency is found.
@@ -125,14 +155,25 @@ fn a_free_base_has_six_rigid_modes_and_six_flexible_ones_that_the_simulation_fin
         .cases
         .iter()
         .flat_map(|c| &c.outputs)
-        .flat_map(|o| o.terms.iter().filter_map(|t| t.identified).chain(o.unexpected.iter().copied()))
+        .flat_map(|o| {
+            o.terms
+                .iter()
+                .filter_map(|t| t.identified)
+                .chain(o.unexpected.iter().copied())
+        })
         .map(|c| c.frequency_hz)
         .collect();
     for f in &found {
-        assert!(flexible.iter().any(|g| ((f - g) / g).abs() < 1e-9), "{f} Hz not a mode");
+        assert!(
+            flexible.iter().any(|g| ((f - g) / g).abs() < 1e-9),
+            "{f} Hz not a mode"
+        );
     }
     for g in &flexible {
-        assert!(found.iter().any(|f| ((f - g) / g).abs() < 1e-9), "mode {g} Hz not found");
+        assert!(
+            found.iter().any(|f| ((f - g) / g).abs() < 1e-9),
+            "mode {g} Hz not found"
+        );
     }
     // The rigid drift, fitted as a trend, conserves momentum: under the fx impulse p the
     // platform (centre of mass at the reference point) and the base (centre of mass at
@@ -152,7 +193,10 @@ fn a_free_base_has_six_rigid_modes_and_six_flexible_ones_that_the_simulation_fin
 
 #[test]
 fn a_damped_model_is_identified_with_its_decay_rates() {
-    let text = ATHENA_TOML.replace("cross_section = 1e-4", "cross_section = 1e-4\ndamping = 100.0");
+    let text = ATHENA_TOML.replace(
+        "cross_section = 1e-4",
+        "cross_section = 1e-4\ndamping = 100.0",
+    );
     let model = Model::from_toml_str(&text).unwrap().0;
     let v = verify(&model, &with(Integrator::Exact)).unwrap();
     assert!(v.damped);
@@ -162,7 +206,10 @@ fn a_damped_model_is_identified_with_its_decay_rates() {
         // Frequency and decay rate: the state matrix's eigenvalue, to round-off.
         assert!(t.frequency_rel_error.unwrap() < 1e-9, "{t:?}");
         let s = t.expected.decay_rate_per_s;
-        assert!(s > 0.0 && ((c.decay_rate_per_s - s) / s).abs() < 1e-6, "{t:?}");
+        assert!(
+            s > 0.0 && ((c.decay_rate_per_s - s) / s).abs() < 1e-6,
+            "{t:?}"
+        );
         // The amplitudes are the undamped ones: approximate, reported, not checked.
         assert!(!t.expected.amplitude_exact);
         assert!(t.amplitude_rel_error.unwrap() < 1e-3);

@@ -15,12 +15,12 @@ use hexaflex::model::Base;
 use hexaflex::response::TABLE_A2_IMPULSE;
 use hexaflex::sim::excitation::History;
 use hexaflex::sim::{
-    self, DEFAULT_PERIODS, DEFAULT_STEPS_PER_PERIOD, Duration, Excitation, Integrator,
-    SimSettings, StepSize, TimeSeries,
+    self, DEFAULT_PERIODS, DEFAULT_STEPS_PER_PERIOD, Duration, Excitation, Integrator, SimSettings,
+    StepSize, TimeSeries,
 };
 use hexaflex::verification::{
-    CONVERGENCE_STEPS_PER_PERIOD, Convergence, PAPER_TOLERANCE, TermCheck, TermKind,
-    Verification, VerifySettings, convergence, input_name, verify_system,
+    CONVERGENCE_STEPS_PER_PERIOD, Convergence, PAPER_TOLERANCE, TermCheck, TermKind, Verification,
+    VerifySettings, convergence, input_name, verify_system,
 };
 use serde::Serialize;
 
@@ -44,7 +44,12 @@ pub struct Args {
     #[arg(long, default_value = "rk4")]
     pub integrator: Integrator,
     /// Steps per period of the highest mode [default: 100, the paper's].
-    #[arg(long, value_name = "N", conflicts_with = "dt", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "N",
+        conflicts_with = "dt",
+        allow_hyphen_values = true
+    )]
     pub steps_per_period: Option<f64>,
     /// Integration step in seconds (instead of --steps-per-period).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
@@ -169,8 +174,8 @@ pub fn run(args: &Args) -> Result<()> {
         return run_history(args, &loaded, &system, h, &sim_settings);
     }
     if args.convergence {
-        let c = convergence(&system, &settings, &CONVERGENCE_STEPS_PER_PERIOD)
-            .with_context(context)?;
+        let c =
+            convergence(&system, &settings, &CONVERGENCE_STEPS_PER_PERIOD).with_context(context)?;
         let pass = convergence_passes(&c);
         if args.json {
             let report = ConvergenceJson {
@@ -216,7 +221,10 @@ pub fn run(args: &Args) -> Result<()> {
         write_files(dir, &files)?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&Report::new(&loaded, &v))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&Report::new(&loaded, &v))?
+        );
     } else {
         print!("{}", text(&loaded, &v));
     }
@@ -231,11 +239,9 @@ pub fn run(args: &Args) -> Result<()> {
 }
 
 fn convergence_passes(c: &Convergence) -> bool {
-    let exact_ok = c
-        .rows
-        .iter()
-        .filter(|r| r.integrator == "exact")
-        .all(|r| r.max_amplitude_rel_error < EXACT_LIMIT && r.max_frequency_rel_error < EXACT_LIMIT);
+    let exact_ok = c.rows.iter().filter(|r| r.integrator == "exact").all(|r| {
+        r.max_amplitude_rel_error < EXACT_LIMIT && r.max_frequency_rel_error < EXACT_LIMIT
+    });
     ORDER_RANGE.contains(&c.observed_order) && exact_ok
 }
 
@@ -484,7 +490,15 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
     let _ = writeln!(
         o,
         "  {:<6} {:<8} {:<9} {:>13} {:>13} {:>9}  {:>19} {:>19} {:>10}  result",
-        "input", "output", "term", "expected Hz", "found Hz", "f error", "expected ampl.", "found ampl.", "A error"
+        "input",
+        "output",
+        "term",
+        "expected Hz",
+        "found Hz",
+        "f error",
+        "expected ampl.",
+        "found ampl.",
+        "A error"
     );
     for c in &v.cases {
         for out in &c.outputs {
@@ -579,7 +593,11 @@ fn convergence_text(loaded: &Loaded, c: &Convergence) -> String {
         let _ = writeln!(
             o,
             "  {:<10} {:>12} {:>12.4e} {:>16.3e} {:>16.3e}",
-            r.integrator, r.steps_per_period, r.step_s, r.max_amplitude_rel_error, r.max_frequency_rel_error
+            r.integrator,
+            r.steps_per_period,
+            r.step_s,
+            r.max_amplitude_rel_error,
+            r.max_frequency_rel_error
         );
     }
     let _ = writeln!(
@@ -663,7 +681,11 @@ fn run_history(
                 max_difference_from_exact: diff,
                 // A DOF at round-off (below 1e-12 of the largest response) has no meaningful
                 // relative difference.
-                relative_difference: if peak > 1e-12 * largest { diff / peak } else { 0.0 },
+                relative_difference: if peak > 1e-12 * largest {
+                    diff / peak
+                } else {
+                    0.0
+                },
             }
         })
         .collect();
@@ -687,7 +709,13 @@ fn run_history(
         let _ = writeln!(
             o,
             "Wrench history {}: {}\n  model: {}\n  integrator {}, step {:.6e} s, {} steps over {:.6} s; reference: the exact discretisation at the same step\n",
-            report.history, report.name, report.source, report.integrator, report.step_s, report.steps, report.duration_s
+            report.history,
+            report.name,
+            report.source,
+            report.integrator,
+            report.step_s,
+            report.steps,
+            report.duration_s
         );
         let _ = writeln!(
             o,

@@ -60,7 +60,8 @@ impl<'a> Exact<'a> {
             let size = 2 * n + 2 * n;
             let mut g = DMatrix::zeros(size, size);
             g.view_mut((0, 0), (2 * n, 2 * n)).copy_from(&(&az * h));
-            g.view_mut((n, 2 * n), (n, n)).copy_from(&(&bz * (h * beta)));
+            g.view_mut((n, 2 * n), (n, n))
+                .copy_from(&(&bz * (h * beta)));
             g.view_mut((2 * n, 3 * n), (n, n))
                 .copy_from(&DMatrix::identity(n, n));
             let e = g.exp();

@@ -32,7 +32,9 @@ use crate::sim::SimError;
 pub const PLATFORM_COLUMNS: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
 
 /// The base wrench columns of a CSV history (free base only).
-pub const BASE_COLUMNS: [&str; 6] = ["base_fx", "base_fy", "base_fz", "base_tx", "base_ty", "base_tz"];
+pub const BASE_COLUMNS: [&str; 6] = [
+    "base_fx", "base_fy", "base_fz", "base_tx", "base_ty", "base_tz",
+];
 
 /// A load history of the system.
 #[derive(Debug, Clone, PartialEq)]
@@ -142,7 +144,9 @@ pub struct History {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum HistoryProblem {
     /// The header does not name the expected columns.
-    #[error("header column `{got}` should be `{expected}` (columns: time,fx,fy,fz,tx,ty,tz[,base_fx,...,base_tz])")]
+    #[error(
+        "header column `{got}` should be `{expected}` (columns: time,fx,fy,fz,tx,ty,tz[,base_fx,...,base_tz])"
+    )]
     Header {
         /// The expected name.
         expected: String,
@@ -158,7 +162,9 @@ pub enum HistoryProblem {
         got: usize,
     },
     /// The first row has neither 7 nor 13 fields.
-    #[error("a sample has 7 fields (time and the platform wrench) or 13 (and the base wrench), found {0}")]
+    #[error(
+        "a sample has 7 fields (time and the platform wrench) or 13 (and the base wrench), found {0}"
+    )]
     Width(usize),
     /// A field is not a number.
     #[error("`{0}` is not a number")]
@@ -217,7 +223,11 @@ impl History {
             problem,
         };
         if times_s.len() < 2 || loads.len() != times_s.len() {
-            return Err(err(0, 0, HistoryProblem::TooShort(times_s.len().min(loads.len()))));
+            return Err(err(
+                0,
+                0,
+                HistoryProblem::TooShort(times_s.len().min(loads.len())),
+            ));
         }
         let width = loads[0].len();
         for (k, (&t, load)) in times_s.iter().zip(&loads).enumerate() {
@@ -396,8 +406,8 @@ mod tests {
         )
         .unwrap();
         assert_eq!(h.columns(), 6);
-        assert_eq!(h.at(0.2)[0], 1.0);
-        assert_eq!(h.at(0.2)[5], -2.0);
+        assert!((h.at(0.2)[0] - 1.0).abs() < 1e-15);
+        assert!((h.at(0.2)[5] + 2.0).abs() < 1e-15);
         assert_eq!(h.at(0.3)[0], 2.0);
         assert_eq!(h.at(0.05)[0], 0.0);
         assert_eq!(h.at(0.31)[0], 0.0);

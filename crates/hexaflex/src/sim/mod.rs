@@ -332,7 +332,7 @@ pub fn resolve(system: &LinearSystem, settings: &SimSettings) -> Result<Resolved
     } else {
         ratio.ceil()
     };
-    if !(steps <= MAX_STEPS as f64) {
+    if steps.is_nan() || steps > MAX_STEPS as f64 {
         return Err(SimError::TooManySteps {
             steps,
             limit: MAX_STEPS as f64,
@@ -350,7 +350,9 @@ pub fn resolve(system: &LinearSystem, settings: &SimSettings) -> Result<Resolved
 }
 
 /// The first-order state matrix `A = [[0, I], [-M⁻¹K, -M⁻¹C]]` and `M⁻¹`.
-pub(crate) fn state_matrix(system: &LinearSystem) -> Result<(DMatrix<f64>, DMatrix<f64>), SimError> {
+pub(crate) fn state_matrix(
+    system: &LinearSystem,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), SimError> {
     let n = system.len();
     let chol = system
         .mass()

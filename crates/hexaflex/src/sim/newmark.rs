@@ -43,7 +43,9 @@ impl<'a> Newmark<'a> {
         let s = m + c * (GAMMA * h) + k * (BETA * h * h);
         let effective = s.lu();
         if !effective.is_invertible() {
-            return Err(SimError::Singular("the Newmark matrix M + h/2 C + h²/4 K is singular"));
+            return Err(SimError::Singular(
+                "the Newmark matrix M + h/2 C + h²/4 K is singular",
+            ));
         }
         Ok(Self {
             h,
