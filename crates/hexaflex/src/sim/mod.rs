@@ -3,7 +3,7 @@
 //!
 //! | integrator | file | order | stability | use |
 //! | --- | --- | --- | --- | --- |
-//! | [`Integrator::Rk4`] | [`rk4`] | 4 | explicit: `|R(λ h)| ≤ 1` for every eigenvalue `λ` | the paper's fixed-step solver |
+//! | [`Integrator::Rk4`] | [`rk4`] | 4 | explicit: `‖R(λh)‖ ≤ 1` for every eigenvalue `λ` | the paper's fixed-step solver |
 //! | [`Integrator::Exact`] | [`exact`] | exact for piecewise-linear `f` | unconditional | the high-accuracy reference |
 //! | [`Integrator::Newmark`] | [`newmark`] | 2 | unconditional (A-stable) | stiff or long runs |
 //!
