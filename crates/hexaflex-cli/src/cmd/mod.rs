@@ -6,4 +6,5 @@ pub mod export;
 pub mod forward;
 pub mod pose;
 pub mod spacecraft;
+pub mod verify;
 pub mod workspace;
