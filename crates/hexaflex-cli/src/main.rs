@@ -44,6 +44,8 @@ enum Command {
     Export(cmd::export::Args),
     /// Checks the model's [requirements]; exits non-zero when one fails.
     Check(cmd::check::Args),
+    /// Simulate the linear model, identify its oscillations and compare them with the analytic ones.
+    Verify(cmd::verify::Args),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +60,7 @@ fn main() -> ExitCode {
         Command::Spacecraft(args) => cmd::spacecraft::run(&args),
         Command::Export(args) => cmd::export::run(&args),
         Command::Check(args) => cmd::check::run(&args),
+        Command::Verify(args) => cmd::verify::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

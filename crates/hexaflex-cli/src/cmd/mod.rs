@@ -8,4 +8,5 @@ pub mod plot;
 pub mod pose;
 pub mod report;
 pub mod spacecraft;
+pub mod verify;
 pub mod workspace;
