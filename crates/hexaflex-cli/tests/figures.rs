@@ -130,15 +130,36 @@ fn the_mode_chart_shows_six_frequencies_and_the_fractions_per_dof() {
 }
 
 #[test]
-fn the_response_figure_labels_time_and_the_output_with_units() {
+fn the_response_figure_overlays_the_verification_and_its_residual() {
     // fx -> x: 1.31 µm at 120 Hz (Table A2), so the axis is in µm.
     let facts = plot_svg(&["response", "--input", "fx", "--output", "x"], None);
     assert_eq!(
         facts.series,
-        set(&["analytic (equivalent stiffness model)"])
+        set(&[
+            "analytic (equivalent stiffness model)",
+            "verification simulation (rk4)",
+            "verification simulation (rk4) − analytic",
+        ])
     );
     assert!(has_text(&facts, "Time (ms)"));
     assert!(has_text(&facts, "x (µm)"), "{:?}", facts.texts);
+    assert!(has_text(
+        &facts,
+        "Residual: simulation − analytic (own scale)"
+    ));
+    // The residual is far smaller than the response: its own, smaller SI prefix.
+    let residual = facts
+        .texts
+        .iter()
+        .find(|t| t.starts_with("Δx ("))
+        .expect("a residual axis");
+    assert!(
+        ["(nm)", "(pm)", "(fm)", "(am)"]
+            .iter()
+            .any(|p| residual.ends_with(p)),
+        "{residual}"
+    );
+    // Analytic only, for another model.
     let facts = plot_svg(
         &[
             "response",
@@ -151,13 +172,21 @@ fn the_response_figure_labels_time_and_the_output_with_units() {
         ],
         Some(&gough66()),
     );
+    assert_eq!(
+        facts.series,
+        set(&["analytic (equivalent stiffness model)"])
+    );
     assert!(
         facts
             .texts
             .iter()
             .any(|t| t.starts_with("rz (") && t.ends_with("rad)"))
     );
-    assert!(has_text(&facts, "Time (ms)"));
+    let facts = plot_svg(
+        &["response", "--input", "ty", "--output", "ry"],
+        Some(&gough66()),
+    );
+    assert_eq!(facts.series.len(), 3);
 }
 
 #[test]

@@ -81,8 +81,17 @@ fn the_papers_report_is_valid_complete_and_self_contained() {
         "M at the reference point",
         "Frequencies, effective mass fractions",
         "Analytic oscillations",
+        "Verification: analytic and identified oscillations",
     ] {
         table(&html, caption);
+    }
+    // The verification identified every primary term within the paper's 1e-5 (issue 3's
+    // numbers: RK4 at 100 steps per period), each row with both values.
+    let verification = table(&html, "Verification: analytic and identified oscillations");
+    assert!(verification.len() >= 18, "{} rows", verification.len());
+    for row in verification.iter().filter(|r| r[2] == "primary") {
+        assert_eq!(row[9], "pass", "{row:?}");
+        assert!(row[4] != "—" && row[6] != "—", "{row:?}");
     }
     // Table A2 has 18 oscillations (the paper's table; README).
     assert_eq!(table(&html, "Analytic oscillations").len(), 18);
@@ -125,7 +134,7 @@ fn the_papers_report_is_valid_complete_and_self_contained() {
     // Every figure referenced exists and is a well-formed SVG with an embedded font; nothing
     // points to the network; no script.
     let imgs = select(&html, "img");
-    assert!(imgs.len() >= 8, "{} figures", imgs.len());
+    assert!(imgs.len() >= 14, "{} figures", imgs.len());
     for img in &imgs {
         let src = img.value().attr("src").unwrap();
         assert!(!is_remote(src), "{src}");

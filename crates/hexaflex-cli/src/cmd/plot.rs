@@ -80,9 +80,14 @@ pub struct Args {
     /// response: the impulse (N s for forces, N m s for torques).
     #[arg(long, default_value_t = TABLE_A2_IMPULSE, value_parser = crate::cmd::analyze::positive_f64)]
     pub impulse: f64,
-    /// response: the time span (s); default: ten periods of the output's slowest oscillation.
+    /// response: the time span (s) of the analytic response alone; default: ten periods of
+    /// the output's slowest oscillation. (With the simulation, the span is the verification's.)
     #[arg(long, value_parser = crate::cmd::analyze::positive_f64)]
     pub duration: Option<f64>,
+    /// response: draw the analytic response only, without the verification simulation and
+    /// its residual.
+    #[arg(long)]
+    pub analytic_only: bool,
     /// bode: lowest frequency (Hz).
     #[arg(long, default_value_t = 10.0, value_parser = crate::cmd::analyze::positive_f64)]
     pub from_hz: f64,
@@ -202,16 +207,40 @@ pub fn run(args: &Args) -> Result<()> {
         }
         Kind::Response => {
             let analysis = Analysis::try_new(model, args.impulse).context("modal analysis")?;
-            response_figure(
-                &model.name,
-                &analysis,
-                &ResponseRequest {
-                    input: args.input,
-                    output: args.output,
-                    impulse: args.impulse,
-                    duration_s: args.duration,
-                },
-            )?
+            if !args.analytic_only && args.duration.is_none() {
+                let v = crate::report::verification::run(model, args.impulse, Some(args.input))?;
+                let response = &analysis.table_a2[args.input];
+                if response.terms(args.output).is_empty() {
+                    let output = DOF_NAMES[args.output];
+                    anyhow::bail!(
+                        "--output {output}: the {} impulse does not move {output} (outputs with a response: {})",
+                        hexaflex::response::INPUT_NAMES[args.input],
+                        (0..6)
+                            .filter(|&d| !response.terms(d).is_empty())
+                            .map(|d| DOF_NAMES[d])
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    );
+                }
+                crate::report::verification::figure(
+                    model,
+                    &v,
+                    &analysis.table_a2[args.input],
+                    (args.input, args.output),
+                )?
+                .ok_or_else(|| anyhow::anyhow!("the verification kept no time series"))?
+            } else {
+                response_figure(
+                    &model.name,
+                    &analysis,
+                    &ResponseRequest {
+                        input: args.input,
+                        output: args.output,
+                        impulse: args.impulse,
+                        duration_s: args.duration,
+                    },
+                )?
+            }
         }
         Kind::Bode => {
             let analysis = Analysis::try_new(model, TABLE_A2_IMPULSE).context("modal analysis")?;

@@ -17,6 +17,7 @@
 pub mod checks;
 pub mod html;
 pub mod sections;
+pub mod verification;
 
 use std::path::{Path, PathBuf};
 

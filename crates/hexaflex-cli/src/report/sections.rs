@@ -42,7 +42,19 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     progress.step("core model");
     let analysis = Analysis::try_new(model, inputs.impulse).context("modal analysis")?;
     let paper_case = inputs.text == ATHENA_TOML;
-    let checks = checks::core(&analysis, paper_case);
+    let mut checks = checks::core(&analysis, paper_case);
+    progress.step("verification simulations");
+    let verification = super::verification::run(model, inputs.impulse, None);
+    match &verification {
+        Ok(v) => checks.extend(super::verification::checks(v)),
+        // A verification that cannot run is a failed check, never a silent omission.
+        Err(_) => checks.push(Check::above(
+            "Verification",
+            "The verification simulations ran (1 = yes)",
+            0.0,
+            0.5,
+        )),
+    }
     let mut figures: Vec<Figure> = Vec::new();
     let mut body = Page::new();
     let mut nav: Vec<(String, String)> = Vec::new();
@@ -97,6 +109,16 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         figures.push(plot::workspace::figure(&model.name, map)?);
     }
 
+    if let Ok(v) = &verification
+        && let Some(fig) = super::verification::figure(
+            model,
+            v,
+            &analysis.table_a2[super::verification::FIGURE_CASE.0],
+            super::verification::FIGURE_CASE,
+        )?
+    {
+        figures.push(fig);
+    }
     for &(input, output) in &BODE_CASES {
         let mut fig = crate::cmd::plot::response_figure(
             &model.name,
@@ -421,6 +443,26 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
             &format!("{}: {o} response to an {i} impulse", model.name),
             &format!("The analytic {o} response to the {i} impulse over ten periods of its slowest oscillation."),
         );
+    }
+
+    // Verification.
+    nav.push(("verification".into(), "Verification".into()));
+    body.h2(
+        "verification",
+        "Verification: the linear model integrated in time (Section 4.3)",
+    );
+    match &verification {
+        Ok(v) => {
+            super::verification::section(&mut body, v);
+            if figures.iter().any(|f| f.name == "verification-response") {
+                body.figure(
+                    &fig_src("verification-response"),
+                    &format!("{}: verification of the x response to the fx impulse", model.name),
+                    "The analytic response and the verification simulation overlaid (top), and the simulation minus the analytic response on its own scale (bottom).",
+                );
+            }
+        }
+        Err(e) => body.p(&format!("The verification could not run: {e:#}.")),
     }
 
     // Frequency responses.

@@ -1,0 +1,195 @@
+//! The report's verification section (the paper's Section 4.3): the linear two-body model
+//! integrated in time under each Table A2 impulse (`hexaflex::verification`, RK4 at its
+//! defaults), the oscillations identified blind from the signal and compared with the analytic
+//! ones; a table of every checked term, the checks against the tolerances, and the response
+//! figure of one case with the simulation overlaid on the analytic response and its residual.
+
+use anyhow::{Context, Result};
+use hexaflex::Model;
+use hexaflex::response::ImpulseResponse;
+use hexaflex::verification::{Verification, VerifySettings, verify};
+
+use super::checks::Check;
+use super::html::{Page, fixed, sci};
+use crate::plot::response::{Curve, ResponsePlot, Simulated};
+use crate::plot::{self, Figure};
+
+/// The case drawn as a figure: fx on x, the paper's Fig. 4.
+pub const FIGURE_CASE: (usize, usize) = (0, 0);
+
+/// Runs the verification with its time series kept, for every Table A2 input or only `input`.
+pub fn run(model: &Model, impulse: f64, input: Option<usize>) -> Result<Verification> {
+    let settings = VerifySettings {
+        impulse,
+        keep_series: true,
+        inputs: input.map(|i| vec![i]),
+        ..VerifySettings::default()
+    };
+    verify(model, &settings).context("verification")
+}
+
+/// The verification's checks: every checked term's amplitude and frequency errors.
+pub fn checks(v: &Verification) -> Vec<Check> {
+    const S: &str = "Verification";
+    let (mut amp, mut freq) = (0.0_f64, 0.0_f64);
+    for case in &v.cases {
+        for out in &case.outputs {
+            for t in out.terms.iter().filter(|t| t.checked) {
+                amp = amp.max(t.amplitude_rel_error.unwrap_or(f64::INFINITY));
+                if let Some(e) = t.frequency_rel_error {
+                    freq = freq.max(e);
+                }
+            }
+        }
+    }
+    let silent = v
+        .cases
+        .iter()
+        .flat_map(|c| c.silent.iter().map(|s| s.relative_peak))
+        .fold(0.0, f64::max);
+    vec![
+        Check::at_most(
+            S,
+            "Identified amplitudes: max relative error",
+            amp,
+            v.amplitude_tolerance,
+        ),
+        Check::at_most(
+            S,
+            "Identified frequencies: max relative error",
+            freq,
+            v.frequency_tolerance,
+        ),
+        Check::at_most(
+            S,
+            "DOFs without an expected response stay still: max peak over the case's largest amplitude",
+            silent,
+            v.amplitude_tolerance,
+        ),
+        Check::above(
+            S,
+            "Every case passes its own checks (1 = yes)",
+            f64::from(u8::from(v.pass())),
+            0.5,
+        ),
+    ]
+}
+
+/// The time-response figure of input `input`'s case on output `dof`: analytic, simulation,
+/// residual (`None` when the case was not simulated).
+pub fn figure(
+    model: &Model,
+    v: &Verification,
+    analytic: &ImpulseResponse,
+    (input, dof): (usize, usize),
+) -> Result<Option<Figure>> {
+    let Some(case) = v.cases.iter().find(|c| c.input_index == input) else {
+        return Ok(None);
+    };
+    let Some(series) = &case.series else {
+        return Ok(None);
+    };
+    let terms = analytic.terms(dof);
+    let value = |t: f64| terms.iter().map(|x| x.value(t)).sum::<f64>();
+    let sim: Vec<(f64, f64)> = series
+        .times_s
+        .iter()
+        .zip(&series.displacements[dof])
+        .map(|(&t, &x)| (t, x))
+        .collect();
+    let residual = sim.iter().map(|&(t, x)| (t, x - value(t))).collect();
+    let analytic_points = sim.iter().map(|&(t, _)| (t, value(t))).collect();
+    let out = hexaflex::stiffness::DOF_NAMES[dof];
+    let input_name = hexaflex::response::INPUT_NAMES[input];
+    let fig = plot::response::figure(&ResponsePlot {
+        title: format!(
+            "{}: {out} response to an {input_name} impulse, verified",
+            model.name
+        ),
+        subtitle: format!(
+            "Linear two-body model integrated by {}, step {} µs ({} steps per period of the highest mode)",
+            v.integrator,
+            fixed(1e6 * v.step_s, 3),
+            fixed(v.steps_per_period, 1)
+        ),
+        output: out,
+        rotation: dof >= 3,
+        analytic: Curve {
+            label: "analytic (equivalent stiffness model)".into(),
+            points: analytic_points,
+        },
+        simulations: vec![Simulated {
+            curve: Curve {
+                label: format!("verification simulation ({})", v.integrator),
+                points: sim,
+            },
+            residual,
+        }],
+    })?;
+    Ok(Some(Figure {
+        name: if (input, dof) == FIGURE_CASE {
+            "verification-response".into()
+        } else {
+            format!("verification-response-{input_name}-{out}")
+        },
+        ..fig
+    }))
+}
+
+/// The section's table.
+pub fn section(body: &mut Page, v: &Verification) {
+    body.p(&format!(
+        "{}, step {} s ({} steps per period of the {} Hz mode), {} s simulated ({} periods of the slowest mode); tolerances {} (amplitude) and {} (frequency), relative.",
+        v.integrator,
+        sci(v.step_s, 4),
+        fixed(v.steps_per_period, 1),
+        fixed(v.highest_frequency_hz, 2),
+        fixed(v.duration_s, 4),
+        fixed(v.slowest_periods, 1),
+        sci(v.amplitude_tolerance, 2),
+        sci(v.frequency_tolerance, 2)
+    ));
+    let mut rows = Vec::new();
+    for case in &v.cases {
+        for out in &case.outputs {
+            for t in &out.terms {
+                rows.push(vec![
+                    case.input.clone(),
+                    out.dof.clone(),
+                    format!("{:?}", t.kind).to_lowercase(),
+                    fixed(t.expected.frequency_hz, 4),
+                    t.identified_frequency_hz
+                        .map_or("—".into(), |f| fixed(f, 4)),
+                    sci(t.expected.amplitude, 7),
+                    t.identified_amplitude.map_or("—".into(), |a| sci(a, 7)),
+                    t.frequency_rel_error.map_or("—".into(), |e| sci(e, 2)),
+                    t.amplitude_rel_error.map_or("—".into(), |e| sci(e, 2)),
+                    if !t.checked {
+                        "not checked".into()
+                    } else if t.pass {
+                        "<span class=\"pass\">pass</span>".into()
+                    } else {
+                        "<span class=\"fail\">FAIL</span>".into()
+                    },
+                ]);
+            }
+        }
+    }
+    body.table(
+        "verification",
+        "Verification: analytic and identified oscillations of every output of every Table A2 case",
+        &[
+            "input",
+            "output",
+            "term",
+            "expected f (Hz)",
+            "identified f (Hz)",
+            "expected amplitude",
+            "identified amplitude",
+            "f rel. error",
+            "amplitude rel. error",
+            "result",
+        ],
+        &rows,
+    );
+}
