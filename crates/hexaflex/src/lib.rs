@@ -34,6 +34,7 @@
 //! ```
 
 pub mod analysis;
+pub mod fast;
 pub mod geometry;
 pub mod inertia;
 pub mod leg;

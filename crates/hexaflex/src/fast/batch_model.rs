@@ -1,0 +1,470 @@
+//! The model of one sample, solved [`LANES`] samples at a time: as-built parts → assembled
+//! pose → `K`, `M` → all six frequencies and mass-normalised mode shapes.
+//!
+//! # Equations
+//!
+//! For each lane (sample), with the legs `L_i` from [`super::kinematics`], `u_i = L_i / |L_i|`,
+//! the centre of mass `c`, mass `m`, inertia `I_c` about `c` and leg stiffnesses `k_i`:
+//!
+//! ```text
+//! K_c = Σᵢ kᵢ Jᵢᵀ Jᵢ,  Jᵢ = [uᵢᵀ, ((pᵢ - c) × uᵢ)ᵀ]     K at the centre of mass (Eq. 27)
+//! M_c = diag(m I₃, I_c) = D Dᵀ,  D = diag(√m I₃, L_c),  L_c L_cᵀ = I_c       M there (Eq. 8)
+//! ```
+//!
+//! `K` and `M` at the reference point `o` are the congruences `K_o = Tᵀ K_c T`,
+//! `M_o = Tᵀ M_c T` with `T = T(c - o)` ([`crate::math::transport`]), which have the same
+//! eigenvalues; taking them at `c` makes `M` block-diagonal, so its Cholesky factor is `D` in
+//! closed form. With `Y₀` the orthonormal eigenvectors of the nominal model's
+//! `D₀⁻¹ K₀ D₀⁻ᵀ`, and `G = Y₀ᵀ D⁻¹`:
+//!
+//! ```text
+//! A = G K_c Gᵀ,   A V = V Λ  (batched Jacobi, super::batch_eigen),   Φ_c = Gᵀ V,
+//! Φ_o = T(o - c) Φ_c,   f_j = sqrt(λ_j) / 2π
+//! ```
+//!
+//! so that `K_o Φ_o = M_o Φ_o Λ` and `Φ_oᵀ M_o Φ_o = I` (mass-normalised). `A` equals `Λ₀` for
+//! the nominal parts and is nearly diagonal for toleranced ones, which is what makes Jacobi
+//! converge in about three sweeps.
+//!
+//! A sample is reported as failed (never dropped) when its parts do not assemble, when `K` is
+//! singular (`λ_min ≤` [`crate::stiffness::SINGULAR_TOLERANCE`] `· λ_max`) or when the
+//! eigen-solver did not converge.
+
+use super::batch_eigen::{SymLanes, jacobi, sort_and_fix_signs};
+use super::kinematics::{FK_TOLERANCE, KinematicsInput, assemble};
+use super::lanes::{Backend, LANES, Lanes, dispatch, madd};
+use crate::geometry::LEG_COUNT;
+use crate::leg::jacobian_row;
+use crate::math::{Mat6, Vec3};
+use crate::model::{Base, Model};
+use crate::stiffness::SINGULAR_TOLERANCE;
+
+/// One sample's physical parameters, as the fast path takes them. Lengths in m, stiffness in
+/// N/m, mass in kg, inertia in kg m², all in the platform frame `{P}`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleParameters {
+    /// As-built base points `b_i` (base body; equal to `{P}` at the nominal assembly).
+    pub base_points_m: [[f64; 3]; LEG_COUNT],
+    /// As-built platform points `p_i`.
+    pub platform_points_m: [[f64; 3]; LEG_COUNT],
+    /// As-built leg lengths between attachment points.
+    pub leg_lengths_m: [f64; LEG_COUNT],
+    /// Axial leg stiffnesses.
+    pub leg_stiffness_n_per_m: [f64; LEG_COUNT],
+    /// Platform mass.
+    pub mass_kg: f64,
+    /// Inertia tensor about the centre of mass, `[xx, yy, zz, xy, xz, yz]`.
+    pub inertia_kg_m2: [f64; 6],
+    /// Centre of mass.
+    pub center_of_mass_m: [f64; 3],
+}
+
+/// Why the fast path could not solve a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SolveFailure {
+    /// No assembled pose: the legs cannot reach their attachment points.
+    Unassembled {
+        /// The leg-length residual where the iteration stopped (m).
+        residual_m: f64,
+    },
+    /// The stiffness leaves a motion (nearly) unrestrained.
+    Singular {
+        /// `λ_min / λ_max`.
+        ratio: f64,
+    },
+    /// The eigen-solver did not converge in its sweep limit.
+    NotConverged,
+}
+
+/// One sample's solution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleSolution {
+    /// Eigenvalues `λ_j = ω_j²` ((rad/s)²), ascending.
+    pub eigenvalues: [f64; 6],
+    /// Natural frequencies (Hz), ascending.
+    pub frequencies_hz: [f64; 6],
+    /// Mass-normalised mode shapes at the reference point: `shapes[j]` is mode `j`'s twist
+    /// `[x, y, z, rx, ry, rz]`.
+    pub shapes: [[f64; 6]; 6],
+    /// `Ok` or why the sample failed (the numbers above are then meaningless).
+    pub status: Result<(), SolveFailure>,
+}
+
+/// Why a model has no fast path.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FastModelError {
+    /// The fast path solves the platform on a fixed base.
+    #[error(
+        "the fast path solves the fixed-base (6 DOF) model; base.kind = \"free\" is not supported"
+    )]
+    FreeBase,
+    /// The nominal model cannot be prepared (singular leg Jacobian or mass matrix).
+    #[error("the nominal model is degenerate: {0}")]
+    Degenerate(&'static str),
+}
+
+/// A validated model prepared for the fast path: its nominal parameters, the nominal leg
+/// Jacobian's inverse (for the assembly) and the nominal modal basis `Y₀`.
+#[derive(Debug, Clone)]
+pub struct FastModel {
+    nominal: SampleParameters,
+    reference_m: [f64; 3],
+    j0_inv: [[f64; 6]; 6],
+    y0: [[f64; 6]; 6],
+    assembly_tolerance_m: f64,
+    backend: Backend,
+}
+
+impl FastModel {
+    /// Prepares a fixed-base model.
+    pub fn try_new(model: &Model) -> Result<Self, FastModelError> {
+        if let Base::Free(_) = model.base {
+            return Err(FastModelError::FreeBase);
+        }
+        let legs = model.geometry.legs();
+        let k = model.axial_stiffnesses_n_per_m();
+        let body = &model.platform;
+        let i = &body.inertia_kg_m2;
+        let nominal = SampleParameters {
+            base_points_m: legs.map(|l| l.base_point_m.into()),
+            platform_points_m: legs.map(|l| l.platform_point_m.into()),
+            leg_lengths_m: legs.map(|l| l.length_m),
+            leg_stiffness_n_per_m: k,
+            mass_kg: body.mass_kg,
+            inertia_kg_m2: [
+                i[(0, 0)],
+                i[(1, 1)],
+                i[(2, 2)],
+                i[(0, 1)],
+                i[(0, 2)],
+                i[(1, 2)],
+            ],
+            center_of_mass_m: body.center_of_mass_m.into(),
+        };
+        let j0 = Mat6::from_fn(|r, c| jacobian_row(&legs[r], &Vec3::zeros())[c]);
+        let j0_inv = j0
+            .try_inverse()
+            .ok_or(FastModelError::Degenerate("singular leg Jacobian"))?;
+        // A₀ = D₀⁻¹ K_c D₀⁻ᵀ, K at the centre of mass.
+        let c = body.center_of_mass_m;
+        let kc: Mat6 = legs
+            .iter()
+            .zip(&k)
+            .map(|(leg, &k)| {
+                let j = jacobian_row(leg, &c);
+                k * j * j.transpose()
+            })
+            .sum();
+        let lc = body
+            .inertia_kg_m2
+            .cholesky()
+            .ok_or(FastModelError::Degenerate("inertia not positive definite"))?
+            .l();
+        let mut d = Mat6::zeros();
+        d.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(nalgebra::Matrix3::identity() * body.mass_kg.sqrt()));
+        d.fixed_view_mut::<3, 3>(3, 3).copy_from(&lc);
+        let d_inv = d
+            .try_inverse()
+            .ok_or(FastModelError::Degenerate("singular mass matrix"))?;
+        let a0 = d_inv * kc * d_inv.transpose();
+        let a0 = (a0 + a0.transpose()) * 0.5;
+        let eigen = nalgebra::SymmetricEigen::new(a0);
+        let mut order: Vec<usize> = (0..6).collect();
+        order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
+        let y0 = std::array::from_fn(|r| std::array::from_fn(|col| eigen.eigenvectors[(r, order[col])]));
+        Ok(Self {
+            nominal,
+            reference_m: model.reference_m.into(),
+            j0_inv: std::array::from_fn(|r| std::array::from_fn(|c| j0_inv[(r, c)])),
+            y0,
+            assembly_tolerance_m: FK_TOLERANCE
+                * model.geometry.length_scale_m(&Vec3::zeros()).max(f64::MIN_POSITIVE),
+            backend: Backend::detect(),
+        })
+    }
+
+    /// The nominal parameters.
+    pub fn nominal(&self) -> &SampleParameters {
+        &self.nominal
+    }
+
+    /// The reference point where the mode shapes are expressed (m, `{P}`).
+    pub fn reference_m(&self) -> [f64; 3] {
+        self.reference_m
+    }
+
+    /// The instruction set the batches run with.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// The same model running on another backend (one this CPU lacks falls back to
+    /// [`Backend::Portable`]).
+    pub fn with_backend(mut self, backend: Backend) -> Self {
+        self.backend = if backend.is_supported() {
+            backend
+        } else {
+            Backend::Portable
+        };
+        self
+    }
+
+    /// Solves up to [`LANES`] samples; `out` receives one solution per sample. Unused lanes
+    /// run the nominal model.
+    pub fn solve_batch(&self, samples: &[SampleParameters], out: &mut [SampleSolution]) {
+        assert!(
+            samples.len() <= LANES && out.len() == samples.len(),
+            "a batch holds at most {LANES} samples, one solution each"
+        );
+        let mut soa = SoaInput::default();
+        for l in 0..LANES {
+            soa.set_lane(l, samples.get(l).unwrap_or(&self.nominal));
+        }
+        let mut result = SoaOutput::default();
+        solve_dispatch(self.backend, self, &soa, &mut result);
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = result.lane(l);
+        }
+    }
+
+    /// Solves one sample (a batch with seven idle lanes: use [`Self::solve_batch`] for speed).
+    pub fn solve(&self, sample: &SampleParameters) -> SampleSolution {
+        let mut out = [EMPTY_SOLUTION];
+        self.solve_batch(std::slice::from_ref(sample), &mut out);
+        out[0]
+    }
+}
+
+/// A placeholder solution (all zero, status `NotConverged`) for buffers.
+pub const EMPTY_SOLUTION: SampleSolution = SampleSolution {
+    eigenvalues: [0.0; 6],
+    frequencies_hz: [0.0; 6],
+    shapes: [[0.0; 6]; 6],
+    status: Err(SolveFailure::NotConverged),
+};
+
+/// A batch's inputs, structure of arrays.
+#[derive(Debug, Clone, Copy, Default)]
+struct SoaInput {
+    base: [[Lanes; 3]; 6],
+    platform: [[Lanes; 3]; 6],
+    lengths: [Lanes; 6],
+    stiffness: [Lanes; 6],
+    mass: Lanes,
+    inertia: [Lanes; 6],
+    com: [Lanes; 3],
+}
+
+impl SoaInput {
+    fn set_lane(&mut self, l: usize, s: &SampleParameters) {
+        for i in 0..LEG_COUNT {
+            for k in 0..3 {
+                self.base[i][k][l] = s.base_points_m[i][k];
+                self.platform[i][k][l] = s.platform_points_m[i][k];
+            }
+            self.lengths[i][l] = s.leg_lengths_m[i];
+            self.stiffness[i][l] = s.leg_stiffness_n_per_m[i];
+        }
+        self.mass[l] = s.mass_kg;
+        for k in 0..6 {
+            self.inertia[k][l] = s.inertia_kg_m2[k];
+        }
+        for k in 0..3 {
+            self.com[k][l] = s.center_of_mass_m[k];
+        }
+    }
+}
+
+/// A batch's outputs, structure of arrays.
+#[derive(Debug, Clone, Copy)]
+struct SoaOutput {
+    lambda: [Lanes; 6],
+    shapes: SymLanes,
+    assembled: [bool; LANES],
+    residual_m: Lanes,
+    converged: [bool; LANES],
+}
+
+impl Default for SoaOutput {
+    fn default() -> Self {
+        Self {
+            lambda: [[0.0; LANES]; 6],
+            shapes: [[[0.0; LANES]; 6]; 6],
+            assembled: [false; LANES],
+            residual_m: [0.0; LANES],
+            converged: [false; LANES],
+        }
+    }
+}
+
+impl SoaOutput {
+    fn lane(&self, l: usize) -> SampleSolution {
+        let eigenvalues = std::array::from_fn(|j| self.lambda[j][l]);
+        let frequencies_hz =
+            eigenvalues.map(|v: f64| v.max(0.0).sqrt() / std::f64::consts::TAU);
+        let shapes = std::array::from_fn(|j| std::array::from_fn(|dof| self.shapes[dof][j][l]));
+        let (min, max) = (eigenvalues[0], eigenvalues[5]);
+        let status = if !self.assembled[l] {
+            Err(SolveFailure::Unassembled {
+                residual_m: self.residual_m[l],
+            })
+        } else if !self.converged[l] {
+            Err(SolveFailure::NotConverged)
+        } else if !(min > SINGULAR_TOLERANCE * max && max.is_finite()) {
+            Err(SolveFailure::Singular { ratio: min / max })
+        } else {
+            Ok(())
+        };
+        SampleSolution {
+            eigenvalues,
+            frequencies_hz,
+            shapes,
+            status,
+        }
+    }
+}
+
+dispatch!(
+    fn solve_dispatch => solve_kernel(model: &FastModel, x: &SoaInput, out: &mut SoaOutput)
+);
+
+/// The whole per-sample model on one batch (see the module doc).
+#[inline(always)]
+fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaOutput) {
+    let fk = assemble::<FMA>(
+        KinematicsInput {
+            platform_points: &x.platform,
+            base_points: &x.base,
+            lengths: &x.lengths,
+        },
+        &model.j0_inv,
+        model.assembly_tolerance_m,
+    );
+    out.assembled = fk.converged;
+    out.residual_m = fk.residual_m;
+
+    // K at the centre of mass, upper triangle.
+    let mut k = [[[0.0; LANES]; 6]; 6];
+    for i in 0..LEG_COUNT {
+        let leg = &fk.legs[i];
+        let p = &x.platform[i];
+        for l in 0..LANES {
+            let (lx, ly, lz) = (leg[0][l], leg[1][l], leg[2][l]);
+            let inv = 1.0 / madd::<FMA>(lx, lx, madd::<FMA>(ly, ly, lz * lz)).sqrt();
+            let (ux, uy, uz) = (lx * inv, ly * inv, lz * inv);
+            let rx = p[0][l] - x.com[0][l];
+            let ry = p[1][l] - x.com[1][l];
+            let rz = p[2][l] - x.com[2][l];
+            let j = [
+                ux,
+                uy,
+                uz,
+                madd::<FMA>(ry, uz, -(rz * uy)),
+                madd::<FMA>(rz, ux, -(rx * uz)),
+                madd::<FMA>(rx, uy, -(ry * ux)),
+            ];
+            let kk = x.stiffness[i][l];
+            for a in 0..6 {
+                let kj = kk * j[a];
+                for b in a..6 {
+                    k[a][b][l] = madd::<FMA>(kj, j[b], k[a][b][l]);
+                }
+            }
+        }
+    }
+
+    // G = Y₀ᵀ D⁻¹, D⁻¹ = diag(m^-1/2 I, L_c⁻¹).
+    let y0 = &model.y0;
+    let mut g = [[[0.0; LANES]; 6]; 6];
+    for l in 0..LANES {
+        let [ixx, iyy, izz, ixy, ixz, iyz] = std::array::from_fn(|n| x.inertia[n][l]);
+        let l11 = ixx.sqrt();
+        let l21 = ixy / l11;
+        let l31 = ixz / l11;
+        let l22 = madd::<FMA>(-l21, l21, iyy).sqrt();
+        let l32 = madd::<FMA>(-l21, l31, iyz) / l22;
+        let l33 = madd::<FMA>(-l31, l31, madd::<FMA>(-l32, l32, izz)).sqrt();
+        let i11 = 1.0 / l11;
+        let i22 = 1.0 / l22;
+        let i33 = 1.0 / l33;
+        let i21 = -l21 * i11 * i22;
+        let i32 = -l32 * i22 * i33;
+        let i31 = -madd::<FMA>(l31, i11, l32 * i21) * i33;
+        let sm = 1.0 / x.mass[l].sqrt();
+        for (j, gj) in g.iter_mut().enumerate() {
+            gj[0][l] = y0[0][j] * sm;
+            gj[1][l] = y0[1][j] * sm;
+            gj[2][l] = y0[2][j] * sm;
+            // (Y₀ᵀ)_{j,3+b} (L_c⁻¹)_{b,a}, L_c⁻¹ lower triangular.
+            let (t0, t1, t2) = (y0[3][j], y0[4][j], y0[5][j]);
+            gj[3][l] = madd::<FMA>(t0, i11, madd::<FMA>(t1, i21, t2 * i31));
+            gj[4][l] = madd::<FMA>(t1, i22, t2 * i32);
+            gj[5][l] = t2 * i33;
+        }
+    }
+
+    // A = G K Gᵀ: H = G K (K from its upper triangle), then the upper triangle of H Gᵀ.
+    let mut h = [[[0.0; LANES]; 6]; 6];
+    for j in 0..6 {
+        for b in 0..6 {
+            for l in 0..LANES {
+                let mut s = 0.0;
+                for a in 0..6 {
+                    let kab = if a <= b { k[a][b][l] } else { k[b][a][l] };
+                    s = madd::<FMA>(g[j][a][l], kab, s);
+                }
+                h[j][b][l] = s;
+            }
+        }
+    }
+    let mut amat = [[[0.0; LANES]; 6]; 6];
+    for j in 0..6 {
+        for m in j..6 {
+            for l in 0..LANES {
+                let mut s = 0.0;
+                for b in 0..6 {
+                    s = madd::<FMA>(h[j][b][l], g[m][b][l], s);
+                }
+                amat[j][m][l] = s;
+                amat[m][j][l] = s;
+            }
+        }
+    }
+
+    let mut v = [[[0.0; LANES]; 6]; 6];
+    for (i, row) in v.iter_mut().enumerate() {
+        row[i] = [1.0; LANES];
+    }
+    let (converged, _) = jacobi::<FMA>(&mut amat, &mut v);
+    out.converged = converged;
+
+    // Φ_c = Gᵀ V, then Φ_o = T(o - c) Φ_c: translation += θ × (o - c).
+    let o = model.reference_m;
+    for mode in 0..6 {
+        for l in 0..LANES {
+            let mut phi = [0.0; 6];
+            for (a, p) in phi.iter_mut().enumerate() {
+                let mut s = 0.0;
+                for j in 0..6 {
+                    s = madd::<FMA>(g[j][a][l], v[j][mode][l], s);
+                }
+                *p = s;
+            }
+            let rx = o[0] - x.com[0][l];
+            let ry = o[1] - x.com[1][l];
+            let rz = o[2] - x.com[2][l];
+            let (tx, ty, tz) = (phi[3], phi[4], phi[5]);
+            phi[0] += madd::<FMA>(ty, rz, -(tz * ry));
+            phi[1] += madd::<FMA>(tz, rx, -(tx * rz));
+            phi[2] += madd::<FMA>(tx, ry, -(ty * rx));
+            for (dof, &p) in phi.iter().enumerate() {
+                out.shapes[dof][mode][l] = p;
+            }
+        }
+    }
+    for j in 0..6 {
+        out.lambda[j] = amat[j][j];
+    }
+    sort_and_fix_signs(&mut out.lambda, &mut out.shapes);
+}
