@@ -13,8 +13,9 @@
 //!
 //! # Method
 //!
-//! Cyclic-by-row Jacobi (Golub and Van Loan, *Matrix Computations*, 4th ed., §8.5.2-8.5.3;
-//! Rutishauser's update). For the pair `(p, q)`, with `d = a_qq - a_pp`, `e = 2 a_pq`:
+//! Cyclic Jacobi (Golub and Van Loan, *Matrix Computations*, 4th ed., §8.5.2-8.5.4;
+//! Rutishauser's update) in the round-robin order of [`ROUNDS`]. For the pair `(p, q)`, with
+//! `d = a_qq - a_pp`, `e = 2 a_pq`:
 //!
 //! ```text
 //! r = sqrt(d² + e²),  w = r + |d|,  ρ = 1 / sqrt(2 r w)
@@ -57,6 +58,19 @@ pub const MAX_SWEEPS: usize = 20;
 /// A symmetric 6x6 matrix per lane, stored in full: `a[i][j][lane]`.
 pub type SymLanes = [[Lanes; 6]; 6];
 
+/// The 15 pairs of a sweep in the round-robin ("parallel") order: five rounds of three
+/// disjoint pairs (Brent and Luk, *SIAM J. Sci. Stat. Comput.* 6, 1985; Golub and Van Loan
+/// §8.5.4). The three rotations of a round touch disjoint rows and columns of their 2x2
+/// diagonal blocks, so their angles are computed side by side (three independent chains of
+/// square roots and divisions in flight instead of one) and the rotations commute.
+pub const ROUNDS: [[(usize, usize); 3]; 5] = [
+    [(0, 1), (2, 3), (4, 5)],
+    [(0, 2), (1, 4), (3, 5)],
+    [(0, 3), (1, 5), (2, 4)],
+    [(0, 4), (1, 3), (2, 5)],
+    [(0, 5), (1, 2), (3, 4)],
+];
+
 /// Diagonalises each lane's symmetric matrix `a` in place (`a ← Vᵀ a V`), accumulating the
 /// rotations into `v` (`v ← v V`; pass the identity for the eigenvectors themselves). Returns,
 /// per lane, whether it converged, and the number of sweeps run.
@@ -64,82 +78,91 @@ pub type SymLanes = [[Lanes; 6]; 6];
 pub fn jacobi<const FMA: bool>(a: &mut SymLanes, v: &mut SymLanes) -> ([bool; LANES], usize) {
     let eps2 = JACOBI_TOLERANCE * JACOBI_TOLERANCE;
     let mut floor2 = [0.0; LANES];
-    for l in 0..LANES {
-        let mut s = 0.0_f64;
-        for (i, row) in a.iter().enumerate() {
-            s = s.max(row[i][l].abs());
+    for (i, row) in a.iter().enumerate() {
+        for l in 0..LANES {
+            let f = JACOBI_TOLERANCE * 1e-4 * row[i][l].abs();
+            floor2[l] = if f * f > floor2[l] { f * f } else { floor2[l] };
         }
-        let f = JACOBI_TOLERANCE * 1e-4 * s;
-        floor2[l] = f * f;
     }
-    let mut rotated = [false; LANES];
+    // 1.0 where the lane rotated in the current sweep.
+    let mut rotated = [0.0; LANES];
     let mut sweeps = 0;
     while sweeps < MAX_SWEEPS {
         sweeps += 1;
-        rotated = [false; LANES];
+        rotated = [0.0; LANES];
         let mut any_in_sweep = false;
-        for p in 0..5 {
-            for q in (p + 1)..6 {
-                let mut c = [1.0; LANES];
-                let mut s = [0.0; LANES];
-                let mut ta = [0.0; LANES];
-                let mut mask = [false; LANES];
-                let mut any = false;
+        for round in ROUNDS {
+            // Which lanes rotate which pair: cheap, so that a converged batch skips the rest.
+            let mut mask = [[0.0; LANES]; 3];
+            let mut any = false;
+            for (k, &(p, q)) in round.iter().enumerate() {
                 for l in 0..LANES {
                     let apq = a[p][q][l];
-                    let app = a[p][p][l];
-                    let aqq = a[q][q][l];
-                    let rotate = apq * apq > madd::<FMA>(eps2, (app * aqq).abs(), floor2[l]);
-                    let d = aqq - app;
-                    let e = apq + apq;
+                    let rotate =
+                        apq * apq > madd::<FMA>(eps2, (a[p][p][l] * a[q][q][l]).abs(), floor2[l]);
+                    mask[k][l] = if rotate { 1.0 } else { 0.0 };
+                    rotated[l] = if rotate { 1.0 } else { rotated[l] };
+                    any |= rotate;
+                }
+            }
+            if !any {
+                continue;
+            }
+            any_in_sweep = true;
+            // The three angles, and the new 2x2 diagonal blocks. (Every step below loads whole
+            // lane arrays, computes, then stores, so that the compiler sees no aliasing.)
+            let mut c = [[1.0; LANES]; 3];
+            let mut s = [[0.0; LANES]; 3];
+            for (k, &(p, q)) in round.iter().enumerate() {
+                let (app, aqq, apq) = (a[p][p], a[q][q], a[p][q]);
+                let (mut npp, mut nqq, mut off) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+                for l in 0..LANES {
+                    let rotate = mask[k][l] != 0.0;
+                    let d = aqq[l] - app[l];
+                    let e = apq[l] + apq[l];
                     let r = madd::<FMA>(d, d, e * e).sqrt();
                     let w = r + d.abs();
                     let rho = 1.0 / (2.0 * r * w).sqrt();
                     let se = if d < 0.0 { -e } else { e };
-                    c[l] = if rotate { w * rho } else { 1.0 };
-                    s[l] = if rotate { se * rho } else { 0.0 };
-                    ta[l] = if rotate {
-                        se * (2.0 * r) * (rho * rho) * apq
-                    } else {
-                        0.0
-                    };
-                    mask[l] = rotate;
-                    any |= rotate;
+                    let ta = se * (2.0 * r) * (rho * rho) * apq[l];
+                    c[k][l] = if rotate { w * rho } else { 1.0 };
+                    s[k][l] = if rotate { se * rho } else { 0.0 };
+                    npp[l] = if rotate { app[l] - ta } else { app[l] };
+                    nqq[l] = if rotate { aqq[l] + ta } else { aqq[l] };
+                    off[l] = if rotate { 0.0 } else { apq[l] };
                 }
-                if !any {
-                    continue;
-                }
-                any_in_sweep = true;
-                for l in 0..LANES {
-                    rotated[l] |= mask[l];
-                    a[p][p][l] -= ta[l];
-                    a[q][q][l] += ta[l];
-                    let zero = if mask[l] { 0.0 } else { a[p][q][l] };
-                    a[p][q][l] = zero;
-                    a[q][p][l] = zero;
-                }
+                a[p][p] = npp;
+                a[q][q] = nqq;
+                a[p][q] = off;
+                a[q][p] = off;
+            }
+            // The rotations commute: apply them one after the other.
+            for (k, &(p, q)) in round.iter().enumerate() {
+                let (c, s) = (&c[k], &s[k]);
                 for r in 0..6 {
                     if r == p || r == q {
                         continue;
                     }
+                    let (arp, arq) = (a[r][p], a[r][q]);
+                    let (mut nrp, mut nrq) = ([0.0; LANES], [0.0; LANES]);
                     for l in 0..LANES {
-                        let arp = a[r][p][l];
-                        let arq = a[r][q][l];
-                        let nrp = madd::<FMA>(c[l], arp, -(s[l] * arq));
-                        let nrq = madd::<FMA>(s[l], arp, c[l] * arq);
-                        a[r][p][l] = nrp;
-                        a[p][r][l] = nrp;
-                        a[r][q][l] = nrq;
-                        a[q][r][l] = nrq;
+                        nrp[l] = madd::<FMA>(c[l], arp[l], -(s[l] * arq[l]));
+                        nrq[l] = madd::<FMA>(s[l], arp[l], c[l] * arq[l]);
                     }
+                    a[r][p] = nrp;
+                    a[p][r] = nrp;
+                    a[r][q] = nrq;
+                    a[q][r] = nrq;
                 }
                 for row in v.iter_mut() {
+                    let (vp, vq) = (row[p], row[q]);
+                    let (mut np, mut nq) = ([0.0; LANES], [0.0; LANES]);
                     for l in 0..LANES {
-                        let vp = row[p][l];
-                        let vq = row[q][l];
-                        row[p][l] = madd::<FMA>(c[l], vp, -(s[l] * vq));
-                        row[q][l] = madd::<FMA>(s[l], vp, c[l] * vq);
+                        np[l] = madd::<FMA>(c[l], vp[l], -(s[l] * vq[l]));
+                        nq[l] = madd::<FMA>(s[l], vp[l], c[l] * vq[l]);
                     }
+                    row[p] = np;
+                    row[q] = nq;
                 }
             }
         }
@@ -149,7 +172,7 @@ pub fn jacobi<const FMA: bool>(a: &mut SymLanes, v: &mut SymLanes) -> ([bool; LA
     }
     // After an early stop no lane rotated in the last sweep; after the cap, the lanes that did
     // are not known to have converged.
-    (rotated.map(|r| !r), sweeps)
+    (rotated.map(|r| r == 0.0), sweeps)
 }
 
 /// The comparators of an optimal sorting network for six elements (12 compare-exchanges,
@@ -174,35 +197,49 @@ pub const SORT6: [(usize, usize); 12] = [
 #[inline(always)]
 pub fn sort_and_fix_signs(lambda: &mut [Lanes; 6], vectors: &mut SymLanes) {
     for (i, j) in SORT6 {
+        let (li, lj) = (lambda[i], lambda[j]);
+        let mut swap = [false; LANES];
+        let (mut lo, mut hi) = ([0.0; LANES], [0.0; LANES]);
         for l in 0..LANES {
-            let swap = lambda[i][l] > lambda[j][l];
-            let (li, lj) = (lambda[i][l], lambda[j][l]);
-            lambda[i][l] = if swap { lj } else { li };
-            lambda[j][l] = if swap { li } else { lj };
-            for row in vectors.iter_mut() {
-                let (vi, vj) = (row[i][l], row[j][l]);
-                row[i][l] = if swap { vj } else { vi };
-                row[j][l] = if swap { vi } else { vj };
+            swap[l] = li[l] > lj[l];
+            lo[l] = if swap[l] { lj[l] } else { li[l] };
+            hi[l] = if swap[l] { li[l] } else { lj[l] };
+        }
+        lambda[i] = lo;
+        lambda[j] = hi;
+        for row in vectors.iter_mut() {
+            let (vi, vj) = (row[i], row[j]);
+            let (mut ni, mut nj) = ([0.0; LANES], [0.0; LANES]);
+            for l in 0..LANES {
+                ni[l] = if swap[l] { vj[l] } else { vi[l] };
+                nj[l] = if swap[l] { vi[l] } else { vj[l] };
             }
+            row[i] = ni;
+            row[j] = nj;
         }
     }
     for col in 0..6 {
-        for l in 0..LANES {
-            let mut max = 0.0_f64;
-            for row in vectors.iter() {
-                max = max.max(row[col][l].abs());
+        let mut max = [0.0_f64; LANES];
+        for row in vectors.iter() {
+            for l in 0..LANES {
+                let a = row[col][l].abs();
+                max[l] = if a > max[l] { a } else { max[l] };
             }
-            let threshold = max * (1.0 - 1e-9);
-            // The first component (in DOF order) within 1e-9 of the largest decides the sign.
-            let mut pick = 0.0;
-            for row in vectors.iter().rev() {
+        }
+        // The first component (in DOF order) within 1e-9 of the largest decides the sign.
+        let mut pick = [0.0; LANES];
+        for row in vectors.iter().rev() {
+            for l in 0..LANES {
                 let x = row[col][l];
-                pick = if x.abs() >= threshold { x } else { pick };
+                pick[l] = if x.abs() >= max[l] * (1.0 - 1e-9) { x } else { pick[l] };
             }
-            let sign = if pick < 0.0 { -1.0 } else { 1.0 };
-            for row in vectors.iter_mut() {
-                row[col][l] *= sign;
+        }
+        for row in vectors.iter_mut() {
+            let mut n = row[col];
+            for l in 0..LANES {
+                n[l] = if pick[l] < 0.0 { -n[l] } else { n[l] };
             }
+            row[col] = n;
         }
     }
 }

@@ -344,11 +344,13 @@ fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaO
     out.assembled = fk.converged;
     out.residual_m = fk.residual_m;
 
-    // K at the centre of mass, upper triangle.
+    // K at the centre of mass: Σ k_i J_iᵀ J_i, upper triangle, then mirrored.
     let mut k = [[[0.0; LANES]; 6]; 6];
     for i in 0..LEG_COUNT {
         let leg = &fk.legs[i];
         let p = &x.platform[i];
+        let mut j = [[0.0; LANES]; 6];
+        let mut kj = [[0.0; LANES]; 6];
         for l in 0..LANES {
             let (lx, ly, lz) = (leg[0][l], leg[1][l], leg[2][l]);
             let inv = 1.0 / madd::<FMA>(lx, lx, madd::<FMA>(ly, ly, lz * lz)).sqrt();
@@ -356,21 +358,27 @@ fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaO
             let rx = p[0][l] - x.com[0][l];
             let ry = p[1][l] - x.com[1][l];
             let rz = p[2][l] - x.com[2][l];
-            let j = [
-                ux,
-                uy,
-                uz,
-                madd::<FMA>(ry, uz, -(rz * uy)),
-                madd::<FMA>(rz, ux, -(rx * uz)),
-                madd::<FMA>(rx, uy, -(ry * ux)),
-            ];
-            let kk = x.stiffness[i][l];
+            j[0][l] = ux;
+            j[1][l] = uy;
+            j[2][l] = uz;
+            j[3][l] = madd::<FMA>(ry, uz, -(rz * uy));
+            j[4][l] = madd::<FMA>(rz, ux, -(rx * uz));
+            j[5][l] = madd::<FMA>(rx, uy, -(ry * ux));
             for a in 0..6 {
-                let kj = kk * j[a];
-                for b in a..6 {
-                    k[a][b][l] = madd::<FMA>(kj, j[b], k[a][b][l]);
+                kj[a][l] = x.stiffness[i][l] * j[a][l];
+            }
+        }
+        for a in 0..6 {
+            for b in a..6 {
+                for l in 0..LANES {
+                    k[a][b][l] = madd::<FMA>(kj[a][l], j[b][l], k[a][b][l]);
                 }
             }
+        }
+    }
+    for a in 1..6 {
+        for b in 0..a {
+            k[a][b] = k[b][a];
         }
     }
 
@@ -404,31 +412,30 @@ fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaO
         }
     }
 
-    // A = G K Gᵀ: H = G K (K from its upper triangle), then the upper triangle of H Gᵀ.
+    // A = G K Gᵀ: H = G K, then the upper triangle of H Gᵀ, mirrored.
     let mut h = [[[0.0; LANES]; 6]; 6];
     for j in 0..6 {
         for b in 0..6 {
-            for l in 0..LANES {
-                let mut s = 0.0;
-                for a in 0..6 {
-                    let kab = if a <= b { k[a][b][l] } else { k[b][a][l] };
-                    s = madd::<FMA>(g[j][a][l], kab, s);
+            for a in 0..6 {
+                for l in 0..LANES {
+                    h[j][b][l] = madd::<FMA>(g[j][a][l], k[a][b][l], h[j][b][l]);
                 }
-                h[j][b][l] = s;
             }
         }
     }
     let mut amat = [[[0.0; LANES]; 6]; 6];
     for j in 0..6 {
         for m in j..6 {
-            for l in 0..LANES {
-                let mut s = 0.0;
-                for b in 0..6 {
-                    s = madd::<FMA>(h[j][b][l], g[m][b][l], s);
+            for b in 0..6 {
+                for l in 0..LANES {
+                    amat[j][m][l] = madd::<FMA>(h[j][b][l], g[m][b][l], amat[j][m][l]);
                 }
-                amat[j][m][l] = s;
-                amat[m][j][l] = s;
             }
+        }
+    }
+    for j in 1..6 {
+        for m in 0..j {
+            amat[j][m] = amat[m][j];
         }
     }
 
@@ -441,30 +448,31 @@ fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaO
 
     // Φ_c = Gᵀ V, then Φ_o = T(o - c) Φ_c: translation += θ × (o - c).
     let o = model.reference_m;
-    for mode in 0..6 {
-        for l in 0..LANES {
-            let mut phi = [0.0; 6];
-            for (a, p) in phi.iter_mut().enumerate() {
-                let mut s = 0.0;
-                for j in 0..6 {
-                    s = madd::<FMA>(g[j][a][l], v[j][mode][l], s);
+    let mut phi = [[[0.0; LANES]; 6]; 6];
+    for a in 0..6 {
+        for mode in 0..6 {
+            for j in 0..6 {
+                for l in 0..LANES {
+                    phi[a][mode][l] = madd::<FMA>(g[j][a][l], v[j][mode][l], phi[a][mode][l]);
                 }
-                *p = s;
-            }
-            let rx = o[0] - x.com[0][l];
-            let ry = o[1] - x.com[1][l];
-            let rz = o[2] - x.com[2][l];
-            let (tx, ty, tz) = (phi[3], phi[4], phi[5]);
-            phi[0] += madd::<FMA>(ty, rz, -(tz * ry));
-            phi[1] += madd::<FMA>(tz, rx, -(tx * rz));
-            phi[2] += madd::<FMA>(tx, ry, -(ty * rx));
-            for (dof, &p) in phi.iter().enumerate() {
-                out.shapes[dof][mode][l] = p;
             }
         }
     }
+    for mode in 0..6 {
+        for l in 0..LANES {
+            let rx = o[0] - x.com[0][l];
+            let ry = o[1] - x.com[1][l];
+            let rz = o[2] - x.com[2][l];
+            let (tx, ty, tz) = (phi[3][mode][l], phi[4][mode][l], phi[5][mode][l]);
+            phi[0][mode][l] += madd::<FMA>(ty, rz, -(tz * ry));
+            phi[1][mode][l] += madd::<FMA>(tz, rx, -(tx * rz));
+            phi[2][mode][l] += madd::<FMA>(tx, ry, -(ty * rx));
+        }
+    }
+    out.shapes = phi;
     for j in 0..6 {
         out.lambda[j] = amat[j][j];
     }
     sort_and_fix_signs(&mut out.lambda, &mut out.shapes);
 }
+

@@ -132,16 +132,23 @@ pub fn assemble<const FMA: bool>(
         for l in 0..LANES {
             let mut m = 0.0_f64;
             for r in &rho {
-                m = m.max(r[l].abs());
+                // Written as a select (NaN propagates); see `lanes` on `f64::max`.
+                let a = r[l].abs();
+                m = if a <= m { m } else { a };
             }
             // NaN compares false: a non-finite residual neither converges nor contracts.
             let ok = m <= tol_m;
-            let stalled = !(m.is_finite() && (iterations < 2 || m <= 0.5 * previous[l]));
-            if !done[l] {
-                residual_m[l] = if m.is_nan() { f64::INFINITY } else { m };
-                converged[l] = ok;
-            }
-            done[l] |= ok || stalled;
+            let contracting = m.is_finite() && (iterations < 2 || m <= 0.5 * previous[l]);
+            let was_done = done[l];
+            residual_m[l] = if was_done {
+                residual_m[l]
+            } else if m.is_nan() {
+                f64::INFINITY
+            } else {
+                m
+            };
+            converged[l] = if was_done { converged[l] } else { ok };
+            done[l] = was_done || ok || !contracting;
             previous[l] = if done[l] { previous[l] } else { m };
             all_done &= done[l];
         }

@@ -14,6 +14,11 @@
 //! nothing depends on `-C target-cpu`. Kernels are `#[inline(always)]` so that they are
 //! compiled with the features of the function they are inlined into.
 //!
+//! Maxima inside kernels are written as compare-and-select, not `f64::max`: with `f64::max`
+//! the AVX-512 build of the sign convention in `batch_eigen` produced wrong signs in some
+//! columns (seen with rustc 1.95 / LLVM, caught by `tests/fast_path.rs`), which the select form
+//! does not.
+//!
 //! # Bitwise reproducibility
 //!
 //! Rust never fuses `a * b + c` on its own, and IEEE 754 `+ - * / sqrt` are correctly
