@@ -44,6 +44,7 @@ pub mod modes;
 pub mod response;
 pub mod stiffness;
 pub mod system;
+pub mod uncertainty;
 
 pub use analysis::Analysis;
 pub use model::{Model, ModelError, Warning};

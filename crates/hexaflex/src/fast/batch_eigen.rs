@@ -18,7 +18,7 @@
 //! `d = a_qq - a_pp`, `e = 2 a_pq`:
 //!
 //! ```text
-//! r = sqrt(d² + e²),  w = r + |d|,  ρ = 1 / sqrt(2 r w)
+//! r = sqrt(d² + e²),  w = r + |d|,  ρ = 1 / sqrt(2 r w)       (lanes::rsqrt, no divider)
 //! c = w ρ,  s = sgn(d) e ρ,  t = s / c = sgn(d) e 2 r ρ²         (sgn(0) = +1)
 //! a_pp ← a_pp - t a_pq,  a_qq ← a_qq + t a_pq,  a_pq ← 0
 //! a_rp ← c a_rp - s a_rq,  a_rq ← s a_rp + c a_rq               (r ≠ p, q)
@@ -26,7 +26,7 @@
 //! ```
 //!
 //! which is `t = sgn(τ) / (|τ| + sqrt(1 + τ²))`, `τ = d / e`, `c = 1 / sqrt(1 + t²)`, written
-//! with two square roots and one division and no division by `a_pq`.
+//! with two reciprocal square roots and no division (by `a_pq` or anything else).
 //!
 //! # Guarantees
 //!
@@ -39,13 +39,13 @@
 //!   as not converged).
 //! * A lane's result depends on its own matrix only: once converged, every later rotation is
 //!   the identity select, which leaves its numbers unchanged bit for bit.
-//! * [`sort_and_fix_signs`] orders the eigenvalues ascending (a fixed sorting network, so
+//! * [`order_and_signs`] orders the eigenvalues ascending (a fixed sorting network, so
 //!   equal eigenvalues keep their order) and makes each eigenvector's largest-magnitude
 //!   component positive (the first one within `1e-9` of the largest), as `modes.rs` does.
 //!   Within an exactly repeated eigenvalue the basis is the one the rotations produced; it is
 //!   not re-aligned with the coordinate axes as in `modes.rs`.
 
-use super::lanes::{LANES, Lanes, madd};
+use super::lanes::{LANES, Lanes, madd, rsqrt, unroll6};
 
 /// Relative off-diagonal tolerance `ε` of the rotation criterion: 1e-14, a few hundred units
 /// of round-off, far below the 1e-12 relative accuracy promised for the frequencies.
@@ -90,83 +90,15 @@ pub fn jacobi<const FMA: bool>(a: &mut SymLanes, v: &mut SymLanes) -> ([bool; LA
     while sweeps < MAX_SWEEPS {
         sweeps += 1;
         rotated = [0.0; LANES];
-        let mut any_in_sweep = false;
-        for round in ROUNDS {
-            // Which lanes rotate which pair: cheap, so that a converged batch skips the rest.
-            let mut mask = [[0.0; LANES]; 3];
-            let mut any = false;
-            for (k, &(p, q)) in round.iter().enumerate() {
-                for l in 0..LANES {
-                    let apq = a[p][q][l];
-                    let rotate =
-                        apq * apq > madd::<FMA>(eps2, (a[p][p][l] * a[q][q][l]).abs(), floor2[l]);
-                    mask[k][l] = if rotate { 1.0 } else { 0.0 };
-                    rotated[l] = if rotate { 1.0 } else { rotated[l] };
-                    any |= rotate;
-                }
-            }
-            if !any {
-                continue;
-            }
-            any_in_sweep = true;
-            // The three angles, and the new 2x2 diagonal blocks. (Every step below loads whole
-            // lane arrays, computes, then stores, so that the compiler sees no aliasing.)
-            let mut c = [[1.0; LANES]; 3];
-            let mut s = [[0.0; LANES]; 3];
-            for (k, &(p, q)) in round.iter().enumerate() {
-                let (app, aqq, apq) = (a[p][p], a[q][q], a[p][q]);
-                let (mut npp, mut nqq, mut off) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-                for l in 0..LANES {
-                    let rotate = mask[k][l] != 0.0;
-                    let d = aqq[l] - app[l];
-                    let e = apq[l] + apq[l];
-                    let r = madd::<FMA>(d, d, e * e).sqrt();
-                    let w = r + d.abs();
-                    let rho = 1.0 / (2.0 * r * w).sqrt();
-                    let se = if d < 0.0 { -e } else { e };
-                    let ta = se * (2.0 * r) * (rho * rho) * apq[l];
-                    c[k][l] = if rotate { w * rho } else { 1.0 };
-                    s[k][l] = if rotate { se * rho } else { 0.0 };
-                    npp[l] = if rotate { app[l] - ta } else { app[l] };
-                    nqq[l] = if rotate { aqq[l] + ta } else { aqq[l] };
-                    off[l] = if rotate { 0.0 } else { apq[l] };
-                }
-                a[p][p] = npp;
-                a[q][q] = nqq;
-                a[p][q] = off;
-                a[q][p] = off;
-            }
-            // The rotations commute: apply them one after the other.
-            for (k, &(p, q)) in round.iter().enumerate() {
-                let (c, s) = (&c[k], &s[k]);
-                for r in 0..6 {
-                    if r == p || r == q {
-                        continue;
-                    }
-                    let (arp, arq) = (a[r][p], a[r][q]);
-                    let (mut nrp, mut nrq) = ([0.0; LANES], [0.0; LANES]);
-                    for l in 0..LANES {
-                        nrp[l] = madd::<FMA>(c[l], arp[l], -(s[l] * arq[l]));
-                        nrq[l] = madd::<FMA>(s[l], arp[l], c[l] * arq[l]);
-                    }
-                    a[r][p] = nrp;
-                    a[p][r] = nrp;
-                    a[r][q] = nrq;
-                    a[q][r] = nrq;
-                }
-                for row in v.iter_mut() {
-                    let (vp, vq) = (row[p], row[q]);
-                    let (mut np, mut nq) = ([0.0; LANES], [0.0; LANES]);
-                    for l in 0..LANES {
-                        np[l] = madd::<FMA>(c[l], vp[l], -(s[l] * vq[l]));
-                        nq[l] = madd::<FMA>(s[l], vp[l], c[l] * vq[l]);
-                    }
-                    row[p] = np;
-                    row[q] = nq;
-                }
-            }
-        }
-        if !any_in_sweep {
+        // The five rounds of ROUNDS, with their indices as constants (so that the compiler
+        // keeps the lane arrays in registers and sees no aliasing).
+        let t = (eps2, &floor2);
+        let mut any = round::<FMA, 0, 1, 2, 3, 4, 5>(a, v, t, &mut rotated);
+        any |= round::<FMA, 0, 2, 1, 4, 3, 5>(a, v, t, &mut rotated);
+        any |= round::<FMA, 0, 3, 1, 5, 2, 4>(a, v, t, &mut rotated);
+        any |= round::<FMA, 0, 4, 1, 3, 2, 5>(a, v, t, &mut rotated);
+        any |= round::<FMA, 0, 5, 1, 2, 3, 4>(a, v, t, &mut rotated);
+        if !any {
             break;
         }
     }
@@ -175,8 +107,139 @@ pub fn jacobi<const FMA: bool>(a: &mut SymLanes, v: &mut SymLanes) -> ([bool; LA
     (rotated.map(|r| r == 0.0), sweeps)
 }
 
+/// Whether each lane rotates the pair `(p, q)`: `a_pq² > ε² |a_pp a_qq| + φ²`.
+#[inline(always)]
+fn needs_rotation<const FMA: bool>(
+    a: &SymLanes,
+    p: usize,
+    q: usize,
+    (eps2, floor2): (f64, &Lanes),
+) -> Lanes {
+    let mut m = [0.0; LANES];
+    for l in 0..LANES {
+        let apq = a[p][q][l];
+        let rotate = apq * apq > madd::<FMA>(eps2, (a[p][p][l] * a[q][q][l]).abs(), floor2[l]);
+        m[l] = if rotate { 1.0 } else { 0.0 };
+    }
+    m
+}
+
+/// The rotation `(c, s)` of the pair `(p, q)` where `mask` is set (`(1, 0)` elsewhere), and the
+/// pair's new 2x2 diagonal block written into `a`.
+#[inline(always)]
+fn angle<const FMA: bool>(a: &mut SymLanes, p: usize, q: usize, mask: &Lanes) -> (Lanes, Lanes) {
+    let (mut c, mut s) = ([1.0; LANES], [0.0; LANES]);
+    for l in 0..LANES {
+        let rotate = mask[l] != 0.0;
+        let (app, aqq, apq) = (a[p][p][l], a[q][q][l], a[p][q][l]);
+        let d = aqq - app;
+        let e = apq + apq;
+        let r2 = madd::<FMA>(d, d, e * e);
+        let r = r2 * rsqrt::<FMA>(r2);
+        let w = r + d.abs();
+        let rho = rsqrt::<FMA>(2.0 * r * w);
+        let se = if d < 0.0 { -e } else { e };
+        let ta = se * (2.0 * r) * (rho * rho) * apq;
+        c[l] = if rotate { w * rho } else { 1.0 };
+        s[l] = if rotate { se * rho } else { 0.0 };
+        a[p][p][l] = if rotate { app - ta } else { app };
+        a[q][q][l] = if rotate { aqq + ta } else { aqq };
+        let off = if rotate { 0.0 } else { apq };
+        a[p][q][l] = off;
+        a[q][p][l] = off;
+    }
+    (c, s)
+}
+
+/// The off-diagonal 2x2 block of rows `(pk, qk)` and columns `(pm, qm)`: `B ← L_k B L_mᵀ`,
+/// `L = [[c, -s], [s, c]]`, mirrored.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rotate_block<const FMA: bool>(
+    a: &mut SymLanes,
+    (pk, qk): (usize, usize),
+    (pm, qm): (usize, usize),
+    (ck, sk): (&Lanes, &Lanes),
+    (cm, sm): (&Lanes, &Lanes),
+) {
+    for l in 0..LANES {
+        let (b00, b01, b10, b11) = (a[pk][pm][l], a[pk][qm][l], a[qk][pm][l], a[qk][qm][l]);
+        let t00 = madd::<FMA>(cm[l], b00, -(sm[l] * b01));
+        let t01 = madd::<FMA>(sm[l], b00, cm[l] * b01);
+        let t10 = madd::<FMA>(cm[l], b10, -(sm[l] * b11));
+        let t11 = madd::<FMA>(sm[l], b10, cm[l] * b11);
+        let n00 = madd::<FMA>(ck[l], t00, -(sk[l] * t10));
+        let n01 = madd::<FMA>(ck[l], t01, -(sk[l] * t11));
+        let n10 = madd::<FMA>(sk[l], t00, ck[l] * t10);
+        let n11 = madd::<FMA>(sk[l], t01, ck[l] * t11);
+        a[pk][pm][l] = n00;
+        a[pm][pk][l] = n00;
+        a[pk][qm][l] = n01;
+        a[qm][pk][l] = n01;
+        a[qk][pm][l] = n10;
+        a[pm][qk][l] = n10;
+        a[qk][qm][l] = n11;
+        a[qm][qk][l] = n11;
+    }
+}
+
+/// One round of three disjoint rotations `(P0, Q0)`, `(P1, Q1)`, `(P2, Q2)` (a partition of
+/// 0..6). Returns whether any lane rotated.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn round<
+    const FMA: bool,
+    const P0: usize,
+    const Q0: usize,
+    const P1: usize,
+    const Q1: usize,
+    const P2: usize,
+    const Q2: usize,
+>(
+    a: &mut SymLanes,
+    v: &mut SymLanes,
+    tolerance: (f64, &Lanes),
+    rotated: &mut Lanes,
+) -> bool {
+    let m0 = needs_rotation::<FMA>(a, P0, Q0, tolerance);
+    let m1 = needs_rotation::<FMA>(a, P1, Q1, tolerance);
+    let m2 = needs_rotation::<FMA>(a, P2, Q2, tolerance);
+    let mut any = false;
+    for l in 0..LANES {
+        let m = m0[l] + m1[l] + m2[l];
+        rotated[l] = if m != 0.0 { 1.0 } else { rotated[l] };
+        any |= m != 0.0;
+    }
+    if !any {
+        return false;
+    }
+    let (c0, s0) = angle::<FMA>(a, P0, Q0, &m0);
+    let (c1, s1) = angle::<FMA>(a, P1, Q1, &m1);
+    let (c2, s2) = angle::<FMA>(a, P2, Q2, &m2);
+    // The rotations commute; the rest of `a` is three off-diagonal 2x2 blocks.
+    rotate_block::<FMA>(a, (P0, Q0), (P1, Q1), (&c0, &s0), (&c1, &s1));
+    rotate_block::<FMA>(a, (P0, Q0), (P2, Q2), (&c0, &s0), (&c2, &s2));
+    rotate_block::<FMA>(a, (P1, Q1), (P2, Q2), (&c1, &s1), (&c2, &s2));
+    unroll6!(r => {
+        let row = &mut v[r];
+        for l in 0..LANES {
+            let (a0, b0) = (row[P0][l], row[Q0][l]);
+            let (a1, b1) = (row[P1][l], row[Q1][l]);
+            let (a2, b2) = (row[P2][l], row[Q2][l]);
+            row[P0][l] = madd::<FMA>(c0[l], a0, -(s0[l] * b0));
+            row[Q0][l] = madd::<FMA>(s0[l], a0, c0[l] * b0);
+            row[P1][l] = madd::<FMA>(c1[l], a1, -(s1[l] * b1));
+            row[Q1][l] = madd::<FMA>(s1[l], a1, c1[l] * b1);
+            row[P2][l] = madd::<FMA>(c2[l], a2, -(s2[l] * b2));
+            row[Q2][l] = madd::<FMA>(s2[l], a2, c2[l] * b2);
+        }
+    });
+    true
+}
+
 /// The comparators of an optimal sorting network for six elements (12 compare-exchanges,
 /// Knuth, *TAOCP* vol. 3, §5.3.4).
+/// (Applied with constant indices in [`order_and_signs`].)
 pub const SORT6: [(usize, usize); 12] = [
     (0, 5),
     (1, 3),
@@ -192,61 +255,87 @@ pub const SORT6: [(usize, usize); 12] = [
     (3, 4),
 ];
 
-/// Sorts each lane's eigenvalues `lambda[j]` ascending, moving the eigenvector columns
-/// `vectors[dof][j]` with them, and makes each column's largest-magnitude component positive.
+/// One compare-exchange of the network: lanes where `λ_i > λ_j` swap `(λ, index)`.
 #[inline(always)]
-pub fn sort_and_fix_signs(lambda: &mut [Lanes; 6], vectors: &mut SymLanes) {
-    for (i, j) in SORT6 {
-        let (li, lj) = (lambda[i], lambda[j]);
-        let mut swap = [false; LANES];
-        let (mut lo, mut hi) = ([0.0; LANES], [0.0; LANES]);
-        for l in 0..LANES {
-            swap[l] = li[l] > lj[l];
-            lo[l] = if swap[l] { lj[l] } else { li[l] };
-            hi[l] = if swap[l] { li[l] } else { lj[l] };
-        }
-        lambda[i] = lo;
-        lambda[j] = hi;
-        for row in vectors.iter_mut() {
-            let (vi, vj) = (row[i], row[j]);
-            let (mut ni, mut nj) = ([0.0; LANES], [0.0; LANES]);
-            for l in 0..LANES {
-                ni[l] = if swap[l] { vj[l] } else { vi[l] };
-                nj[l] = if swap[l] { vi[l] } else { vj[l] };
-            }
-            row[i] = ni;
-            row[j] = nj;
-        }
+fn compare_exchange<const I: usize, const J: usize>(lambda: &mut [Lanes; 6], index: &mut [Lanes; 6]) {
+    for l in 0..LANES {
+        let (li, lj, xi, xj) = (lambda[I][l], lambda[J][l], index[I][l], index[J][l]);
+        let swap = li > lj;
+        lambda[I][l] = if swap { lj } else { li };
+        lambda[J][l] = if swap { li } else { lj };
+        index[I][l] = if swap { xj } else { xi };
+        index[J][l] = if swap { xi } else { xj };
     }
-    for col in 0..6 {
+}
+
+/// The order and signs of each lane's eigenpairs, applied when the lanes are unpacked: sorts
+/// `lambda` ascending and returns `order` (`order[j]`: the column, as a number, of the `j`-th
+/// smallest eigenvalue; equal eigenvalues keep their order) and `sign` (`±1` per column of
+/// `vectors`, making its largest-magnitude component positive, the first one within `1e-9` of
+/// the largest deciding).
+#[inline(always)]
+pub fn order_and_signs(lambda: &mut [Lanes; 6], vectors: &SymLanes) -> ([Lanes; 6], [Lanes; 6]) {
+    let mut order = [[0.0; LANES]; 6];
+    unroll6!(j => {
+        order[j] = [j as f64; LANES];
+    });
+    // SORT6, with its indices as constants.
+    compare_exchange::<0, 5>(lambda, &mut order);
+    compare_exchange::<1, 3>(lambda, &mut order);
+    compare_exchange::<2, 4>(lambda, &mut order);
+    compare_exchange::<1, 2>(lambda, &mut order);
+    compare_exchange::<3, 4>(lambda, &mut order);
+    compare_exchange::<0, 3>(lambda, &mut order);
+    compare_exchange::<2, 5>(lambda, &mut order);
+    compare_exchange::<0, 1>(lambda, &mut order);
+    compare_exchange::<2, 3>(lambda, &mut order);
+    compare_exchange::<4, 5>(lambda, &mut order);
+    compare_exchange::<1, 2>(lambda, &mut order);
+    compare_exchange::<3, 4>(lambda, &mut order);
+    let mut sign = [[1.0; LANES]; 6];
+    unroll6!(col => {
         let mut max = [0.0_f64; LANES];
-        for row in vectors.iter() {
+        unroll6!(row => {
             for l in 0..LANES {
-                let a = row[col][l].abs();
+                let a = vectors[row][col][l].abs();
                 max[l] = if a > max[l] { a } else { max[l] };
             }
-        }
-        // The first component (in DOF order) within 1e-9 of the largest decides the sign.
+        });
+        // From the last row to the first, so that the first qualifying row decides.
         let mut pick = [0.0; LANES];
-        for row in vectors.iter().rev() {
+        unroll6!(k => {
+            let row = 5 - k;
             for l in 0..LANES {
-                let x = row[col][l];
+                let x = vectors[row][col][l];
                 pick[l] = if x.abs() >= max[l] * (1.0 - 1e-9) { x } else { pick[l] };
             }
+        });
+        for l in 0..LANES {
+            sign[col][l] = if pick[l] < 0.0 { -1.0 } else { 1.0 };
         }
-        for row in vectors.iter_mut() {
-            let mut n = row[col];
-            for l in 0..LANES {
-                n[l] = if pick[l] < 0.0 { -n[l] } else { n[l] };
-            }
-            row[col] = n;
-        }
-    }
+    });
+    (order, sign)
+}
+
+/// Lane `l`'s eigenvectors as `out[j][dof]`, in the order and with the signs of
+/// [`order_and_signs`].
+#[inline]
+pub fn unpack_vectors(
+    vectors: &SymLanes,
+    order: &[Lanes; 6],
+    sign: &[Lanes; 6],
+    l: usize,
+) -> [[f64; 6]; 6] {
+    std::array::from_fn(|j| {
+        // An index in 0..6 stored exactly as a float.
+        let col = (order[j][l] as usize).min(5);
+        std::array::from_fn(|dof| sign[col][l] * vectors[dof][col][l])
+    })
 }
 
 /// The eigen-decomposition of up to [`LANES`] symmetric matrices by the batched solver:
 /// per matrix, the eigenvalues ascending and the eigenvectors as columns (orthonormal, signs
-/// as in [`sort_and_fix_signs`]), and whether it converged. Matrices are symmetrised first.
+/// as in [`order_and_signs`]), and whether it converged. Matrices are symmetrised first.
 /// Unused lanes are filled with the identity. This is the solver's public face for tests and
 /// benchmarks; the Monte Carlo path calls the kernel directly.
 pub fn symmetric_eigen_batch(
@@ -255,55 +344,66 @@ pub fn symmetric_eigen_batch(
 ) -> Vec<(crate::math::Vec6, crate::math::Mat6, bool)> {
     let mut out = Vec::with_capacity(matrices.len());
     for chunk in matrices.chunks(LANES) {
-        let mut a = [[[0.0; LANES]; 6]; 6];
-        let mut v = [[[0.0; LANES]; 6]; 6];
+        let mut work = EigenWork::default();
         for l in 0..LANES {
             for i in 0..6 {
-                v[i][i][l] = 1.0;
+                work.v[i][i][l] = 1.0;
                 for j in 0..6 {
-                    a[i][j][l] = match chunk.get(l) {
+                    work.a[i][j][l] = match chunk.get(l) {
                         Some(m) => 0.5 * (m[(i, j)] + m[(j, i)]),
                         None => f64::from(u8::from(i == j)),
                     };
                 }
             }
         }
-        let mut converged = [false; LANES];
-        eigen_kernel_dispatch(backend, &mut a, &mut v, &mut converged);
+        eigen_kernel_dispatch(backend, &mut work);
         for l in 0..chunk.len() {
-            let values = crate::math::Vec6::from_fn(|j, _| a[j][j][l]);
-            let vectors = crate::math::Mat6::from_fn(|i, j| v[i][j][l]);
-            out.push((values, vectors, converged[l]));
+            let values = crate::math::Vec6::from_fn(|j, _| work.lambda[j][l]);
+            let v = unpack_vectors(&work.v, &work.order, &work.sign, l);
+            let vectors = crate::math::Mat6::from_fn(|dof, j| v[j][dof]);
+            out.push((values, vectors, work.converged[l]));
         }
     }
     out
 }
 
-#[inline(always)]
-fn eigen_kernel<const FMA: bool>(
-    a: &mut SymLanes,
-    v: &mut SymLanes,
-    converged: &mut [bool; LANES],
-) {
-    let (c, _) = jacobi::<FMA>(a, v);
-    *converged = c;
-    let mut lambda = [[0.0; LANES]; 6];
-    for (j, row) in lambda.iter_mut().enumerate() {
-        *row = a[j][j];
-    }
-    sort_and_fix_signs(&mut lambda, v);
-    for (j, row) in lambda.iter().enumerate() {
-        a[j][j] = *row;
+/// The buffers of [`symmetric_eigen_batch`].
+#[derive(Debug, Clone, Copy)]
+struct EigenWork {
+    a: SymLanes,
+    v: SymLanes,
+    lambda: [Lanes; 6],
+    order: [Lanes; 6],
+    sign: [Lanes; 6],
+    converged: [bool; LANES],
+}
+
+impl Default for EigenWork {
+    fn default() -> Self {
+        Self {
+            a: [[[0.0; LANES]; 6]; 6],
+            v: [[[0.0; LANES]; 6]; 6],
+            lambda: [[0.0; LANES]; 6],
+            order: [[0.0; LANES]; 6],
+            sign: [[0.0; LANES]; 6],
+            converged: [false; LANES],
+        }
     }
 }
 
-super::lanes::dispatch!(
-    fn eigen_kernel_dispatch => eigen_kernel(
-        a: &mut SymLanes,
-        v: &mut SymLanes,
-        converged: &mut [bool; LANES],
-    )
-);
+#[inline(always)]
+fn eigen_kernel<const FMA: bool>(w: &mut EigenWork) {
+    let (c, _) = jacobi::<FMA>(&mut w.a, &mut w.v);
+    w.converged = c;
+    unroll6!(j => {
+        w.lambda[j] = w.a[j][j];
+    });
+    let (order, sign) = order_and_signs(&mut w.lambda, &w.v);
+    w.order = order;
+    w.sign = sign;
+}
+
+super::lanes::dispatch!(fn eigen_kernel_dispatch => eigen_kernel(w: &mut EigenWork));
 
 #[cfg(test)]
 mod tests {
@@ -321,14 +421,16 @@ mod tests {
             let mut vectors = [[[0.0; LANES]; 6]; 6];
             for j in 0..6 {
                 lambda[j][0] = perm[j] as f64;
-                vectors[j][j][0] = 1.0;
+                // Column j is -e_j: its sign must be flipped.
+                vectors[j][j][0] = -1.0;
             }
-            sort_and_fix_signs(&mut lambda, &mut vectors);
+            let (order, sign) = order_and_signs(&mut lambda, &vectors);
+            let out = unpack_vectors(&vectors, &order, &sign, 0);
             for j in 0..6 {
                 assert_eq!(lambda[j][0], j as f64);
-                // Column j is the unit vector of the position that held key j.
+                // The j-th vector is the unit vector of the position that held key j.
                 let from = perm.iter().position(|&k| k == j).unwrap();
-                assert_eq!(vectors[from][j][0], 1.0);
+                assert_eq!(out[j][from], 1.0);
             }
             count += 1;
             // Next permutation in lexicographic order.

@@ -30,9 +30,9 @@
 //! singular (`λ_min ≤` [`crate::stiffness::SINGULAR_TOLERANCE`] `· λ_max`) or when the
 //! eigen-solver did not converge.
 
-use super::batch_eigen::{SymLanes, jacobi, sort_and_fix_signs};
+use super::batch_eigen::{SymLanes, jacobi, order_and_signs, unpack_vectors};
 use super::kinematics::{FK_TOLERANCE, KinematicsInput, assemble};
-use super::lanes::{Backend, LANES, Lanes, dispatch, madd};
+use super::lanes::{Backend, LANES, Lanes, dispatch, madd, rsqrt, unroll6};
 use crate::geometry::LEG_COUNT;
 use crate::leg::jacobian_row;
 use crate::math::{Mat6, Vec3};
@@ -228,11 +228,44 @@ impl FastModel {
         }
     }
 
+    /// Solves one batch given lane by lane (`None`: an idle lane, running the nominal model),
+    /// keeping the results in lanes: unpack only what is needed ([`Batch`]).
+    pub fn solve_lanes(&self, samples: [Option<&SampleParameters>; LANES]) -> Batch {
+        let mut soa = SoaInput::default();
+        for (l, s) in samples.iter().enumerate() {
+            soa.set_lane(l, s.unwrap_or(&self.nominal));
+        }
+        let mut result = SoaOutput::default();
+        solve_dispatch(self.backend, self, &soa, &mut result);
+        Batch(result)
+    }
+
     /// Solves one sample (a batch with seven idle lanes: use [`Self::solve_batch`] for speed).
     pub fn solve(&self, sample: &SampleParameters) -> SampleSolution {
         let mut out = [EMPTY_SOLUTION];
         self.solve_batch(std::slice::from_ref(sample), &mut out);
         out[0]
+    }
+}
+
+/// The solutions of one batch, still in lanes.
+#[derive(Debug, Clone, Copy)]
+pub struct Batch(SoaOutput);
+
+impl Batch {
+    /// Lane `l`'s frequencies (Hz, ascending).
+    pub fn frequencies_hz(&self, l: usize) -> [f64; 6] {
+        std::array::from_fn(|j| self.0.frequencies_hz[j][l])
+    }
+
+    /// Lane `l`'s status.
+    pub fn status(&self, l: usize) -> Result<(), SolveFailure> {
+        self.0.status(l)
+    }
+
+    /// Lane `l`'s whole solution (frequencies, eigenvalues, mode shapes, status).
+    pub fn solution(&self, l: usize) -> SampleSolution {
+        self.0.lane(l)
     }
 }
 
@@ -280,7 +313,10 @@ impl SoaInput {
 #[derive(Debug, Clone, Copy)]
 struct SoaOutput {
     lambda: [Lanes; 6],
+    frequencies_hz: [Lanes; 6],
     shapes: SymLanes,
+    order: [Lanes; 6],
+    sign: [Lanes; 6],
     assembled: [bool; LANES],
     residual_m: Lanes,
     converged: [bool; LANES],
@@ -290,7 +326,10 @@ impl Default for SoaOutput {
     fn default() -> Self {
         Self {
             lambda: [[0.0; LANES]; 6],
+            frequencies_hz: [[0.0; LANES]; 6],
             shapes: [[[0.0; LANES]; 6]; 6],
+            order: [[0.0; LANES]; 6],
+            sign: [[1.0; LANES]; 6],
             assembled: [false; LANES],
             residual_m: [0.0; LANES],
             converged: [false; LANES],
@@ -299,13 +338,9 @@ impl Default for SoaOutput {
 }
 
 impl SoaOutput {
-    fn lane(&self, l: usize) -> SampleSolution {
-        let eigenvalues = std::array::from_fn(|j| self.lambda[j][l]);
-        let frequencies_hz =
-            eigenvalues.map(|v: f64| v.max(0.0).sqrt() / std::f64::consts::TAU);
-        let shapes = std::array::from_fn(|j| std::array::from_fn(|dof| self.shapes[dof][j][l]));
-        let (min, max) = (eigenvalues[0], eigenvalues[5]);
-        let status = if !self.assembled[l] {
+    fn status(&self, l: usize) -> Result<(), SolveFailure> {
+        let (min, max) = (self.lambda[0][l], self.lambda[5][l]);
+        if !self.assembled[l] {
             Err(SolveFailure::Unassembled {
                 residual_m: self.residual_m[l],
             })
@@ -315,12 +350,15 @@ impl SoaOutput {
             Err(SolveFailure::Singular { ratio: min / max })
         } else {
             Ok(())
-        };
+        }
+    }
+
+    fn lane(&self, l: usize) -> SampleSolution {
         SampleSolution {
-            eigenvalues,
-            frequencies_hz,
-            shapes,
-            status,
+            eigenvalues: std::array::from_fn(|j| self.lambda[j][l]),
+            frequencies_hz: std::array::from_fn(|j| self.frequencies_hz[j][l]),
+            shapes: unpack_vectors(&self.shapes, &self.order, &self.sign, l),
+            status: self.status(l),
         }
     }
 }
@@ -329,7 +367,8 @@ dispatch!(
     fn solve_dispatch => solve_kernel(model: &FastModel, x: &SoaInput, out: &mut SoaOutput)
 );
 
-/// The whole per-sample model on one batch (see the module doc).
+/// The whole per-sample model on one batch (see the module doc). Loops around lane loops are
+/// unrolled ([`unroll6`]) so that every lane loop vectorises across lanes.
 #[inline(always)]
 fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaOutput) {
     let fk = assemble::<FMA>(
@@ -346,14 +385,13 @@ fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaO
 
     // K at the centre of mass: Σ k_i J_iᵀ J_i, upper triangle, then mirrored.
     let mut k = [[[0.0; LANES]; 6]; 6];
-    for i in 0..LEG_COUNT {
+    unroll6!(i => {
         let leg = &fk.legs[i];
         let p = &x.platform[i];
         let mut j = [[0.0; LANES]; 6];
-        let mut kj = [[0.0; LANES]; 6];
         for l in 0..LANES {
             let (lx, ly, lz) = (leg[0][l], leg[1][l], leg[2][l]);
-            let inv = 1.0 / madd::<FMA>(lx, lx, madd::<FMA>(ly, ly, lz * lz)).sqrt();
+            let inv = rsqrt::<FMA>(madd::<FMA>(lx, lx, madd::<FMA>(ly, ly, lz * lz)));
             let (ux, uy, uz) = (lx * inv, ly * inv, lz * inv);
             let rx = p[0][l] - x.com[0][l];
             let ry = p[1][l] - x.com[1][l];
@@ -364,115 +402,125 @@ fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaO
             j[3][l] = madd::<FMA>(ry, uz, -(rz * uy));
             j[4][l] = madd::<FMA>(rz, ux, -(rx * uz));
             j[5][l] = madd::<FMA>(rx, uy, -(ry * ux));
-            for a in 0..6 {
-                kj[a][l] = x.stiffness[i][l] * j[a][l];
-            }
         }
-        for a in 0..6 {
-            for b in a..6 {
-                for l in 0..LANES {
-                    k[a][b][l] = madd::<FMA>(kj[a][l], j[b][l], k[a][b][l]);
+        unroll6!(a => {
+            let mut kj = [0.0; LANES];
+            for l in 0..LANES {
+                kj[l] = x.stiffness[i][l] * j[a][l];
+            }
+            unroll6!(b => {
+                if b >= a {
+                    for l in 0..LANES {
+                        k[a][b][l] = madd::<FMA>(kj[l], j[b][l], k[a][b][l]);
+                    }
                 }
+            });
+        });
+    });
+    unroll6!(a => {
+        unroll6!(b => {
+            if b < a {
+                k[a][b] = k[b][a];
             }
-        }
-    }
-    for a in 1..6 {
-        for b in 0..a {
-            k[a][b] = k[b][a];
-        }
-    }
+        });
+    });
 
     // G = Y₀ᵀ D⁻¹, D⁻¹ = diag(m^-1/2 I, L_c⁻¹).
     let y0 = &model.y0;
     let mut g = [[[0.0; LANES]; 6]; 6];
     for l in 0..LANES {
         let [ixx, iyy, izz, ixy, ixz, iyz] = std::array::from_fn(|n| x.inertia[n][l]);
-        let l11 = ixx.sqrt();
-        let l21 = ixy / l11;
-        let l31 = ixz / l11;
-        let l22 = madd::<FMA>(-l21, l21, iyy).sqrt();
-        let l32 = madd::<FMA>(-l21, l31, iyz) / l22;
-        let l33 = madd::<FMA>(-l31, l31, madd::<FMA>(-l32, l32, izz)).sqrt();
-        let i11 = 1.0 / l11;
-        let i22 = 1.0 / l22;
-        let i33 = 1.0 / l33;
+        // L_c = chol(I_c) and its inverse, by reciprocal square roots only.
+        let i11 = rsqrt::<FMA>(ixx);
+        let l21 = ixy * i11;
+        let l31 = ixz * i11;
+        let i22 = rsqrt::<FMA>(madd::<FMA>(-l21, l21, iyy));
+        let l32 = madd::<FMA>(-l21, l31, iyz) * i22;
+        let i33 = rsqrt::<FMA>(madd::<FMA>(-l31, l31, madd::<FMA>(-l32, l32, izz)));
         let i21 = -l21 * i11 * i22;
         let i32 = -l32 * i22 * i33;
         let i31 = -madd::<FMA>(l31, i11, l32 * i21) * i33;
-        let sm = 1.0 / x.mass[l].sqrt();
-        for (j, gj) in g.iter_mut().enumerate() {
-            gj[0][l] = y0[0][j] * sm;
-            gj[1][l] = y0[1][j] * sm;
-            gj[2][l] = y0[2][j] * sm;
+        let sm = rsqrt::<FMA>(x.mass[l]);
+        unroll6!(j => {
+            g[j][0][l] = y0[0][j] * sm;
+            g[j][1][l] = y0[1][j] * sm;
+            g[j][2][l] = y0[2][j] * sm;
             // (Y₀ᵀ)_{j,3+b} (L_c⁻¹)_{b,a}, L_c⁻¹ lower triangular.
             let (t0, t1, t2) = (y0[3][j], y0[4][j], y0[5][j]);
-            gj[3][l] = madd::<FMA>(t0, i11, madd::<FMA>(t1, i21, t2 * i31));
-            gj[4][l] = madd::<FMA>(t1, i22, t2 * i32);
-            gj[5][l] = t2 * i33;
-        }
+            g[j][3][l] = madd::<FMA>(t0, i11, madd::<FMA>(t1, i21, t2 * i31));
+            g[j][4][l] = madd::<FMA>(t1, i22, t2 * i32);
+            g[j][5][l] = t2 * i33;
+        });
     }
 
-    // A = G K Gᵀ: H = G K, then the upper triangle of H Gᵀ, mirrored.
-    let mut h = [[[0.0; LANES]; 6]; 6];
-    for j in 0..6 {
-        for b in 0..6 {
-            for a in 0..6 {
-                for l in 0..LANES {
-                    h[j][b][l] = madd::<FMA>(g[j][a][l], k[a][b][l], h[j][b][l]);
-                }
-            }
-        }
-    }
+    // A = G K Gᵀ: H = G K, then the upper triangle of H Gᵀ (Jacobi reads and writes both
+    // triangles, so it is mirrored).
     let mut amat = [[[0.0; LANES]; 6]; 6];
-    for j in 0..6 {
-        for m in j..6 {
-            for b in 0..6 {
+    unroll6!(j => {
+        let mut h = [[0.0; LANES]; 6];
+        unroll6!(b => {
+            unroll6!(a => {
                 for l in 0..LANES {
-                    amat[j][m][l] = madd::<FMA>(h[j][b][l], g[m][b][l], amat[j][m][l]);
+                    h[b][l] = madd::<FMA>(g[j][a][l], k[a][b][l], h[b][l]);
                 }
+            });
+        });
+        unroll6!(m => {
+            if m >= j {
+                let mut s = [0.0; LANES];
+                unroll6!(b => {
+                    for l in 0..LANES {
+                        s[l] = madd::<FMA>(h[b][l], g[m][b][l], s[l]);
+                    }
+                });
+                amat[j][m] = s;
+                amat[m][j] = s;
             }
-        }
-    }
-    for j in 1..6 {
-        for m in 0..j {
-            amat[j][m] = amat[m][j];
-        }
-    }
+        });
+    });
 
     let mut v = [[[0.0; LANES]; 6]; 6];
-    for (i, row) in v.iter_mut().enumerate() {
-        row[i] = [1.0; LANES];
-    }
+    unroll6!(i => {
+        v[i][i] = [1.0; LANES];
+    });
     let (converged, _) = jacobi::<FMA>(&mut amat, &mut v);
     out.converged = converged;
 
     // Φ_c = Gᵀ V, then Φ_o = T(o - c) Φ_c: translation += θ × (o - c).
     let o = model.reference_m;
-    let mut phi = [[[0.0; LANES]; 6]; 6];
-    for a in 0..6 {
-        for mode in 0..6 {
-            for j in 0..6 {
+    unroll6!(mode => {
+        let mut phi = [[0.0; LANES]; 6];
+        unroll6!(a => {
+            unroll6!(j => {
                 for l in 0..LANES {
-                    phi[a][mode][l] = madd::<FMA>(g[j][a][l], v[j][mode][l], phi[a][mode][l]);
+                    phi[a][l] = madd::<FMA>(g[j][a][l], v[j][mode][l], phi[a][l]);
                 }
-            }
-        }
-    }
-    for mode in 0..6 {
+            });
+        });
         for l in 0..LANES {
             let rx = o[0] - x.com[0][l];
             let ry = o[1] - x.com[1][l];
             let rz = o[2] - x.com[2][l];
-            let (tx, ty, tz) = (phi[3][mode][l], phi[4][mode][l], phi[5][mode][l]);
-            phi[0][mode][l] += madd::<FMA>(ty, rz, -(tz * ry));
-            phi[1][mode][l] += madd::<FMA>(tz, rx, -(tx * rz));
-            phi[2][mode][l] += madd::<FMA>(tx, ry, -(ty * rx));
+            let (tx, ty, tz) = (phi[3][l], phi[4][l], phi[5][l]);
+            phi[0][l] += madd::<FMA>(ty, rz, -(tz * ry));
+            phi[1][l] += madd::<FMA>(tz, rx, -(tx * rz));
+            phi[2][l] += madd::<FMA>(tx, ry, -(ty * rx));
         }
-    }
-    out.shapes = phi;
-    for j in 0..6 {
+        unroll6!(dof => {
+            out.shapes[dof][mode] = phi[dof];
+        });
+    });
+    unroll6!(j => {
         out.lambda[j] = amat[j][j];
-    }
-    sort_and_fix_signs(&mut out.lambda, &mut out.shapes);
+    });
+    let (order, sign) = order_and_signs(&mut out.lambda, &out.shapes);
+    out.order = order;
+    out.sign = sign;
+    unroll6!(j => {
+        for l in 0..LANES {
+            let lambda = out.lambda[j][l];
+            let clamped = if lambda > 0.0 { lambda } else { 0.0 };
+            out.frequencies_hz[j][l] = clamped.sqrt() * (1.0 / std::f64::consts::TAU);
+        }
+    });
 }
-

@@ -41,6 +41,23 @@ pub fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
     if FMA { a.mul_add(b, c) } else { a * b + c }
 }
 
+/// `1 / √x` for positive normal `x`, within a few units of the last place, with no division
+/// or square root: the classic bit-level estimate (Lomont, 2003; the 64-bit constant of
+/// Moroz et al., *Comput. Math. Appl.* 2018, relative error below 3.5%), then four Newton
+/// steps `y ← y (3/2 - x y² / 2)`, each squaring the error (3.5e-2, 1.8e-3, 5e-6, 4e-11,
+/// round-off). The divider (one per core, several cycles per vector) would otherwise bound
+/// the kernels; this runs on the multiply-add units. Zero, negative or non-finite `x` give
+/// meaningless values (callers mask such lanes).
+#[inline(always)]
+pub fn rsqrt<const FMA: bool>(x: f64) -> f64 {
+    let mut y = f64::from_bits(0x5FE6_EB50_C7B5_37A9_u64.wrapping_sub(x.to_bits() >> 1));
+    let h = 0.5 * x;
+    for _ in 0..4 {
+        y *= madd::<FMA>(-(h * y), y, 1.5);
+    }
+    y
+}
+
 /// The instruction set a batch kernel runs with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Backend {
@@ -91,6 +108,40 @@ impl Backend {
         }
     }
 }
+
+/// `unroll6!(i => { ... })`: the block six times, with `i` = 0, ..., 5 as constants. Loops
+/// over rows or legs that enclose a lane loop are written this way: left as loops, LLVM's
+/// AVX-512 cost model vectorises them across rows with gathers and scatters instead of across
+/// lanes (seen in the disassembly), which is slower than the AVX2 code.
+macro_rules! unroll6 {
+    ($i:ident => $body:block) => {{
+        {
+            let $i: usize = 0;
+            $body
+        }
+        {
+            let $i: usize = 1;
+            $body
+        }
+        {
+            let $i: usize = 2;
+            $body
+        }
+        {
+            let $i: usize = 3;
+            $body
+        }
+        {
+            let $i: usize = 4;
+            $body
+        }
+        {
+            let $i: usize = 5;
+            $body
+        }
+    }};
+}
+pub(crate) use unroll6;
 
 /// Defines `$name(backend, args...)`, which runs the `#[inline(always)]` generic kernel
 /// `$kernel::<FMA>(args...)` compiled for the chosen backend.
@@ -144,6 +195,20 @@ mod tests {
         let c = -(1.0 + 2f64.powi(-29));
         assert_eq!(madd::<true>(a, a, c), 2f64.powi(-60));
         assert_eq!(madd::<false>(a, a, c), 0.0);
+    }
+
+    #[test]
+    fn rsqrt_is_accurate_to_a_few_ulp() {
+        let mut x = 1e-30_f64;
+        while x < 1e30 {
+            for v in [x, x * 1.37, x * 2.9_f64] {
+                let exact = 1.0 / v.sqrt();
+                for got in [rsqrt::<true>(v), rsqrt::<false>(v)] {
+                    assert!((got / exact - 1.0).abs() < 1e-15, "{v}: {got} vs {exact}");
+                }
+            }
+            x *= 10.0;
+        }
     }
 
     #[test]

@@ -20,5 +20,7 @@ pub mod batch_model;
 pub mod kinematics;
 pub mod lanes;
 
-pub use batch_model::{FastModel, FastModelError, SampleParameters, SampleSolution, SolveFailure};
+pub use batch_model::{
+    Batch, FastModel, FastModelError, SampleParameters, SampleSolution, SolveFailure,
+};
 pub use lanes::{Backend, LANES};

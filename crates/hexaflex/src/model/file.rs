@@ -21,6 +21,9 @@ pub struct ModelFile {
     /// The body the legs stand on: fixed (default) or free (a spacecraft main body).
     #[serde(default)]
     pub base: BaseTable,
+    /// Manufacturing tolerances for Monte Carlo (one standard deviation each).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerances: Option<TolerancesTable>,
 }
 
 /// How the attachment points are given.
@@ -129,4 +132,36 @@ pub struct BaseTable {
     pub inertia: Option<[[f64; 3]; 3]>,
     /// Centre of mass (m, platform frame at equilibrium), free base. Default: the origin.
     pub center_of_mass: Option<[f64; 3]>,
+}
+
+/// How a toleranced quantity is distributed about its nominal value.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Distribution {
+    /// Gaussian with the given standard deviation.
+    #[default]
+    Normal,
+    /// Uniform on `±√3 σ`, which has the standard deviation `σ`.
+    Uniform,
+}
+
+/// `[tolerances]`: one standard deviation of each manufacturing error (see
+/// `crate::uncertainty::tolerances`). Absent keys are exact (zero).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TolerancesTable {
+    /// Relative error of each leg's axial stiffness.
+    pub leg_stiffness_rel: Option<f64>,
+    /// Error of each coordinate of each attachment point (m).
+    pub attachment_point_m: Option<f64>,
+    /// Error of each leg's length (m).
+    pub leg_length_m: Option<f64>,
+    /// Relative error of the platform mass.
+    pub mass_rel: Option<f64>,
+    /// Relative error of each entry of the platform's inertia tensor.
+    pub inertia_rel: Option<f64>,
+    /// Error of each coordinate of the platform's centre of mass (m).
+    pub center_of_mass_m: Option<f64>,
+    /// `"normal"` (default) or `"uniform"`.
+    pub distribution: Option<Distribution>,
 }

@@ -25,6 +25,7 @@ pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelE
     )?;
     let base = validate_base(&file.base, &mut warnings)?;
     let reference_m = Vec3::from(file.reference.point);
+    crate::uncertainty::Tolerances::try_from_file(file)?;
     let model = Model {
         name: file
             .name

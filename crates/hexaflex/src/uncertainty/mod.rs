@@ -1,0 +1,435 @@
+//! Monte Carlo over manufacturing tolerances: the spread of the six natural frequencies of a
+//! fixed-base hexapod built from toleranced parts.
+//!
+//! # Pipeline
+//!
+//! ```text
+//! sample i ──sampler──▶ as-built parts (or why they are impossible)
+//!          ──fast path──▶ assembled pose, K, M, six frequencies, mass-normalised shapes
+//!          ──statistics──▶ per-mode mean, std, min, max, percentiles; the worst sample
+//! ```
+//!
+//! Each sample solves the full model ([`crate::fast`]): no quantity is linearised about the
+//! nominal design.
+//!
+//! # Determinism
+//!
+//! Sample `i` has its own random stream ([`sampler`]). Samples are processed in blocks of
+//! [`BLOCK_SAMPLES`] (a fixed number, independent of the threads), each block by one thread
+//! in index order, and the blocks' results are merged in block order; percentiles are exact.
+//! So a run's statistics are identical bit for bit whatever `threads` is. (They may differ in
+//! the last bits between CPUs with and without FMA, see [`crate::fast::lanes`].)
+//!
+//! # Failed samples
+//!
+//! A sample whose parts are physically impossible (see [`sampler::SampleFailure`]) is counted
+//! by kind, the first one (lowest index) is kept as an example, and it is left out of the
+//! statistics, which are over the `samples - failed_samples` valid ones.
+//!
+//! # The worst sample
+//!
+//! The valid sample with the lowest first natural frequency (the lowest index among ties):
+//! the design driver for a stiffness requirement.
+
+pub mod sampler;
+pub mod statistics;
+pub mod tolerances;
+
+use rayon::prelude::*;
+
+use crate::fast::{
+    FastModel, FastModelError, LANES, SampleParameters, SampleSolution, SolveFailure,
+};
+use crate::model::Model;
+pub use sampler::{FAILURE_KINDS, SampleFailure, Sampler};
+use statistics::{Moments, ShiftedSums, percentiles_of};
+pub use tolerances::Tolerances;
+
+/// Samples per block: the unit of work of a thread and of the reduction (a multiple of
+/// [`LANES`], large enough to make scheduling overhead negligible, small enough for a smooth
+/// progress bar).
+pub const BLOCK_SAMPLES: usize = 4096;
+
+/// Blocks run in parallel between two in-order hand-overs to the caller's sink (64 blocks:
+/// enough to keep every core busy, few enough to bound the samples held for the sink).
+const WAVE_BLOCKS: usize = 64;
+
+/// The default percentiles: the median and the 1, 5, 95 and 99 % tails.
+pub const DEFAULT_PERCENTILES: [f64; 5] = [1.0, 5.0, 50.0, 95.0, 99.0];
+
+/// Why a Monte Carlo run cannot start or finish.
+#[derive(Debug, thiserror::Error)]
+pub enum UncertaintyError {
+    /// The model has no fast path.
+    #[error(transparent)]
+    Model(#[from] FastModelError),
+    /// Zero samples asked for.
+    #[error("the number of samples must be at least 1")]
+    NoSamples,
+    /// A percentile outside `[0, 100]`.
+    #[error("percentile {0} is outside [0, 100]")]
+    Percentile(f64),
+    /// The thread pool could not be built.
+    #[error("cannot start {threads} threads: {message}")]
+    Threads {
+        /// Threads asked for.
+        threads: usize,
+        /// Why not.
+        message: String,
+    },
+    /// The caller's sink failed (writing the samples).
+    #[error("writing the samples: {0}")]
+    Sink(#[from] std::io::Error),
+}
+
+/// How to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// Number of samples (at least 1).
+    pub samples: u64,
+    /// Worker threads; `None` for rayon's default (one per core).
+    pub threads: Option<usize>,
+    /// Percentiles to report, each in `[0, 100]`.
+    pub percentiles: Vec<f64>,
+    /// Whether to hand every sample to the sink (otherwise it is called with none).
+    pub keep_samples: bool,
+}
+
+/// One sample as handed to the sink.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleRecord {
+    /// Its index.
+    pub index: u64,
+    /// Its as-built parts.
+    pub parameters: SampleParameters,
+    /// Its frequencies (Hz, ascending), or why it failed.
+    pub outcome: Result<[f64; 6], SampleFailure>,
+}
+
+/// The statistics of one mode's frequency.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FrequencyStatistics {
+    /// Mode number, from 1.
+    pub mode: usize,
+    /// Mean (Hz).
+    pub mean_hz: f64,
+    /// Sample standard deviation (Hz).
+    pub std_hz: f64,
+    /// Smallest (Hz).
+    pub min_hz: f64,
+    /// Largest (Hz).
+    pub max_hz: f64,
+    /// `(percent, Hz)` pairs, in the order asked for.
+    pub percentiles: Vec<(f64, f64)>,
+}
+
+/// A sample kept as an example: the worst one, or the first failure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeptSample<T> {
+    /// Its index.
+    pub index: u64,
+    /// Its as-built parts.
+    pub parameters: SampleParameters,
+    /// Its solution, or why it failed.
+    pub result: T,
+}
+
+/// The outcome of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Samples drawn.
+    pub samples: u64,
+    /// Samples whose parts were physically impossible.
+    pub failed_samples: u64,
+    /// Failed samples by kind, in the order of [`FAILURE_KINDS`].
+    pub failures_by_kind: [u64; FAILURE_KINDS.len()],
+    /// The seed.
+    pub seed: u64,
+    /// Threads used.
+    pub threads: usize,
+    /// The tolerances sampled.
+    pub tolerances: Tolerances,
+    /// The nominal model's frequencies (Hz).
+    pub nominal_frequencies_hz: [f64; 6],
+    /// Statistics per mode, modes 1 to 6 (empty when every sample failed).
+    pub frequencies: Vec<FrequencyStatistics>,
+    /// The valid sample with the lowest first frequency.
+    pub worst: Option<KeptSample<SampleSolution>>,
+    /// The failed sample with the lowest index.
+    pub first_failure: Option<KeptSample<SampleFailure>>,
+}
+
+/// A model and its tolerances, ready to sample.
+#[derive(Debug, Clone)]
+pub struct MonteCarlo {
+    fast: FastModel,
+    sampler: Sampler,
+}
+
+/// What one block of samples yields (its frequencies go straight into the run's table).
+struct Block {
+    sums: [ShiftedSums; 6],
+    failures_by_kind: [u64; FAILURE_KINDS.len()],
+    worst: Option<(u64, f64)>,
+    first_failure: Option<(u64, SampleFailure)>,
+    records: Vec<SampleRecord>,
+}
+
+impl MonteCarlo {
+    /// Prepares a fixed-base model with its tolerances and a seed.
+    pub fn try_new(model: &Model, tolerances: Tolerances, seed: u64) -> Result<Self, UncertaintyError> {
+        let fast = FastModel::try_new(model)?;
+        let sampler = Sampler::new(model, fast.nominal(), tolerances, seed);
+        Ok(Self { fast, sampler })
+    }
+
+    /// The fast model (nominal parameters, backend).
+    pub fn fast_model(&self) -> &FastModel {
+        &self.fast
+    }
+
+    /// The sampler (tolerances, seed, streams).
+    pub fn sampler(&self) -> &Sampler {
+        &self.sampler
+    }
+
+    /// Sample `index` alone: its parts and its solution or why it failed.
+    pub fn sample(&self, index: u64) -> (SampleParameters, Result<SampleSolution, SampleFailure>) {
+        let (parameters, check) = self.sampler.draw(index);
+        let result = check.and_then(|()| {
+            let solution = self.fast.solve(&parameters);
+            solution.status.map(|()| solution).map_err(failure_of)
+        });
+        (parameters, result)
+    }
+
+    /// Runs the Monte Carlo. `progress` is called (from worker threads) with the number of
+    /// samples each finished block held; `sink` is called in index order with consecutive
+    /// runs of samples when `options.keep_samples`, never otherwise.
+    pub fn run(
+        &self,
+        options: &RunOptions,
+        progress: &(dyn Fn(u64) + Sync),
+        sink: &mut (dyn FnMut(&[SampleRecord]) -> std::io::Result<()> + Send),
+    ) -> Result<Summary, UncertaintyError> {
+        if options.samples == 0 {
+            return Err(UncertaintyError::NoSamples);
+        }
+        if let Some(&p) = options
+            .percentiles
+            .iter()
+            .find(|p| !(0.0..=100.0).contains(*p))
+        {
+            return Err(UncertaintyError::Percentile(p));
+        }
+        match options.threads {
+            None => self.run_in_pool(options, progress, sink, rayon::current_num_threads()),
+            Some(threads) => {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| UncertaintyError::Threads {
+                        threads,
+                        message: e.to_string(),
+                    })?;
+                pool.install(|| self.run_in_pool(options, progress, sink, threads))
+            }
+        }
+    }
+
+    fn run_in_pool(
+        &self,
+        options: &RunOptions,
+        progress: &(dyn Fn(u64) + Sync),
+        sink: &mut (dyn FnMut(&[SampleRecord]) -> std::io::Result<()> + Send),
+        threads: usize,
+    ) -> Result<Summary, UncertaintyError> {
+        let n = options.samples;
+        let len = usize::try_from(n).map_err(|_| UncertaintyError::NoSamples)?;
+        let nominal = self.fast.solve(self.fast.nominal()).frequencies_hz;
+        // Every sample's frequencies, one column per mode, NaN for failed samples: the
+        // percentiles need them all.
+        let mut columns: [Vec<f64>; 6] = std::array::from_fn(|_| vec![f64::NAN; len]);
+        let mut moments = [Moments::default(); 6];
+        let mut failures_by_kind = [0u64; FAILURE_KINDS.len()];
+        let mut worst: Option<(u64, f64)> = None;
+        let mut first_failure: Option<(u64, SampleFailure)> = None;
+        let wave = WAVE_BLOCKS * BLOCK_SAMPLES;
+        let mut wave_start = 0;
+        while wave_start < len {
+            let wave_end = (wave_start + wave).min(len);
+            // Each block's slice of each column.
+            let mut pieces = columns
+                .each_mut()
+                .map(|c| c[wave_start..wave_end].chunks_mut(BLOCK_SAMPLES));
+            let mut outputs: Vec<[&mut [f64]; 6]> = Vec::new();
+            while let [Some(a), Some(b), Some(c), Some(d), Some(e), Some(f)] =
+                pieces.each_mut().map(Iterator::next)
+            {
+                outputs.push([a, b, c, d, e, f]);
+            }
+            let first = wave_start as u64;
+            let blocks: Vec<Block> = outputs
+                .into_par_iter()
+                .enumerate()
+                .map(|(b, mut out)| {
+                    let start = first + (b * BLOCK_SAMPLES) as u64;
+                    let count = out[0].len();
+                    let block = self.run_block(start, &mut out, &nominal, options.keep_samples);
+                    progress(count as u64);
+                    block
+                })
+                .collect();
+            wave_start = wave_end;
+            for block in blocks {
+                for m in 0..6 {
+                    moments[m].merge(&block.sums[m].moments());
+                }
+                for (total, k) in failures_by_kind.iter_mut().zip(block.failures_by_kind) {
+                    *total += k;
+                }
+                if let Some((i, f1)) = block.worst
+                    && worst.is_none_or(|(_, best)| f1 < best)
+                {
+                    worst = Some((i, f1));
+                }
+                if first_failure.is_none() {
+                    first_failure = block.first_failure;
+                }
+                if options.keep_samples {
+                    sink(&block.records)?;
+                }
+            }
+        }
+        let valid = moments[0].count as usize;
+        let ps = &options.percentiles;
+        let frequencies = if valid == 0 {
+            Vec::new()
+        } else {
+            let tails: Vec<Vec<f64>> = columns
+                .par_iter()
+                .zip(moments.par_iter())
+                .map(|(column, m)| {
+                    let values = || column.iter().copied().filter(|v| !v.is_nan());
+                    percentiles_of(values, valid, m.min, m.max, ps).unwrap_or_default()
+                })
+                .collect();
+            (0..6)
+                .map(|m| FrequencyStatistics {
+                    mode: m + 1,
+                    mean_hz: moments[m].mean,
+                    std_hz: moments[m].std(),
+                    min_hz: moments[m].min,
+                    max_hz: moments[m].max,
+                    percentiles: ps.iter().copied().zip(tails[m].iter().copied()).collect(),
+                })
+                .collect()
+        };
+        let keep = |index: u64| {
+            let (parameters, result) = self.sample(index);
+            (parameters, result)
+        };
+        Ok(Summary {
+            samples: n,
+            failed_samples: failures_by_kind.iter().sum(),
+            failures_by_kind,
+            seed: self.sampler.seed(),
+            threads,
+            tolerances: *self.sampler.tolerances(),
+            nominal_frequencies_hz: nominal,
+            frequencies,
+            // Solved again alone: a lane's result does not depend on its batch.
+            worst: worst.and_then(|(index, _)| match keep(index) {
+                (parameters, Ok(result)) => Some(KeptSample {
+                    index,
+                    parameters,
+                    result,
+                }),
+                (_, Err(_)) => None,
+            }),
+            first_failure: first_failure.map(|(index, result)| KeptSample {
+                index,
+                parameters: self.sampler.draw(index).0,
+                result,
+            }),
+        })
+    }
+
+    /// Samples `start .. start + out[m].len()`, in batches of [`LANES`], writing mode `m`'s
+    /// frequencies into `out[m]` (failed samples are left as they are, NaN).
+    fn run_block(
+        &self,
+        start: u64,
+        out: &mut [&mut [f64]; 6],
+        nominal: &[f64; 6],
+        keep: bool,
+    ) -> Block {
+        let mut block = Block {
+            sums: nominal.map(ShiftedSums::new),
+            failures_by_kind: [0; FAILURE_KINDS.len()],
+            worst: None,
+            first_failure: None,
+            records: Vec::with_capacity(if keep { out[0].len() } else { 0 }),
+        };
+        let nominal_parts = *self.fast.nominal();
+        let mut parts = [nominal_parts; LANES];
+        let mut checks: [Result<(), SampleFailure>; LANES] = std::array::from_fn(|_| Ok(()));
+        let count = out[0].len();
+        let mut offset = 0;
+        while offset < count {
+            let width = (count - offset).min(LANES);
+            let first = start + offset as u64;
+            for l in 0..width {
+                (parts[l], checks[l]) = self.sampler.draw(first + l as u64);
+            }
+            // Impossible parts (and idle lanes) run as the nominal model, so they cannot slow
+            // the batch down.
+            let lanes: [Option<&SampleParameters>; LANES] =
+                std::array::from_fn(|l| (l < width && checks[l].is_ok()).then_some(&parts[l]));
+            let batch = self.fast.solve_lanes(lanes);
+            for l in 0..width {
+                let index = first + l as u64;
+                let outcome = match &checks[l] {
+                    Err(f) => Err(f.clone()),
+                    Ok(()) => batch.status(l).map_err(failure_of),
+                };
+                let f = batch.frequencies_hz(l);
+                match &outcome {
+                    Ok(()) => {
+                        for m in 0..6 {
+                            block.sums[m].push(f[m]);
+                            out[m][offset + l] = f[m];
+                        }
+                        if block.worst.is_none_or(|(_, best)| f[0] < best) {
+                            block.worst = Some((index, f[0]));
+                        }
+                    }
+                    Err(failure) => {
+                        block.failures_by_kind[failure.kind()] += 1;
+                        if block.first_failure.is_none() {
+                            block.first_failure = Some((index, failure.clone()));
+                        }
+                    }
+                }
+                if keep {
+                    block.records.push(SampleRecord {
+                        index,
+                        parameters: parts[l],
+                        outcome: outcome.map(|()| f),
+                    });
+                }
+            }
+            offset += width;
+        }
+        block
+    }
+}
+
+/// The sample-level reason for a fast-path failure.
+fn failure_of(f: SolveFailure) -> SampleFailure {
+    match f {
+        SolveFailure::Unassembled { residual_m } => SampleFailure::Unassembled { residual_m },
+        SolveFailure::Singular { ratio } => SampleFailure::SingularStiffness { ratio },
+        SolveFailure::NotConverged => SampleFailure::NotConverged,
+    }
+}

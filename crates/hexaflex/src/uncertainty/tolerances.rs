@@ -1,0 +1,135 @@
+//! Manufacturing tolerances: what each one perturbs, and how.
+//!
+//! Every tolerance is one standard deviation `σ` of an independent error, drawn per sample
+//! from the chosen [`Distribution`] (normal, or uniform on `±√3 σ`):
+//!
+//! | key | error | applied as |
+//! | --- | --- | --- |
+//! | `leg_stiffness_rel` | relative, per leg | `k_i = k_i(l_i) (1 + σ z)`; a beam leg's `k_i(l_i) = E A / l_i` uses its as-built length |
+//! | `attachment_point_m` | m, per coordinate of each attachment point | `p_i += σ z`, `b_i += σ z`; legs that share a point in the nominal model (the 6-3 platform points) share its error |
+//! | `leg_length_m` | m, per leg | `l_i += σ z`: the leg is made that long |
+//! | `mass_rel` | relative | `m (1 + σ z)` |
+//! | `inertia_rel` | relative, per entry of the inertia tensor | `I_jk (1 + σ z_jk)`, six independent entries (`xx, yy, zz, xy, xz, yz`), kept symmetric; zero products of inertia stay zero |
+//! | `center_of_mass_m` | m, per coordinate | `c += σ z` |
+//!
+//! The hexapod is then assembled from its as-built parts: the platform settles where every
+//! as-built leg spans its as-built points (see [`crate::fast::kinematics`]), so point and
+//! length errors move the platform and change the legs' directions. A sample whose parts are
+//! physically impossible (a leg of non-positive length, a stiffness or mass not positive, an
+//! inertia tensor that is not positive definite or breaks the triangle inequality by more than
+//! [`crate::inertia::TRIANGLE_TOLERANCE`], legs that cannot reach their points, a singular
+//! stiffness) is counted as failed, never dropped.
+
+use crate::model::file::{Distribution, ModelFile, TolerancesTable};
+use crate::model::{ModelError, Problem};
+
+/// One standard deviation of each manufacturing error (see the module doc). All zero means the
+/// nominal model.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Tolerances {
+    /// Relative error of each leg's axial stiffness.
+    pub leg_stiffness_rel: f64,
+    /// Error of each coordinate of each attachment point (m).
+    pub attachment_point_m: f64,
+    /// Error of each leg's length (m).
+    pub leg_length_m: f64,
+    /// Relative error of the platform mass.
+    pub mass_rel: f64,
+    /// Relative error of each entry of the inertia tensor.
+    pub inertia_rel: f64,
+    /// Error of each coordinate of the centre of mass (m).
+    pub center_of_mass_m: f64,
+    /// How the errors are distributed.
+    pub distribution: Distribution,
+}
+
+/// The tolerance keys, in the order of [`Tolerances::values`].
+pub const TOLERANCE_KEYS: [&str; 6] = [
+    "leg_stiffness_rel",
+    "attachment_point_m",
+    "leg_length_m",
+    "mass_rel",
+    "inertia_rel",
+    "center_of_mass_m",
+];
+
+impl Tolerances {
+    /// The `[tolerances]` table of a model file (all zero when it has none), checked: every
+    /// value must be finite and not negative.
+    pub fn try_from_file(file: &ModelFile) -> Result<Self, ModelError> {
+        file.tolerances
+            .as_ref()
+            .map_or(Ok(Self::default()), Self::try_from_table)
+    }
+
+    /// A `[tolerances]` table, checked.
+    pub fn try_from_table(t: &TolerancesTable) -> Result<Self, ModelError> {
+        let values = [
+            t.leg_stiffness_rel,
+            t.attachment_point_m,
+            t.leg_length_m,
+            t.mass_rel,
+            t.inertia_rel,
+            t.center_of_mass_m,
+        ];
+        let mut out = [0.0; 6];
+        for (i, v) in values.iter().enumerate() {
+            out[i] = v.unwrap_or(0.0);
+            if out[i] < 0.0 {
+                return Err(ModelError::new(
+                    format!("tolerances.{}", TOLERANCE_KEYS[i]),
+                    Problem::Negative(out[i]),
+                ));
+            }
+        }
+        Ok(Self::from_values(out, t.distribution.unwrap_or_default()))
+    }
+
+    /// Tolerances from their values in the order of [`TOLERANCE_KEYS`].
+    pub fn from_values(v: [f64; 6], distribution: Distribution) -> Self {
+        Self {
+            leg_stiffness_rel: v[0],
+            attachment_point_m: v[1],
+            leg_length_m: v[2],
+            mass_rel: v[3],
+            inertia_rel: v[4],
+            center_of_mass_m: v[5],
+            distribution,
+        }
+    }
+
+    /// The values in the order of [`TOLERANCE_KEYS`].
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.leg_stiffness_rel,
+            self.attachment_point_m,
+            self.leg_length_m,
+            self.mass_rel,
+            self.inertia_rel,
+            self.center_of_mass_m,
+        ]
+    }
+
+    /// Whether every tolerance is zero (every sample is then the nominal model).
+    pub fn is_zero(&self) -> bool {
+        self.values().iter().all(|&v| v == 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn absent_tolerances_are_zero_and_negative_ones_are_rejected() {
+        let t = Tolerances::try_from_table(&TolerancesTable::default()).unwrap();
+        assert!(t.is_zero());
+        assert_eq!(t.distribution, Distribution::Normal);
+        let bad = TolerancesTable {
+            mass_rel: Some(-0.1),
+            ..Default::default()
+        };
+        let e = Tolerances::try_from_table(&bad).unwrap_err();
+        assert_eq!(e.key, "tolerances.mass_rel");
+    }
+}
