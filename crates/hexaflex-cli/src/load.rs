@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow};
 use hexaflex::Model;
-use hexaflex::model::ATHENA_TOML;
+use hexaflex::model::{ATHENA_TOML, ModelFile};
 
 /// A loaded model with where it came from.
 pub struct Loaded {
@@ -13,6 +13,8 @@ pub struct Loaded {
     pub model: Model,
     /// The file, or `None` for the built-in case.
     pub path: Option<PathBuf>,
+    /// The parsed file (its keys, for sweeps, sensitivities and tolerances).
+    pub file: ModelFile,
 }
 
 impl Loaded {
@@ -38,6 +40,7 @@ pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
     };
     let (model, warnings) =
         Model::from_toml_str(&source_text).map_err(|e| anyhow!("{label}: {e}"))?;
+    let file = ModelFile::from_toml_str(&source_text).map_err(|e| anyhow!("{label}: {e}"))?;
     if !quiet {
         for w in warnings {
             eprintln!("warning: {label}: {w}");
@@ -46,5 +49,6 @@ pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
     Ok(Loaded {
         model,
         path: path.map(Path::to_path_buf),
+        file,
     })
 }

@@ -5,6 +5,8 @@
 
 mod cmd;
 mod load;
+mod output;
+mod samples_file;
 mod table;
 
 use std::process::ExitCode;
@@ -23,12 +25,15 @@ struct Cli {
 enum Command {
     /// Derived geometry, stiffness K, mass matrix M, modes and the Table A2 oscillations.
     Analyze(cmd::analyze::Args),
+    /// Monte Carlo over manufacturing tolerances: spread of the six frequencies, worst sample.
+    Montecarlo(cmd::montecarlo::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Analyze(args) => cmd::analyze::run(&args),
+        Command::Montecarlo(args) => cmd::montecarlo::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -42,7 +42,9 @@ pub mod math;
 pub mod model;
 pub mod modes;
 pub mod response;
+pub mod sensitivity;
 pub mod stiffness;
+pub mod sweep;
 pub mod system;
 pub mod uncertainty;
 

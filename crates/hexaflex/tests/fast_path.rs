@@ -7,68 +7,26 @@
 //! The reference assembles the parts independently: full Newton on the platform's pose in the
 //! base frame, with the exact exponential map and the exact Jacobian.
 
+mod common;
+
+use common::reference_matrices;
 use hexaflex::fast::batch_eigen::symmetric_eigen_batch;
 use hexaflex::fast::{Backend, FastModel, LANES, SampleParameters, SolveFailure};
-use hexaflex::geometry::Geometry;
-use hexaflex::inertia::RigidBody;
-use hexaflex::math::{Mat3, Mat6, Vec3, Vec6};
+use hexaflex::math::{Mat6, Vec3};
 use hexaflex::modes::Modes;
-use hexaflex::stiffness::hexapod_stiffness;
 use hexaflex::{Model, analysis::to_dynamic};
-use nalgebra::{DMatrix, Rotation3, SymmetricEigen};
+use nalgebra::{DMatrix, SymmetricEigen};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-/// The assembled platform-frame base points, by full Newton on the platform pose.
-fn assemble_reference(s: &SampleParameters) -> [Vec3; 6] {
-    let p: [Vec3; 6] = s.platform_points_m.map(Vec3::from);
-    let b: [Vec3; 6] = s.base_points_m.map(Vec3::from);
-    let mut rot = Rotation3::identity();
-    let mut t = Vec3::zeros();
-    for _ in 0..30 {
-        let mut jac = Mat6::zeros();
-        let mut res = Vec6::zeros();
-        for i in 0..6 {
-            let rp = rot * p[i];
-            let leg = rp + t - b[i];
-            let len = leg.norm();
-            let u = leg / len;
-            res[i] = len - s.leg_lengths_m[i];
-            let m = rp.cross(&u);
-            for c in 0..3 {
-                jac[(i, c)] = u[c];
-                jac[(i, 3 + c)] = m[c];
-            }
-        }
-        let step = jac.lu().solve(&(-res)).unwrap();
-        t += step.fixed_rows::<3>(0);
-        rot = Rotation3::new(step.fixed_rows::<3>(3).into_owned()) * rot;
-        if res.amax() < 1e-15 {
-            break;
-        }
-    }
-    // The base points seen from the platform: Rᵀ (b - t).
-    b.map(|bi| rot.inverse() * (bi - t))
-}
-
-/// K and M at the reference point by the general path.
-fn reference_matrices(s: &SampleParameters, reference: Vec3) -> (Mat6, Mat6) {
-    let base = assemble_reference(s);
-    let geometry = Geometry::try_from_points(base, s.platform_points_m.map(Vec3::from)).unwrap();
-    let k = hexapod_stiffness(&geometry, &s.leg_stiffness_n_per_m, &reference).matrix;
-    let [xx, yy, zz, xy, xz, yz] = s.inertia_kg_m2;
-    let body = RigidBody {
-        mass_kg: s.mass_kg,
-        inertia_kg_m2: Mat3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
-        center_of_mass_m: Vec3::from(s.center_of_mass_m),
-    };
-    (k, body.mass_matrix_at(&reference))
-}
-
 /// A sample of `nominal` with every parameter perturbed by `scale` times a unit normal
 /// (relative for stiffness, mass and inertia; metres for positions and lengths).
-fn perturbed(nominal: &SampleParameters, scale: f64, rng: &mut Xoshiro256PlusPlus) -> SampleParameters {
+fn perturbed(
+    nominal: &SampleParameters,
+    scale: f64,
+    rng: &mut Xoshiro256PlusPlus,
+) -> SampleParameters {
     let mut n = || -> f64 { StandardNormal.sample(rng) };
     let mut s = *nominal;
     for i in 0..6 {
@@ -102,13 +60,20 @@ fn check(model: &FastModel, s: &SampleParameters) -> f64 {
     let phi = DMatrix::from_fn(6, 6, |dof, j| sol.shapes[j][dof]);
     let (kd, md) = (to_dynamic(&k), to_dynamic(&m));
     let gram = phi.transpose() * &md * &phi;
-    assert!((gram - DMatrix::identity(6, 6)).amax() < 1e-12, "Φᵀ M Φ ≠ I");
+    assert!(
+        (gram - DMatrix::identity(6, 6)).amax() < 1e-12,
+        "Φᵀ M Φ ≠ I"
+    );
     let lambda_max = sol.eigenvalues[5];
     for j in 0..6 {
         let v = phi.column(j);
         let r = &kd * v - sol.eigenvalues[j] * (&md * v);
         let scale = lambda_max * (&md * v).norm();
-        assert!(r.norm() < 1e-12 * scale, "residual of mode {j}: {}", r.norm() / scale);
+        assert!(
+            r.norm() < 1e-12 * scale,
+            "residual of mode {j}: {}",
+            r.norm() / scale
+        );
     }
     worst
 }
@@ -202,7 +167,12 @@ fn each_lane_is_independent_of_its_batch_and_of_the_backend() {
         assert_eq!(p.status, Ok(()));
         for j in 0..6 {
             let d = (p.frequencies_hz[j] / b.frequencies_hz[j] - 1.0).abs();
-            assert!(d < 1e-13, "mode {j}: {d:e} {:?} {:?}", p.frequencies_hz, b.frequencies_hz);
+            assert!(
+                d < 1e-13,
+                "mode {j}: {d:e} {:?} {:?}",
+                p.frequencies_hz,
+                b.frequencies_hz
+            );
         }
     }
 }
@@ -243,7 +213,11 @@ fn the_batched_solver_matches_nalgebra_on_dense_matrices() {
         .zip(symmetric_eigen_batch(Backend::detect(), &matrices))
     {
         assert!(converged);
-        let mut reference: Vec<f64> = SymmetricEigen::new(*m).eigenvalues.iter().copied().collect();
+        let mut reference: Vec<f64> = SymmetricEigen::new(*m)
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
         reference.sort_by(f64::total_cmp);
         let scale = reference[5];
         for j in 0..6 {

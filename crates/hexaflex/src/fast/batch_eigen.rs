@@ -257,7 +257,10 @@ pub const SORT6: [(usize, usize); 12] = [
 
 /// One compare-exchange of the network: lanes where `λ_i > λ_j` swap `(λ, index)`.
 #[inline(always)]
-fn compare_exchange<const I: usize, const J: usize>(lambda: &mut [Lanes; 6], index: &mut [Lanes; 6]) {
+fn compare_exchange<const I: usize, const J: usize>(
+    lambda: &mut [Lanes; 6],
+    index: &mut [Lanes; 6],
+) {
     for l in 0..LANES {
         let (li, lj, xi, xj) = (lambda[I][l], lambda[J][l], index[I][l], index[J][l]);
         let swap = li > lj;

@@ -172,14 +172,18 @@ impl FastModel {
         let eigen = nalgebra::SymmetricEigen::new(a0);
         let mut order: Vec<usize> = (0..6).collect();
         order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
-        let y0 = std::array::from_fn(|r| std::array::from_fn(|col| eigen.eigenvectors[(r, order[col])]));
+        let y0 =
+            std::array::from_fn(|r| std::array::from_fn(|col| eigen.eigenvectors[(r, order[col])]));
         Ok(Self {
             nominal,
             reference_m: model.reference_m.into(),
             j0_inv: std::array::from_fn(|r| std::array::from_fn(|c| j0_inv[(r, c)])),
             y0,
             assembly_tolerance_m: FK_TOLERANCE
-                * model.geometry.length_scale_m(&Vec3::zeros()).max(f64::MIN_POSITIVE),
+                * model
+                    .geometry
+                    .length_scale_m(&Vec3::zeros())
+                    .max(f64::MIN_POSITIVE),
             backend: Backend::detect(),
         })
     }

@@ -197,9 +197,21 @@ pub fn assemble<const FMA: bool>(
             let (xx, yy, zz) = (f0 * f0, f1 * f1, f2 * f2);
             let (xy, xz, yz) = (f0 * f1, f0 * f2, f1 * f2);
             let q = [
-                [1.0 - 2.0 * (yy + zz) * inv_n2, 2.0 * (xy - f2) * inv_n2, 2.0 * (xz + f1) * inv_n2],
-                [2.0 * (xy + f2) * inv_n2, 1.0 - 2.0 * (xx + zz) * inv_n2, 2.0 * (yz - f0) * inv_n2],
-                [2.0 * (xz - f1) * inv_n2, 2.0 * (yz + f0) * inv_n2, 1.0 - 2.0 * (xx + yy) * inv_n2],
+                [
+                    1.0 - 2.0 * (yy + zz) * inv_n2,
+                    2.0 * (xy - f2) * inv_n2,
+                    2.0 * (xz + f1) * inv_n2,
+                ],
+                [
+                    2.0 * (xy + f2) * inv_n2,
+                    1.0 - 2.0 * (xx + zz) * inv_n2,
+                    2.0 * (yz - f0) * inv_n2,
+                ],
+                [
+                    2.0 * (xz - f1) * inv_n2,
+                    2.0 * (yz + f0) * inv_n2,
+                    1.0 - 2.0 * (xx + yy) * inv_n2,
+                ],
             ];
             let old: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| rot[r][c][l]));
             for r in 0..3 {
@@ -220,7 +232,6 @@ pub fn assemble<const FMA: bool>(
         residual_m,
         iterations,
     }
-
 }
 
 /// `m v` per lane, for a constant 6x6 `m`.

@@ -15,6 +15,7 @@
 //! (the same file, compiled in), so [`Model::athena`] and the file always agree.
 
 pub mod file;
+pub mod keys;
 mod locate;
 mod validate;
 

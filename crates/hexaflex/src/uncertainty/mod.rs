@@ -177,7 +177,11 @@ struct Block {
 
 impl MonteCarlo {
     /// Prepares a fixed-base model with its tolerances and a seed.
-    pub fn try_new(model: &Model, tolerances: Tolerances, seed: u64) -> Result<Self, UncertaintyError> {
+    pub fn try_new(
+        model: &Model,
+        tolerances: Tolerances,
+        seed: u64,
+    ) -> Result<Self, UncertaintyError> {
         let fast = FastModel::try_new(model)?;
         let sampler = Sampler::new(model, fast.nominal(), tolerances, seed);
         Ok(Self { fast, sampler })

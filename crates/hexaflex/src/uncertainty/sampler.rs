@@ -270,7 +270,8 @@ impl Sampler {
             s.inertia_kg_m2[k] = self.nominal.inertia_kg_m2[k] * (1.0 + t.inertia_rel * z[49 + k]);
         }
         for k in 0..3 {
-            s.center_of_mass_m[k] = self.nominal.center_of_mass_m[k] + t.center_of_mass_m * z[55 + k];
+            s.center_of_mass_m[k] =
+                self.nominal.center_of_mass_m[k] + t.center_of_mass_m * z[55 + k];
         }
         if failure.is_none() && !(s.mass_kg > 0.0) {
             failure = Some(SampleFailure::NonPositiveMass { mass_kg: s.mass_kg });
@@ -313,8 +314,7 @@ fn positive_definite(a: &[f64; 6]) -> bool {
 /// positive definite.
 pub fn inertia_admissible(i: &[f64; 6]) -> bool {
     let c = (1.0 + TRIANGLE_TOLERANCE) / (2.0 + TRIANGLE_TOLERANCE) * (i[0] + i[1] + i[2]);
-    positive_definite(i)
-        && positive_definite(&[c - i[0], c - i[1], c - i[2], -i[3], -i[4], -i[5]])
+    positive_definite(i) && positive_definite(&[c - i[0], c - i[1], c - i[2], -i[3], -i[4], -i[5]])
 }
 
 #[cfg(test)]
@@ -333,7 +333,10 @@ mod tests {
         let s = sampler(Tolerances::default(), 3);
         assert_eq!(s.deviates(17), s.deviates(17));
         assert_ne!(s.deviates(17), s.deviates(18));
-        assert_ne!(s.deviates(17), sampler(Tolerances::default(), 4).deviates(17));
+        assert_ne!(
+            s.deviates(17),
+            sampler(Tolerances::default(), 4).deviates(17)
+        );
     }
 
     #[test]

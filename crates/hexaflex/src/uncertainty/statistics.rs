@@ -293,7 +293,9 @@ mod tests {
 
     #[test]
     fn shifted_sums_give_the_moments() {
-        let values: Vec<f64> = (0..1000).map(|i| 100.0 + ((i * 37) % 101) as f64 / 7.0).collect();
+        let values: Vec<f64> = (0..1000)
+            .map(|i| 100.0 + ((i * 37) % 101) as f64 / 7.0)
+            .collect();
         let mut welford = Moments::default();
         let mut sums = ShiftedSums::new(106.0);
         for &v in &values {
@@ -309,7 +311,9 @@ mod tests {
 
     #[test]
     fn merged_moments_equal_those_of_the_whole() {
-        let values: Vec<f64> = (0..1000).map(|i| 100.0 + ((i * 37) % 101) as f64 / 7.0).collect();
+        let values: Vec<f64> = (0..1000)
+            .map(|i| 100.0 + ((i * 37) % 101) as f64 / 7.0)
+            .collect();
         let mut whole = Moments::default();
         values.iter().for_each(|&v| whole.push(v));
         let mut merged = Moments::default();

@@ -1,0 +1,409 @@
+//! `hexaflex montecarlo`: the spread of the natural frequencies under manufacturing tolerances.
+//!
+//! The tolerances come from the model file's `[tolerances]` table, each overridable on the
+//! command line. `--json` prints
+//! `{ samples, failed_samples, seed, threads, frequencies: [{ mode, mean_hz, std_hz, min_hz,
+//! max_hz, percentiles: { "p5": ... } }], worst, failed_example, failures_by_kind, tolerances,
+//! nominal_frequencies_hz }` on stdout; the timing goes to stderr, so that stdout is the same
+//! for a given seed whatever the number of threads.
+
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, anyhow};
+use clap::Args as ClapArgs;
+use hexaflex::fast::SampleParameters;
+use hexaflex::model::file::Distribution;
+use hexaflex::stiffness::DOF_NAMES;
+use hexaflex::uncertainty::{
+    DEFAULT_PERCENTILES, FAILURE_KINDS, MonteCarlo, RunOptions, Summary, Tolerances,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use serde_json::{Map, Value, json};
+
+use crate::load::load;
+use crate::samples_file::SamplesFile;
+
+/// Default sample count: a few tenths of a second, enough for percentiles to two digits.
+const DEFAULT_SAMPLES: &str = "1000000";
+
+/// Runs shorter than this many samples show no progress bar (they finish in a blink).
+const PROGRESS_MIN_SAMPLES: u64 = 2_000_000;
+
+/// Arguments of `hexaflex montecarlo`.
+#[derive(ClapArgs)]
+pub struct Args {
+    /// Model file (TOML) with a `[tolerances]` table. Without one, the paper's case with the
+    /// tolerances of `examples/athena.toml`.
+    pub model: Option<PathBuf>,
+    /// Number of samples.
+    #[arg(long, short = 'n', default_value = DEFAULT_SAMPLES, value_parser = positive_count, allow_hyphen_values = true)]
+    pub samples: u64,
+    /// Seed of the random streams (sample i of seed S is always the same sample).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Worker threads (default: one per core). The statistics do not depend on it.
+    #[arg(long, value_parser = positive_threads, allow_hyphen_values = true)]
+    pub threads: Option<usize>,
+    /// Percentiles to report, comma-separated, each in [0, 100].
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_PERCENTILES, value_parser = percent, allow_hyphen_values = true)]
+    pub percentiles: Vec<f64>,
+    /// Write every sample to this file, CSV or NPY by its extension (.csv, .npy).
+    #[arg(long, value_name = "FILE")]
+    pub samples_out: Option<PathBuf>,
+    /// Print one JSON object on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// No warnings, progress bar or timing on stderr.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Override tolerances.leg_stiffness_rel (relative, one standard deviation).
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    pub leg_stiffness_rel: Option<f64>,
+    /// Override tolerances.attachment_point_m (m, each coordinate).
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    pub attachment_point_m: Option<f64>,
+    /// Override tolerances.leg_length_m (m).
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    pub leg_length_m: Option<f64>,
+    /// Override tolerances.mass_rel (relative).
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    pub mass_rel: Option<f64>,
+    /// Override tolerances.inertia_rel (relative, each entry).
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    pub inertia_rel: Option<f64>,
+    /// Override tolerances.center_of_mass_m (m, each coordinate).
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    pub center_of_mass_m: Option<f64>,
+    /// Override tolerances.distribution.
+    #[arg(long, value_enum)]
+    pub distribution: Option<DistributionArg>,
+}
+
+/// `--distribution`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum DistributionArg {
+    /// Gaussian.
+    Normal,
+    /// Uniform on ±√3 σ.
+    Uniform,
+}
+
+fn positive_count(s: &str) -> Result<u64, String> {
+    match s.trim().parse::<i128>() {
+        Ok(v) if v >= 1 && v <= i128::from(u64::MAX) => Ok(v as u64),
+        Ok(v) => Err(format!("must be a positive integer (got {v})")),
+        Err(_) => Err(format!("`{s}` is not an integer")),
+    }
+}
+
+fn positive_threads(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<i64>() {
+        Ok(v) if (1..=4096).contains(&v) => Ok(v as usize),
+        Ok(v) => Err(format!("must be between 1 and 4096 (got {v})")),
+        Err(_) => Err(format!("`{s}` is not an integer")),
+    }
+}
+
+fn non_negative(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be a finite number, zero or more (got {s})"))
+    }
+}
+
+fn percent(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if (0.0..=100.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("a percentile must lie in [0, 100] (got {s})"))
+    }
+}
+
+/// Runs the subcommand.
+pub fn run(args: &Args) -> Result<()> {
+    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let mut tolerances = Tolerances::try_from_file(&loaded.file).map_err(|e| anyhow!("{e}"))?;
+    let overrides = [
+        args.leg_stiffness_rel,
+        args.attachment_point_m,
+        args.leg_length_m,
+        args.mass_rel,
+        args.inertia_rel,
+        args.center_of_mass_m,
+    ];
+    let mut values = tolerances.values();
+    for (v, o) in values.iter_mut().zip(overrides) {
+        if let Some(o) = o {
+            *v = o;
+        }
+    }
+    let distribution = match args.distribution {
+        Some(DistributionArg::Normal) => Distribution::Normal,
+        Some(DistributionArg::Uniform) => Distribution::Uniform,
+        None => tolerances.distribution,
+    };
+    tolerances = Tolerances::from_values(values, distribution);
+    if tolerances.is_zero() && !args.quiet {
+        eprintln!(
+            "warning: every tolerance is zero: each sample is the nominal model (set [tolerances] or --leg-stiffness-rel, ...)"
+        );
+    }
+    let mc = MonteCarlo::try_new(&loaded.model, tolerances, args.seed).context("montecarlo")?;
+    let mut samples_file = match &args.samples_out {
+        Some(path) => Some(SamplesFile::create(path, args.samples)?),
+        None => None,
+    };
+    let show_bar =
+        !args.quiet && std::io::stderr().is_terminal() && args.samples >= PROGRESS_MIN_SAMPLES;
+    let bar = if show_bar {
+        let style = ProgressStyle::with_template(
+            "{bar:40.cyan/blue} {human_pos}/{human_len} samples  {per_sec}  eta {eta}",
+        )
+        .map_err(|e| anyhow!("progress bar: {e}"))?;
+        ProgressBar::new(args.samples).with_style(style)
+    } else {
+        ProgressBar::hidden()
+    };
+    let options = RunOptions {
+        samples: args.samples,
+        threads: args.threads,
+        percentiles: args.percentiles.clone(),
+        keep_samples: samples_file.is_some(),
+    };
+    let started = Instant::now();
+    let summary = mc
+        .run(
+            &options,
+            &|n| bar.inc(n),
+            &mut |records| match &mut samples_file {
+                Some(f) => f.write(records),
+                None => Ok(()),
+            },
+        )
+        .context("montecarlo")?;
+    let elapsed_s = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    if let Some(f) = samples_file {
+        f.commit()?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&json_report(&summary))?);
+    } else {
+        print!("{}", text(&loaded.origin(), &loaded.model.name, &summary));
+    }
+    if !args.quiet {
+        eprintln!(
+            "{} samples in {:.3} s: {:.3} million samples per second ({} threads, {} kernels)",
+            summary.samples,
+            elapsed_s,
+            summary.samples as f64 / elapsed_s / 1e6,
+            summary.threads,
+            mc.fast_model().backend().name()
+        );
+    }
+    Ok(())
+}
+
+/// The sampled parameters of one sample, for JSON.
+#[derive(Serialize)]
+struct Parameters {
+    leg_stiffness_n_per_m: [f64; 6],
+    leg_lengths_m: [f64; 6],
+    base_points_m: [[f64; 3]; 6],
+    platform_points_m: [[f64; 3]; 6],
+    mass_kg: f64,
+    inertia_kg_m2: [[f64; 3]; 3],
+    center_of_mass_m: [f64; 3],
+}
+
+impl Parameters {
+    fn of(p: &SampleParameters) -> Self {
+        let [xx, yy, zz, xy, xz, yz] = p.inertia_kg_m2;
+        Self {
+            leg_stiffness_n_per_m: p.leg_stiffness_n_per_m,
+            leg_lengths_m: p.leg_lengths_m,
+            base_points_m: p.base_points_m,
+            platform_points_m: p.platform_points_m,
+            mass_kg: p.mass_kg,
+            inertia_kg_m2: [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]],
+            center_of_mass_m: p.center_of_mass_m,
+        }
+    }
+}
+
+/// A percentile's JSON key: `p5`, `p99.9`.
+fn percentile_key(p: f64) -> String {
+    format!("p{p}")
+}
+
+/// The `--json` object (see the module doc).
+fn json_report(s: &Summary) -> Value {
+    let frequencies: Vec<Value> = s
+        .frequencies
+        .iter()
+        .map(|f| {
+            let percentiles: Map<String, Value> = f
+                .percentiles
+                .iter()
+                .map(|&(p, v)| (percentile_key(p), json!(v)))
+                .collect();
+            json!({
+                "mode": f.mode,
+                "mean_hz": f.mean_hz,
+                "std_hz": f.std_hz,
+                "min_hz": f.min_hz,
+                "max_hz": f.max_hz,
+                "percentiles": percentiles,
+            })
+        })
+        .collect();
+    let worst = s.worst.as_ref().map(|w| {
+        json!({
+            "sample": w.index,
+            "criterion": "lowest first natural frequency",
+            "frequencies_hz": w.result.frequencies_hz,
+            "mode_shapes": w.result.shapes,
+            "parameters": Parameters::of(&w.parameters),
+        })
+    });
+    let failed_example = s.first_failure.as_ref().map(|f| {
+        json!({
+            "sample": f.index,
+            "kind": FAILURE_KINDS[f.result.kind()],
+            "reason": f.result.to_string(),
+            "parameters": Parameters::of(&f.parameters),
+        })
+    });
+    let by_kind: Map<String, Value> = FAILURE_KINDS
+        .iter()
+        .zip(s.failures_by_kind)
+        .map(|(k, n)| (k.to_string(), json!(n)))
+        .collect();
+    json!({
+        "samples": s.samples,
+        "failed_samples": s.failed_samples,
+        "seed": s.seed,
+        "threads": s.threads,
+        "frequencies": frequencies,
+        "worst": worst,
+        "failed_example": failed_example,
+        "failures_by_kind": by_kind,
+        "tolerances": s.tolerances,
+        "nominal_frequencies_hz": s.nominal_frequencies_hz,
+    })
+}
+
+/// The text report.
+fn text(origin: &str, name: &str, s: &Summary) -> String {
+    let mut out = String::new();
+    let t = &s.tolerances;
+    let _ = writeln!(out, "Monte Carlo over manufacturing tolerances: {name}");
+    let _ = writeln!(out, "  model: {origin}");
+    let _ = writeln!(
+        out,
+        "  tolerances (one standard deviation, {}): leg stiffness {} %, attachment points {} mm, leg lengths {} mm, mass {} %, inertia {} %, centre of mass {} mm",
+        match t.distribution {
+            Distribution::Normal => "normal",
+            Distribution::Uniform => "uniform",
+        },
+        100.0 * t.leg_stiffness_rel,
+        1e3 * t.attachment_point_m,
+        1e3 * t.leg_length_m,
+        100.0 * t.mass_rel,
+        100.0 * t.inertia_rel,
+        1e3 * t.center_of_mass_m
+    );
+    let _ = writeln!(
+        out,
+        "  samples {}, seed {}, threads {}; failed {}",
+        s.samples, s.seed, s.threads, s.failed_samples
+    );
+    if s.failed_samples > 0 {
+        let kinds: Vec<String> = FAILURE_KINDS
+            .iter()
+            .zip(s.failures_by_kind)
+            .filter(|(_, n)| *n > 0)
+            .map(|(k, n)| format!("{k} {n}"))
+            .collect();
+        let _ = writeln!(out, "  failed by kind: {}", kinds.join(", "));
+    }
+    if let Some(f) = &s.first_failure {
+        let _ = writeln!(out, "  first failed sample: #{}: {}", f.index, f.result);
+    }
+    out.push('\n');
+    if s.frequencies.is_empty() {
+        let _ = writeln!(out, "No valid sample: no statistics.");
+        return out;
+    }
+    let _ = write!(
+        out,
+        "  mode  nominal Hz     mean Hz      std Hz      min Hz      max Hz"
+    );
+    for &(p, _) in &s.frequencies[0].percentiles {
+        let _ = write!(out, "{:>12}", format!("p{p} Hz"));
+    }
+    out.push('\n');
+    for f in &s.frequencies {
+        let _ = write!(
+            out,
+            "  {:>4}{:>12.4}{:>12.4}{:>12.4}{:>12.4}{:>12.4}",
+            f.mode,
+            s.nominal_frequencies_hz[f.mode - 1],
+            f.mean_hz,
+            f.std_hz,
+            f.min_hz,
+            f.max_hz
+        );
+        for &(_, v) in &f.percentiles {
+            let _ = write!(out, "{v:>12.4}");
+        }
+        out.push('\n');
+    }
+    if let Some(w) = &s.worst {
+        let p = &w.parameters;
+        let _ = writeln!(out, "\nWorst sample (lowest first frequency): #{}", w.index);
+        let fmt = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x:.6e}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let _ = writeln!(
+            out,
+            "  frequencies Hz        {}",
+            fmt(&w.result.frequencies_hz)
+        );
+        let _ = writeln!(
+            out,
+            "  leg stiffness N/m     {}",
+            fmt(&p.leg_stiffness_n_per_m)
+        );
+        let _ = writeln!(out, "  leg lengths m         {}", fmt(&p.leg_lengths_m));
+        let _ = writeln!(out, "  mass kg               {:.6e}", p.mass_kg);
+        let _ = writeln!(
+            out,
+            "  inertia kg m^2        {} (xx yy zz xy xz yz)",
+            fmt(&p.inertia_kg_m2)
+        );
+        let _ = writeln!(out, "  centre of mass m      {}", fmt(&p.center_of_mass_m));
+        let shape = &w.result.shapes[0];
+        let dofs: Vec<String> = DOF_NAMES
+            .iter()
+            .zip(shape)
+            .map(|(n, v)| format!("{n} {v:.4e}"))
+            .collect();
+        let _ = writeln!(out, "  mode 1 shape          {}", dofs.join(", "));
+        let _ = writeln!(
+            out,
+            "  (attachment points: --json or --samples-out give every coordinate)"
+        );
+    }
+    out
+}

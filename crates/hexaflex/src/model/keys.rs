@@ -1,0 +1,282 @@
+//! The numeric keys of a model file, addressed by dotted paths with indices
+//! (`geometry.base_angle_deg`, `platform.inertia[0][1]`, `legs.per_leg[2].stiffness`), read and
+//! changed on the file's value tree, then validated again like any model file.
+//!
+//! The keys of a file are the numbers it holds after parsing (so defaults such as
+//! `platform.center_of_mass` are included, optional keys it does not write are not), except the
+//! `[tolerances]` table, which describes sampling, not the hexapod. An off-diagonal inertia
+//! entry `platform.inertia[i][j]` is set together with its mirror `[j][i]`: the tensor is
+//! symmetric.
+
+use super::file::ModelFile;
+use super::{ModelError, Problem};
+
+/// Why a key cannot be read or set.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum KeyError {
+    /// The key names no number of this model file.
+    #[error("unknown parameter `{key}`; the numeric keys of this model are: {valid}")]
+    Unknown {
+        /// The key asked for.
+        key: String,
+        /// The valid keys, arrays abbreviated (`platform.inertia[0-2][0-2]`).
+        valid: String,
+    },
+    /// The edited file is not a valid model (the message names the key and the problem).
+    #[error(transparent)]
+    Invalid(#[from] ModelError),
+}
+
+/// One step of a key path.
+#[derive(Debug, Clone, PartialEq)]
+enum Step {
+    Key(String),
+    Index(usize),
+}
+
+fn steps(path: &str) -> Option<Vec<Step>> {
+    let mut out = Vec::new();
+    for part in path.split('.') {
+        let (name, mut rest) = part.split_at(part.find('[').unwrap_or(part.len()));
+        if name.is_empty() && out.is_empty() {
+            return None;
+        }
+        if !name.is_empty() {
+            out.push(Step::Key(name.to_string()));
+        }
+        while let Some(stripped) = rest.strip_prefix('[') {
+            let end = stripped.find(']')?;
+            out.push(Step::Index(stripped[..end].trim().parse().ok()?));
+            rest = &stripped[end + 1..];
+        }
+        if !rest.is_empty() {
+            return None;
+        }
+    }
+    (!out.is_empty()).then_some(out)
+}
+
+fn tree(file: &ModelFile) -> toml::Value {
+    // A ModelFile always serialises (plain numbers, strings, arrays, tables).
+    toml::Value::try_from(file).unwrap_or(toml::Value::Table(Default::default()))
+}
+
+fn walk(value: &toml::Value, prefix: &mut String, out: &mut Vec<String>) {
+    match value {
+        toml::Value::Float(_) | toml::Value::Integer(_) => out.push(prefix.clone()),
+        toml::Value::Table(t) => {
+            for (k, v) in t {
+                if prefix.is_empty() && k == "tolerances" {
+                    continue;
+                }
+                let len = prefix.len();
+                if !prefix.is_empty() {
+                    prefix.push('.');
+                }
+                prefix.push_str(k);
+                walk(v, prefix, out);
+                prefix.truncate(len);
+            }
+        }
+        toml::Value::Array(a) => {
+            for (i, v) in a.iter().enumerate() {
+                let len = prefix.len();
+                prefix.push_str(&format!("[{i}]"));
+                walk(v, prefix, out);
+                prefix.truncate(len);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Every numeric key of the file, in the file's order (see the module doc).
+pub fn numeric_keys(file: &ModelFile) -> Vec<String> {
+    let mut out = Vec::new();
+    walk(&tree(file), &mut String::new(), &mut out);
+    out
+}
+
+/// The keys, with runs of indices written as ranges: `platform.inertia[0-2][0-2]`.
+pub fn abbreviated_keys(file: &ModelFile) -> String {
+    let mut patterns: Vec<(String, Vec<(usize, usize)>)> = Vec::new();
+    for key in numeric_keys(file) {
+        let mut pattern = String::new();
+        let mut indices = Vec::new();
+        let mut chars = key.char_indices().peekable();
+        while let Some((_, c)) = chars.next() {
+            if c == '[' {
+                let mut n = String::new();
+                for (_, d) in chars.by_ref() {
+                    if d == ']' {
+                        break;
+                    }
+                    n.push(d);
+                }
+                indices.push(n.parse().unwrap_or(0));
+                pattern.push_str("[#]");
+            } else {
+                pattern.push(c);
+            }
+        }
+        match patterns.iter_mut().find(|(p, _)| *p == pattern) {
+            Some((_, ranges)) => {
+                for (r, i) in ranges.iter_mut().zip(indices) {
+                    *r = (r.0.min(i), r.1.max(i));
+                }
+            }
+            None => patterns.push((pattern, indices.iter().map(|&i| (i, i)).collect())),
+        }
+    }
+    patterns
+        .into_iter()
+        .map(|(pattern, ranges)| {
+            let mut out = String::new();
+            let mut ranges = ranges.into_iter();
+            for (k, piece) in pattern.split("[#]").enumerate() {
+                if k > 0
+                    && let Some((lo, hi)) = ranges.next()
+                {
+                    if lo == hi {
+                        out.push_str(&format!("[{lo}]"));
+                    } else {
+                        out.push_str(&format!("[{lo}-{hi}]"));
+                    }
+                }
+                out.push_str(piece);
+            }
+            out
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn unknown(file: &ModelFile, key: &str) -> KeyError {
+    KeyError::Unknown {
+        key: key.to_string(),
+        valid: abbreviated_keys(file),
+    }
+}
+
+fn node<'a>(root: &'a mut toml::Value, path: &[Step]) -> Option<&'a mut toml::Value> {
+    let mut v = root;
+    for s in path {
+        v = match (s, v) {
+            (Step::Key(k), toml::Value::Table(t)) => t.get_mut(k)?,
+            (Step::Index(i), toml::Value::Array(a)) => a.get_mut(*i)?,
+            _ => return None,
+        };
+    }
+    Some(v)
+}
+
+/// The value of a numeric key.
+pub fn get(file: &ModelFile, key: &str) -> Result<f64, KeyError> {
+    let path = steps(key).ok_or_else(|| unknown(file, key))?;
+    if matches!(path.first(), Some(Step::Key(k)) if k == "tolerances") {
+        return Err(unknown(file, key));
+    }
+    let mut root = tree(file);
+    match node(&mut root, &path) {
+        Some(toml::Value::Float(x)) => Ok(*x),
+        Some(toml::Value::Integer(i)) => Ok(*i as f64),
+        _ => Err(unknown(file, key)),
+    }
+}
+
+/// The file with one numeric key changed (and `platform.inertia[j][i]` with `[i][j]`). The
+/// result is parsed again, so a type or finiteness error is reported like any file's; call
+/// [`super::Model::try_from_file`] to validate it physically.
+pub fn set(file: &ModelFile, key: &str, value: f64) -> Result<ModelFile, KeyError> {
+    let path = steps(key).ok_or_else(|| unknown(file, key))?;
+    if matches!(path.first(), Some(Step::Key(k)) if k == "tolerances") {
+        return Err(unknown(file, key));
+    }
+    let mut root = tree(file);
+    let mut paths = vec![path.clone()];
+    if let [Step::Key(t), Step::Key(n), Step::Index(i), Step::Index(j)] = path.as_slice()
+        && t == "platform"
+        && n == "inertia"
+        && i != j
+    {
+        let mut mirror = path.clone();
+        mirror[2] = Step::Index(*j);
+        mirror[3] = Step::Index(*i);
+        paths.push(mirror);
+    }
+    for p in &paths {
+        match node(&mut root, p) {
+            Some(v @ (toml::Value::Float(_) | toml::Value::Integer(_))) => {
+                *v = toml::Value::Float(value)
+            }
+            _ => return Err(unknown(file, key)),
+        }
+    }
+    if !value.is_finite() {
+        return Err(ModelError::new(key, Problem::NotFinite(value)).into());
+    }
+    root.try_into::<ModelFile>().map_err(|e| {
+        KeyError::Invalid(ModelError::new(
+            key,
+            Problem::Schema(e.to_string().trim().replace('\n', " ")),
+        ))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{ATHENA_TOML, Model};
+
+    fn athena() -> ModelFile {
+        ModelFile::from_toml_str(ATHENA_TOML).unwrap()
+    }
+
+    #[test]
+    fn the_keys_of_the_paper_case() {
+        let keys = numeric_keys(&athena());
+        for k in [
+            "geometry.base_angle_deg",
+            "legs.youngs_modulus",
+            "platform.mass",
+            "platform.inertia[2][2]",
+            "platform.center_of_mass[1]",
+            "reference.point[0]",
+        ] {
+            assert!(keys.iter().any(|x| x == k), "{k} not in {keys:?}");
+        }
+        assert!(!keys.iter().any(|k| k.starts_with("tolerances")));
+        let short = abbreviated_keys(&athena());
+        assert!(short.contains("platform.inertia[0-2][0-2]"), "{short}");
+    }
+
+    #[test]
+    fn setting_a_key_changes_the_model() {
+        let f = set(&athena(), "geometry.base_angle_deg", 30.0).unwrap();
+        assert_eq!(get(&f, "geometry.base_angle_deg").unwrap(), 30.0);
+        let (m, _) = Model::try_from_file(&f).unwrap();
+        let (p, _) = m.geometry.six_three().unwrap();
+        assert!((p.base_angle_rad - 30f64.to_radians()).abs() < 1e-15);
+        // Off-diagonal inertia entries move with their mirror.
+        let f = set(&athena(), "platform.inertia[0][1]", 0.1).unwrap();
+        assert_eq!(get(&f, "platform.inertia[1][0]").unwrap(), 0.1);
+        assert!(Model::try_from_file(&f).is_ok());
+    }
+
+    #[test]
+    fn unknown_keys_list_the_valid_ones() {
+        for bad in [
+            "geometry.height",
+            "platform.inertia[3][0]",
+            "mass",
+            "tolerances.mass_rel",
+            "a..b",
+            "[0]",
+        ] {
+            let e = set(&athena(), bad, 1.0).unwrap_err();
+            let message = e.to_string();
+            assert!(message.contains("unknown parameter"), "{message}");
+            assert!(message.contains("geometry.leg_length"), "{message}");
+        }
+    }
+}
