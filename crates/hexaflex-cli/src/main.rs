@@ -27,6 +27,10 @@ enum Command {
     Analyze(cmd::analyze::Args),
     /// Monte Carlo over manufacturing tolerances: spread of the six frequencies, worst sample.
     Montecarlo(cmd::montecarlo::Args),
+    /// Frequencies on a one- or two-parameter grid over numeric model keys (CSV or JSON).
+    Sweep(cmd::sweep::Args),
+    /// Analytic sensitivities of the frequencies to every numeric model key.
+    Sensitivity(cmd::sensitivity::Args),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +38,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Analyze(args) => cmd::analyze::run(&args),
         Command::Montecarlo(args) => cmd::montecarlo::run(&args),
+        Command::Sweep(args) => cmd::sweep::run(&args),
+        Command::Sensitivity(args) => cmd::sensitivity::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -486,3 +486,26 @@ pub fn finite_differences(
     }
     Ok(out)
 }
+
+/// How far analytic derivatives `analytic` are from finite differences `fd` of step `h`,
+/// relative: `max_j |a_j - fd_j| / max(|fd_j|, 1e6 φ_j)`. The floor `φ_j = 1e-9 max|fd| + 1e-7
+/// λ_j / s + 100 ε λ_max / h` (`s = h / FINITE_DIFFERENCE_STEP` the key's scale) is the noise of
+/// the differences of a derivative that vanishes (round-off, or a pair split only to second
+/// order), so a result at most 1e-6 means agreement to 1e-6 relative, or within that noise.
+pub fn relative_deviation(
+    frequencies_hz: &[f64; 6],
+    analytic: &[f64; 6],
+    fd: &[f64; 6],
+    h: f64,
+) -> f64 {
+    let lambda = frequencies_hz.map(|f| (f * std::f64::consts::TAU).powi(2));
+    let largest = fd.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let scale = h / FINITE_DIFFERENCE_STEP;
+    (0..6)
+        .map(|j| {
+            let floor =
+                1e-9 * largest + 1e-7 * lambda[j] / scale + 100.0 * f64::EPSILON * lambda[5] / h;
+            (analytic[j] - fd[j]).abs() / fd[j].abs().max(1e6 * floor)
+        })
+        .fold(0.0, f64::max)
+}

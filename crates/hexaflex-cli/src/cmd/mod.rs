@@ -2,3 +2,5 @@
 
 pub mod analyze;
 pub mod montecarlo;
+pub mod sensitivity;
+pub mod sweep;

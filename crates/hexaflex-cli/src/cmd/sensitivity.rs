@@ -1,0 +1,126 @@
+//! `hexaflex sensitivity`: the derivative of each natural frequency with respect to each
+//! numeric model key, analytically (`hexaflex::sensitivity`), as a table of normalised
+//! sensitivities `(p / f) df/dp` (for keys whose value is zero, where that is zero by
+//! definition, `df/dp` in Hz per unit instead), or as JSON. `--check` compares every value
+//! with finite differences of the re-solved model.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args as ClapArgs;
+use hexaflex::sensitivity::{Sensitivities, finite_differences, relative_deviation, step_for};
+use serde_json::json;
+
+use crate::load::load;
+
+/// Arguments of `hexaflex sensitivity`.
+#[derive(ClapArgs)]
+pub struct Args {
+    /// Model file (TOML). Without one, the paper's built-in case study.
+    pub model: Option<PathBuf>,
+    /// Print one JSON object on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Also compute every derivative by finite differences and report the largest deviation.
+    #[arg(long)]
+    pub check: bool,
+    /// Print no warnings.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Runs the subcommand.
+pub fn run(args: &Args) -> Result<()> {
+    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let s = Sensitivities::try_new(&loaded.file).context("sensitivity")?;
+    // Relative deviation of each key's analytic derivatives from finite differences.
+    let deviations = if args.check {
+        let mut out = Vec::new();
+        for p in &s.parameters {
+            let h = step_for(&loaded.file, &p.key)?;
+            let fd = finite_differences(&loaded.file, &p.key, h)
+                .with_context(|| format!("finite differences of {}", p.key))?;
+            out.push(relative_deviation(
+                &s.frequencies_hz,
+                &p.eigenvalue_derivatives,
+                &fd,
+                h,
+            ));
+        }
+        Some(out)
+    } else {
+        None
+    };
+    if args.json {
+        let mut v = serde_json::to_value(&s)?;
+        v["model"] = json!(loaded.model.name);
+        v["units"] = json!({
+            "eigenvalue_derivatives": "(rad/s)^2 per unit of the key",
+            "frequency_derivatives_hz": "Hz per unit of the key",
+            "normalised": "(p / f) df/dp, dimensionless",
+        });
+        if let Some(d) = &deviations {
+            v["finite_difference_relative_deviation"] = json!(d);
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    let mut out = String::new();
+    let _ = writeln!(out, "Frequency sensitivities: {}", loaded.model.name);
+    let _ = writeln!(out, "  model: {}", loaded.origin());
+    let _ = write!(
+        out,
+        "\nNormalised sensitivities (p / f) df/dp\n{:<28}{:>14}",
+        "key", "value"
+    );
+    let freq_header = |out: &mut String| {
+        for f in &s.frequencies_hz {
+            let _ = write!(out, "{:>11}", format!("{f:.2} Hz"));
+        }
+        out.push('\n');
+    };
+    freq_header(&mut out);
+    for p in s.parameters.iter().filter(|p| p.value != 0.0) {
+        let _ = write!(out, "{:<28}{:>14.6e}", p.key, p.value);
+        for v in p.normalised {
+            let _ = write!(out, "{:>11.4}", clean(v));
+        }
+        out.push('\n');
+    }
+    let zero: Vec<_> = s.parameters.iter().filter(|p| p.value == 0.0).collect();
+    if !zero.is_empty() {
+        let _ = write!(
+            out,
+            "\nKeys whose value is zero: df/dp (Hz per unit of the key)\n{:<42}",
+            "key"
+        );
+        freq_header(&mut out);
+        for p in zero {
+            let _ = write!(out, "{:<42}", p.key);
+            for v in p.frequency_derivatives_hz {
+                let _ = write!(out, "{:>11.3e}", clean(v));
+            }
+            out.push('\n');
+        }
+    }
+    let _ = writeln!(
+        out,
+        "\nRepeated frequencies: the pair's two derivatives, ascending (the lower mode gets the smaller)."
+    );
+    if let Some(d) = deviations {
+        let worst = d.iter().fold(0.0_f64, |a, v| a.max(*v));
+        let _ = writeln!(
+            out,
+            "Finite-difference check: largest relative deviation {worst:.2e} over {} keys",
+            d.len()
+        );
+    }
+    print!("{out}");
+    Ok(())
+}
+
+/// Rounds away the round-off of a derivative that is zero by symmetry (below 1e-12 of one).
+fn clean(v: f64) -> f64 {
+    if v.abs() < 1e-12 { 0.0 } else { v }
+}

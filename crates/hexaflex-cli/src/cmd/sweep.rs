@@ -1,0 +1,158 @@
+//! `hexaflex sweep`: the frequencies on a one- or two-parameter grid over numeric model keys,
+//! as CSV (default) or JSON, on stdout or into a file.
+//!
+//! CSV columns: the swept keys, `status` (`ok` or the error at that point), `f1_hz` ..
+//! (6 on a fixed base, 12 on a free one), `kxx_n_per_m`, `kyy_n_per_m`, `kzz_n_per_m`,
+//! `krxrx_n_m_per_rad`, `kryry_n_m_per_rad`, `krzrz_n_m_per_rad` (the diagonal of `K`),
+//! `k1_n_per_m` .. `k6_n_per_m` (leg stiffnesses) and, for a six-three geometry,
+//! `bipod_base_length_m`, `bipod_angle_deg`, `offset_m`, `height_m`, `leg_angle_deg`.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args as ClapArgs;
+use hexaflex::sweep::{self, Axis, Point};
+use serde_json::json;
+
+use crate::load::load;
+use crate::output::AtomicFile;
+
+/// Arguments of `hexaflex sweep`.
+#[derive(ClapArgs)]
+pub struct Args {
+    /// Model file (TOML). Without one, the paper's built-in case study.
+    pub model: Option<PathBuf>,
+    /// An axis `key=start:stop:count` (count values, both ends included); give one or two.
+    #[arg(
+        long = "param",
+        value_name = "KEY=START:STOP:COUNT",
+        required = true,
+        allow_hyphen_values = true
+    )]
+    pub params: Vec<String>,
+    /// Print JSON instead of CSV.
+    #[arg(long)]
+    pub json: bool,
+    /// Write to this file instead of stdout (written whole or not at all).
+    #[arg(long, short, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Print no warnings.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Runs the subcommand.
+pub fn run(args: &Args) -> Result<()> {
+    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let axes = args
+        .params
+        .iter()
+        .map(|s| Axis::parse(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let points = sweep::run(&loaded.file, &axes)?;
+    let body = if args.json {
+        let report = json!({
+            "model": loaded.model.name,
+            "source": loaded.origin(),
+            "axes": axes.iter().map(|a| json!({
+                "key": a.key, "start": a.start, "stop": a.stop, "count": a.count,
+            })).collect::<Vec<_>>(),
+            "order": "row-major: the first axis outer",
+            "points": points.iter().map(|p| json!({
+                "values": p.values,
+                "status": match &p.result { Ok(_) => "ok".to_string(), Err(e) => e.clone() },
+                "result": p.result.as_ref().ok(),
+            })).collect::<Vec<_>>(),
+        });
+        serde_json::to_string_pretty(&report)? + "\n"
+    } else {
+        csv(&axes, &points)
+    };
+    match &args.output {
+        Some(path) => {
+            let mut file = AtomicFile::create(path)?;
+            file.writer()
+                .write_all(body.as_bytes())
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            file.commit()?;
+        }
+        None => print!("{body}"),
+    }
+    Ok(())
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a newline.
+fn field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+fn csv(axes: &[Axis], points: &[Point]) -> String {
+    let frequencies = points
+        .iter()
+        .find_map(|p| p.result.as_ref().ok())
+        .map_or(6, |r| r.frequencies_hz.len());
+    let six_three = points
+        .iter()
+        .any(|p| p.result.as_ref().is_ok_and(|r| r.six_three.is_some()));
+    let mut header: Vec<String> = axes.iter().map(|a| field(&a.key)).collect();
+    header.push("status".into());
+    header.extend((1..=frequencies).map(|j| format!("f{j}_hz")));
+    header.extend(
+        [
+            "kxx_n_per_m",
+            "kyy_n_per_m",
+            "kzz_n_per_m",
+            "krxrx_n_m_per_rad",
+            "kryry_n_m_per_rad",
+            "krzrz_n_m_per_rad",
+        ]
+        .map(String::from),
+    );
+    header.extend((1..=6).map(|i| format!("k{i}_n_per_m")));
+    if six_three {
+        header.extend(
+            [
+                "bipod_base_length_m",
+                "bipod_angle_deg",
+                "offset_m",
+                "height_m",
+                "leg_angle_deg",
+            ]
+            .map(String::from),
+        );
+    }
+    let columns = header.len();
+    let mut out = header.join(",") + "\n";
+    for p in points {
+        let mut row: Vec<String> = p.values.iter().map(|v| v.to_string()).collect();
+        match &p.result {
+            Ok(r) => {
+                row.push("ok".into());
+                row.extend(r.frequencies_hz.iter().map(|v| v.to_string()));
+                row.extend(r.stiffness_diagonal.iter().map(|v| v.to_string()));
+                row.extend(r.leg_stiffness_n_per_m.iter().map(|v| v.to_string()));
+                if let Some(d) = &r.six_three {
+                    row.extend(
+                        [
+                            d.bipod_base_length_m,
+                            d.bipod_angle_rad.to_degrees(),
+                            d.offset_m,
+                            d.height_m,
+                            d.leg_angle_rad.to_degrees(),
+                        ]
+                        .map(|v| v.to_string()),
+                    );
+                }
+            }
+            Err(e) => row.push(field(e)),
+        }
+        row.resize(columns, String::new());
+        out += &(row.join(",") + "\n");
+    }
+    out
+}
