@@ -146,10 +146,15 @@ fn parse(key: &str) -> (Vec<&str>, Vec<usize>) {
 /// How `key` enters the model, or `None` if it does not change the fixed-base frequencies.
 fn kind_of(file: &ModelFile, model: &Model, key: &str) -> Option<Kind> {
     let (names, idx) = parse(key);
-    let uses = |leg: usize, name: &str| match (model.legs[leg].axial, name) {
-        (AxialStiffness::Direct { .. }, "stiffness") => true,
-        (AxialStiffness::Beam { .. }, "youngs_modulus" | "cross_section") => true,
-        _ => false,
+    let uses = |leg: usize, name: &str| {
+        matches!(
+            (model.legs[leg].axial, name),
+            (AxialStiffness::Direct { .. }, "stiffness")
+                | (
+                    AxialStiffness::Beam { .. },
+                    "youngs_modulus" | "cross_section"
+                )
+        )
     };
     let own = |leg: usize, name: &str| {
         file.legs

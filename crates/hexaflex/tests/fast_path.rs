@@ -202,7 +202,7 @@ fn the_batched_solver_matches_nalgebra_on_dense_matrices() {
                 let e = SymmetricEigen::new(a);
                 let mut d = e.eigenvalues;
                 d[1] = d[0] * (1.0 + 1e-11);
-                &e.eigenvectors * Mat6::from_diagonal(&d) * e.eigenvectors.transpose()
+                e.eigenvectors * Mat6::from_diagonal(&d) * e.eigenvectors.transpose()
             } else {
                 a
             }

@@ -35,7 +35,7 @@ fn check_all(file: &ModelFile) -> usize {
         let h = step_for(file, &p.key).unwrap();
         let fd = finite_differences(file, &p.key, h).unwrap();
         let largest = fd.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
-        for j in 0..6 {
+        for (j, &f) in fd.iter().enumerate() {
             let a = p.eigenvalue_derivatives[j];
             // 1e-6 relative. A derivative that vanishes (the paper's case is symmetric: moving
             // its centre of mass along x changes no frequency to first order, only splits the
@@ -47,11 +47,10 @@ fn check_all(file: &ModelFile) -> usize {
             let floor =
                 1e-9 * largest + 1e-7 * lambda_j / scale + 100.0 * f64::EPSILON * lambda_max / h;
             assert!(
-                (a - fd[j]).abs() <= 1e-6 * fd[j].abs() + floor,
-                "{} mode {}: analytic {a:e}, finite differences {:e}",
+                (a - f).abs() <= 1e-6 * f.abs() + floor,
+                "{} mode {}: analytic {a:e}, finite differences {f:e}",
                 p.key,
                 j + 1,
-                fd[j]
             );
         }
     }

@@ -15,6 +15,10 @@
 //! Its results are checked against the general path (frequencies to 1e-12 relative, `Φᵀ M Φ =
 //! I`, residuals `K Φ - M Φ Λ`) by the tests in `tests/fast_path.rs`.
 
+// Lane loops (`for l in 0..LANES`) index several arrays by lane on purpose: that is the
+// structure-of-arrays form the auto-vectoriser turns into vector instructions.
+#![allow(clippy::needless_range_loop)]
+
 pub mod batch_eigen;
 pub mod batch_model;
 pub mod kinematics;

@@ -286,8 +286,8 @@ impl MonteCarlo {
                 .collect();
             wave_start = wave_end;
             for block in blocks {
-                for m in 0..6 {
-                    moments[m].merge(&block.sums[m].moments());
+                for (total, sums) in moments.iter_mut().zip(&block.sums) {
+                    total.merge(&sums.moments());
                 }
                 for (total, k) in failures_by_kind.iter_mut().zip(block.failures_by_kind) {
                     *total += k;

@@ -250,12 +250,12 @@ impl Sampler {
             let k = k_nominal * (1.0 + t.leg_stiffness_rel * z[i]);
             s.leg_stiffness_n_per_m[i] = k;
             if failure.is_none() {
-                failure = if !(l > 0.0) {
+                failure = if !is_positive(l) {
                     Some(SampleFailure::LegTooShort {
                         leg: i + 1,
                         length_m: l,
                     })
-                } else if !(k > 0.0) {
+                } else if !is_positive(k) {
                     Some(SampleFailure::NonPositiveStiffness {
                         leg: i + 1,
                         stiffness_n_per_m: k,
@@ -273,7 +273,7 @@ impl Sampler {
             s.center_of_mass_m[k] =
                 self.nominal.center_of_mass_m[k] + t.center_of_mass_m * z[55 + k];
         }
-        if failure.is_none() && !(s.mass_kg > 0.0) {
+        if failure.is_none() && !is_positive(s.mass_kg) {
             failure = Some(SampleFailure::NonPositiveMass { mass_kg: s.mass_kg });
         }
         if failure.is_none() && !inertia_admissible(&s.inertia_kg_m2) {
@@ -287,6 +287,11 @@ impl Sampler {
     }
 }
 
+/// Whether `x > 0` (false for NaN).
+fn is_positive(x: f64) -> bool {
+    x > 0.0
+}
+
 /// The 3x3 tensor of `[xx, yy, zz, xy, xz, yz]`.
 pub fn inertia_matrix(i: &[f64; 6]) -> Mat3 {
     Mat3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2])
@@ -296,12 +301,12 @@ pub fn inertia_matrix(i: &[f64; 6]) -> Mat3 {
 fn positive_definite(a: &[f64; 6]) -> bool {
     let [xx, yy, zz, xy, xz, yz] = *a;
     let d1 = xx;
-    if !(d1 > 0.0) {
+    if !is_positive(d1) {
         return false;
     }
     let (l21, l31) = (xy / d1, xz / d1);
     let d2 = yy - l21 * xy;
-    if !(d2 > 0.0) {
+    if !is_positive(d2) {
         return false;
     }
     let l32 = (yz - l31 * xy) / d2;
