@@ -68,6 +68,58 @@ pub struct LegProperties {
     pub damping_n_s_per_m: f64,
     /// Axial preload `T` at equilibrium (N, tension positive), 0 for none.
     pub preload_n: f64,
+    /// The strut's mass, used by the multibody validation model only (the equivalent-stiffness
+    /// model of the paper takes the legs massless).
+    pub strut: StrutMass,
+}
+
+/// How much a strut weighs and how its mass is distributed (the multibody model's struts: a
+/// lower body on a universal joint at the base, an upper body on a spherical joint at the
+/// platform, a prismatic joint between them; see `multibody::strut`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub enum StrutMass {
+    /// No mass: the paper's assumption, and the default.
+    #[default]
+    Massless,
+    /// The default mass model: the strut's mass `mass_kg` split equally between its two
+    /// bodies, each a uniform slender rod of half the leg length, the lower one hinged at the
+    /// base joint, the upper one hanging from the platform joint, their inertia about their own
+    /// axis neglected.
+    SlenderRods {
+        /// The whole strut's mass (kg), both bodies together.
+        mass_kg: f64,
+    },
+    /// Two general bodies.
+    Bodies {
+        /// The lower body (cylinder), on the universal joint at the base point.
+        lower: StrutBody,
+        /// The upper body (rod), on the spherical joint at the platform point.
+        upper: StrutBody,
+    },
+}
+
+impl StrutMass {
+    /// The strut's whole mass (kg).
+    pub fn mass_kg(&self) -> f64 {
+        match self {
+            Self::Massless => 0.0,
+            Self::SlenderRods { mass_kg } => *mass_kg,
+            Self::Bodies { lower, upper } => lower.mass_kg + upper.mass_kg,
+        }
+    }
+}
+
+/// One body of a strut, in the leg frame `{L_i}` at equilibrium (`z` along the leg, from the base
+/// point towards the platform point; see [`crate::geometry`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrutBody {
+    /// Mass (kg).
+    pub mass_kg: f64,
+    /// Inertia tensor about the body's centre of mass, leg-frame axes (kg m²).
+    pub inertia_kg_m2: crate::math::Mat3,
+    /// Centre of mass from the body's joint (the base point for the lower body, the platform
+    /// point for the upper one), leg-frame axes (m).
+    pub center_of_mass_m: Vec3,
 }
 
 impl LegProperties {
@@ -77,6 +129,7 @@ impl LegProperties {
             axial,
             damping_n_s_per_m: 0.0,
             preload_n: 0.0,
+            strut: StrutMass::Massless,
         }
     }
 }

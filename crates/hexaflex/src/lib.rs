@@ -40,6 +40,7 @@ pub mod leg;
 pub mod math;
 pub mod model;
 pub mod modes;
+pub mod multibody;
 pub mod response;
 pub mod stiffness;
 pub mod system;

@@ -226,6 +226,7 @@ fn validate_leg(
         axial,
         damping_n_s_per_m,
         preload_n: preload.unwrap_or(0.0),
+        strut: crate::leg::StrutMass::Massless,
     })
 }
 

@@ -1,0 +1,368 @@
+//! The hexapod's equations of motion `M(q) ν̇ = Q(q, ν)`, assembled generically from its bodies
+//! by Kane's method (projected Newton-Euler; see [`super::body`]).
+//!
+//! # Coordinates
+//!
+//! The configuration `q` is the pose of each free body: the platform's `(x_P, R_P)` and, with a
+//! free base, the base's `(x_B, R_B)` (module doc of [`super`]). The speeds `ν = [v_P; ω_P]` (and
+//! `[v_B; ω_B]`) are world-axis twists at the reference point `o`: `ẋ = v`, `Ṙ = [ω]× R`.
+//!
+//! # Assembly
+//!
+//! For each free body, its motion; for each strut, the motions of its two end points and of its
+//! universal joint's axis (all rigidly carried by a free body, or fixed), then the strut's
+//! configuration, length rate and body motions by exact inverse kinematics
+//! ([`super::strut`]). Then
+//!
+//! ```text
+//! M = Σ_b J_bᵀ diag(m_b, I_b) J_b
+//! Q = Σ_b J_bᵀ (-diag(m_b, I_b) a_b - [0; ω_b × I_b ω_b])  -  Σ_i f_i ∂L̇_i/∂ν
+//! ```
+//!
+//! Nothing here is specific to one geometry: the same code runs any six attachment points, any
+//! strut bodies, a fixed or a free base. Energy: `E = ½ νᵀ M ν + Σ_i V_i(L_i)`; the dampers
+//! dissipate `Σ_i c_i L̇_i²` (W).
+
+use nalgebra::{Cholesky, SMatrix, SVector, UnitQuaternion};
+
+use super::MultibodyError;
+use super::body::{BodyInertia, MassMatrix, PointMotion, Speeds};
+use super::rotation;
+use super::strut::{Strut, StrutPoseError, direction_on_free_body};
+use crate::geometry::LEG_COUNT;
+use crate::math::{Mat3, Vec3, Vec6};
+use crate::model::{Base, Model};
+
+/// Relative size of the net preload wrench (to `Σ|T_i|`, moments over the length scale)
+/// accepted as balanced: round-off of the attachment points' coordinates.
+pub const PRELOAD_BALANCE_TOLERANCE: f64 = 1e-9;
+
+/// Why the dynamics have no value at a state.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum DynamicsError {
+    /// A leg passed through zero length.
+    #[error(
+        "leg {leg} passes through zero length (length {length_m:.3e} m: under {} of its equilibrium length, or turned past 90 degrees)",
+        super::strut::COLLAPSE_FRACTION
+    )]
+    LegCollapsed {
+        /// The leg, from 1.
+        leg: usize,
+        /// Its length (m).
+        length_m: f64,
+    },
+    /// A leg lies along its universal joint's first axis.
+    #[error("leg {leg} has swung onto its universal joint's axis (gimbal lock)")]
+    JointSingular {
+        /// The leg, from 1.
+        leg: usize,
+    },
+    /// The assembled mass matrix has no Cholesky factor.
+    #[error("the assembled mass matrix is not positive definite")]
+    MassNotPositiveDefinite,
+}
+
+/// A free body's pose: the world position of its reference material point and its rotation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Position (m).
+    pub position_m: Vec3,
+    /// Rotation, body axes to world axes.
+    pub rotation: UnitQuaternion<f64>,
+}
+
+/// The multibody state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State {
+    /// Time (s).
+    pub time_s: f64,
+    /// The platform's pose, then the base's (the identity at `o` when the base is fixed).
+    pub poses: [Pose; 2],
+    /// Generalised speeds `ν` (only the first [`Hexapod::speeds_len`] are used).
+    pub speeds: Speeds,
+    /// Energy dissipated by the dampers since `t = 0` (J).
+    pub dissipated_j: f64,
+}
+
+/// The assembled equations at one state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Assembly {
+    /// `M(q)` (leading `n x n` block).
+    pub mass: MassMatrix,
+    /// `Q(q, ν)`: leg forces and velocity-product terms.
+    pub forces: Speeds,
+    /// Kinetic energy (J).
+    pub kinetic_j: f64,
+    /// Strain energy of the legs (J).
+    pub potential_j: f64,
+    /// Power dissipated by the dampers (W).
+    pub dissipation_w: f64,
+    /// Each leg's length (m).
+    pub lengths_m: [f64; LEG_COUNT],
+}
+
+/// The nonlinear multibody hexapod.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hexapod {
+    platform: BodyInertia,
+    base: Option<BodyInertia>,
+    struts: [Strut; LEG_COUNT],
+    reference_m: Vec3,
+}
+
+impl Hexapod {
+    /// The multibody model of a validated [`Model`]: its geometry, legs (with their strut
+    /// masses), platform and base.
+    pub fn try_new(model: &Model) -> Result<Self, MultibodyError> {
+        let o = model.reference_m;
+        let body = |b: &crate::inertia::RigidBody| BodyInertia {
+            mass_kg: b.mass_kg,
+            inertia_kg_m2: b.inertia_kg_m2,
+            center_of_mass_m: b.center_of_mass_m - o,
+        };
+        let struts: [Strut; LEG_COUNT] = std::array::from_fn(|i| {
+            Strut::new(&model.geometry.legs()[i], &model.legs[i], &o)
+        });
+        let mut force = Vec3::zeros();
+        let mut moment = Vec3::zeros();
+        let mut scale = 0.0;
+        for s in &struts {
+            let f = s.preload_n * s.equilibrium_unit;
+            force += f;
+            moment += s.platform_point_m.cross(&f);
+            scale += s.preload_n.abs();
+        }
+        let length = model.geometry.length_scale_m(&o);
+        if force.norm() > PRELOAD_BALANCE_TOLERANCE * scale
+            || moment.norm() > PRELOAD_BALANCE_TOLERANCE * scale * length
+        {
+            return Err(MultibodyError::PreloadNotBalanced {
+                force_n: force.norm(),
+                moment_n_m: moment.norm(),
+            });
+        }
+        Ok(Self {
+            platform: body(&model.platform),
+            base: match &model.base {
+                Base::Fixed => None,
+                Base::Free(b) => Some(body(b)),
+            },
+            struts,
+            reference_m: o,
+        })
+    }
+
+    /// The number of generalised speeds: 6 (fixed base) or 12 (free base).
+    pub fn speeds_len(&self) -> usize {
+        if self.base.is_some() { 12 } else { 6 }
+    }
+
+    /// Whether the base is a free body.
+    pub fn is_free_base(&self) -> bool {
+        self.base.is_some()
+    }
+
+    /// The struts.
+    pub fn struts(&self) -> &[Strut; LEG_COUNT] {
+        &self.struts
+    }
+
+    /// The reference point `o` (m, platform frame).
+    pub fn reference_m(&self) -> Vec3 {
+        self.reference_m
+    }
+
+    /// The platform's inertia (its centre of mass from `o`).
+    pub fn platform(&self) -> &BodyInertia {
+        &self.platform
+    }
+
+    /// The equilibrium state at rest.
+    pub fn equilibrium(&self) -> State {
+        let pose = Pose {
+            position_m: self.reference_m,
+            rotation: UnitQuaternion::identity(),
+        };
+        State {
+            time_s: 0.0,
+            poses: [pose; 2],
+            speeds: Speeds::zeros(),
+            dissipated_j: 0.0,
+        }
+    }
+
+    /// Assembles `M`, `Q`, the energies and the leg lengths at `state` (module doc).
+    pub fn assemble(&self, state: &State) -> Result<Assembly, DynamicsError> {
+        let nu = &state.speeds;
+        let [p_pose, b_pose] = &state.poses;
+        let r_p: Mat3 = p_pose.rotation.to_rotation_matrix().into_inner();
+        let mut mass = MassMatrix::zeros();
+        let mut forces = Speeds::zeros();
+        let mut kinetic_j = 0.0;
+        let platform = self
+            .platform
+            .free_motion(p_pose.position_m, r_p, 0, nu);
+        self.platform.accumulate(&platform, &mut mass, &mut forces);
+        kinetic_j += self.platform.kinetic_energy_j(&platform);
+        let r_b: Mat3 = match &self.base {
+            Some(base) => {
+                let r_b = b_pose.rotation.to_rotation_matrix().into_inner();
+                let motion = base.free_motion(b_pose.position_m, r_b, 6, nu);
+                base.accumulate(&motion, &mut mass, &mut forces);
+                kinetic_j += base.kinetic_energy_j(&motion);
+                r_b
+            }
+            None => Mat3::identity(),
+        };
+        let mut potential_j = 0.0;
+        let mut dissipation_w = 0.0;
+        let mut lengths_m = [0.0; LEG_COUNT];
+        for (i, strut) in self.struts.iter().enumerate() {
+            let platform_point =
+                PointMotion::on_free_body(p_pose.position_m, r_p * strut.platform_point_m, 0, nu);
+            let (base_point, axis) = if self.base.is_some() {
+                (
+                    PointMotion::on_free_body(b_pose.position_m, r_b * strut.base_point_m, 6, nu),
+                    direction_on_free_body(r_b * strut.joint_axis, 6, nu),
+                )
+            } else {
+                (
+                    PointMotion::fixed(self.reference_m + strut.base_point_m),
+                    PointMotion::fixed(strut.joint_axis),
+                )
+            };
+            let motion = strut
+                .motion(&base_point, &platform_point, &axis, &r_b, nu)
+                .map_err(|e| match e {
+                    StrutPoseError::Collapsed { length_m } => {
+                        DynamicsError::LegCollapsed { leg: i + 1, length_m }
+                    }
+                    StrutPoseError::JointSingular => DynamicsError::JointSingular { leg: i + 1 },
+                })?;
+            let length = motion.pose.length_m;
+            let rate = motion.length_rate_m_per_s;
+            lengths_m[i] = length;
+            forces -= strut.tension_n(length, rate) * motion.length_jacobian.transpose();
+            potential_j += strut.potential_j(length);
+            dissipation_w += strut.damping_n_s_per_m * rate * rate;
+            for (body, body_motion) in [(&strut.lower, &motion.lower), (&strut.upper, &motion.upper)]
+            {
+                if let (Some(body), Some(body_motion)) = (body, body_motion) {
+                    body.accumulate(body_motion, &mut mass, &mut forces);
+                    kinetic_j += body.kinetic_energy_j(body_motion);
+                }
+            }
+        }
+        Ok(Assembly {
+            mass,
+            forces,
+            kinetic_j,
+            potential_j,
+            dissipation_w,
+            lengths_m,
+        })
+    }
+
+    /// `ν̇ = M⁻¹ Q` and the dissipated power at `state`.
+    pub fn accelerations(&self, state: &State) -> Result<(Speeds, f64), DynamicsError> {
+        let a = self.assemble(state)?;
+        Ok((self.solve(&a.mass, &a.forces)?, a.dissipation_w))
+    }
+
+    /// Solves `M x = b` on the model's `n x n` block.
+    pub fn solve(&self, mass: &MassMatrix, rhs: &Speeds) -> Result<Speeds, DynamicsError> {
+        let mut out = Speeds::zeros();
+        if self.base.is_some() {
+            let chol = Cholesky::new(*mass).ok_or(DynamicsError::MassNotPositiveDefinite)?;
+            out = chol.solve(rhs);
+        } else {
+            let m6: SMatrix<f64, 6, 6> = mass.fixed_view::<6, 6>(0, 0).into_owned();
+            let b6: SVector<f64, 6> = rhs.fixed_rows::<6>(0).into_owned();
+            let chol = Cholesky::new(m6).ok_or(DynamicsError::MassNotPositiveDefinite)?;
+            out.fixed_rows_mut::<6>(0).copy_from(&chol.solve(&b6));
+        }
+        Ok(out)
+    }
+
+    /// The state just after the impulse `impulse` (generalised: `[platform wrench; base
+    /// wrench]` at `o`, N s and N m s) from rest at equilibrium: `ν = M⁻¹ impulse`.
+    pub fn impulse_state(&self, impulse: &Speeds) -> Result<State, DynamicsError> {
+        let mut state = self.equilibrium();
+        let a = self.assemble(&state)?;
+        state.speeds = self.solve(&a.mass, impulse)?;
+        Ok(state)
+    }
+
+    /// Total energy `T + V` at `state` (J), without the dampers' work.
+    pub fn energy_j(&self, state: &State) -> Result<f64, DynamicsError> {
+        let a = self.assemble(state)?;
+        Ok(a.kinetic_j + a.potential_j)
+    }
+
+    /// The platform's displacement from equilibrium at `o`: `[x_P - o; log R_P]` for a fixed
+    /// base; for a free base, relative to the base in base axes, `[R_Bᵀ (x_P - x_B); log(R_Bᵀ
+    /// R_P)]` (m, rad).
+    pub fn displacement(&self, state: &State) -> Vec6 {
+        let [p, b] = &state.poses;
+        let (translation, rotation) = if self.base.is_some() {
+            let inv = b.rotation.inverse();
+            (
+                inv * (p.position_m - b.position_m),
+                rotation::log(&(inv * p.rotation)),
+            )
+        } else {
+            (p.position_m - self.reference_m, rotation::log(&p.rotation))
+        };
+        Vec6::new(
+            translation.x,
+            translation.y,
+            translation.z,
+            rotation.x,
+            rotation.y,
+            rotation.z,
+        )
+    }
+
+    /// The state at the configuration `q = [δ_P; θ_P; δ_B; θ_B]` (`x = o + δ`, `R = exp(θ)`),
+    /// with speeds `speeds`: the coordinates of the linearisation.
+    pub fn state_at(&self, q: &Speeds, speeds: &Speeds) -> State {
+        let mut state = self.equilibrium();
+        let bodies = self.speeds_len() / 6;
+        for k in 0..bodies {
+            let delta = q.fixed_rows::<3>(6 * k).into_owned();
+            let theta = q.fixed_rows::<3>(6 * k + 3).into_owned();
+            state.poses[k] = Pose {
+                position_m: self.reference_m + delta,
+                rotation: rotation::exp(&theta),
+            };
+        }
+        state.speeds = *speeds;
+        state
+    }
+
+    /// A one-line description of a state (for error messages).
+    pub fn describe(&self, state: &State) -> String {
+        let x = self.displacement(state);
+        let n = self.speeds_len();
+        let speeds: Vec<String> = state.speeds.iter().take(n).map(|v| format!("{v:.3e}")).collect();
+        format!(
+            "displacement [{:.3e}, {:.3e}, {:.3e}] m, rotation [{:.3e}, {:.3e}, {:.3e}] rad, speeds [{}]",
+            x[0],
+            x[1],
+            x[2],
+            x[3],
+            x[4],
+            x[5],
+            speeds.join(", ")
+        )
+    }
+}
+
+impl Default for Pose {
+    fn default() -> Self {
+        Self {
+            position_m: Vec3::zeros(),
+            rotation: UnitQuaternion::identity(),
+        }
+    }
+}

@@ -1,0 +1,445 @@
+//! One physical strut: a lower body (cylinder) on a universal joint at the base point, an upper
+//! body (rod) on a spherical joint at the platform point, and a prismatic joint between them
+//! carrying the axial spring and damper (a Simscape or Adams Stewart-platform leg, "UPS").
+//!
+//! # Kinematics (exact inverse kinematics from the two attachment points)
+//!
+//! With `B`, `P` the world positions of the base and platform points and `a` the universal
+//! joint's first axis (fixed in the base body, perpendicular to the leg at equilibrium):
+//!
+//! ```text
+//! d = P - B,  L = |d|,  u = d / L                        leg vector, length, unit vector
+//! x = (a × u) / |a × u|,  y = u × x,  z = u              strut frame R_s = [x y z]
+//! ```
+//!
+//! `x` is the joint's cross axis (fixed in the strut, perpendicular to `a` and `u`), so `R_s` is
+//! exactly the orientation the universal joint allows; the prismatic joint gives both bodies this
+//! orientation. At equilibrium, with `a = y_L`, `R_s` is the leg frame `{L_i}`. Rates:
+//!
+//! ```text
+//! L̇ = u·ḋ,   u̇ = (ḋ - u L̇) / L,   ṅ = ȧ × u + a × u̇    (n = a × u)
+//! s = y·ṅ / |n|                      spin about the leg (ẋ·y), zero to first order at equilibrium
+//! ω = u × u̇ + s u                    the struts' angular velocity
+//! L̈ = u̇·ḋ + u·d̈,   ü = (d̈ - 2 u̇ L̇ - u L̈) / L,   n̈ = ä × u + 2 ȧ × u̇ + a × ü
+//! ṡ = (ẏ·ṅ + y·n̈) / |n| - s (x·ṅ) / |n|,   ẏ = ω × y
+//! ω̇ = u × ü + ṡ u + s u̇
+//! ```
+//!
+//! A body whose centre of mass sits at `ρ = R_s c` from its joint (`c` in the leg frame) moves
+//! with `v = v_joint + ω × ρ`, `a = a_joint + ω̇ × ρ + ω × (ω × ρ)`.
+//!
+//! # Force law
+//!
+//! The prismatic joint carries `f = T + k (L - L_eq) + c L̇` (tension positive, N): preload `T`,
+//! stiffness `k` (N/m, the leg's axial stiffness at its equilibrium length `L_eq`, held constant),
+//! damper `c` (N s/m). Its power is `-f L̇`, so its generalised force is `-f ∂L̇/∂ν` whatever the
+//! struts weigh; its potential `V = T (L - L_eq) + ½ k (L - L_eq)²` is zero at equilibrium.
+//!
+//! # Default mass model
+//!
+//! A strut of mass `m` and equilibrium length `l`: two uniform slender rods of mass `m/2` and
+//! length `l/2`, the lower one from the base joint (centre of mass `l/4` up the leg), the upper
+//! one hanging from the platform joint (centre of mass `l/4` below it), each with inertia
+//! `(m/2)(l/2)²/12 = m l²/96` about its centre across the leg and none about the leg.
+//!
+//! # Small motions
+//!
+//! [`Strut::small_motion_mass_matrix`] gives the strut's exact contribution to the mass matrix
+//! for small motions about equilibrium, written directly from its kinetic energy at `a ⊥ u`
+//! (where `s = u·ω_B`): an independent check of the linearised multibody model.
+
+use nalgebra::SMatrix;
+
+use super::body::{BodyInertia, BodyJacobian, MassMatrix, PointJacobian, PointMotion, Speeds};
+use crate::geometry::{LegGeometry, leg_frame};
+use crate::leg::{LegProperties, StrutMass};
+use crate::math::{Mat3, Vec3, Vec6, skew};
+
+/// `|a × u|` below this means the leg has swung onto the universal joint's axis (gimbal lock):
+/// the joint cannot follow. `1e-6` is a swing within 0.06 mrad of 90 degrees.
+pub const JOINT_SINGULARITY: f64 = 1e-6;
+
+/// A leg shorter than this fraction of its equilibrium length has collapsed (its direction is
+/// lost as it passes through zero length). `1e-3` is far outside any elastic motion.
+pub const COLLAPSE_FRACTION: f64 = 1e-3;
+
+/// One strut of the multibody model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Strut {
+    /// Base point relative to the reference point, base-body axes at equilibrium (m).
+    pub base_point_m: Vec3,
+    /// Platform point relative to the reference point, platform axes (m).
+    pub platform_point_m: Vec3,
+    /// The universal joint's first axis (unit, base-body axes): `y` of the leg frame.
+    pub joint_axis: Vec3,
+    /// The leg's unit vector at equilibrium.
+    pub equilibrium_unit: Vec3,
+    /// Length at equilibrium `L_eq` (m).
+    pub equilibrium_length_m: f64,
+    /// Axial stiffness `k` (N/m).
+    pub stiffness_n_per_m: f64,
+    /// Axial damper `c` (N s/m).
+    pub damping_n_s_per_m: f64,
+    /// Tension at equilibrium `T` (N).
+    pub preload_n: f64,
+    /// The lower body in the leg frame, its centre of mass from the base joint; `None` if
+    /// massless.
+    pub lower: Option<BodyInertia>,
+    /// The upper body in the leg frame, its centre of mass from the platform joint.
+    pub upper: Option<BodyInertia>,
+}
+
+/// The default mass model (module doc): the lower and upper rods of a strut of mass `mass_kg`
+/// and length `length_m`.
+pub fn slender_rods(mass_kg: f64, length_m: f64) -> (BodyInertia, BodyInertia) {
+    let transverse = mass_kg * length_m * length_m / 96.0;
+    let inertia = Mat3::from_diagonal(&Vec3::new(transverse, transverse, 0.0));
+    let rod = |sign: f64| BodyInertia {
+        mass_kg: 0.5 * mass_kg,
+        inertia_kg_m2: inertia,
+        center_of_mass_m: Vec3::new(0.0, 0.0, sign * 0.25 * length_m),
+    };
+    (rod(1.0), rod(-1.0))
+}
+
+impl Strut {
+    /// The strut of a leg (geometry at equilibrium, properties) about the reference point.
+    pub fn new(leg: &LegGeometry, properties: &LegProperties, reference_m: &Vec3) -> Self {
+        let frame = leg_frame(&leg.unit);
+        let (lower, upper) = match properties.strut {
+            StrutMass::Massless => (None, None),
+            StrutMass::SlenderRods { mass_kg } if mass_kg == 0.0 => (None, None),
+            StrutMass::SlenderRods { mass_kg } => {
+                let (l, u) = slender_rods(mass_kg, leg.length_m);
+                (Some(l), Some(u))
+            }
+            StrutMass::Bodies { lower, upper } => {
+                let body = |b: crate::leg::StrutBody| BodyInertia {
+                    mass_kg: b.mass_kg,
+                    inertia_kg_m2: b.inertia_kg_m2,
+                    center_of_mass_m: b.center_of_mass_m,
+                };
+                (Some(body(lower)), Some(body(upper)))
+            }
+        };
+        Self {
+            base_point_m: leg.base_point_m - reference_m,
+            platform_point_m: leg.platform_point_m - reference_m,
+            joint_axis: frame.matrix().column(1).into_owned(),
+            equilibrium_unit: leg.unit,
+            equilibrium_length_m: leg.length_m,
+            stiffness_n_per_m: properties.axial.stiffness_n_per_m(leg.length_m),
+            damping_n_s_per_m: properties.damping_n_s_per_m,
+            preload_n: properties.preload_n,
+            lower,
+            upper,
+        }
+    }
+
+    /// Whether either body has mass.
+    pub fn is_massive(&self) -> bool {
+        self.lower.is_some() || self.upper.is_some()
+    }
+
+    /// The tension `f = T + k (L - L_eq) + c L̇` (N).
+    pub fn tension_n(&self, length_m: f64, length_rate_m_per_s: f64) -> f64 {
+        self.preload_n
+            + self.stiffness_n_per_m * (length_m - self.equilibrium_length_m)
+            + self.damping_n_s_per_m * length_rate_m_per_s
+    }
+
+    /// The spring's potential `T (L - L_eq) + ½ k (L - L_eq)²` (J), zero at equilibrium.
+    pub fn potential_j(&self, length_m: f64) -> f64 {
+        let e = length_m - self.equilibrium_length_m;
+        self.preload_n * e + 0.5 * self.stiffness_n_per_m * e * e
+    }
+
+    /// The strut's exact mass matrix for small motions about equilibrium, in the speeds
+    /// `[ν_P; ν_B]` (the base block zero for a fixed base), from its kinetic energy (module doc).
+    pub fn small_motion_mass_matrix(&self, free_base: bool) -> MassMatrix {
+        let mut out = MassMatrix::zeros();
+        if !self.is_massive() {
+            return out;
+        }
+        let u = self.equilibrium_unit;
+        let length = self.equilibrium_length_m;
+        let frame = leg_frame(&u);
+        // v_P = G_P ν, v_B = G_B ν, ω_B = E_B ν.
+        let mut g_p = PointJacobian::zeros();
+        g_p.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&Mat3::identity());
+        g_p.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&(-skew(&self.platform_point_m)));
+        let mut g_b = PointJacobian::zeros();
+        let mut e_b = PointJacobian::zeros();
+        if free_base {
+            g_b.fixed_view_mut::<3, 3>(0, 6)
+                .copy_from(&Mat3::identity());
+            g_b.fixed_view_mut::<3, 3>(0, 9)
+                .copy_from(&(-skew(&self.base_point_m)));
+            e_b.fixed_view_mut::<3, 3>(0, 9)
+                .copy_from(&Mat3::identity());
+        }
+        let projector = Mat3::identity() - u * u.transpose();
+        let u_dot = projector * (g_p - g_b) / length;
+        // ω_s = u × u̇ + (u·ω_B) u.
+        let omega = skew(&u) * u_dot + u * (u.transpose() * e_b);
+        for (body, joint) in [(self.lower, g_b), (self.upper, g_p)] {
+            let Some(body) = body else { continue };
+            let rho = frame * body.center_of_mass_m;
+            let v_c = joint - skew(&rho) * omega;
+            let inertia = frame.matrix() * body.inertia_kg_m2 * frame.matrix().transpose();
+            out += body.mass_kg * v_c.transpose() * v_c + omega.transpose() * inertia * omega;
+        }
+        out
+    }
+}
+
+/// The strut's configuration from its two end points and the joint axis (module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrutPose {
+    /// `L` (m).
+    pub length_m: f64,
+    /// `u`.
+    pub unit: Vec3,
+    /// `a` (world).
+    pub axis: Vec3,
+    /// `|a × u|`.
+    pub cross_norm: f64,
+    /// `R_s = [x y z]`, strut (leg-frame) axes to world axes.
+    pub frame: Mat3,
+}
+
+/// Why a strut's configuration does not exist.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StrutPoseError {
+    /// The leg is shorter than [`COLLAPSE_FRACTION`] of its equilibrium length, or has turned
+    /// more than 90 degrees from its equilibrium direction: it passed through zero length.
+    Collapsed {
+        /// Its length (m).
+        length_m: f64,
+    },
+    /// The leg lies along the universal joint's first axis.
+    JointSingular,
+}
+
+impl StrutPose {
+    /// The configuration for base point `base_m`, platform point `platform_m` and joint axis
+    /// `axis` (world), or why there is none.
+    pub fn try_new(
+        strut: &Strut,
+        base_m: &Vec3,
+        platform_m: &Vec3,
+        axis: &Vec3,
+        base_rotation: &Mat3,
+    ) -> Result<Self, StrutPoseError> {
+        let d = platform_m - base_m;
+        let length_m = d.norm();
+        let turned = d.dot(&(base_rotation * strut.equilibrium_unit)) <= 0.0;
+        if !(length_m > COLLAPSE_FRACTION * strut.equilibrium_length_m) || turned {
+            return Err(StrutPoseError::Collapsed { length_m });
+        }
+        let unit = d / length_m;
+        let n = axis.cross(&unit);
+        let cross_norm = n.norm();
+        if cross_norm < JOINT_SINGULARITY {
+            return Err(StrutPoseError::JointSingular);
+        }
+        let x = n / cross_norm;
+        let y = unit.cross(&x);
+        Ok(Self {
+            length_m,
+            unit,
+            axis: *axis,
+            cross_norm,
+            frame: Mat3::from_columns(&[x, y, unit]),
+        })
+    }
+
+    /// The rates (module doc) for end-point velocities and axis rates given as `C` columns
+    /// (one column: a motion; twelve: the Jacobians with respect to the speeds). All are linear.
+    pub fn rates<const C: usize>(
+        &self,
+        base_rate: &SMatrix<f64, 3, C>,
+        platform_rate: &SMatrix<f64, 3, C>,
+        axis_rate: &SMatrix<f64, 3, C>,
+    ) -> StrutRates<C> {
+        let u = self.unit;
+        let d_rate = platform_rate - base_rate;
+        let length_rate = u.transpose() * d_rate;
+        let unit_rate = (d_rate - u * length_rate) / self.length_m;
+        let cross_rate = -skew(&u) * axis_rate + skew(&self.axis) * unit_rate;
+        let y = self.frame.column(1).into_owned();
+        let spin = y.transpose() * cross_rate / self.cross_norm;
+        let angular_velocity = skew(&u) * unit_rate + u * spin;
+        StrutRates {
+            d_rate,
+            axis_rate: *axis_rate,
+            length_rate,
+            unit_rate,
+            cross_rate,
+            spin,
+            angular_velocity,
+        }
+    }
+
+    /// The angular acceleration `ω̇` of the strut for the end-point relative acceleration
+    /// `d_acc` (`P̈ - B̈`) and axis acceleration `axis_acc` (module doc).
+    pub fn angular_acceleration(
+        &self,
+        rates: &StrutRates<1>,
+        d_acc: &Vec3,
+        axis_acc: &Vec3,
+    ) -> Vec3 {
+        let u = self.unit;
+        let x = self.frame.column(0).into_owned();
+        let y = self.frame.column(1).into_owned();
+        let d_rate = rates.d_rate.column(0).into_owned();
+        let a_rate = rates.axis_rate.column(0).into_owned();
+        let l_rate = rates.length_rate[0];
+        let u_rate = rates.unit_rate.column(0).into_owned();
+        let n_rate = rates.cross_rate.column(0).into_owned();
+        let spin = rates.spin[0];
+        let omega = rates.angular_velocity.column(0).into_owned();
+        let l_acc = u_rate.dot(&d_rate) + u.dot(d_acc);
+        let u_acc = (d_acc - 2.0 * l_rate * u_rate - l_acc * u) / self.length_m;
+        let n_acc = axis_acc.cross(&u) + 2.0 * a_rate.cross(&u_rate) + self.axis.cross(&u_acc);
+        let y_rate = omega.cross(&y);
+        let spin_rate = (y_rate.dot(&n_rate) + y.dot(&n_acc)) / self.cross_norm
+            - spin * x.dot(&n_rate) / self.cross_norm;
+        u.cross(&u_acc) + spin_rate * u + spin * u_rate
+    }
+}
+
+/// A strut's rates for `C` motions (module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrutRates<const C: usize> {
+    /// `ḋ` (m/s).
+    pub d_rate: SMatrix<f64, 3, C>,
+    /// `ȧ` (1/s).
+    pub axis_rate: SMatrix<f64, 3, C>,
+    /// `L̇` (m/s).
+    pub length_rate: SMatrix<f64, 1, C>,
+    /// `u̇` (1/s).
+    pub unit_rate: SMatrix<f64, 3, C>,
+    /// `ṅ` (1/s).
+    pub cross_rate: SMatrix<f64, 3, C>,
+    /// `s` (rad/s).
+    pub spin: SMatrix<f64, 1, C>,
+    /// `ω` (rad/s).
+    pub angular_velocity: SMatrix<f64, 3, C>,
+}
+
+/// The motion of one strut: its pose, length rate and its two bodies' motions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrutMotion {
+    /// The configuration.
+    pub pose: StrutPose,
+    /// `∂L̇/∂ν`.
+    pub length_jacobian: SMatrix<f64, 1, { super::body::MAX_SPEEDS }>,
+    /// `L̇` (m/s).
+    pub length_rate_m_per_s: f64,
+    /// The lower body's motion (when it has mass).
+    pub lower: Option<super::body::BodyMotion>,
+    /// The upper body's motion (when it has mass).
+    pub upper: Option<super::body::BodyMotion>,
+}
+
+impl Strut {
+    /// The strut's motion from its end points' and joint axis's motions (each a
+    /// [`PointMotion`]; for the axis, position is the axis direction).
+    pub fn motion(
+        &self,
+        base: &PointMotion,
+        platform: &PointMotion,
+        axis: &PointMotion,
+        base_rotation: &Mat3,
+        speeds: &Speeds,
+    ) -> Result<StrutMotion, StrutPoseError> {
+        let pose = StrutPose::try_new(
+            self,
+            &base.position_m,
+            &platform.position_m,
+            &axis.position_m,
+            base_rotation,
+        )?;
+        let length_jacobian = pose.unit.transpose() * (platform.jacobian - base.jacobian);
+        let length_rate_m_per_s = (length_jacobian * speeds)[0];
+        let (mut lower, mut upper) = (None, None);
+        if self.is_massive() {
+            let jac = pose.rates(&base.jacobian, &platform.jacobian, &axis.jacobian);
+            let now = pose.rates(
+                &base.velocity_m_per_s,
+                &platform.velocity_m_per_s,
+                &axis.velocity_m_per_s,
+            );
+            let alpha = pose.angular_acceleration(
+                &now,
+                &(platform.bias_m_per_s2 - base.bias_m_per_s2),
+                &axis.bias_m_per_s2,
+            );
+            let omega = now.angular_velocity.column(0).into_owned();
+            let body_motion = |body: &BodyInertia, joint: &PointMotion| {
+                let rho = pose.frame * body.center_of_mass_m;
+                let mut jacobian = BodyJacobian::zeros();
+                jacobian
+                    .fixed_view_mut::<3, { super::body::MAX_SPEEDS }>(0, 0)
+                    .copy_from(&(joint.jacobian - skew(&rho) * jac.angular_velocity));
+                jacobian
+                    .fixed_view_mut::<3, { super::body::MAX_SPEEDS }>(3, 0)
+                    .copy_from(&jac.angular_velocity);
+                let a_c = joint.bias_m_per_s2 + alpha.cross(&rho) + omega.cross(&omega.cross(&rho));
+                let bias = Vec6::new(a_c.x, a_c.y, a_c.z, alpha.x, alpha.y, alpha.z);
+                super::body::BodyMotion {
+                    rotation: pose.frame,
+                    center_of_mass_m: joint.position_m + rho,
+                    jacobian,
+                    twist: jacobian * speeds,
+                    bias,
+                }
+            };
+            lower = self.lower.as_ref().map(|b| body_motion(b, base));
+            upper = self.upper.as_ref().map(|b| body_motion(b, platform));
+        }
+        Ok(StrutMotion {
+            pose,
+            length_jacobian,
+            length_rate_m_per_s,
+            lower,
+            upper,
+        })
+    }
+}
+
+/// The motion of a direction `a` fixed in a free body whose speeds start at `column`: `ȧ = ω × a`,
+/// bias `ω × (ω × a)` (a [`PointMotion`] whose position is the direction).
+pub fn direction_on_free_body(direction: Vec3, column: usize, speeds: &Speeds) -> PointMotion {
+    let mut jacobian = PointJacobian::zeros();
+    jacobian
+        .fixed_view_mut::<3, 3>(0, column + 3)
+        .copy_from(&(-skew(&direction)));
+    let omega = speeds.fixed_rows::<3>(column + 3).into_owned();
+    PointMotion {
+        position_m: direction,
+        jacobian,
+        velocity_m_per_s: jacobian * speeds,
+        bias_m_per_s2: omega.cross(&omega.cross(&direction)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn slender_rods_have_the_documented_inertia() {
+        let (lower, upper) = slender_rods(0.2, 0.8);
+        assert_relative_eq!(lower.mass_kg + upper.mass_kg, 0.2);
+        // A rod of 0.1 kg and 0.4 m about its end: m λ²/3.
+        let about_end = lower.inertia_kg_m2[(0, 0)]
+            + lower.mass_kg * lower.center_of_mass_m.norm_squared();
+        assert_relative_eq!(about_end, 0.1 * 0.4 * 0.4 / 3.0, max_relative = 1e-14);
+        assert_relative_eq!(upper.center_of_mass_m.z, -0.2);
+    }
+}
