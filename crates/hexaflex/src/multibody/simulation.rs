@@ -24,6 +24,11 @@ pub const MAX_STEPS: usize = 100_000_000;
 /// and well before overflow.
 pub const DIVERGENCE_ENERGY: f64 = 1e-2;
 
+/// The default resolution: 200 steps per period of the highest mode. RK4's energy drift is then
+/// below 1e-6 over 0.5 s even with all the energy in a 400 Hz mode, and its phase error `8e-9`
+/// (see [`super::integrator`]); 100, the paper's choice, would drift `1.7e-5`.
+pub const DEFAULT_STEPS_PER_PERIOD: usize = 200;
+
 /// How to run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimulationOptions {

@@ -102,6 +102,24 @@ pub fn slender_rods(mass_kg: f64, length_m: f64) -> (BodyInertia, BodyInertia) {
     (rod(1.0), rod(-1.0))
 }
 
+/// The model with every strut of the default mass model, each weighing `ratio` times the
+/// platform (the paper's "actuator-to-mirror mass ratio"; the six together weigh `6 ratio`).
+/// `ratio` must lie in `(0, 1]`.
+pub fn with_leg_mass_ratio(
+    model: &crate::model::Model,
+    ratio: f64,
+) -> Result<crate::model::Model, super::MultibodyError> {
+    if !(ratio > 0.0 && ratio <= 1.0) {
+        return Err(super::MultibodyError::MassRatio { ratio });
+    }
+    let mut out = model.clone();
+    let mass_kg = ratio * model.platform.mass_kg;
+    for leg in &mut out.legs {
+        leg.strut = StrutMass::SlenderRods { mass_kg };
+    }
+    Ok(out)
+}
+
 impl Strut {
     /// The strut of a leg (geometry at equilibrium, properties) about the reference point.
     pub fn new(leg: &LegGeometry, properties: &LegProperties, reference_m: &Vec3) -> Self {
