@@ -23,12 +23,15 @@ struct Cli {
 enum Command {
     /// Derived geometry, stiffness K, mass matrix M, modes and the Table A2 oscillations.
     Analyze(cmd::analyze::Args),
+    /// Frequency response (Bode diagram) of the equivalent and the linearised multibody models.
+    Bode(cmd::bode::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Analyze(args) => cmd::analyze::run(&args),
+        Command::Bode(args) => cmd::bode::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

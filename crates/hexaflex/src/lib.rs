@@ -34,6 +34,7 @@
 //! ```
 
 pub mod analysis;
+pub mod freqresp;
 pub mod geometry;
 pub mod inertia;
 pub mod leg;
@@ -44,6 +45,7 @@ pub mod multibody;
 pub mod response;
 pub mod stiffness;
 pub mod system;
+pub mod validation;
 
 pub use analysis::Analysis;
 pub use model::{Model, ModelError, Warning};

@@ -79,8 +79,37 @@ pub struct LegTable {
     pub damping: Option<f64>,
     /// Axial preload `T` at equilibrium (N, tension positive). Default 0.
     pub preload: Option<f64>,
+    /// The strut's mass for the multibody validation model (`[legs.strut]`). Default: massless.
+    pub strut: Option<StrutTable>,
     /// Six per-leg overrides of the keys above.
     pub per_leg: Option<Vec<LegTable>>,
+}
+
+/// `[legs.strut]` (or `strut` in a `per_leg` entry, which replaces the shared one whole): either
+/// the default mass model with `mass` or `mass_ratio`, or two general bodies `lower` and `upper`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StrutTable {
+    /// Each strut's mass (kg), both bodies together, in the default mass model.
+    pub mass: Option<f64>,
+    /// Each strut's mass as a fraction of the platform's, in `(0, 1]`.
+    pub mass_ratio: Option<f64>,
+    /// The lower body (on the universal joint at the base point).
+    pub lower: Option<StrutBodyTable>,
+    /// The upper body (on the spherical joint at the platform point).
+    pub upper: Option<StrutBodyTable>,
+}
+
+/// One strut body, in the leg frame (`z` along the leg from the base point to the platform point).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StrutBodyTable {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Inertia tensor about the body's centre of mass, leg-frame axes (kg m²).
+    pub inertia: [[f64; 3]; 3],
+    /// Centre of mass from the body's joint, leg-frame axes (m).
+    pub center_of_mass: [f64; 3],
 }
 
 /// `[platform]`.

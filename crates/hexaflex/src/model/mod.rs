@@ -97,6 +97,14 @@ pub enum Problem {
     /// A key that does not apply here is present.
     #[error("not allowed: {0}")]
     NotAllowed(String),
+    /// A number outside its allowed range.
+    #[error("must lie in {range} (got {got})")]
+    OutOfRange {
+        /// The range, e.g. `(0, 1]`.
+        range: &'static str,
+        /// The value given.
+        got: f64,
+    },
     /// A list has the wrong number of entries.
     #[error("must have {expected} entries (got {got})")]
     Count {

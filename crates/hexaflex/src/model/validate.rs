@@ -1,11 +1,14 @@
 //! Validation of a parsed [`ModelFile`] into a typed [`Model`]: required keys per kind,
 //! positivity, geometry, inertia and the stiffness's rank.
 
-use super::file::{BaseKind, BaseTable, GeometryKind, GeometryTable, LegKind, LegTable, ModelFile};
+use super::file::{
+    BaseKind, BaseTable, GeometryKind, GeometryTable, LegKind, LegTable, ModelFile, StrutBodyTable,
+    StrutTable,
+};
 use super::{Base, Model, ModelError, Problem, Warning};
 use crate::geometry::{Geometry, GeometryError, LEG_COUNT, SixThree};
 use crate::inertia::{RigidBody, check_inertia};
-use crate::leg::{AxialStiffness, LegProperties};
+use crate::leg::{AxialStiffness, LegProperties, StrutBody, StrutMass};
 use crate::math::{Mat3, Vec3};
 use crate::stiffness::{check_restrains_all_motions, hexapod_stiffness};
 
@@ -15,7 +18,7 @@ const DEFAULT_NAME: &str = "unnamed hexapod";
 pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelError> {
     let mut warnings = Vec::new();
     let geometry = validate_geometry(&file.geometry)?;
-    let legs = validate_legs(&file.legs)?;
+    let mut legs = validate_legs(&file.legs)?;
     let platform = validate_body(
         "platform",
         file.platform.mass,
@@ -23,6 +26,7 @@ pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelE
         file.platform.center_of_mass,
         &mut warnings,
     )?;
+    validate_struts(&file.legs, platform.mass_kg, &mut legs, &mut warnings)?;
     let base = validate_base(&file.base, &mut warnings)?;
     let reference_m = Vec3::from(file.reference.point);
     let model = Model {
@@ -251,6 +255,82 @@ fn validate_body(
         mass_kg,
         inertia_kg_m2: (inertia + inertia.transpose()) * 0.5,
         center_of_mass_m: Vec3::from(center_of_mass),
+    })
+}
+
+/// Each leg's `strut` table (its own, else the shared `[legs.strut]`) into its strut mass.
+fn validate_struts(
+    legs: &LegTable,
+    platform_mass_kg: f64,
+    out: &mut [LegProperties; LEG_COUNT],
+    warnings: &mut Vec<Warning>,
+) -> Result<(), ModelError> {
+    for (i, props) in out.iter_mut().enumerate() {
+        let own = legs.per_leg.as_ref().and_then(|e| e.get(i)).and_then(|e| e.strut.as_ref());
+        let (key, table) = match (own, &legs.strut) {
+            (Some(t), _) => (format!("legs.per_leg[{i}].strut"), t),
+            (None, Some(t)) => ("legs.strut".to_string(), t),
+            (None, None) => continue,
+        };
+        props.strut = validate_strut(&key, table, platform_mass_kg, warnings)?;
+    }
+    Ok(())
+}
+
+fn validate_strut(
+    key: &str,
+    t: &StrutTable,
+    platform_mass_kg: f64,
+    warnings: &mut Vec<Warning>,
+) -> Result<StrutMass, ModelError> {
+    let given = [t.mass.is_some(), t.mass_ratio.is_some(), t.lower.is_some() || t.upper.is_some()];
+    if given.iter().filter(|&&g| g).count() > 1 {
+        return Err(ModelError::new(
+            key,
+            Problem::NotAllowed("give one of `mass`, `mass_ratio`, or `lower` and `upper`".into()),
+        ));
+    }
+    if let Some(mass_kg) = t.mass {
+        if mass_kg < 0.0 {
+            return Err(ModelError::new(format!("{key}.mass"), Problem::Negative(mass_kg)));
+        }
+        return Ok(if mass_kg == 0.0 {
+            StrutMass::Massless
+        } else {
+            StrutMass::SlenderRods { mass_kg }
+        });
+    }
+    if let Some(ratio) = t.mass_ratio {
+        if !(ratio > 0.0 && ratio <= 1.0) {
+            return Err(ModelError::new(
+                format!("{key}.mass_ratio"),
+                Problem::OutOfRange { range: "(0, 1]", got: ratio },
+            ));
+        }
+        return Ok(StrutMass::SlenderRods {
+            mass_kg: ratio * platform_mass_kg,
+        });
+    }
+    let body = |name: &str, b: &Option<StrutBodyTable>, warnings: &mut Vec<Warning>| {
+        let b = b.as_ref().ok_or_else(|| {
+            ModelError::new(
+                format!("{key}.{name}"),
+                Problem::Missing("`lower` and `upper` go together".into()),
+            )
+        })?;
+        let body = validate_body(&format!("{key}.{name}"), b.mass, &b.inertia, b.center_of_mass, warnings)?;
+        Ok::<_, ModelError>(StrutBody {
+            mass_kg: body.mass_kg,
+            inertia_kg_m2: body.inertia_kg_m2,
+            center_of_mass_m: body.center_of_mass_m,
+        })
+    };
+    if t.lower.is_none() && t.upper.is_none() {
+        return Ok(StrutMass::Massless);
+    }
+    Ok(StrutMass::Bodies {
+        lower: body("lower", &t.lower, warnings)?,
+        upper: body("upper", &t.upper, warnings)?,
     })
 }
 

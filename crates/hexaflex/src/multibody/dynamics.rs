@@ -42,14 +42,20 @@ pub const PRELOAD_BALANCE_TOLERANCE: f64 = 1e-9;
 pub enum DynamicsError {
     /// A leg passed through zero length.
     #[error(
-        "leg {leg} passes through zero length (length {length_m:.3e} m: under {} of its equilibrium length, or turned past 90 degrees)",
-        super::strut::COLLAPSE_FRACTION
+        "leg {leg} passes through zero length ({})",
+        if *turned {
+            format!("its platform point went past its base point: length {length_m:.3e} m, axis turned more than 90 degrees")
+        } else {
+            format!("length {length_m:.3e} m, under {} of its equilibrium length", super::strut::COLLAPSE_FRACTION)
+        }
     )]
     LegCollapsed {
         /// The leg, from 1.
         leg: usize,
         /// Its length (m).
         length_m: f64,
+        /// Whether its axis turned past 90 degrees from its equilibrium direction.
+        turned: bool,
     },
     /// A leg lies along its universal joint's first axis.
     #[error("leg {leg} has swung onto its universal joint's axis (gimbal lock)")]
@@ -234,8 +240,12 @@ impl Hexapod {
             let motion = strut
                 .motion(&base_point, &platform_point, &axis, &r_b, nu)
                 .map_err(|e| match e {
-                    StrutPoseError::Collapsed { length_m } => {
-                        DynamicsError::LegCollapsed { leg: i + 1, length_m }
+                    StrutPoseError::Collapsed { length_m, turned } => {
+                        DynamicsError::LegCollapsed {
+                            leg: i + 1,
+                            length_m,
+                            turned,
+                        }
                     }
                     StrutPoseError::JointSingular => DynamicsError::JointSingular { leg: i + 1 },
                 })?;

@@ -236,6 +236,8 @@ pub enum StrutPoseError {
     Collapsed {
         /// Its length (m).
         length_m: f64,
+        /// Whether it turned past 90 degrees (rather than shrinking below the fraction).
+        turned: bool,
     },
     /// The leg lies along the universal joint's first axis.
     JointSingular,
@@ -255,7 +257,7 @@ impl StrutPose {
         let length_m = d.norm();
         let turned = d.dot(&(base_rotation * strut.equilibrium_unit)) <= 0.0;
         if !(length_m > COLLAPSE_FRACTION * strut.equilibrium_length_m) || turned {
-            return Err(StrutPoseError::Collapsed { length_m });
+            return Err(StrutPoseError::Collapsed { length_m, turned });
         }
         let unit = d / length_m;
         let n = axis.cross(&unit);

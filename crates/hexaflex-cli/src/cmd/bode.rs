@@ -1,0 +1,270 @@
+//! `hexaflex bode`: the frequency response from one input wrench component to one output DOF,
+//! for the equivalent model and for the linearised multibody model at each leg-mass ratio.
+
+use std::fmt::Write;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, anyhow, bail};
+use clap::Args as ClapArgs;
+use hexaflex::freqresp::{FrequencyResponse, avoiding_poles, log_grid, with_modal_damping};
+use hexaflex::multibody::strut::with_leg_mass_ratio;
+use hexaflex::multibody::{Hexapod, linearize};
+use hexaflex::system::LinearSystem;
+use hexaflex::validation::{DEFAULT_LEG_MASS_RATIOS, strut_mass_ratios};
+use serde::Serialize;
+
+use crate::load::load;
+
+/// Arguments of `hexaflex bode`.
+#[derive(ClapArgs)]
+pub struct Args {
+    /// Model file (TOML). Without one, the paper's built-in case study.
+    pub model: Option<PathBuf>,
+    /// Input: a wrench component on the platform at the reference point (fx, fy, fz, tx, ty,
+    /// tz), or on a free base (base_fx, ...).
+    #[arg(long, default_value = "fx")]
+    pub input: String,
+    /// Output DOF: x, y, z, rx, ry, rz (or base_x, ... for a free base).
+    #[arg(long, default_value = "x")]
+    pub output: String,
+    /// Leg-mass ratios (each strut's mass over the platform's, in (0, 1]), comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_LEG_MASS_RATIOS)]
+    pub leg_mass_ratio: Vec<f64>,
+    /// Lowest frequency (Hz).
+    #[arg(long, default_value_t = 10.0)]
+    pub from_hz: f64,
+    /// Highest frequency (Hz).
+    #[arg(long, default_value_t = 1000.0)]
+    pub to_hz: f64,
+    /// Grid points, logarithmically spaced.
+    #[arg(long, default_value_t = 400)]
+    pub points: usize,
+    /// Add this modal damping ratio to every mode of every curve (default: the model's own
+    /// damping; an undamped model's poles are stepped around, never hit).
+    #[arg(long)]
+    pub damping_ratio: Option<f64>,
+    /// Print one JSON object on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Print CSV on stdout instead of text.
+    #[arg(long, conflicts_with = "json")]
+    pub csv: bool,
+    /// Print no warnings.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// The JSON shape of `bode --json`.
+#[derive(Serialize)]
+pub struct Report {
+    input: String,
+    output: String,
+    frequencies_hz: Vec<f64>,
+    curves: Vec<Curve>,
+}
+
+#[derive(Serialize)]
+struct Curve {
+    label: String,
+    leg_mass_ratio: Option<f64>,
+    magnitude: Vec<f64>,
+    magnitude_db: Vec<f64>,
+    phase_deg: Vec<f64>,
+}
+
+/// The DOF an input wrench component drives: `fx` -> `x`, `tz` -> `rz`, `base_fx` -> `base_x`.
+fn input_dof(name: &str) -> Option<String> {
+    let (prefix, rest) = name.strip_prefix("base_").map_or(("", name), |r| ("base_", r));
+    let dof = match rest {
+        "fx" => "x",
+        "fy" => "y",
+        "fz" => "z",
+        "tx" => "rx",
+        "ty" => "ry",
+        "tz" => "rz",
+        _ => return None,
+    };
+    Some(format!("{prefix}{dof}"))
+}
+
+/// Runs the subcommand.
+pub fn run(args: &Args) -> Result<()> {
+    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let model = &loaded.model;
+    let equivalent = LinearSystem::of_model(model);
+    let dofs = equivalent.dofs();
+    let inputs: Vec<String> = dofs
+        .iter()
+        .map(|d| match d.strip_prefix("base_") {
+            Some(r) => format!("base_{}", input_name(r)),
+            None => input_name(d),
+        })
+        .collect();
+    let input = input_dof(&args.input)
+        .and_then(|d| equivalent.dof_index(&d))
+        .ok_or_else(|| {
+            anyhow!(
+                "--input: `{}` is not an input of this model (one of {})",
+                args.input,
+                inputs.join(", ")
+            )
+        })?;
+    let output = equivalent.dof_index(&args.output).ok_or_else(|| {
+        anyhow!(
+            "--output: `{}` is not a DOF of this model (one of {})",
+            args.output,
+            dofs.join(", ")
+        )
+    })?;
+    let grid = log_grid(args.from_hz, args.to_hz, args.points).context("--from-hz/--to-hz/--points")?;
+    // The curves' systems: the equivalent model, the model's own struts when they weigh
+    // something, then each ratio.
+    let mut systems: Vec<(String, Option<f64>, LinearSystem)> =
+        vec![("equivalent model".into(), None, equivalent.clone())];
+    let own = strut_mass_ratios(model);
+    if own.iter().any(|&r| r > 0.0) {
+        let hexapod = Hexapod::try_new(model).context("multibody model")?;
+        let lin = linearize(&hexapod).context("linearisation")?;
+        let mean = own.iter().sum::<f64>() / own.len() as f64;
+        systems.push((
+            "multibody (model-file struts)".into(),
+            Some(mean),
+            lin.system().clone(),
+        ));
+    }
+    for &r in &args.leg_mass_ratio {
+        let massive = with_leg_mass_ratio(model, r).context("--leg-mass-ratio")?;
+        let hexapod = Hexapod::try_new(&massive).context("multibody model")?;
+        let lin = linearize(&hexapod).context("linearisation")?;
+        systems.push((format!("multibody (leg mass ratio {r})"), Some(r), lin.system().clone()));
+    }
+    if let Some(z) = args.damping_ratio {
+        for s in &mut systems {
+            s.2 = with_modal_damping(&s.2, z).context("--damping-ratio")?;
+        }
+    }
+    let mut poles = Vec::new();
+    for (label, _, s) in &systems {
+        if s.is_undamped() {
+            let f = s.modes().with_context(|| format!("{label}: modes"))?;
+            poles.extend(f.frequencies_hz().iter().copied());
+        }
+    }
+    let frequencies_hz = avoiding_poles(&grid, &poles);
+    let mut curves = Vec::new();
+    for (label, ratio, s) in &systems {
+        let h = FrequencyResponse::try_new(s, input, output, &frequencies_hz)
+            .with_context(|| label.clone())?;
+        curves.push(Curve {
+            label: label.clone(),
+            leg_mass_ratio: *ratio,
+            magnitude: h.magnitude(),
+            magnitude_db: h.magnitude_db(),
+            phase_deg: h.phase_deg(),
+        });
+    }
+    let report = Report {
+        input: args.input.clone(),
+        output: args.output.clone(),
+        frequencies_hz,
+        curves,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else if args.csv {
+        print!("{}", csv(&report));
+    } else {
+        print!("{}", text(&loaded.origin(), model, &report)?);
+    }
+    Ok(())
+}
+
+fn input_name(dof: &str) -> String {
+    match dof {
+        "x" => "fx",
+        "y" => "fy",
+        "z" => "fz",
+        "rx" => "tx",
+        "ry" => "ty",
+        "rz" => "tz",
+        other => other,
+    }
+    .to_string()
+}
+
+/// A CSV field, quoted when it holds a comma or a quote.
+fn field(s: &str) -> String {
+    if s.contains([',', '"']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+fn csv(r: &Report) -> String {
+    let mut out = String::from("frequency_hz");
+    for c in &r.curves {
+        for q in ["magnitude", "magnitude_db", "phase_deg"] {
+            out.push(',');
+            out.push_str(&field(&format!("{}: {q}", c.label)));
+        }
+    }
+    out.push('\n');
+    for (k, f) in r.frequencies_hz.iter().enumerate() {
+        let _ = write!(out, "{f:.9e}");
+        for c in &r.curves {
+            let _ = write!(
+                out,
+                ",{:.9e},{:.6},{:.6}",
+                c.magnitude[k], c.magnitude_db[k], c.phase_deg[k]
+            );
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The unit of `|H|` for this input and output.
+fn unit(input: &str, output: &str) -> &'static str {
+    let torque = input.trim_start_matches("base_").starts_with('t');
+    let rotation = output.trim_start_matches("base_").starts_with('r');
+    match (rotation, torque) {
+        (false, false) => "m/N",
+        (true, false) => "rad/N",
+        (false, true) => "m/(N m)",
+        (true, true) => "rad/(N m)",
+    }
+}
+
+fn text(origin: &str, model: &hexaflex::Model, r: &Report) -> Result<String> {
+    let mut out = String::new();
+    writeln!(out, "{}", model.name)?;
+    writeln!(out, "  model: {origin}")?;
+    writeln!(
+        out,
+        "\nFrequency response {} -> {} ({}; |H| in dB re 1 {}, phase in deg)",
+        r.input,
+        r.output,
+        r.curves.len(),
+        unit(&r.input, &r.output)
+    )?;
+    for (i, c) in r.curves.iter().enumerate() {
+        writeln!(out, "  [{}] {}", i + 1, c.label)?;
+    }
+    if r.frequencies_hz.is_empty() {
+        bail!("empty grid");
+    }
+    write!(out, "\n  {:>12}", "f Hz")?;
+    for i in 0..r.curves.len() {
+        write!(out, "  {:>9} {:>8}", format!("[{}] dB", i + 1), "phase")?;
+    }
+    out.push('\n');
+    for (k, f) in r.frequencies_hz.iter().enumerate() {
+        write!(out, "  {f:>12.4}")?;
+        for c in &r.curves {
+            write!(out, "  {:>9.2} {:>8.1}", c.magnitude_db[k], c.phase_deg[k])?;
+        }
+        out.push('\n');
+    }
+    Ok(out)
+}

@@ -1,0 +1,410 @@
+//! The validation of the paper's Section 4.4, done openly: the equivalent-stiffness model
+//! checked against the nonlinear multibody hexapod ([`crate::multibody`]) with six physical
+//! struts, as the paper checked it against Simscape Multibody.
+//!
+//! # What is compared
+//!
+//! 1. **Linearisation.** The multibody model linearised about equilibrium
+//!    ([`crate::multibody::linearize`]) against the equivalent model: its `K` (relative to
+//!    `max|K|`) and its natural frequencies.
+//! 2. **Impulse cases.** Each Table A2 impulse (a jump of the platform's momentum at the
+//!    reference point) through the nonlinear model, integrated by RKMK4; each output DOF's
+//!    oscillations identified blind ([`crate::identify`]) and compared with the analytic
+//!    response of the equivalent model ([`crate::verification::expected_terms`]); a term passes
+//!    when its frequency and amplitude are within the tolerance (default the paper's 10%
+//!    criterion, [`PAPER_CRITERION`]). Each case reports its energy balance
+//!    ([`crate::multibody::simulation`]). With a free base the outputs are the platform's
+//!    motion relative to the base, in base axes, which carries no rigid-body drift; the expected
+//!    terms are the 12-DOF response's platform terms less its base terms.
+//! 3. **Strut mass.** At each leg-mass ratio `r` (each strut weighs `r` times the platform, in
+//!    the default mass model of [`crate::multibody::strut`]): every flexible mode's frequency
+//!    from the linearised multibody model, from the identified nonlinear simulation (one run
+//!    with all six impulse components at once, so that every mode rings), and from the exact
+//!    small-motion mass matrix of the strut model, `M + Σ M_strut`, computed independently from
+//!    the struts' kinetic energy ([`crate::multibody::strut::Strut::small_motion_mass_matrix`]);
+//!    and the relative shift `(f_r - f_0) / f_0` of the linearised frequency from the equivalent
+//!    model's.
+//! 4. **Amplitude sweep** (on request). The impulse scaled over several decades; at each level
+//!    the largest relative drift of the identified primary frequencies from the linear ones, so a
+//!    user learns up to which amplitude the equivalent model holds.
+//!
+//! # Defaults
+//!
+//! The step is 200 per period of the highest linearised mode and the span 20 periods of the
+//! slowest flexible mode, as in the verification (`crate::verification`): enough for the
+//! identifier to resolve every frequency to far below 1e-5, with an energy drift below 1e-7.
+
+use nalgebra::DVector;
+use rayon::prelude::*;
+
+use crate::geometry::LEG_COUNT;
+use crate::math::max_abs;
+use crate::model::Model;
+use crate::modes::{Modes, ModesError};
+use crate::multibody::body::{MassMatrix, Speeds};
+use crate::multibody::simulation::{DEFAULT_STEPS_PER_PERIOD, step_count};
+use crate::multibody::strut::with_leg_mass_ratio;
+use crate::multibody::{Hexapod, MultibodyError, SimulationOptions, Trajectory, linearize, simulate};
+use crate::response::TABLE_A2_IMPULSE;
+use crate::system::LinearSystem;
+
+/// The paper's pass criterion: 10% relative on frequencies and amplitudes.
+pub const PAPER_CRITERION: f64 = 0.1;
+
+/// The paper's leg-mass ratios: 0.01%, 0.1% and 1% of the platform per strut.
+pub const DEFAULT_LEG_MASS_RATIOS: [f64; 3] = [1e-4, 1e-3, 1e-2];
+
+/// Default span: 20 periods of the slowest flexible mode, the verification's choice.
+pub const DEFAULT_PERIODS: f64 = 20.0;
+
+/// Samples kept for identification: every 10th step, 20 per period of the highest mode at the
+/// default step (Nyquist at 10 per period), which the identifier resolves as well as every step
+/// at a tenth of the cost.
+pub const SAMPLE_EVERY: usize = 10;
+
+/// The amplitude sweep's default impulse multipliers: six decades, from Table A2's impulse
+/// (micrometres) to 1e5 times it (a fifth of the leg length).
+pub const DEFAULT_SWEEP_MULTIPLIERS: [f64; 6] = [1.0, 1e1, 1e2, 1e3, 1e4, 1e5];
+
+/// The sweep's default linearity threshold: a relative frequency drift of 1e-3, a hundredth of
+/// the paper's criterion and ten times the shift of the smallest strut mass studied.
+pub const DEFAULT_SWEEP_TOLERANCE: f64 = 1e-3;
+
+/// How the step is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Step {
+    /// Steps per period of the highest linearised mode.
+    PerPeriod(f64),
+    /// Seconds.
+    Seconds(f64),
+}
+
+/// What to validate and how.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidateSettings {
+    /// The impulse of each case (N s, N m s). Default Table A2's 0.01.
+    pub impulse: f64,
+    /// The input DOFs (0..6: `fx`..`tz` on the platform). `None`: all six.
+    pub inputs: Option<Vec<usize>>,
+    /// The step. Default [`DEFAULT_STEPS_PER_PERIOD`] per period.
+    pub step: Step,
+    /// The span (s). `None`: [`DEFAULT_PERIODS`] periods of the slowest flexible mode.
+    pub duration_s: Option<f64>,
+    /// The pass tolerance, relative. Default [`PAPER_CRITERION`].
+    pub tolerance: f64,
+    /// The leg-mass ratios of the strut-mass study (each in `(0, 1]`).
+    pub leg_mass_ratios: Vec<f64>,
+    /// The amplitude sweep, when asked for.
+    pub sweep: Option<SweepSettings>,
+}
+
+impl Default for ValidateSettings {
+    fn default() -> Self {
+        Self {
+            impulse: TABLE_A2_IMPULSE,
+            inputs: None,
+            step: Step::PerPeriod(DEFAULT_STEPS_PER_PERIOD as f64),
+            duration_s: None,
+            tolerance: PAPER_CRITERION,
+            leg_mass_ratios: DEFAULT_LEG_MASS_RATIOS.to_vec(),
+            sweep: None,
+        }
+    }
+}
+
+/// The amplitude sweep's settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepSettings {
+    /// Multipliers of the impulse. Default [`DEFAULT_SWEEP_MULTIPLIERS`].
+    pub multipliers: Vec<f64>,
+    /// The linearity threshold on the frequency drift. Default [`DEFAULT_SWEEP_TOLERANCE`].
+    pub tolerance: f64,
+}
+
+impl Default for SweepSettings {
+    fn default() -> Self {
+        Self {
+            multipliers: DEFAULT_SWEEP_MULTIPLIERS.to_vec(),
+            tolerance: DEFAULT_SWEEP_TOLERANCE,
+        }
+    }
+}
+
+/// Why a validation cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ValidateError {
+    /// The multibody model failed (bad strut mass ratio, leg collapse, divergence...).
+    #[error("{context}: {source}")]
+    Multibody {
+        /// Which run.
+        context: String,
+        /// What failed.
+        source: MultibodyError,
+    },
+    /// A modal analysis failed.
+    #[error("{context}: {source}")]
+    Modes {
+        /// Which model.
+        context: String,
+        /// What failed.
+        source: ModesError,
+    },
+    /// A bad setting.
+    #[error("{0}")]
+    Setting(String),
+}
+
+/// The linearisation against the equivalent model.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LinearizationCheck {
+    /// `max|K_lin - K| / max|K|`.
+    pub stiffness_rel_error: f64,
+    /// The finite differences' own error estimate.
+    pub fd_error_estimate: f64,
+    /// The finite-difference steps (m, rad).
+    pub fd_steps: [f64; 2],
+    /// The equivalent model's natural frequencies (Hz), ascending.
+    pub equivalent_frequencies_hz: Vec<f64>,
+    /// The linearised multibody model's (Hz), ascending (with the model's own struts).
+    pub frequencies_hz: Vec<f64>,
+    /// The largest relative difference between the two (over the flexible modes).
+    pub max_frequency_rel_error: f64,
+}
+
+/// One strut-mass study row.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MassStudyRow {
+    /// Each strut's mass over the platform's.
+    pub leg_mass_ratio: f64,
+    /// The linearised multibody model's flexible frequencies (Hz), ascending.
+    pub frequencies_hz: Vec<f64>,
+    /// Those identified from the nonlinear simulation, mode by mode (Hz).
+    pub identified_frequencies_hz: Vec<Option<f64>>,
+    /// Those of the exact small-motion mass matrix of the strut model (Hz).
+    pub exact_frequencies_hz: Vec<f64>,
+    /// `(f_r - f_0) / f_0` of the linearised frequencies against the equivalent model's.
+    pub relative_shift: Vec<f64>,
+    /// The largest `|f_lin - f_exact| / f_exact`.
+    pub linearized_rel_error: f64,
+    /// The largest `|f_id - f_exact| / f_exact` (`None` if a mode was not identified).
+    pub identified_rel_error: Option<f64>,
+    /// The simulation's energy balance.
+    pub energy_relative_drift: f64,
+}
+
+/// The run parameters shared by every simulation.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RunParameters {
+    /// The integrator's name.
+    pub integrator: &'static str,
+    /// The step (s).
+    pub step_s: f64,
+    /// Steps per period of the highest linearised mode that this is.
+    pub steps_per_period: f64,
+    /// The span (s).
+    pub duration_s: f64,
+    /// Steps per run.
+    pub steps: usize,
+    /// Sample interval for identification (s).
+    pub sample_interval_s: f64,
+}
+
+/// The flexible frequencies (Hz) of `(K, M)`, ascending (rigid-body zeros dropped).
+pub fn flexible_frequencies_hz(modes: &Modes) -> Vec<f64> {
+    modes.frequencies_hz().iter().copied().filter(|&f| f > 0.0).collect()
+}
+
+fn modes_of(system: &LinearSystem, context: &str) -> Result<Modes, ValidateError> {
+    system.modes().map_err(|source| ValidateError::Modes {
+        context: context.to_string(),
+        source,
+    })
+}
+
+fn multibody(context: impl Into<String>) -> impl FnOnce(MultibodyError) -> ValidateError {
+    let context = context.into();
+    move |source| ValidateError::Multibody { context, source }
+}
+
+/// The run parameters for a model whose highest and lowest flexible frequencies are given.
+pub fn run_parameters(
+    settings: &ValidateSettings,
+    highest_hz: f64,
+    lowest_hz: f64,
+) -> Result<RunParameters, ValidateError> {
+    let step_s = match settings.step {
+        Step::PerPeriod(n) => {
+            if !(n.is_finite() && n > 0.0) {
+                return Err(ValidateError::Setting(format!(
+                    "steps per period must be a positive number (got {n})"
+                )));
+            }
+            1.0 / (highest_hz * n)
+        }
+        Step::Seconds(h) => h,
+    };
+    let duration_s = settings
+        .duration_s
+        .unwrap_or(DEFAULT_PERIODS / lowest_hz);
+    let steps = step_count(step_s, duration_s).map_err(multibody("settings"))?;
+    Ok(RunParameters {
+        integrator: "rkmk4",
+        step_s,
+        steps_per_period: 1.0 / (step_s * highest_hz),
+        duration_s,
+        steps,
+        sample_interval_s: step_s * SAMPLE_EVERY as f64,
+    })
+}
+
+/// Simulates `hexapod` after the platform impulse `impulse` (N s, N m s at the reference point).
+pub fn run_impulse(
+    hexapod: &Hexapod,
+    impulse: &[f64; 6],
+    run: &RunParameters,
+) -> Result<Trajectory, MultibodyError> {
+    let mut w = Speeds::zeros();
+    for (i, v) in impulse.iter().enumerate() {
+        w[i] = *v;
+    }
+    let initial = hexapod.impulse_state(&w)?;
+    simulate(
+        hexapod,
+        &initial,
+        &SimulationOptions {
+            step_s: run.step_s,
+            duration_s: run.duration_s,
+            sample_every: SAMPLE_EVERY,
+        },
+    )
+}
+
+/// The exact small-motion model of `model`'s strut bodies: the equivalent `K` with
+/// `M + Σ M_strut` (each strut's from its kinetic energy).
+pub fn exact_small_motion_system(model: &Model, hexapod: &Hexapod) -> LinearSystem {
+    let equivalent = LinearSystem::of_model(model);
+    let n = equivalent.len();
+    let struts: MassMatrix = hexapod
+        .struts()
+        .iter()
+        .map(|s| s.small_motion_mass_matrix(hexapod.is_free_base()))
+        .sum();
+    let mass = equivalent.mass() + nalgebra::DMatrix::from_fn(n, n, |i, j| struts[(i, j)]);
+    match LinearSystem::try_new(
+        mass,
+        equivalent.damping().clone(),
+        equivalent.stiffness().clone(),
+        equivalent.dofs().to_vec(),
+    ) {
+        Ok(s) => s,
+        Err(e) => unreachable!("same sizes as the equivalent system: {e}"),
+    }
+}
+
+/// Checks the linearisation of `hexapod` (the model's own struts) against the equivalent model.
+pub fn check_linearization(
+    model: &Model,
+    hexapod: &Hexapod,
+) -> Result<LinearizationCheck, ValidateError> {
+    let equivalent = LinearSystem::of_model(model);
+    let lin = linearize(hexapod).map_err(multibody("linearisation"))?;
+    let stiffness_rel_error =
+        max_abs(&(lin.system().stiffness() - equivalent.stiffness())) / max_abs(equivalent.stiffness());
+    let f0 = flexible_frequencies_hz(&modes_of(&equivalent, "equivalent model")?);
+    let f = flexible_frequencies_hz(&modes_of(lin.system(), "linearised multibody model")?);
+    let max_frequency_rel_error = f
+        .iter()
+        .zip(&f0)
+        .map(|(a, b)| (a - b).abs() / b)
+        .fold(0.0, f64::max);
+    let (h_t, h_r) = lin.steps();
+    Ok(LinearizationCheck {
+        stiffness_rel_error,
+        fd_error_estimate: lin.stiffness_fd_error(),
+        fd_steps: [h_t, h_r],
+        equivalent_frequencies_hz: f0,
+        frequencies_hz: f,
+        max_frequency_rel_error,
+    })
+}
+
+/// The strut-mass study's linear part at one ratio: the linearised and exact frequencies and
+/// the shifts (the identified frequencies are filled by [`mass_study`]).
+pub fn mass_study_linear(model: &Model, ratio: f64) -> Result<(Hexapod, MassStudyRow), ValidateError> {
+    let context = format!("leg mass ratio {ratio}");
+    let massive = with_leg_mass_ratio(model, ratio).map_err(multibody(context.clone()))?;
+    let hexapod = Hexapod::try_new(&massive).map_err(multibody(context.clone()))?;
+    let lin = linearize(&hexapod).map_err(multibody(context.clone()))?;
+    let f = flexible_frequencies_hz(&modes_of(lin.system(), &context)?);
+    let exact = flexible_frequencies_hz(&modes_of(
+        &exact_small_motion_system(&massive, &hexapod),
+        &context,
+    )?);
+    let f0 = flexible_frequencies_hz(&modes_of(&LinearSystem::of_model(model), "equivalent model")?);
+    let relative_shift = f.iter().zip(&f0).map(|(a, b)| (a - b) / b).collect();
+    let linearized_rel_error = f
+        .iter()
+        .zip(&exact)
+        .map(|(a, b)| (a - b).abs() / b)
+        .fold(0.0, f64::max);
+    Ok((
+        hexapod,
+        MassStudyRow {
+            leg_mass_ratio: ratio,
+            frequencies_hz: f,
+            identified_frequencies_hz: Vec::new(),
+            exact_frequencies_hz: exact,
+            relative_shift,
+            linearized_rel_error,
+            identified_rel_error: None,
+            energy_relative_drift: 0.0,
+        },
+    ))
+}
+
+/// Expected oscillations of the validated outputs for the platform impulse `impulse`: the
+/// equivalent model's analytic response, for a free base the platform's terms less the base's
+/// (module doc). `terms[dof]` are `(frequency Hz, signed amplitude)`, by ascending frequency.
+pub fn expected_outputs(system: &LinearSystem, modes: &Modes, impulse: &[f64; 6]) -> Vec<Vec<(f64, f64)>> {
+    let n = system.len();
+    let mut w = DVector::zeros(n);
+    for (i, v) in impulse.iter().enumerate() {
+        w[i] = *v;
+    }
+    let response = crate::response::ImpulseResponse::new(modes, &w);
+    let terms = |dof: usize| -> Vec<(f64, f64)> {
+        response
+            .terms(dof)
+            .iter()
+            .filter(|t| t.frequency_hz > 0.0)
+            .map(|t| (t.frequency_hz, t.amplitude))
+            .collect()
+    };
+    let mut out: Vec<Vec<(f64, f64)>> = (0..6).map(terms).collect();
+    if n == 12 {
+        for (dof, list) in out.iter_mut().enumerate() {
+            for (f, a) in terms(dof + 6) {
+                match list.iter_mut().find(|(g, _)| crate::modes::repeated(*g, f)) {
+                    Some(t) => t.1 -= a,
+                    None => list.push((f, -a)),
+                }
+            }
+            list.sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
+        let largest = out.iter().flatten().fold(0.0_f64, |m, t| m.max(t.1.abs()));
+        for list in &mut out {
+            list.retain(|t| t.1.abs() > crate::response::NEGLIGIBLE_AMPLITUDE * largest);
+        }
+    }
+    out
+}
+
+/// Each leg's strut mass over the platform's (for reports).
+pub fn strut_mass_ratios(model: &Model) -> [f64; LEG_COUNT] {
+    std::array::from_fn(|i| model.legs[i].strut.mass_kg() / model.platform.mass_kg)
+}
+
+/// Runs `f` over `items` in parallel, results in order (rayon's indexed collect).
+pub fn in_order<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync + Send) -> Vec<R> {
+    items.par_iter().map(f).collect()
+}
