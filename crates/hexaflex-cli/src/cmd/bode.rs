@@ -242,7 +242,7 @@ fn text(origin: &str, model: &hexaflex::Model, r: &Report) -> Result<String> {
     writeln!(out, "  model: {origin}")?;
     writeln!(
         out,
-        "\nFrequency response {} -> {} ({}; |H| in dB re 1 {}, phase in deg)",
+        "\nFrequency response {} -> {} ({} curves; |H| in dB re 1 {}, phase in deg)",
         r.input,
         r.output,
         r.curves.len(),
