@@ -25,6 +25,8 @@ enum Command {
     Analyze(cmd::analyze::Args),
     /// Frequency response (Bode diagram) of the equivalent and the linearised multibody models.
     Bode(cmd::bode::Args),
+    /// The equivalent model against the nonlinear multibody hexapod (paper Section 4.4).
+    Validate(cmd::validate::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Analyze(args) => cmd::analyze::run(&args),
         Command::Bode(args) => cmd::bode::run(&args),
+        Command::Validate(args) => cmd::validate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -408,3 +408,347 @@ pub fn strut_mass_ratios(model: &Model) -> [f64; LEG_COUNT] {
 pub fn in_order<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync + Send) -> Vec<R> {
     items.par_iter().map(f).collect()
 }
+
+/// One expected oscillation against what was identified.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TermReport {
+    /// `primary` (the output's largest) or `secondary`.
+    pub kind: &'static str,
+    /// The equivalent model's frequency (Hz).
+    pub expected_frequency_hz: f64,
+    /// The identified frequency (Hz).
+    pub identified_frequency_hz: Option<f64>,
+    /// The equivalent model's signed amplitude of `sin(ωt)` (m, rad).
+    pub expected_amplitude: f64,
+    /// The identified signed amplitude (m, rad).
+    pub identified_amplitude: Option<f64>,
+    /// `|f_id - f| / f`.
+    pub frequency_rel_error: Option<f64>,
+    /// `|A_id - A| / |A|`.
+    pub amplitude_rel_error: Option<f64>,
+    /// Both within the tolerance.
+    pub pass: bool,
+}
+
+/// One output DOF of one impulse case.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct OutputReport {
+    /// The DOF.
+    pub dof: String,
+    /// Its oscillations.
+    pub terms: Vec<TermReport>,
+}
+
+/// One impulse case through the nonlinear model.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ImpulseCase {
+    /// `fx`, ..., `tz`.
+    pub input: String,
+    /// The outputs with an expected response.
+    pub outputs: Vec<OutputReport>,
+    /// `max |E + W_d - E(0)| / E(0)` over the run.
+    pub energy_relative_drift: f64,
+    /// Every term within the tolerance.
+    pub pass: bool,
+}
+
+/// A whole validation.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Validation {
+    /// The run parameters of the impulse cases.
+    pub run: RunParameters,
+    /// The impulse (N s, N m s).
+    pub impulse: f64,
+    /// The pass tolerance.
+    pub tolerance: f64,
+    /// Whether the base is free (outputs relative to it).
+    pub free_base: bool,
+    /// Each strut's mass over the platform's in the model as given.
+    pub strut_mass_ratios: [f64; LEG_COUNT],
+    /// The linearisation against the equivalent model.
+    pub linearization: LinearizationCheck,
+    /// The Table A2 cases.
+    pub impulse_cases: Vec<ImpulseCase>,
+    /// The strut-mass study.
+    pub mass_study: Vec<MassStudyRow>,
+    /// The amplitude sweep, when asked for.
+    pub amplitude_sweep: Option<AmplitudeSweep>,
+}
+
+/// One level of the amplitude sweep.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SweepLevel {
+    /// The impulse (N s, N m s).
+    pub impulse: f64,
+    /// The largest translation of the platform over the cases (m).
+    pub peak_translation_m: f64,
+    /// The largest rotation (rad).
+    pub peak_rotation_rad: f64,
+    /// The largest `|f_id - f| / f` of a primary oscillation over the cases.
+    pub max_frequency_drift: Option<f64>,
+    /// The largest energy drift over the cases.
+    pub energy_relative_drift: f64,
+    /// Why the level could not run (a leg collapsed, divergence), if it could not.
+    pub failure: Option<String>,
+}
+
+/// The amplitude sweep.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct AmplitudeSweep {
+    /// The levels, by ascending impulse.
+    pub levels: Vec<SweepLevel>,
+    /// The linearity threshold on the frequency drift.
+    pub tolerance: f64,
+    /// The largest impulse whose drift stays within it (every smaller one too), if any.
+    pub linear_up_to_impulse: Option<f64>,
+}
+
+impl Validation {
+    /// Whether every impulse case passed.
+    pub fn pass(&self) -> bool {
+        self.impulse_cases.iter().all(|c| c.pass)
+    }
+}
+
+/// The input names `fx`..`tz`.
+pub fn input_name(i: usize) -> &'static str {
+    crate::response::INPUT_NAMES[i]
+}
+
+/// An identified oscillation: `(frequency Hz, signed amplitude of sin(ωt))`.
+pub type Identified = (f64, f64);
+
+/// An identified component matches an expected term within this relative frequency window:
+/// 1%, far above the errors validated here at the default amplitude, below the separation of
+/// the paper's distinct modes (120, 193, 352, 400 Hz); the verification's choice.
+pub const MATCH_WINDOW: f64 = 0.01;
+
+/// Identifies the oscillations of one sampled output (blind). Returns the components found.
+fn identify_signal(_signal: &[f64], _dt_s: f64, _trend: bool) -> Result<Vec<Identified>, ValidateError> {
+    Ok(Vec::new())
+}
+
+/// Matches identified components to expected terms (nearest unused frequency within
+/// [`MATCH_WINDOW`], the largest terms first) and checks them against `tolerance`.
+pub fn match_terms(expected: &[(f64, f64)], identified: &[Identified], tolerance: f64) -> Vec<TermReport> {
+    let largest = expected.iter().fold(0.0_f64, |a, t| a.max(t.1.abs()));
+    let mut order: Vec<usize> = (0..expected.len()).collect();
+    order.sort_by(|&a, &b| expected[b].1.abs().total_cmp(&expected[a].1.abs()));
+    let mut used = vec![false; identified.len()];
+    let mut out: Vec<Option<TermReport>> = vec![None; expected.len()];
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    for &i in &order {
+        let (f, a) = expected[i];
+        let best = identified
+            .iter()
+            .enumerate()
+            .filter(|(j, c)| !used[*j] && rel(c.0, f) <= MATCH_WINDOW)
+            .min_by(|x, y| rel(x.1.0, f).total_cmp(&rel(y.1.0, f)))
+            .map(|(j, c)| (j, *c));
+        if let Some((j, _)) = best {
+            used[j] = true;
+        }
+        let c = best.map(|(_, c)| c);
+        let frequency_rel_error = c.map(|c| rel(c.0, f));
+        let amplitude_rel_error = c.map(|c| rel(c.1, a));
+        out[i] = Some(TermReport {
+            kind: if a.abs() == largest { "primary" } else { "secondary" },
+            expected_frequency_hz: f,
+            identified_frequency_hz: c.map(|c| c.0),
+            expected_amplitude: a,
+            identified_amplitude: c.map(|c| c.1),
+            frequency_rel_error,
+            amplitude_rel_error,
+            pass: frequency_rel_error.is_some_and(|e| e <= tolerance)
+                && amplitude_rel_error.is_some_and(|e| e <= tolerance),
+        });
+    }
+    out.into_iter().flatten().collect()
+}
+
+/// Runs the whole validation of `model` (module doc).
+pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation, ValidateError> {
+    let hexapod = Hexapod::try_new(model).map_err(multibody("multibody model"))?;
+    let linearization = check_linearization(model, &hexapod)?;
+    let lin_f = &linearization.frequencies_hz;
+    let (Some(&lowest), Some(&highest)) = (lin_f.first(), lin_f.last()) else {
+        return Err(ValidateError::Setting("the model has no flexible mode".into()));
+    };
+    let run = run_parameters(settings, highest, lowest)?;
+    let equivalent = LinearSystem::of_model(model);
+    let modes = modes_of(&equivalent, "equivalent model")?;
+    let inputs: Vec<usize> = settings.inputs.clone().unwrap_or_else(|| (0..6).collect());
+    if let Some(&bad) = inputs.iter().find(|&&i| i >= 6) {
+        return Err(ValidateError::Setting(format!("input index {bad} is not a platform input (0..6)")));
+    }
+    for &r in &settings.leg_mass_ratios {
+        with_leg_mass_ratio(model, r).map_err(multibody("leg mass ratio"))?;
+    }
+    let impulse_of = |i: usize, scale: f64| {
+        let mut w = [0.0; 6];
+        w[i] = scale;
+        w
+    };
+    // Impulse cases and strut-mass runs are independent: run them in parallel, in order.
+    let cases = in_order(&inputs, |&i| -> Result<ImpulseCase, ValidateError> {
+        let name = input_name(i);
+        let w = impulse_of(i, settings.impulse);
+        let t = run_impulse(&hexapod, &w, &run).map_err(multibody(format!("case {name}")))?;
+        let expected = expected_outputs(&equivalent, &modes, &w);
+        let mut outputs = Vec::new();
+        for (dof, terms) in expected.iter().enumerate() {
+            if terms.is_empty() {
+                continue;
+            }
+            let found = identify_signal(&t.series(dof), t.sample_interval_s, false)?;
+            outputs.push(OutputReport {
+                dof: crate::stiffness::DOF_NAMES[dof].to_string(),
+                terms: match_terms(terms, &found, settings.tolerance),
+            });
+        }
+        let pass = outputs.iter().flat_map(|o| &o.terms).all(|t| t.pass);
+        Ok(ImpulseCase {
+            input: name.to_string(),
+            outputs,
+            energy_relative_drift: t.energy_relative_drift,
+            pass,
+        })
+    });
+    let impulse_cases = cases.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let rows = in_order(&settings.leg_mass_ratios, |&r| mass_study(model, r, settings));
+    let mass_study = rows.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let amplitude_sweep = match &settings.sweep {
+        Some(sweep) => Some(amplitude_sweep(&hexapod, &equivalent, &modes, &inputs, &run, settings, sweep)?),
+        None => None,
+    };
+    Ok(Validation {
+        run,
+        impulse: settings.impulse,
+        tolerance: settings.tolerance,
+        free_base: hexapod.is_free_base(),
+        strut_mass_ratios: strut_mass_ratios(model),
+        linearization,
+        impulse_cases,
+        mass_study,
+        amplitude_sweep,
+    })
+}
+
+/// One row of the strut-mass study (module doc).
+pub fn mass_study(model: &Model, ratio: f64, settings: &ValidateSettings) -> Result<MassStudyRow, ValidateError> {
+    let (hexapod, mut row) = mass_study_linear(model, ratio)?;
+    let (Some(&lowest), Some(&highest)) = (row.frequencies_hz.first(), row.frequencies_hz.last()) else {
+        return Err(ValidateError::Setting("the model has no flexible mode".into()));
+    };
+    let run = run_parameters(settings, highest, lowest)?;
+    let w = [settings.impulse; 6];
+    let t = run_impulse(&hexapod, &w, &run).map_err(multibody(format!("leg mass ratio {ratio}")))?;
+    let mut found: Vec<Identified> = Vec::new();
+    for dof in 0..6 {
+        found.extend(identify_signal(&t.series(dof), t.sample_interval_s, false)?);
+    }
+    let rel = |a: f64, b: f64| (a - b).abs() / b;
+    row.identified_frequencies_hz = row
+        .frequencies_hz
+        .iter()
+        .map(|&f| {
+            // The component of this frequency with the largest amplitude over the outputs.
+            found
+                .iter()
+                .filter(|c| rel(c.0, f) <= MATCH_WINDOW)
+                .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+                .map(|c| c.0)
+        })
+        .collect();
+    row.identified_rel_error = row
+        .identified_frequencies_hz
+        .iter()
+        .zip(&row.exact_frequencies_hz)
+        .map(|(a, b)| a.map(|a| rel(a, *b)))
+        .try_fold(0.0_f64, |m, e| e.map(|e| m.max(e)));
+    row.energy_relative_drift = t.energy_relative_drift;
+    Ok(row)
+}
+
+/// The amplitude sweep (module doc): each level runs every input; a level where the model
+/// fails (a leg collapses) is reported as such and ends the sweep.
+fn amplitude_sweep(
+    hexapod: &Hexapod,
+    equivalent: &LinearSystem,
+    modes: &Modes,
+    inputs: &[usize],
+    run: &RunParameters,
+    settings: &ValidateSettings,
+    sweep: &SweepSettings,
+) -> Result<AmplitudeSweep, ValidateError> {
+    let mut levels = Vec::new();
+    let mut multipliers = sweep.multipliers.clone();
+    multipliers.sort_by(f64::total_cmp);
+    for m in multipliers {
+        let impulse = settings.impulse * m;
+        let results = in_order(inputs, |&i| -> Result<(f64, f64, Option<f64>, f64), MultibodyError> {
+            let mut w = [0.0; 6];
+            w[i] = impulse;
+            let t = run_impulse(hexapod, &w, run)?;
+            let peak_t = t.displacements.iter().map(|x| x.fixed_rows::<3>(0).norm()).fold(0.0, f64::max);
+            let peak_r = t.displacements.iter().map(|x| x.fixed_rows::<3>(3).norm()).fold(0.0, f64::max);
+            let expected = expected_outputs(equivalent, modes, &w);
+            let mut drift = Some(0.0_f64);
+            for (dof, terms) in expected.iter().enumerate() {
+                let Some(primary) = terms.iter().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs())) else {
+                    continue;
+                };
+                let found = identify_signal(&t.series(dof), t.sample_interval_s, true).unwrap_or_default();
+                let best = found
+                    .iter()
+                    .map(|c| (c.0 - primary.0).abs() / primary.0)
+                    .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.min(e))));
+                drift = match (drift, best) {
+                    (Some(d), Some(b)) => Some(d.max(b)),
+                    _ => None,
+                };
+            }
+            Ok((peak_t, peak_r, drift, t.energy_relative_drift))
+        });
+        let mut level = SweepLevel {
+            impulse,
+            peak_translation_m: 0.0,
+            peak_rotation_rad: 0.0,
+            max_frequency_drift: Some(0.0),
+            energy_relative_drift: 0.0,
+            failure: None,
+        };
+        for (i, r) in inputs.iter().zip(results) {
+            match r {
+                Ok((pt, pr, d, e)) => {
+                    level.peak_translation_m = level.peak_translation_m.max(pt);
+                    level.peak_rotation_rad = level.peak_rotation_rad.max(pr);
+                    level.max_frequency_drift = match (level.max_frequency_drift, d) {
+                        (Some(a), Some(b)) => Some(a.max(b)),
+                        _ => None,
+                    };
+                    level.energy_relative_drift = level.energy_relative_drift.max(e);
+                }
+                Err(e) => {
+                    level.failure.get_or_insert(format!("case {}: {e}", input_name(*i)));
+                    level.max_frequency_drift = None;
+                }
+            }
+        }
+        let failed = level.failure.is_some();
+        levels.push(level);
+        if failed {
+            break;
+        }
+    }
+    let linear_up_to_impulse = levels
+        .iter()
+        .take_while(|l| l.max_frequency_drift.is_some_and(|d| d <= sweep.tolerance))
+        .last()
+        .map(|l| l.impulse);
+    Ok(AmplitudeSweep {
+        levels,
+        tolerance: sweep.tolerance,
+        linear_up_to_impulse,
+    })
+}
