@@ -134,20 +134,20 @@ impl Default for SweepSettings {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ValidateError {
     /// The multibody model failed (bad strut mass ratio, leg collapse, divergence...).
-    #[error("{context}: {source}")]
+    #[error("{context}: {error}")]
     Multibody {
         /// Which run.
         context: String,
         /// What failed.
-        source: MultibodyError,
+        error: MultibodyError,
     },
     /// A modal analysis failed.
-    #[error("{context}: {source}")]
+    #[error("{context}: {error}")]
     Modes {
         /// Which model.
         context: String,
         /// What failed.
-        source: ModesError,
+        error: ModesError,
     },
     /// A bad setting.
     #[error("{0}")]
@@ -215,15 +215,15 @@ pub fn flexible_frequencies_hz(modes: &Modes) -> Vec<f64> {
 }
 
 fn modes_of(system: &LinearSystem, context: &str) -> Result<Modes, ValidateError> {
-    system.modes().map_err(|source| ValidateError::Modes {
+    system.modes().map_err(|error| ValidateError::Modes {
         context: context.to_string(),
-        source,
+        error,
     })
 }
 
 fn multibody(context: impl Into<String>) -> impl FnOnce(MultibodyError) -> ValidateError {
     let context = context.into();
-    move |source| ValidateError::Multibody { context, source }
+    move |error| ValidateError::Multibody { context, error }
 }
 
 /// The run parameters for a model whose highest and lowest flexible frequencies are given.

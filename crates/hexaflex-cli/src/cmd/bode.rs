@@ -28,20 +28,20 @@ pub struct Args {
     #[arg(long, default_value = "x")]
     pub output: String,
     /// Leg-mass ratios (each strut's mass over the platform's, in (0, 1]), comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_LEG_MASS_RATIOS)]
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_LEG_MASS_RATIOS, allow_negative_numbers = true)]
     pub leg_mass_ratio: Vec<f64>,
     /// Lowest frequency (Hz).
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     pub from_hz: f64,
     /// Highest frequency (Hz).
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
     pub to_hz: f64,
     /// Grid points, logarithmically spaced.
     #[arg(long, default_value_t = 400)]
     pub points: usize,
     /// Add this modal damping ratio to every mode of every curve (default: the model's own
     /// damping; an undamped model's poles are stepped around, never hit).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub damping_ratio: Option<f64>,
     /// Print one JSON object on stdout instead of text.
     #[arg(long)]

@@ -27,32 +27,32 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Impulse of each Table A2 case (N s for forces, N m s for torques).
-    #[arg(long, default_value_t = TABLE_A2_IMPULSE, value_parser = positive_f64)]
+    #[arg(long, default_value_t = TABLE_A2_IMPULSE, value_parser = positive_f64, allow_negative_numbers = true)]
     pub impulse: f64,
     /// Run one case only: fx, fy, fz, tx, ty or tz.
     #[arg(long)]
     pub input: Option<String>,
     /// Pass tolerance on relative frequency and amplitude errors (the paper's 10%).
-    #[arg(long, default_value_t = PAPER_CRITERION, value_parser = positive_f64)]
+    #[arg(long, default_value_t = PAPER_CRITERION, value_parser = positive_f64, allow_negative_numbers = true)]
     pub tolerance: f64,
     /// Leg-mass ratios of the strut-mass study (each strut's mass over the platform's, in
     /// (0, 1]), comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_LEG_MASS_RATIOS)]
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_LEG_MASS_RATIOS, allow_negative_numbers = true)]
     pub leg_mass_ratio: Vec<f64>,
     /// Steps per period of the highest linearised mode.
-    #[arg(long, default_value_t = DEFAULT_STEPS_PER_PERIOD as f64, value_parser = positive_f64)]
+    #[arg(long, default_value_t = DEFAULT_STEPS_PER_PERIOD as f64, value_parser = positive_f64, allow_negative_numbers = true)]
     pub steps_per_period: f64,
     /// The step in seconds (instead of --steps-per-period).
-    #[arg(long, value_parser = positive_f64, conflicts_with = "steps_per_period")]
+    #[arg(long, value_parser = positive_f64, allow_negative_numbers = true, conflicts_with = "steps_per_period")]
     pub dt: Option<f64>,
     /// Simulated span in seconds (default: 20 periods of the slowest mode).
-    #[arg(long, value_parser = positive_f64)]
+    #[arg(long, value_parser = positive_f64, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Also scale the impulse over six decades and report where linearity ends.
     #[arg(long)]
     pub amplitude_sweep: bool,
     /// The sweep's threshold on the relative frequency drift.
-    #[arg(long, default_value_t = DEFAULT_SWEEP_TOLERANCE, value_parser = positive_f64)]
+    #[arg(long, default_value_t = DEFAULT_SWEEP_TOLERANCE, value_parser = positive_f64, allow_negative_numbers = true)]
     pub sweep_tolerance: f64,
     /// Print no warnings.
     #[arg(long, short)]

@@ -107,9 +107,25 @@ pub fn simulate(
     displacements.push(hexapod.displacement(&state));
     let mut drift = 0.0_f64;
     for step in 1..=steps {
-        state = integrator
-            .step(hexapod, &state)
-            .map_err(|e| stop(&state, step - 1, e.into()))?;
+        state = match integrator.step(hexapod, &state) {
+            Ok(next) => next,
+            Err(e) => {
+                // A collapse after the energy has run away is divergence, not mechanics.
+                if let Ok(energy) = hexapod.energy_j(&state) {
+                    let now_j = energy + state.dissipated_j;
+                    if initial_energy_j > 0.0
+                        && !((now_j - initial_energy_j).abs() <= DIVERGENCE_ENERGY * initial_energy_j)
+                    {
+                        let cause = SimulationFailure::EnergyDeparted {
+                            initial_j: initial_energy_j,
+                            now_j,
+                        };
+                        return Err(stop(&state, step - 1, cause));
+                    }
+                }
+                return Err(stop(&state, step - 1, e.into()));
+            }
+        };
         if !state.speeds.iter().all(|v| v.is_finite())
             || !state.poses.iter().all(|p| {
                 p.position_m.iter().all(|v| v.is_finite())
