@@ -254,8 +254,36 @@ mod tests {
         let f_n = 20.0 / std::f64::consts::TAU;
         let grid = avoiding_poles(&[f_n], &[f_n]);
         let h = FrequencyResponse::try_new(&oscillator(0.0), 0, 0, &grid).unwrap();
-        assert!(h.magnitude()[0].is_finite() && h.magnitude()[0] > 1e3);
+        // |H| = 1 / (k · 2e-6): 5e5 times the static 1/k.
+        assert!(h.magnitude()[0].is_finite() && h.magnitude()[0] > 1e5 / 800.0);
         assert_eq!(h.phase_deg()[0], 0.0);
+    }
+
+    /// The direct solve against the modal sum `H = Σ_j φ_out,j φ_in,j / (ω_j² - ω²)` (mass-normalised
+    /// modes), for every input and output of the paper's hexapod.
+    #[test]
+    fn the_direct_solve_is_the_modal_sum() {
+        let sys = LinearSystem::of_model(&crate::Model::athena());
+        let modes = sys.modes().unwrap();
+        let (phi, w2) = (modes.shapes(), modes.eigenvalues());
+        let f = [17.0, 150.0, 375.0, 2000.0];
+        for input in 0..6 {
+            for output in 0..6 {
+                let h = FrequencyResponse::try_new(&sys, input, output, &f).unwrap();
+                for (k, fk) in f.iter().enumerate() {
+                    let w = std::f64::consts::TAU * fk;
+                    let modal: f64 = (0..6)
+                        .map(|j| phi[(output, j)] * phi[(input, j)] / (w2[j] - w * w))
+                        .sum();
+                    // Round-off scale: the largest modal terms at this frequency.
+                    let scale = (0..6)
+                        .map(|j| phi.column(j).amax().powi(2) / (w2[j] - w * w).abs())
+                        .sum::<f64>();
+                    assert!((h.values()[k].re - modal).abs() <= 1e-10 * scale, "{input} {output} {fk}");
+                    assert_eq!(h.values()[k].im, 0.0);
+                }
+            }
+        }
     }
 
     #[test]
