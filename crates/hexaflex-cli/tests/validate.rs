@@ -48,12 +48,34 @@ fn with_struts(table: &str) -> String {
 
 #[test]
 fn bode_json_has_the_documented_shape_and_peaks_at_the_modes() {
-    let (code, stdout, stderr) = run(None, &["bode", "-q", "--input", "fx", "--output", "ry", "--json", "--from-hz", "50", "--to-hz", "500", "--points", "2000"]);
+    let (code, stdout, stderr) = run(
+        None,
+        &[
+            "bode",
+            "-q",
+            "--input",
+            "fx",
+            "--output",
+            "ry",
+            "--json",
+            "--from-hz",
+            "50",
+            "--to-hz",
+            "500",
+            "--points",
+            "2000",
+        ],
+    );
     assert_eq!(code, 0, "{stderr}");
     let v: Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["input"], "fx");
     assert_eq!(v["output"], "ry");
-    let f: Vec<f64> = v["frequencies_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let f: Vec<f64> = v["frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
     assert_eq!(f.len(), 2000);
     assert!(f.windows(2).all(|w| w[1] > w[0]));
     let curves = v["curves"].as_array().unwrap();
@@ -64,13 +86,28 @@ fn bode_json_has_the_documented_shape_and_peaks_at_the_modes() {
         for key in ["label", "magnitude", "magnitude_db", "phase_deg"] {
             assert!(!c[key].is_null(), "{key}");
         }
-        let m: Vec<f64> = c["magnitude"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
-        let db: Vec<f64> = c["magnitude_db"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+        let m: Vec<f64> = c["magnitude"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let db: Vec<f64> = c["magnitude_db"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
         assert!((db[7] - 20.0 * m[7].log10()).abs() < 1e-9);
     }
     // fx drives ry through the x-ry modes at 120.28 and 399.74 Hz: the equivalent curve's two
     // largest local maxima sit there.
-    let m: Vec<f64> = curves[0]["magnitude"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let m: Vec<f64> = curves[0]["magnitude"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
     let mut peaks: Vec<(f64, f64)> = (1..m.len() - 1)
         .filter(|&k| m[k] > m[k - 1] && m[k] > m[k + 1])
         .map(|k| (m[k], f[k]))
@@ -84,7 +121,18 @@ fn bode_json_has_the_documented_shape_and_peaks_at_the_modes() {
 
 #[test]
 fn bode_csv_has_one_row_per_frequency() {
-    let (code, stdout, stderr) = run(None, &["bode", "-q", "--csv", "--points", "5", "--leg-mass-ratio", "0.01"]);
+    let (code, stdout, stderr) = run(
+        None,
+        &[
+            "bode",
+            "-q",
+            "--csv",
+            "--points",
+            "5",
+            "--leg-mass-ratio",
+            "0.01",
+        ],
+    );
     assert_eq!(code, 0, "{stderr}");
     let lines: Vec<&str> = stdout.lines().collect();
     assert_eq!(lines.len(), 6);
@@ -95,7 +143,18 @@ fn bode_csv_has_one_row_per_frequency() {
 #[test]
 fn model_file_struts_match_the_same_leg_mass_ratio() {
     let text = with_struts("mass_ratio = 0.01");
-    let (code, stdout, stderr) = run(Some(&text), &["bode", "-q", "--json", "--points", "40", "--leg-mass-ratio", "0.01"]);
+    let (code, stdout, stderr) = run(
+        Some(&text),
+        &[
+            "bode",
+            "-q",
+            "--json",
+            "--points",
+            "40",
+            "--leg-mass-ratio",
+            "0.01",
+        ],
+    );
     assert_eq!(code, 0, "{stderr}");
     let v: Value = serde_json::from_str(&stdout).unwrap();
     let curves = v["curves"].as_array().unwrap();
@@ -104,7 +163,18 @@ fn model_file_struts_match_the_same_leg_mass_ratio() {
     assert_eq!(curves[1]["leg_mass_ratio"], 0.01);
     assert_eq!(curves[1]["magnitude"], curves[2]["magnitude"]);
     // 0.1 kg per strut written as a mass gives the same model as the ratio.
-    let (_, by_mass, _) = run(Some(&with_struts("mass = 0.1")), &["bode", "-q", "--json", "--points", "40", "--leg-mass-ratio", "0.01"]);
+    let (_, by_mass, _) = run(
+        Some(&with_struts("mass = 0.1")),
+        &[
+            "bode",
+            "-q",
+            "--json",
+            "--points",
+            "40",
+            "--leg-mass-ratio",
+            "0.01",
+        ],
+    );
     let w: Value = serde_json::from_str(&by_mass).unwrap();
     assert_eq!(w["curves"][1]["magnitude"], curves[1]["magnitude"]);
 }
@@ -112,20 +182,46 @@ fn model_file_struts_match_the_same_leg_mass_ratio() {
 #[test]
 fn bad_bode_options_fail_cleanly() {
     for r in ["0", "1.5", "-0.1", "nan"] {
-        assert_fails(None, &["bode", "-q", "--leg-mass-ratio", r], &["--leg-mass-ratio"]);
+        assert_fails(
+            None,
+            &["bode", "-q", "--leg-mass-ratio", r],
+            &["--leg-mass-ratio"],
+        );
     }
-    assert_fails(None, &["bode", "-q", "--input", "fq"], &["--input", "`fq`", "fx, fy, fz, tx, ty, tz"]);
-    assert_fails(None, &["bode", "-q", "--output", "base_x"], &["--output", "`base_x`"]);
-    assert_fails(None, &["bode", "-q", "--from-hz", "100", "--to-hz", "10"], &["--from-hz", "0 < from < to"]);
-    assert_fails(None, &["bode", "-q", "--damping-ratio", "-1"], &["--damping-ratio"]);
+    assert_fails(
+        None,
+        &["bode", "-q", "--input", "fq"],
+        &["--input", "`fq`", "fx, fy, fz, tx, ty, tz"],
+    );
+    assert_fails(
+        None,
+        &["bode", "-q", "--output", "base_x"],
+        &["--output", "`base_x`"],
+    );
+    assert_fails(
+        None,
+        &["bode", "-q", "--from-hz", "100", "--to-hz", "10"],
+        &["--from-hz", "0 < from < to"],
+    );
+    assert_fails(
+        None,
+        &["bode", "-q", "--damping-ratio", "-1"],
+        &["--damping-ratio"],
+    );
 }
 
 #[test]
 fn bad_strut_keys_fail_cleanly_naming_the_key() {
     let cases: [(&str, &[&str]); 7] = [
         ("mass = -0.1", &["legs.strut.mass", "must not be negative"]),
-        ("mass_ratio = 1.5", &["legs.strut.mass_ratio", "must lie in (0, 1]"]),
-        ("mass_ratio = 0.0", &["legs.strut.mass_ratio", "must lie in (0, 1]"]),
+        (
+            "mass_ratio = 1.5",
+            &["legs.strut.mass_ratio", "must lie in (0, 1]"],
+        ),
+        (
+            "mass_ratio = 0.0",
+            &["legs.strut.mass_ratio", "must lie in (0, 1]"],
+        ),
         ("mass = 0.1\nmass_ratio = 0.01", &["legs.strut", "one of"]),
         (
             "lower = { mass = 0.05, inertia = [[1e-3, 0, 0], [0, 1e-3, 0], [0, 0, -1e-4]], center_of_mass = [0, 0, 0.17] }\nupper = { mass = 0.05, inertia = [[1e-3, 0, 0], [0, 1e-3, 0], [0, 0, 1e-4]], center_of_mass = [0, 0, -0.17] }",
@@ -152,10 +248,26 @@ fn bad_strut_keys_fail_cleanly_naming_the_key() {
 
 #[test]
 fn bad_validate_options_fail_cleanly() {
-    assert_fails(None, &["validate", "-q", "--leg-mass-ratio", "2"], &["--leg-mass-ratio", "(0, 1]"]);
-    assert_fails(None, &["validate", "-q", "--input", "fw"], &["--input", "`fw`"]);
-    assert_fails(None, &["validate", "-q", "--dt", "1e-12", "--input", "fz"], &["steps exceed the limit"]);
-    assert_fails(None, &["validate", "-q", "--duration", "-1"], &["--duration"]);
+    assert_fails(
+        None,
+        &["validate", "-q", "--leg-mass-ratio", "2"],
+        &["--leg-mass-ratio", "(0, 1]"],
+    );
+    assert_fails(
+        None,
+        &["validate", "-q", "--input", "fw"],
+        &["--input", "`fw`"],
+    );
+    assert_fails(
+        None,
+        &["validate", "-q", "--dt", "1e-12", "--input", "fz"],
+        &["steps exceed the limit"],
+    );
+    assert_fails(
+        None,
+        &["validate", "-q", "--duration", "-1"],
+        &["--duration"],
+    );
 }
 
 #[test]
@@ -164,7 +276,12 @@ fn a_leg_through_zero_length_stops_the_simulation_with_time_and_state() {
     assert_fails(
         None,
         &["validate", "-q", "--input", "fz", "--impulse", "1e5"],
-        &["case fz", "simulation stopped at t = ", "passes through zero length", "state: displacement"],
+        &[
+            "case fz",
+            "simulation stopped at t = ",
+            "passes through zero length",
+            "state: displacement",
+        ],
     );
 }
 
@@ -174,6 +291,11 @@ fn a_diverging_simulation_stops_cleanly() {
     assert_fails(
         None,
         &["validate", "-q", "--input", "tx", "--dt", "2e-3"],
-        &["case tx", "simulation stopped at t = ", "diverged", "state: displacement"],
+        &[
+            "case tx",
+            "simulation stopped at t = ",
+            "diverged",
+            "state: displacement",
+        ],
     );
 }

@@ -21,11 +21,16 @@ fn bench(c: &mut Criterion) {
     let run = run_parameters(&settings, 399.7358, 120.2847).unwrap();
     for (name, m) in [
         ("one case, massless struts", model.clone()),
-        ("one case, 1% struts", with_leg_mass_ratio(&model, 0.01).unwrap()),
+        (
+            "one case, 1% struts",
+            with_leg_mass_ratio(&model, 0.01).unwrap(),
+        ),
     ] {
         let hexapod = Hexapod::try_new(&m).unwrap();
         group.bench_function(name, |b| {
-            b.iter(|| run_impulse(black_box(&hexapod), &[0.01, 0.0, 0.0, 0.0, 0.0, 0.0], &run).unwrap())
+            b.iter(|| {
+                run_impulse(black_box(&hexapod), &[0.01, 0.0, 0.0, 0.0, 0.0, 0.0], &run).unwrap()
+            })
         });
     }
     let hexapod = Hexapod::try_new(&with_leg_mass_ratio(&model, 0.01).unwrap()).unwrap();

@@ -116,7 +116,10 @@ pub fn avoiding_poles(grid_hz: &[f64], poles_hz: &[f64]) -> Vec<f64> {
 
 /// `system` with `C` replaced by modal damping of ratio `ratio` on every mode:
 /// `C = M Φ diag(2 ζ ω_j) Φᵀ M` (`Φ` mass-normalised, so `Φᵀ C Φ = diag(2 ζ ω_j)`).
-pub fn with_modal_damping(system: &LinearSystem, ratio: f64) -> Result<LinearSystem, FreqRespError> {
+pub fn with_modal_damping(
+    system: &LinearSystem,
+    ratio: f64,
+) -> Result<LinearSystem, FreqRespError> {
     if !(ratio.is_finite() && ratio >= 0.0) {
         return Err(FreqRespError::DampingRatio(ratio));
     }
@@ -196,7 +199,10 @@ impl FrequencyResponse {
 
     /// `20 log₁₀ |H|` (dB re 1 SI unit).
     pub fn magnitude_db(&self) -> Vec<f64> {
-        self.values.iter().map(|h| 20.0 * h.norm().log10()).collect()
+        self.values
+            .iter()
+            .map(|h| 20.0 * h.norm().log10())
+            .collect()
     }
 
     /// `arg H` (deg), in `(-180, 180]`.
@@ -243,7 +249,11 @@ mod tests {
     #[test]
     fn the_grid_is_logarithmic_and_keeps_off_the_poles() {
         let g = log_grid(1.0, 1000.0, 4).unwrap();
-        assert_relative_eq!(g.as_slice(), [1.0, 10.0, 100.0, 1000.0].as_slice(), max_relative = 1e-12);
+        assert_relative_eq!(
+            g.as_slice(),
+            [1.0, 10.0, 100.0, 1000.0].as_slice(),
+            max_relative = 1e-12
+        );
         let moved = avoiding_poles(&g, &[10.0, 999.9999999]);
         assert_relative_eq!(moved[1], 10.0 * (1.0 - POLE_GAP));
         assert_relative_eq!(moved[3], 999.9999999 * (1.0 + POLE_GAP));
@@ -279,7 +289,10 @@ mod tests {
                     let scale = (0..6)
                         .map(|j| phi.column(j).amax().powi(2) / (w2[j] - w * w).abs())
                         .sum::<f64>();
-                    assert!((h.values()[k].re - modal).abs() <= 1e-10 * scale, "{input} {output} {fk}");
+                    assert!(
+                        (h.values()[k].re - modal).abs() <= 1e-10 * scale,
+                        "{input} {output} {fk}"
+                    );
                     assert_eq!(h.values()[k].im, 0.0);
                 }
             }

@@ -44,7 +44,9 @@ use crate::modes::{Modes, ModesError};
 use crate::multibody::body::{MassMatrix, Speeds};
 use crate::multibody::simulation::{DEFAULT_STEPS_PER_PERIOD, step_count};
 use crate::multibody::strut::with_leg_mass_ratio;
-use crate::multibody::{Hexapod, MultibodyError, SimulationOptions, Trajectory, linearize, simulate};
+use crate::multibody::{
+    Hexapod, MultibodyError, SimulationOptions, Trajectory, linearize, simulate,
+};
 use crate::response::TABLE_A2_IMPULSE;
 use crate::system::LinearSystem;
 
@@ -211,7 +213,12 @@ pub struct RunParameters {
 
 /// The flexible frequencies (Hz) of `(K, M)`, ascending (rigid-body zeros dropped).
 pub fn flexible_frequencies_hz(modes: &Modes) -> Vec<f64> {
-    modes.frequencies_hz().iter().copied().filter(|&f| f > 0.0).collect()
+    modes
+        .frequencies_hz()
+        .iter()
+        .copied()
+        .filter(|&f| f > 0.0)
+        .collect()
 }
 
 fn modes_of(system: &LinearSystem, context: &str) -> Result<Modes, ValidateError> {
@@ -243,9 +250,7 @@ pub fn run_parameters(
         }
         Step::Seconds(h) => h,
     };
-    let duration_s = settings
-        .duration_s
-        .unwrap_or(DEFAULT_PERIODS / lowest_hz);
+    let duration_s = settings.duration_s.unwrap_or(DEFAULT_PERIODS / lowest_hz);
     let steps = step_count(step_s, duration_s).map_err(multibody("settings"))?;
     Ok(RunParameters {
         integrator: "rkmk4",
@@ -308,8 +313,8 @@ pub fn check_linearization(
 ) -> Result<LinearizationCheck, ValidateError> {
     let equivalent = LinearSystem::of_model(model);
     let lin = linearize(hexapod).map_err(multibody("linearisation"))?;
-    let stiffness_rel_error =
-        max_abs(&(lin.system().stiffness() - equivalent.stiffness())) / max_abs(equivalent.stiffness());
+    let stiffness_rel_error = max_abs(&(lin.system().stiffness() - equivalent.stiffness()))
+        / max_abs(equivalent.stiffness());
     let f0 = flexible_frequencies_hz(&modes_of(&equivalent, "equivalent model")?);
     let f = flexible_frequencies_hz(&modes_of(lin.system(), "linearised multibody model")?);
     let max_frequency_rel_error = f
@@ -330,7 +335,10 @@ pub fn check_linearization(
 
 /// The strut-mass study's linear part at one ratio: the linearised and exact frequencies and
 /// the shifts (the identified frequencies are filled by [`mass_study`]).
-pub fn mass_study_linear(model: &Model, ratio: f64) -> Result<(Hexapod, MassStudyRow), ValidateError> {
+pub fn mass_study_linear(
+    model: &Model,
+    ratio: f64,
+) -> Result<(Hexapod, MassStudyRow), ValidateError> {
     let context = format!("leg mass ratio {ratio}");
     let massive = with_leg_mass_ratio(model, ratio).map_err(multibody(context.clone()))?;
     let hexapod = Hexapod::try_new(&massive).map_err(multibody(context.clone()))?;
@@ -340,7 +348,10 @@ pub fn mass_study_linear(model: &Model, ratio: f64) -> Result<(Hexapod, MassStud
         &exact_small_motion_system(&massive, &hexapod),
         &context,
     )?);
-    let f0 = flexible_frequencies_hz(&modes_of(&LinearSystem::of_model(model), "equivalent model")?);
+    let f0 = flexible_frequencies_hz(&modes_of(
+        &LinearSystem::of_model(model),
+        "equivalent model",
+    )?);
     let relative_shift = f.iter().zip(&f0).map(|(a, b)| (a - b) / b).collect();
     let linearized_rel_error = f
         .iter()
@@ -365,7 +376,11 @@ pub fn mass_study_linear(model: &Model, ratio: f64) -> Result<(Hexapod, MassStud
 /// Expected oscillations of the validated outputs for the platform impulse `impulse`: the
 /// equivalent model's analytic response, for a free base the platform's terms less the base's
 /// (module doc). `terms[dof]` are `(frequency Hz, signed amplitude)`, by ascending frequency.
-pub fn expected_outputs(system: &LinearSystem, modes: &Modes, impulse: &[f64; 6]) -> Vec<Vec<(f64, f64)>> {
+pub fn expected_outputs(
+    system: &LinearSystem,
+    modes: &Modes,
+    impulse: &[f64; 6],
+) -> Vec<Vec<(f64, f64)>> {
     let n = system.len();
     let mut w = DVector::zeros(n);
     for (i, v) in impulse.iter().enumerate() {
@@ -524,13 +539,21 @@ pub type Identified = (f64, f64);
 pub const MATCH_WINDOW: f64 = 0.01;
 
 /// Identifies the oscillations of one sampled output (blind). Returns the components found.
-fn identify_signal(_signal: &[f64], _dt_s: f64, _trend: bool) -> Result<Vec<Identified>, ValidateError> {
+fn identify_signal(
+    _signal: &[f64],
+    _dt_s: f64,
+    _trend: bool,
+) -> Result<Vec<Identified>, ValidateError> {
     Ok(Vec::new())
 }
 
 /// Matches identified components to expected terms (nearest unused frequency within
 /// [`MATCH_WINDOW`], the largest terms first) and checks them against `tolerance`.
-pub fn match_terms(expected: &[(f64, f64)], identified: &[Identified], tolerance: f64) -> Vec<TermReport> {
+pub fn match_terms(
+    expected: &[(f64, f64)],
+    identified: &[Identified],
+    tolerance: f64,
+) -> Vec<TermReport> {
     let largest = expected.iter().fold(0.0_f64, |a, t| a.max(t.1.abs()));
     let mut order: Vec<usize> = (0..expected.len()).collect();
     order.sort_by(|&a, &b| expected[b].1.abs().total_cmp(&expected[a].1.abs()));
@@ -552,7 +575,11 @@ pub fn match_terms(expected: &[(f64, f64)], identified: &[Identified], tolerance
         let frequency_rel_error = c.map(|c| rel(c.0, f));
         let amplitude_rel_error = c.map(|c| rel(c.1, a));
         out[i] = Some(TermReport {
-            kind: if a.abs() == largest { "primary" } else { "secondary" },
+            kind: if a.abs() == largest {
+                "primary"
+            } else {
+                "secondary"
+            },
             expected_frequency_hz: f,
             identified_frequency_hz: c.map(|c| c.0),
             expected_amplitude: a,
@@ -572,14 +599,18 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
     let linearization = check_linearization(model, &hexapod)?;
     let lin_f = &linearization.frequencies_hz;
     let (Some(&lowest), Some(&highest)) = (lin_f.first(), lin_f.last()) else {
-        return Err(ValidateError::Setting("the model has no flexible mode".into()));
+        return Err(ValidateError::Setting(
+            "the model has no flexible mode".into(),
+        ));
     };
     let run = run_parameters(settings, highest, lowest)?;
     let equivalent = LinearSystem::of_model(model);
     let modes = modes_of(&equivalent, "equivalent model")?;
     let inputs: Vec<usize> = settings.inputs.clone().unwrap_or_else(|| (0..6).collect());
     if let Some(&bad) = inputs.iter().find(|&&i| i >= 6) {
-        return Err(ValidateError::Setting(format!("input index {bad} is not a platform input (0..6)")));
+        return Err(ValidateError::Setting(format!(
+            "input index {bad} is not a platform input (0..6)"
+        )));
     }
     for &r in &settings.leg_mass_ratios {
         with_leg_mass_ratio(model, r).map_err(multibody("leg mass ratio"))?;
@@ -615,10 +646,20 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
         })
     });
     let impulse_cases = cases.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let rows = in_order(&settings.leg_mass_ratios, |&r| mass_study(model, r, settings));
+    let rows = in_order(&settings.leg_mass_ratios, |&r| {
+        mass_study(model, r, settings)
+    });
     let mass_study = rows.into_iter().collect::<Result<Vec<_>, _>>()?;
     let amplitude_sweep = match &settings.sweep {
-        Some(sweep) => Some(amplitude_sweep(&hexapod, &equivalent, &modes, &inputs, &run, settings, sweep)?),
+        Some(sweep) => Some(amplitude_sweep(
+            &hexapod,
+            &equivalent,
+            &modes,
+            &inputs,
+            &run,
+            settings,
+            sweep,
+        )?),
         None => None,
     };
     Ok(Validation {
@@ -635,14 +676,22 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
 }
 
 /// One row of the strut-mass study (module doc).
-pub fn mass_study(model: &Model, ratio: f64, settings: &ValidateSettings) -> Result<MassStudyRow, ValidateError> {
+pub fn mass_study(
+    model: &Model,
+    ratio: f64,
+    settings: &ValidateSettings,
+) -> Result<MassStudyRow, ValidateError> {
     let (hexapod, mut row) = mass_study_linear(model, ratio)?;
-    let (Some(&lowest), Some(&highest)) = (row.frequencies_hz.first(), row.frequencies_hz.last()) else {
-        return Err(ValidateError::Setting("the model has no flexible mode".into()));
+    let (Some(&lowest), Some(&highest)) = (row.frequencies_hz.first(), row.frequencies_hz.last())
+    else {
+        return Err(ValidateError::Setting(
+            "the model has no flexible mode".into(),
+        ));
     };
     let run = run_parameters(settings, highest, lowest)?;
     let w = [settings.impulse; 6];
-    let t = run_impulse(&hexapod, &w, &run).map_err(multibody(format!("leg mass ratio {ratio}")))?;
+    let t =
+        run_impulse(&hexapod, &w, &run).map_err(multibody(format!("leg mass ratio {ratio}")))?;
     let mut found: Vec<Identified> = Vec::new();
     for dof in 0..6 {
         found.extend(identify_signal(&t.series(dof), t.sample_interval_s, false)?);
@@ -686,30 +735,43 @@ fn amplitude_sweep(
     multipliers.sort_by(f64::total_cmp);
     for m in multipliers {
         let impulse = settings.impulse * m;
-        let results = in_order(inputs, |&i| -> Result<(f64, f64, Option<f64>, f64), MultibodyError> {
-            let mut w = [0.0; 6];
-            w[i] = impulse;
-            let t = run_impulse(hexapod, &w, run)?;
-            let peak_t = t.displacements.iter().map(|x| x.fixed_rows::<3>(0).norm()).fold(0.0, f64::max);
-            let peak_r = t.displacements.iter().map(|x| x.fixed_rows::<3>(3).norm()).fold(0.0, f64::max);
-            let expected = expected_outputs(equivalent, modes, &w);
-            let mut drift = Some(0.0_f64);
-            for (dof, terms) in expected.iter().enumerate() {
-                let Some(primary) = terms.iter().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs())) else {
-                    continue;
-                };
-                let found = identify_signal(&t.series(dof), t.sample_interval_s, true).unwrap_or_default();
-                let best = found
+        let results = in_order(
+            inputs,
+            |&i| -> Result<(f64, f64, Option<f64>, f64), MultibodyError> {
+                let mut w = [0.0; 6];
+                w[i] = impulse;
+                let t = run_impulse(hexapod, &w, run)?;
+                let peak_t = t
+                    .displacements
                     .iter()
-                    .map(|c| (c.0 - primary.0).abs() / primary.0)
-                    .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.min(e))));
-                drift = match (drift, best) {
-                    (Some(d), Some(b)) => Some(d.max(b)),
-                    _ => None,
-                };
-            }
-            Ok((peak_t, peak_r, drift, t.energy_relative_drift))
-        });
+                    .map(|x| x.fixed_rows::<3>(0).norm())
+                    .fold(0.0, f64::max);
+                let peak_r = t
+                    .displacements
+                    .iter()
+                    .map(|x| x.fixed_rows::<3>(3).norm())
+                    .fold(0.0, f64::max);
+                let expected = expected_outputs(equivalent, modes, &w);
+                let mut drift = Some(0.0_f64);
+                for (dof, terms) in expected.iter().enumerate() {
+                    let Some(primary) = terms.iter().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+                    else {
+                        continue;
+                    };
+                    let found = identify_signal(&t.series(dof), t.sample_interval_s, true)
+                        .unwrap_or_default();
+                    let best = found
+                        .iter()
+                        .map(|c| (c.0 - primary.0).abs() / primary.0)
+                        .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.min(e))));
+                    drift = match (drift, best) {
+                        (Some(d), Some(b)) => Some(d.max(b)),
+                        _ => None,
+                    };
+                }
+                Ok((peak_t, peak_r, drift, t.energy_relative_drift))
+            },
+        );
         let mut level = SweepLevel {
             impulse,
             peak_translation_m: 0.0,
@@ -730,7 +792,9 @@ fn amplitude_sweep(
                     level.energy_relative_drift = level.energy_relative_drift.max(e);
                 }
                 Err(e) => {
-                    level.failure.get_or_insert(format!("case {}: {e}", input_name(*i)));
+                    level
+                        .failure
+                        .get_or_insert(format!("case {}: {e}", input_name(*i)));
                     level.max_frequency_drift = None;
                 }
             }

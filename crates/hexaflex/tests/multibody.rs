@@ -88,9 +88,16 @@ fn a_free_body_keeps_energy_and_momentum_and_flips_about_its_intermediate_axis()
     assert_relative_eq!(e, e0, max_relative = 1e-9);
     assert_relative_eq!(h, h0, epsilon = 1e-9 * h0.norm());
     // The centre of mass moved uniformly: x = v t.
-    assert_relative_eq!(state.poses[0].position_m.x, 0.1 * state.time_s, max_relative = 1e-12);
+    assert_relative_eq!(
+        state.poses[0].position_m.x,
+        0.1 * state.time_s,
+        max_relative = 1e-12
+    );
     // Dzhanibekov: the axis starts along H, turns over (alignment near -1) and comes back.
-    assert!(min_alignment < -0.99, "no flip: min alignment {min_alignment}");
+    assert!(
+        min_alignment < -0.99,
+        "no flip: min alignment {min_alignment}"
+    );
     assert!(max_alignment > 0.999);
     // The rotation stayed a rotation.
     assert_relative_eq!(state.poses[0].rotation.norm(), 1.0, epsilon = 1e-15);
@@ -115,13 +122,26 @@ fn rkmk4_converges_at_order_four_on_the_free_body() {
     let (e1, e2) = (error(1.0 / 50.0), error(1.0 / 100.0));
     let order = (e1 / e2).log2();
     eprintln!("RKMK4 free body: errors {e1:e}, {e2:e}, order {order}");
-    assert!((3.7..4.3).contains(&order), "observed order {order} ({e1:e}, {e2:e})");
+    assert!(
+        (3.7..4.3).contains(&order),
+        "observed order {order} ({e1:e}, {e2:e})"
+    );
 }
 
 /// The paper's hexapod (massless struts) with the paper's 0.01 N s impulse along fx.
-fn run_athena(model: &Model, impulse: [f64; 6], duration_s: f64, steps_per_period: usize) -> (Hexapod, hexaflex::multibody::Trajectory, f64) {
+fn run_athena(
+    model: &Model,
+    impulse: [f64; 6],
+    duration_s: f64,
+    steps_per_period: usize,
+) -> (Hexapod, hexaflex::multibody::Trajectory, f64) {
     let hexapod = Hexapod::try_new(model).unwrap();
-    let f_max = linearize(&hexapod).unwrap().modes().unwrap().frequencies_hz().max();
+    let f_max = linearize(&hexapod)
+        .unwrap()
+        .modes()
+        .unwrap()
+        .frequencies_hz()
+        .max();
     let step_s = 1.0 / (f_max * steps_per_period as f64);
     let mut w = Speeds::zeros();
     for (i, v) in impulse.iter().enumerate() {
@@ -173,9 +193,14 @@ fn the_undamped_energy_drifts_below_1e6_over_half_a_second_and_falls_at_order_fo
     let model = Model::athena();
     // tz and tx excite the 193 and 400 Hz modes: the worst case for the step.
     let drift = |spp: usize| {
-        run_athena(&model, [0.0, 0.0, 0.0, 0.01, 0.0, 0.0], 0.5, spp).1.energy_relative_drift
+        run_athena(&model, [0.0, 0.0, 0.0, 0.01, 0.0, 0.0], 0.5, spp)
+            .1
+            .energy_relative_drift
     };
-    let (d1, d2) = (drift(DEFAULT_STEPS_PER_PERIOD), drift(2 * DEFAULT_STEPS_PER_PERIOD));
+    let (d1, d2) = (
+        drift(DEFAULT_STEPS_PER_PERIOD),
+        drift(2 * DEFAULT_STEPS_PER_PERIOD),
+    );
     eprintln!("energy drift over 0.5 s: {d1:e} (200/period), {d2:e} (400/period)");
     assert!(d1 < 1e-6, "drift {d1:e}");
     let order = (d1 / d2).log2();
@@ -201,7 +226,10 @@ fn the_massless_linearisation_reproduces_k_and_m() {
         let k = lin.system().stiffness();
         let scale = hexaflex::math::max_abs(expected.stiffness());
         let err = hexaflex::math::max_abs(&(k - expected.stiffness())) / scale;
-        eprintln!("massless K relative error {err:e}, fd estimate {:e}", lin.stiffness_fd_error());
+        eprintln!(
+            "massless K relative error {err:e}, fd estimate {:e}",
+            lin.stiffness_fd_error()
+        );
         assert!(err < 1e-8, "K relative error {err:e}");
         assert!(lin.stiffness_fd_error() < 1e-8);
         assert_relative_eq!(lin.system().mass(), expected.mass(), epsilon = 1e-12);
@@ -216,8 +244,20 @@ fn the_massless_linearisation_reproduces_k_and_m() {
 /// A state off equilibrium with all speeds non-zero.
 fn off_equilibrium(hexapod: &Hexapod) -> State {
     let n = hexapod.speeds_len();
-    let q = Speeds::from_fn(|i, _| if i < n { 0.02 * ((i as f64) * 1.7 + 0.3).sin() } else { 0.0 });
-    let nu = Speeds::from_fn(|i, _| if i < n { 0.9 * ((i as f64) * 2.3 + 1.1).cos() } else { 0.0 });
+    let q = Speeds::from_fn(|i, _| {
+        if i < n {
+            0.02 * ((i as f64) * 1.7 + 0.3).sin()
+        } else {
+            0.0
+        }
+    });
+    let nu = Speeds::from_fn(|i, _| {
+        if i < n {
+            0.9 * ((i as f64) * 2.3 + 1.1).cos()
+        } else {
+            0.0
+        }
+    });
     hexapod.state_at(&q, &nu)
 }
 
@@ -235,8 +275,11 @@ fn moved(hexapod: &Hexapod, s: &State, t: f64) -> State {
     out
 }
 
+/// A strut body's centre of mass, rotation, analytic twist, analytic bias and inertia.
+type StrutBodyState = (Vec3, Mat3, [f64; 6], [f64; 6], BodyInertia);
+
 /// Each strut body's (centre of mass, rotation, analytic twist, analytic bias) at a state.
-fn strut_bodies(hexapod: &Hexapod, s: &State) -> Vec<(Vec3, Mat3, [f64; 6], [f64; 6], BodyInertia)> {
+fn strut_bodies(hexapod: &Hexapod, s: &State) -> Vec<StrutBodyState> {
     let nu = &s.speeds;
     let rp = s.poses[0].rotation.to_rotation_matrix().into_inner();
     let rb = if hexapod.is_free_base() {
@@ -246,7 +289,8 @@ fn strut_bodies(hexapod: &Hexapod, s: &State) -> Vec<(Vec3, Mat3, [f64; 6], [f64
     };
     let mut out = Vec::new();
     for strut in hexapod.struts() {
-        let p = PointMotion::on_free_body(s.poses[0].position_m, rp * strut.platform_point_m, 0, nu);
+        let p =
+            PointMotion::on_free_body(s.poses[0].position_m, rp * strut.platform_point_m, 0, nu);
         let (b, a) = if hexapod.is_free_base() {
             (
                 PointMotion::on_free_body(s.poses[1].position_m, rb * strut.base_point_m, 6, nu),
@@ -293,7 +337,10 @@ fn general_struts(model: &Model) -> Model {
 
 #[test]
 fn strut_body_velocities_and_velocity_products_match_finite_differences() {
-    for model in [general_struts(&Model::athena()), general_struts(&free_base_athena())] {
+    for model in [
+        general_struts(&Model::athena()),
+        general_struts(&free_base_athena()),
+    ] {
         let hexapod = Hexapod::try_new(&model).unwrap();
         let s = off_equilibrium(&hexapod);
         let h = 1e-5;
@@ -304,24 +351,42 @@ fn strut_body_velocities_and_velocity_products_match_finite_differences() {
             now.iter().zip(plus.iter().zip(minus.iter()))
         {
             let v_fd = (cp - cm) / (2.0 * h);
-            let w_fd = rotation::log(&UnitQuaternion::from_matrix(&(rp * rm.transpose()))) / (2.0 * h);
+            let w_fd =
+                rotation::log(&UnitQuaternion::from_matrix(&(rp * rm.transpose()))) / (2.0 * h);
             let a_fd = (cp - 2.0 * c + cm) / (h * h);
-            let alpha_fd = (Vec3::new(tp[3], tp[4], tp[5]) - Vec3::new(tm[3], tm[4], tm[5])) / (2.0 * h);
-            let a_lin = (Vec3::new(tp[0], tp[1], tp[2]) - Vec3::new(tm[0], tm[1], tm[2])) / (2.0 * h);
+            let alpha_fd =
+                (Vec3::new(tp[3], tp[4], tp[5]) - Vec3::new(tm[3], tm[4], tm[5])) / (2.0 * h);
+            let a_lin =
+                (Vec3::new(tp[0], tp[1], tp[2]) - Vec3::new(tm[0], tm[1], tm[2])) / (2.0 * h);
             let _ = r;
-            assert_relative_eq!(Vec3::new(twist[0], twist[1], twist[2]), v_fd, epsilon = 1e-8);
-            assert_relative_eq!(Vec3::new(twist[3], twist[4], twist[5]), w_fd, epsilon = 1e-8);
+            assert_relative_eq!(
+                Vec3::new(twist[0], twist[1], twist[2]),
+                v_fd,
+                epsilon = 1e-8
+            );
+            assert_relative_eq!(
+                Vec3::new(twist[3], twist[4], twist[5]),
+                w_fd,
+                epsilon = 1e-8
+            );
             // ν̇ = 0 along the path: the body's acceleration is its velocity-product term.
             assert_relative_eq!(Vec3::new(bias[0], bias[1], bias[2]), a_fd, epsilon = 1e-4);
             assert_relative_eq!(Vec3::new(bias[0], bias[1], bias[2]), a_lin, epsilon = 1e-8);
-            assert_relative_eq!(Vec3::new(bias[3], bias[4], bias[5]), alpha_fd, epsilon = 1e-8);
+            assert_relative_eq!(
+                Vec3::new(bias[3], bias[4], bias[5]),
+                alpha_fd,
+                epsilon = 1e-8
+            );
         }
     }
 }
 
 #[test]
 fn the_assembled_mass_matrix_and_velocity_products_match_the_kinetic_energy() {
-    for model in [general_struts(&Model::athena()), general_struts(&free_base_athena())] {
+    for model in [
+        general_struts(&Model::athena()),
+        general_struts(&free_base_athena()),
+    ] {
         let hexapod = Hexapod::try_new(&model).unwrap();
         let n = hexapod.speeds_len();
         let s = off_equilibrium(&hexapod);
@@ -364,7 +429,11 @@ fn the_assembled_mass_matrix_and_velocity_products_match_the_kinetic_energy() {
         let mut dummy = Speeds::zeros();
         let rp = s.poses[0].rotation.to_rotation_matrix().into_inner();
         let platform = hexapod.platform();
-        platform.accumulate(&platform.free_motion(s.poses[0].position_m, rp, 0, &s.speeds), &mut free, &mut dummy);
+        platform.accumulate(
+            &platform.free_motion(s.poses[0].position_m, rp, 0, &s.speeds),
+            &mut free,
+            &mut dummy,
+        );
         let m_lib = DMatrix::from_fn(n, n, |i, j| a.mass[(i, j)]);
         let struts_lib = &m_lib - DMatrix::from_fn(n, n, |i, j| free[(i, j)]);
         let struts_lib = if hexapod.is_free_base() {
@@ -373,13 +442,19 @@ fn the_assembled_mass_matrix_and_velocity_products_match_the_kinetic_energy() {
             let zero = Model::athena();
             let _ = zero;
             let rb = s.poses[1].rotation.to_rotation_matrix().into_inner();
-            let Base::Free(b) = model.base else { unreachable!() };
+            let Base::Free(b) = model.base else {
+                unreachable!()
+            };
             let base = BodyInertia {
                 mass_kg: b.mass_kg,
                 inertia_kg_m2: b.inertia_kg_m2,
                 center_of_mass_m: b.center_of_mass_m - model.reference_m,
             };
-            base.accumulate(&base.free_motion(s.poses[1].position_m, rb, 6, &s.speeds), &mut base_only, &mut dummy);
+            base.accumulate(
+                &base.free_motion(s.poses[1].position_m, rb, 6, &s.speeds),
+                &mut base_only,
+                &mut dummy,
+            );
             struts_lib - DMatrix::from_fn(n, n, |i, j| base_only[(i, j)])
         } else {
             struts_lib
@@ -400,9 +475,15 @@ fn the_assembled_mass_matrix_and_velocity_products_match_the_kinetic_energy() {
         let m_dot = (m_plus - m_minus) / (2.0 * hm);
         let lhs = s.speeds.dot(&q_vp);
         let rhs = -0.5 * s.speeds.dot(&(m_dot * s.speeds));
-        eprintln!("power balance {lhs:e} vs {rhs:e}; mass fd {:e}", hexaflex::math::max_abs(&(&struts_lib - &m_fd)) / scale);
+        eprintln!(
+            "power balance {lhs:e} vs {rhs:e}; mass fd {:e}",
+            hexaflex::math::max_abs(&(&struts_lib - &m_fd)) / scale
+        );
         assert_relative_eq!(lhs, rhs, max_relative = 1e-6);
-        assert!(lhs.abs() > 1e-6, "the test needs non-trivial velocity products ({lhs})");
+        assert!(
+            lhs.abs() > 1e-6,
+            "the test needs non-trivial velocity products ({lhs})"
+        );
     }
 }
 
@@ -443,8 +524,8 @@ fn rods_kinetic_energy_matrix(model: &Model, mass_kg: f64) -> DMatrix<f64> {
         let node_mass = 0.25 * mass_kg;
         for i in 0..6 {
             for j in 0..6 {
-                for k in 0..4 {
-                    m[(i, j)] += node_mass * velocities[i][k].dot(&velocities[j][k]);
+                for (vi, vj) in velocities[i].iter().zip(&velocities[j]) {
+                    m[(i, j)] += node_mass * vi.dot(vj);
                 }
             }
         }
@@ -474,8 +555,9 @@ fn the_massive_linearisation_matches_the_struts_kinetic_energy() {
         let closed = DMatrix::from_fn(6, 6, |i, j| closed[(i, j)]);
         assert!(hexaflex::math::max_abs(&(&closed - &expected)) < 1e-7 * scale);
         // The stiffness does not depend on the struts' mass.
-        let k_err = hexaflex::math::max_abs(&(lin.system().stiffness() - LinearSystem::of_model(&base).stiffness()))
-            / hexaflex::math::max_abs(LinearSystem::of_model(&base).stiffness());
+        let k_err = hexaflex::math::max_abs(
+            &(lin.system().stiffness() - LinearSystem::of_model(&base).stiffness()),
+        ) / hexaflex::math::max_abs(LinearSystem::of_model(&base).stiffness());
         assert!(k_err < 1e-8);
     }
 }
@@ -493,7 +575,9 @@ fn general_strut_bodies_match_a_gimbal_angle_kinetic_energy() {
     let h = 1e-7;
     let mut expected = DMatrix::<f64>::zeros(6, 6);
     for (leg, props) in model.geometry.legs().iter().zip(model.legs.iter()) {
-        let StrutMass::Bodies { lower, upper } = props.strut else { unreachable!() };
+        let StrutMass::Bodies { lower, upper } = props.strut else {
+            unreachable!()
+        };
         let r0 = leg_frame(&leg.unit);
         let (x0, y0) = (r0 * Vec3::x(), r0 * Vec3::y());
         // Bodies' (centre of mass, rotation) at a platform twist x.
@@ -548,9 +632,18 @@ fn general_strut_bodies_match_a_gimbal_angle_kinetic_energy() {
 fn a_massive_hexapod_conserves_energy_at_large_amplitude() {
     // 1% struts, a large impulse (mm motions): the nonlinear terms matter, energy must hold.
     let model = general_struts(&free_base_athena());
-    let (_, t, _) = run_athena(&model, [20.0, -10.0, 30.0, 5.0, -8.0, 12.0], 0.02, DEFAULT_STEPS_PER_PERIOD);
+    let (_, t, _) = run_athena(
+        &model,
+        [20.0, -10.0, 30.0, 5.0, -8.0, 12.0],
+        0.02,
+        DEFAULT_STEPS_PER_PERIOD,
+    );
     eprintln!("large amplitude drift {:e}", t.energy_relative_drift);
-    assert!(t.energy_relative_drift < 1e-7, "drift {:e}", t.energy_relative_drift);
+    assert!(
+        t.energy_relative_drift < 1e-7,
+        "drift {:e}",
+        t.energy_relative_drift
+    );
     let peak = t.displacements.iter().map(|x| x.norm()).fold(0.0, f64::max);
     assert!(peak > 1e-3, "amplitude {peak}");
 }
@@ -566,13 +659,20 @@ fn a_leg_through_zero_length_is_an_error_with_time_and_state() {
     let err = simulate(
         &hexapod,
         &initial,
-        &SimulationOptions { step_s: 1e-6, duration_s: 0.01, sample_every: 10 },
+        &SimulationOptions {
+            step_s: 1e-6,
+            duration_s: 0.01,
+            sample_every: 10,
+        },
     )
     .unwrap_err();
     let text = err.to_string();
     eprintln!("{text}");
     assert!(text.contains("simulation stopped at t = "), "{text}");
-    assert!(text.contains("zero length") || text.contains("gimbal"), "{text}");
+    assert!(
+        text.contains("zero length") || text.contains("gimbal"),
+        "{text}"
+    );
     assert!(text.contains("state: displacement"), "{text}");
 }
 
@@ -587,7 +687,11 @@ fn an_unstable_step_is_reported_as_divergence() {
     let err = simulate(
         &hexapod,
         &initial,
-        &SimulationOptions { step_s: 2e-3, duration_s: 1.0, sample_every: 1 },
+        &SimulationOptions {
+            step_s: 2e-3,
+            duration_s: 1.0,
+            sample_every: 1,
+        },
     )
     .unwrap_err();
     assert!(err.to_string().contains("diverged"), "{err}");

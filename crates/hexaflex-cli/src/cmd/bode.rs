@@ -74,7 +74,9 @@ struct Curve {
 
 /// The DOF an input wrench component drives: `fx` -> `x`, `tz` -> `rz`, `base_fx` -> `base_x`.
 fn input_dof(name: &str) -> Option<String> {
-    let (prefix, rest) = name.strip_prefix("base_").map_or(("", name), |r| ("base_", r));
+    let (prefix, rest) = name
+        .strip_prefix("base_")
+        .map_or(("", name), |r| ("base_", r));
     let dof = match rest {
         "fx" => "x",
         "fy" => "y",
@@ -116,7 +118,8 @@ pub fn run(args: &Args) -> Result<()> {
             dofs.join(", ")
         )
     })?;
-    let grid = log_grid(args.from_hz, args.to_hz, args.points).context("--from-hz/--to-hz/--points")?;
+    let grid =
+        log_grid(args.from_hz, args.to_hz, args.points).context("--from-hz/--to-hz/--points")?;
     // The curves' systems: the equivalent model, the model's own struts when they weigh
     // something, then each ratio.
     let mut systems: Vec<(String, Option<f64>, LinearSystem)> =
@@ -136,7 +139,11 @@ pub fn run(args: &Args) -> Result<()> {
         let massive = with_leg_mass_ratio(model, r).context("--leg-mass-ratio")?;
         let hexapod = Hexapod::try_new(&massive).context("multibody model")?;
         let lin = linearize(&hexapod).context("linearisation")?;
-        systems.push((format!("multibody (leg mass ratio {r})"), Some(r), lin.system().clone()));
+        systems.push((
+            format!("multibody (leg mass ratio {r})"),
+            Some(r),
+            lin.system().clone(),
+        ));
     }
     if let Some(z) = args.damping_ratio {
         for s in &mut systems {

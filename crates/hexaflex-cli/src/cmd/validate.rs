@@ -7,12 +7,12 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args as ClapArgs;
+use hexaflex::multibody::simulation::DEFAULT_STEPS_PER_PERIOD;
 use hexaflex::response::{INPUT_NAMES, TABLE_A2_IMPULSE};
 use hexaflex::validation::{
     DEFAULT_LEG_MASS_RATIOS, DEFAULT_SWEEP_TOLERANCE, PAPER_CRITERION, Step, SweepSettings,
     ValidateSettings, Validation, validate,
 };
-use hexaflex::multibody::simulation::DEFAULT_STEPS_PER_PERIOD;
 use serde::Serialize;
 
 use crate::cmd::analyze::positive_f64;
@@ -64,16 +64,20 @@ pub fn run(args: &Args) -> Result<()> {
     let loaded = load(args.model.as_deref(), args.quiet)?;
     let inputs = match &args.input {
         None => None,
-        Some(name) => Some(vec![INPUT_NAMES.iter().position(|n| n == name).ok_or_else(|| {
-            anyhow!(
-                "--input: `{name}` is not an input (one of {})",
-                INPUT_NAMES.join(", ")
-            )
-        })?]),
+        Some(name) => Some(vec![
+            INPUT_NAMES.iter().position(|n| n == name).ok_or_else(|| {
+                anyhow!(
+                    "--input: `{name}` is not an input (one of {})",
+                    INPUT_NAMES.join(", ")
+                )
+            })?,
+        ]),
     };
     for &r in &args.leg_mass_ratio {
         if !(r > 0.0 && r <= 1.0) {
-            bail!("--leg-mass-ratio: {r} must lie in (0, 1] (each strut weighs the ratio times the platform)");
+            bail!(
+                "--leg-mass-ratio: {r} must lie in (0, 1] (each strut weighs the ratio times the platform)"
+            );
         }
     }
     let settings = ValidateSettings {
@@ -94,7 +98,10 @@ pub fn run(args: &Args) -> Result<()> {
     let v = validate(&loaded.model, &settings)
         .with_context(|| format!("validate {}", loaded.origin()))?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&Report::new(&loaded, &v))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&Report::new(&loaded, &v))?
+        );
     } else {
         print!("{}", text(&loaded, &v));
     }
@@ -111,7 +118,11 @@ pub fn run(args: &Args) -> Result<()> {
 
 /// `(passed, total)` terms over the impulse cases.
 fn checks(v: &Validation) -> (usize, usize) {
-    let terms = v.impulse_cases.iter().flat_map(|c| &c.outputs).flat_map(|o| &o.terms);
+    let terms = v
+        .impulse_cases
+        .iter()
+        .flat_map(|c| &c.outputs)
+        .flat_map(|o| &o.terms);
     terms.fold((0, 0), |(p, n), t| (p + usize::from(t.pass), n + 1))
 }
 
@@ -134,7 +145,11 @@ impl<'a> Report<'a> {
         Self {
             name: loaded.model.name.clone(),
             source: loaded.origin(),
-            base: if v.free_base { "free (outputs relative to the base)" } else { "fixed" },
+            base: if v.free_base {
+                "free (outputs relative to the base)"
+            } else {
+                "fixed"
+            },
             validation: v,
             checks,
             passed,
@@ -156,7 +171,11 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
         out,
         "  nonlinear multibody model ({} base{}), {}: step {:.4e} s ({:.0} per period of the highest mode), {:.4} s ({} steps)",
         if v.free_base { "free" } else { "fixed" },
-        if v.free_base { "; outputs relative to it" } else { "" },
+        if v.free_base {
+            "; outputs relative to it"
+        } else {
+            ""
+        },
         r.integrator.to_uppercase(),
         r.step_s,
         r.steps_per_period,
@@ -164,11 +183,33 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
         r.steps
     );
     let l = &v.linearization;
-    let _ = writeln!(out, "\nLinearisation about equilibrium (central differences, steps {:.1e} m, {:.1e} rad)", l.fd_steps[0], l.fd_steps[1]);
-    let _ = writeln!(out, "  K against the equivalent model: {:.2e} relative (finite-difference estimate {:.2e})", l.stiffness_rel_error, l.fd_error_estimate);
-    let _ = writeln!(out, "  {:>4} {:>14} {:>14} {:>11}", "mode", "equivalent Hz", "linearised Hz", "rel. diff");
-    for (j, (a, b)) in l.equivalent_frequencies_hz.iter().zip(&l.frequencies_hz).enumerate() {
-        let _ = writeln!(out, "  {:>4} {a:>14.6} {b:>14.6} {:>11.2e}", j + 1, (b - a).abs() / a);
+    let _ = writeln!(
+        out,
+        "\nLinearisation about equilibrium (central differences, steps {:.1e} m, {:.1e} rad)",
+        l.fd_steps[0], l.fd_steps[1]
+    );
+    let _ = writeln!(
+        out,
+        "  K against the equivalent model: {:.2e} relative (finite-difference estimate {:.2e})",
+        l.stiffness_rel_error, l.fd_error_estimate
+    );
+    let _ = writeln!(
+        out,
+        "  {:>4} {:>14} {:>14} {:>11}",
+        "mode", "equivalent Hz", "linearised Hz", "rel. diff"
+    );
+    for (j, (a, b)) in l
+        .equivalent_frequencies_hz
+        .iter()
+        .zip(&l.frequencies_hz)
+        .enumerate()
+    {
+        let _ = writeln!(
+            out,
+            "  {:>4} {a:>14.6} {b:>14.6} {:>11.2e}",
+            j + 1,
+            (b - a).abs() / a
+        );
     }
     let _ = writeln!(
         out,
@@ -177,8 +218,8 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
     );
     let _ = writeln!(
         out,
-        "  {:<5} {:<4} {:<9} {:>12} {:>12} {:>9} {:>13} {:>13} {:>9}  {}",
-        "input", "dof", "term", "f Hz", "f id. Hz", "f err", "amplitude", "amp. id.", "amp err", "pass"
+        "  {:<5} {:<4} {:<9} {:>12} {:>12} {:>9} {:>13} {:>13} {:>9}  pass",
+        "input", "dof", "term", "f Hz", "f id. Hz", "f err", "amplitude", "amp. id.", "amp err",
     );
     for c in &v.impulse_cases {
         for o in &c.outputs {
@@ -199,10 +240,19 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
                 );
             }
         }
-        let _ = writeln!(out, "  {:<5} energy balance {:.2e} relative", c.input, c.energy_relative_drift);
+        let _ = writeln!(
+            out,
+            "  {:<5} energy balance {:.2e} relative",
+            c.input, c.energy_relative_drift
+        );
     }
     let (passed, total) = checks(v);
-    let _ = writeln!(out, "  {passed} of {total} oscillations within {}: {}", v.tolerance, if v.pass() { "PASS" } else { "FAIL" });
+    let _ = writeln!(
+        out,
+        "  {passed} of {total} oscillations within {}: {}",
+        v.tolerance,
+        if v.pass() { "PASS" } else { "FAIL" }
+    );
     let _ = writeln!(
         out,
         "\nStrut mass (each strut two slender rods, r times the platform's mass; f0 the equivalent model)"
@@ -216,7 +266,11 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
             opt(row.identified_rel_error, |x| format!("{x:.1e}")),
             row.energy_relative_drift
         );
-        let _ = writeln!(out, "  {:>4} {:>12} {:>12} {:>12} {:>11} {:>10}", "mode", "linear. Hz", "exact Hz", "ident. Hz", "shift", "shift / r");
+        let _ = writeln!(
+            out,
+            "  {:>4} {:>12} {:>12} {:>12} {:>11} {:>10}",
+            "mode", "linear. Hz", "exact Hz", "ident. Hz", "shift", "shift / r"
+        );
         for j in 0..row.frequencies_hz.len() {
             let _ = writeln!(
                 out,
@@ -231,8 +285,15 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
         }
     }
     if let Some(s) = &v.amplitude_sweep {
-        let _ = writeln!(out, "\nAmplitude sweep (largest primary-frequency drift from the linear model over the cases)");
-        let _ = writeln!(out, "  {:>12} {:>14} {:>14} {:>12} {:>10}", "impulse", "peak transl. m", "peak rot. rad", "f drift", "energy");
+        let _ = writeln!(
+            out,
+            "\nAmplitude sweep (largest primary-frequency drift from the linear model over the cases)"
+        );
+        let _ = writeln!(
+            out,
+            "  {:>12} {:>14} {:>14} {:>12} {:>10}",
+            "impulse", "peak transl. m", "peak rot. rad", "f drift", "energy"
+        );
         for l in &s.levels {
             let _ = writeln!(
                 out,
@@ -242,12 +303,22 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
                 l.peak_rotation_rad,
                 opt(l.max_frequency_drift, |x| format!("{x:.2e}")),
                 l.energy_relative_drift,
-                l.failure.as_ref().map_or(String::new(), |f| format!("  stopped: {f}"))
+                l.failure
+                    .as_ref()
+                    .map_or(String::new(), |f| format!("  stopped: {f}"))
             );
         }
         let _ = match s.linear_up_to_impulse {
-            Some(i) => writeln!(out, "  linear to within {} up to an impulse of {i:.3e} N s", s.tolerance),
-            None => writeln!(out, "  the frequency drift exceeds {} at every level", s.tolerance),
+            Some(i) => writeln!(
+                out,
+                "  linear to within {} up to an impulse of {i:.3e} N s",
+                s.tolerance
+            ),
+            None => writeln!(
+                out,
+                "  the frequency drift exceeds {} at every level",
+                s.tolerance
+            ),
         };
     }
     out

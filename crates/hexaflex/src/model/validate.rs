@@ -266,7 +266,11 @@ fn validate_struts(
     warnings: &mut Vec<Warning>,
 ) -> Result<(), ModelError> {
     for (i, props) in out.iter_mut().enumerate() {
-        let own = legs.per_leg.as_ref().and_then(|e| e.get(i)).and_then(|e| e.strut.as_ref());
+        let own = legs
+            .per_leg
+            .as_ref()
+            .and_then(|e| e.get(i))
+            .and_then(|e| e.strut.as_ref());
         let (key, table) = match (own, &legs.strut) {
             (Some(t), _) => (format!("legs.per_leg[{i}].strut"), t),
             (None, Some(t)) => ("legs.strut".to_string(), t),
@@ -283,7 +287,11 @@ fn validate_strut(
     platform_mass_kg: f64,
     warnings: &mut Vec<Warning>,
 ) -> Result<StrutMass, ModelError> {
-    let given = [t.mass.is_some(), t.mass_ratio.is_some(), t.lower.is_some() || t.upper.is_some()];
+    let given = [
+        t.mass.is_some(),
+        t.mass_ratio.is_some(),
+        t.lower.is_some() || t.upper.is_some(),
+    ];
     if given.iter().filter(|&&g| g).count() > 1 {
         return Err(ModelError::new(
             key,
@@ -292,7 +300,10 @@ fn validate_strut(
     }
     if let Some(mass_kg) = t.mass {
         if mass_kg < 0.0 {
-            return Err(ModelError::new(format!("{key}.mass"), Problem::Negative(mass_kg)));
+            return Err(ModelError::new(
+                format!("{key}.mass"),
+                Problem::Negative(mass_kg),
+            ));
         }
         return Ok(if mass_kg == 0.0 {
             StrutMass::Massless
@@ -304,7 +315,10 @@ fn validate_strut(
         if !(ratio > 0.0 && ratio <= 1.0) {
             return Err(ModelError::new(
                 format!("{key}.mass_ratio"),
-                Problem::OutOfRange { range: "(0, 1]", got: ratio },
+                Problem::OutOfRange {
+                    range: "(0, 1]",
+                    got: ratio,
+                },
             ));
         }
         return Ok(StrutMass::SlenderRods {
@@ -318,7 +332,13 @@ fn validate_strut(
                 Problem::Missing("`lower` and `upper` go together".into()),
             )
         })?;
-        let body = validate_body(&format!("{key}.{name}"), b.mass, &b.inertia, b.center_of_mass, warnings)?;
+        let body = validate_body(
+            &format!("{key}.{name}"),
+            b.mass,
+            &b.inertia,
+            b.center_of_mass,
+            warnings,
+        )?;
         Ok::<_, ModelError>(StrutBody {
             mass_kg: body.mass_kg,
             inertia_kg_m2: body.inertia_kg_m2,

@@ -126,9 +126,8 @@ impl Hexapod {
             inertia_kg_m2: b.inertia_kg_m2,
             center_of_mass_m: b.center_of_mass_m - o,
         };
-        let struts: [Strut; LEG_COUNT] = std::array::from_fn(|i| {
-            Strut::new(&model.geometry.legs()[i], &model.legs[i], &o)
-        });
+        let struts: [Strut; LEG_COUNT] =
+            std::array::from_fn(|i| Strut::new(&model.geometry.legs()[i], &model.legs[i], &o));
         let mut force = Vec3::zeros();
         let mut moment = Vec3::zeros();
         let mut scale = 0.0;
@@ -205,9 +204,7 @@ impl Hexapod {
         let mut mass = MassMatrix::zeros();
         let mut forces = Speeds::zeros();
         let mut kinetic_j = 0.0;
-        let platform = self
-            .platform
-            .free_motion(p_pose.position_m, r_p, 0, nu);
+        let platform = self.platform.free_motion(p_pose.position_m, r_p, 0, nu);
         self.platform.accumulate(&platform, &mut mass, &mut forces);
         kinetic_j += self.platform.kinetic_energy_j(&platform);
         let r_b: Mat3 = match &self.base {
@@ -240,13 +237,11 @@ impl Hexapod {
             let motion = strut
                 .motion(&base_point, &platform_point, &axis, &r_b, nu)
                 .map_err(|e| match e {
-                    StrutPoseError::Collapsed { length_m, turned } => {
-                        DynamicsError::LegCollapsed {
-                            leg: i + 1,
-                            length_m,
-                            turned,
-                        }
-                    }
+                    StrutPoseError::Collapsed { length_m, turned } => DynamicsError::LegCollapsed {
+                        leg: i + 1,
+                        length_m,
+                        turned,
+                    },
                     StrutPoseError::JointSingular => DynamicsError::JointSingular { leg: i + 1 },
                 })?;
             let length = motion.pose.length_m;
@@ -255,7 +250,8 @@ impl Hexapod {
             forces -= strut.tension_n(length, rate) * motion.length_jacobian.transpose();
             potential_j += strut.potential_j(length);
             dissipation_w += strut.damping_n_s_per_m * rate * rate;
-            for (body, body_motion) in [(&strut.lower, &motion.lower), (&strut.upper, &motion.upper)]
+            for (body, body_motion) in
+                [(&strut.lower, &motion.lower), (&strut.upper, &motion.upper)]
             {
                 if let (Some(body), Some(body_motion)) = (body, body_motion) {
                     body.accumulate(body_motion, &mut mass, &mut forces);
@@ -354,7 +350,12 @@ impl Hexapod {
     pub fn describe(&self, state: &State) -> String {
         let x = self.displacement(state);
         let n = self.speeds_len();
-        let speeds: Vec<String> = state.speeds.iter().take(n).map(|v| format!("{v:.3e}")).collect();
+        let speeds: Vec<String> = state
+            .speeds
+            .iter()
+            .take(n)
+            .map(|v| format!("{v:.3e}"))
+            .collect();
         format!(
             "displacement [{:.3e}, {:.3e}, {:.3e}] m, rotation [{:.3e}, {:.3e}, {:.3e}] rad, speeds [{}]",
             x[0],

@@ -70,7 +70,11 @@ struct Stage {
 
 impl Rkmk4 {
     /// Advances `state` by one step.
-    pub fn step<D: LieDynamics>(&self, dynamics: &D, state: &State) -> Result<State, DynamicsError> {
+    pub fn step<D: LieDynamics>(
+        &self,
+        dynamics: &D,
+        state: &State,
+    ) -> Result<State, DynamicsError> {
         let h = self.step_s;
         let bodies = dynamics.free_bodies();
         let zero = [Vec3::zeros(); 2];
@@ -94,11 +98,11 @@ impl Rkmk4 {
         let advance = |c: f64, k: &Stage| -> ([Vec3; 2], State) {
             let mut s = *state;
             let mut theta = zero;
-            for b in 0..bodies {
-                theta[b] = c * h * k.theta_rate[b];
+            for (b, t) in theta.iter_mut().enumerate().take(bodies) {
+                *t = c * h * k.theta_rate[b];
                 s.poses[b] = Pose {
                     position_m: state.poses[b].position_m + c * h * k.velocity[b],
-                    rotation: rotation::exp(&theta[b]) * state.poses[b].rotation,
+                    rotation: rotation::exp(t) * state.poses[b].rotation,
                 };
             }
             s.speeds = state.speeds + c * h * k.acceleration;
@@ -117,19 +121,23 @@ impl Rkmk4 {
         let mut next = *state;
         for b in 0..bodies {
             let theta = w
-                * (k1.theta_rate[b] + 2.0 * k2.theta_rate[b] + 2.0 * k3.theta_rate[b]
+                * (k1.theta_rate[b]
+                    + 2.0 * k2.theta_rate[b]
+                    + 2.0 * k3.theta_rate[b]
                     + k4.theta_rate[b]);
             next.poses[b] = Pose {
                 position_m: state.poses[b].position_m
-                    + w * (k1.velocity[b] + 2.0 * k2.velocity[b] + 2.0 * k3.velocity[b]
+                    + w * (k1.velocity[b]
+                        + 2.0 * k2.velocity[b]
+                        + 2.0 * k3.velocity[b]
                         + k4.velocity[b]),
-                rotation: rotation::renormalized(
-                    rotation::exp(&theta) * state.poses[b].rotation,
-                ),
+                rotation: rotation::renormalized(rotation::exp(&theta) * state.poses[b].rotation),
             };
         }
         next.speeds = state.speeds
-            + w * (k1.acceleration + 2.0 * k2.acceleration + 2.0 * k3.acceleration
+            + w * (k1.acceleration
+                + 2.0 * k2.acceleration
+                + 2.0 * k3.acceleration
                 + k4.acceleration);
         next.dissipated_j = state.dissipated_j
             + w * (k1.power_w + 2.0 * k2.power_w + 2.0 * k3.power_w + k4.power_w);

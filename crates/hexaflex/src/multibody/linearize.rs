@@ -106,7 +106,8 @@ pub fn linearize(hexapod: &Hexapod) -> Result<Linearization, MultibodyError> {
     };
     let stiffness = jacobian(1.0, false)?;
     let check = jacobian(2.0, false)?;
-    let stiffness_fd_error = max_abs(&(&stiffness - &check)) / max_abs(&stiffness).max(f64::MIN_POSITIVE);
+    let stiffness_fd_error =
+        max_abs(&(&stiffness - &check)) / max_abs(&stiffness).max(f64::MIN_POSITIVE);
     let damped = hexapod.struts().iter().any(|s| s.damping_n_s_per_m != 0.0);
     let damping = if damped {
         jacobian(1.0, true)?

@@ -84,9 +84,7 @@ pub enum MultibodyError {
         value_s: f64,
     },
     /// More steps than [`simulation::MAX_STEPS`].
-    #[error(
-        "{steps} steps exceed the limit of {limit}: use a larger step or a shorter duration"
-    )]
+    #[error("{steps} steps exceed the limit of {limit}: use a larger step or a shorter duration")]
     TooManySteps {
         /// Steps asked for.
         steps: f64,

@@ -82,6 +82,13 @@ pub fn step_count(step_s: f64, duration_s: f64) -> Result<usize, MultibodyError>
     Ok((steps as usize).max(1))
 }
 
+/// Whether the energy balance `now_j` left `initial_j` by more than [`DIVERGENCE_ENERGY`]
+/// (or stopped being a number).
+fn departed(now_j: f64, initial_j: f64) -> bool {
+    let rel = (now_j - initial_j).abs() / initial_j;
+    rel.is_nan() || rel > DIVERGENCE_ENERGY
+}
+
 /// Integrates `hexapod` from `initial` (module doc).
 pub fn simulate(
     hexapod: &Hexapod,
@@ -113,9 +120,7 @@ pub fn simulate(
                 // A collapse after the energy has run away is divergence, not mechanics.
                 if let Ok(energy) = hexapod.energy_j(&state) {
                     let now_j = energy + state.dissipated_j;
-                    if initial_energy_j > 0.0
-                        && !((now_j - initial_energy_j).abs() <= DIVERGENCE_ENERGY * initial_energy_j)
-                    {
+                    if initial_energy_j > 0.0 && departed(now_j, initial_energy_j) {
                         let cause = SimulationFailure::EnergyDeparted {
                             initial_j: initial_energy_j,
                             now_j,
@@ -142,7 +147,7 @@ pub fn simulate(
             let now_j = energy + state.dissipated_j;
             if initial_energy_j > 0.0 {
                 let rel = (now_j - initial_energy_j).abs() / initial_energy_j;
-                if !(rel <= DIVERGENCE_ENERGY) {
+                if departed(now_j, initial_energy_j) {
                     return Err(stop(
                         &state,
                         step,

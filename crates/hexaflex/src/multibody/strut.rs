@@ -126,7 +126,7 @@ impl Strut {
         let frame = leg_frame(&leg.unit);
         let (lower, upper) = match properties.strut {
             StrutMass::Massless => (None, None),
-            StrutMass::SlenderRods { mass_kg } if mass_kg == 0.0 => (None, None),
+            StrutMass::SlenderRods { mass_kg: 0.0 } => (None, None),
             StrutMass::SlenderRods { mass_kg } => {
                 let (l, u) = slender_rods(mass_kg, leg.length_m);
                 (Some(l), Some(u))
@@ -256,7 +256,9 @@ impl StrutPose {
         let d = platform_m - base_m;
         let length_m = d.norm();
         let turned = d.dot(&(base_rotation * strut.equilibrium_unit)) <= 0.0;
-        if !(length_m > COLLAPSE_FRACTION * strut.equilibrium_length_m) || turned {
+        let short = length_m.partial_cmp(&(COLLAPSE_FRACTION * strut.equilibrium_length_m))
+            != Some(std::cmp::Ordering::Greater);
+        if short || turned {
             return Err(StrutPoseError::Collapsed { length_m, turned });
         }
         let unit = d / length_m;
@@ -457,8 +459,8 @@ mod tests {
         let (lower, upper) = slender_rods(0.2, 0.8);
         assert_relative_eq!(lower.mass_kg + upper.mass_kg, 0.2);
         // A rod of 0.1 kg and 0.4 m about its end: m λ²/3.
-        let about_end = lower.inertia_kg_m2[(0, 0)]
-            + lower.mass_kg * lower.center_of_mass_m.norm_squared();
+        let about_end =
+            lower.inertia_kg_m2[(0, 0)] + lower.mass_kg * lower.center_of_mass_m.norm_squared();
         assert_relative_eq!(about_end, 0.1 * 0.4 * 0.4 / 3.0, max_relative = 1e-14);
         assert_relative_eq!(upper.center_of_mass_m.z, -0.2);
     }
