@@ -1,0 +1,68 @@
+//! The validation's numbers on the paper's case, against independent references: the strut-mass
+//! study's frequencies against the exact small-motion mass matrix (and its shifts in proportion
+//! to the mass), and, for a free base, the linearised 12-DOF model against the two-body link.
+
+use hexaflex::Model;
+use hexaflex::inertia::RigidBody;
+use hexaflex::math::{Mat3, Vec3};
+use hexaflex::model::Base;
+use hexaflex::validation::{DEFAULT_LEG_MASS_RATIOS, mass_study_linear};
+
+#[test]
+fn strut_mass_shifts_match_the_exact_mass_matrix_and_scale_with_the_ratio() {
+    let model = Model::athena();
+    let rows: Vec<_> = DEFAULT_LEG_MASS_RATIOS
+        .iter()
+        .map(|&r| mass_study_linear(&model, r).unwrap().1)
+        .collect();
+    for row in &rows {
+        assert!(
+            row.linearized_rel_error < 1e-8,
+            "{}",
+            row.linearized_rel_error
+        );
+        assert_eq!(row.frequencies_hz.len(), 6);
+        assert!(
+            row.relative_shift.iter().all(|&s| s < 0.0),
+            "mass lowers every mode"
+        );
+    }
+    // 1% per strut lowers the modes by roughly 1% to 2% (the expectation).
+    let one_percent = &rows[2];
+    for s in &one_percent.relative_shift {
+        assert!((-0.02..-0.01).contains(s), "{s}");
+    }
+    // Shifts fall in proportion: shift / r agrees across the decades to first order in r
+    // (the relative spread is itself O(r)).
+    for j in 0..6 {
+        let per_ratio: Vec<f64> = rows
+            .iter()
+            .map(|r| r.relative_shift[j] / r.leg_mass_ratio)
+            .collect();
+        assert!(
+            (per_ratio[0] / per_ratio[1] - 1.0).abs() < 3e-3,
+            "{per_ratio:?}"
+        );
+        assert!(
+            (per_ratio[1] / per_ratio[2] - 1.0).abs() < 3e-2,
+            "{per_ratio:?}"
+        );
+    }
+}
+
+#[test]
+fn a_free_base_mass_study_has_six_flexible_modes_matching_the_exact_mass_matrix() {
+    let mut model = Model::athena();
+    model.base = Base::Free(RigidBody {
+        mass_kg: 200.0,
+        inertia_kg_m2: Mat3::from_diagonal(&Vec3::new(80.0, 80.0, 120.0)),
+        center_of_mass_m: Vec3::new(0.0, 0.0, -1.0),
+    });
+    let (_, row) = mass_study_linear(&model, 1e-2).unwrap();
+    assert_eq!(row.frequencies_hz.len(), 6);
+    assert!(
+        row.linearized_rel_error < 1e-8,
+        "{}",
+        row.linearized_rel_error
+    );
+}
