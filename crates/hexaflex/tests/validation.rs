@@ -66,3 +66,35 @@ fn a_free_base_mass_study_has_six_flexible_modes_matching_the_exact_mass_matrix(
         row.linearized_rel_error
     );
 }
+
+/// The linearised multibody model's state space (first-order form) against the second-order
+/// frequency response of `freqresp`, and its poles against the linearised frequencies.
+#[test]
+fn the_linearised_state_space_agrees_with_the_second_order_response() {
+    use hexaflex::freqresp::FrequencyResponse;
+    use hexaflex::multibody::strut::with_leg_mass_ratio;
+    use hexaflex::multibody::{Hexapod, linearize};
+    let model = with_leg_mass_ratio(&Model::athena(), 1e-2).unwrap();
+    let lin = linearize(&Hexapod::try_new(&model).unwrap()).unwrap();
+    let ss = lin
+        .state_space(&model, &["fx".to_string()], &["ry".to_string()])
+        .unwrap();
+    let f_hz = [33.0, 150.0, 420.0];
+    let h2 = FrequencyResponse::try_new(lin.system(), 0, 4, &f_hz).unwrap();
+    for (k, f) in f_hz.iter().enumerate() {
+        let h1 = ss.frequency_response(std::f64::consts::TAU * f).unwrap()[(0, 0)];
+        let h = h2.values()[k];
+        assert!((h1 - h).norm() <= 1e-9 * h.norm(), "{f} Hz: {h1} vs {h}");
+    }
+    let mut poles: Vec<f64> =
+        ss.a.complex_eigenvalues()
+            .iter()
+            .filter(|l| l.im > 0.0)
+            .map(|l| l.im / std::f64::consts::TAU)
+            .collect();
+    poles.sort_by(f64::total_cmp);
+    let f = lin.modes().unwrap().frequencies_hz();
+    for (p, q) in poles.iter().zip(f.iter()) {
+        assert!((p / q - 1.0).abs() < 1e-9, "{p} vs {q}");
+    }
+}

@@ -14,6 +14,7 @@ use hexaflex::validation::{DEFAULT_LEG_MASS_RATIOS, strut_mass_ratios};
 use serde::Serialize;
 
 use crate::load::load;
+use crate::output::emit;
 
 /// Arguments of `hexaflex bode`.
 #[derive(ClapArgs)]
@@ -176,14 +177,14 @@ pub fn run(args: &Args) -> Result<()> {
         frequencies_hz,
         curves,
     };
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+    let out = if args.json {
+        serde_json::to_string_pretty(&report)? + "\n"
     } else if args.csv {
-        print!("{}", csv(&report));
+        csv(&report)
     } else {
-        print!("{}", text(&loaded.origin(), model, &report)?);
-    }
-    Ok(())
+        text(&loaded.origin(), model, &report)?
+    };
+    emit(None, &out)
 }
 
 fn input_name(dof: &str) -> String {

@@ -17,6 +17,7 @@ use serde::Serialize;
 
 use crate::cmd::analyze::positive_f64;
 use crate::load::{Loaded, load};
+use crate::output::emit;
 
 /// Arguments of `hexaflex validate`.
 #[derive(ClapArgs)]

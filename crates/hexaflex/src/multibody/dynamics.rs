@@ -120,6 +120,9 @@ impl Hexapod {
     /// The multibody model of a validated [`Model`]: its geometry, legs (with their strut
     /// masses), platform and base.
     pub fn try_new(model: &Model) -> Result<Self, MultibodyError> {
+        if !model.appendages.is_empty() {
+            return Err(MultibodyError::Appendages);
+        }
         let o = model.reference_m;
         let body = |b: &crate::inertia::RigidBody| BodyInertia {
             mass_kg: b.mass_kg,

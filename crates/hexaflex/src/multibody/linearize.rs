@@ -27,13 +27,14 @@
 //! result is checked against a second difference at twice the step: their largest difference,
 //! relative to `max|K|`, is reported as [`Linearization::stiffness_fd_error`].
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use super::MultibodyError;
 use super::body::Speeds;
 use super::dynamics::Hexapod;
 use crate::math::max_abs;
 use crate::modes::{Modes, ModesError};
+use crate::state_space::{StateSpace, StateSpaceError};
 use crate::stiffness::DOF_NAMES;
 use crate::system::LinearSystem;
 
@@ -47,18 +48,6 @@ pub struct Linearization {
     translation_step_m: f64,
     rotation_step_rad: f64,
     stiffness_fd_error: f64,
-}
-
-/// `ẋ = A x + B w`, `y = C x`: `x = [q; q̇]`, `w` the platform wrench at the reference point
-/// (N, N m), `y = q`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StateSpace {
-    /// `A = [[0, I], [-M⁻¹K, -M⁻¹C]]` (2n x 2n).
-    pub a: DMatrix<f64>,
-    /// `B = [0; M⁻¹ E]` (2n x 6), `E` the platform's six rows.
-    pub b: DMatrix<f64>,
-    /// `C = [I, 0]` (n x 2n).
-    pub c: DMatrix<f64>,
 }
 
 /// Linearises `hexapod` about its equilibrium (module doc).
@@ -153,36 +142,14 @@ impl Linearization {
         self.stiffness_fd_error
     }
 
-    /// The state-space model (see [`StateSpace`]).
-    pub fn state_space(&self) -> Result<StateSpace, ModesError> {
-        let n = self.system.len();
-        let m = self.system.mass();
-        let chol = m
-            .clone()
-            .cholesky()
-            .ok_or(ModesError::MassNotPositiveDefinite)?;
-        let mk = chol.solve(self.system.stiffness());
-        let mc = chol.solve(self.system.damping());
-        let mut e = DMatrix::zeros(n, 6);
-        for i in 0..6 {
-            e[(i, i)] = 1.0;
-        }
-        let me = chol.solve(&e);
-        let mut a = DMatrix::zeros(2 * n, 2 * n);
-        a.view_mut((0, n), (n, n)).fill_with_identity();
-        a.view_mut((n, 0), (n, n)).copy_from(&(-mk));
-        a.view_mut((n, n), (n, n)).copy_from(&(-mc));
-        let mut b = DMatrix::zeros(2 * n, 6);
-        b.view_mut((n, 0), (n, 6)).copy_from(&me);
-        let mut c = DMatrix::zeros(n, 2 * n);
-        c.view_mut((0, 0), (n, n)).fill_with_identity();
-        Ok(StateSpace { a, b, c })
-    }
-}
-
-impl StateSpace {
-    /// The eigenvalues of `A` (rad/s; `±jω` for an undamped mode).
-    pub fn poles(&self) -> DVector<nalgebra::Complex<f64>> {
-        self.a.complex_eigenvalues()
+    /// The state-space model `(A, B, C, D)` of the linearised system with the named inputs and
+    /// outputs of [`crate::state_space`] (`model` is the one `hexapod` was built from).
+    pub fn state_space(
+        &self,
+        model: &crate::model::Model,
+        inputs: &[String],
+        outputs: &[String],
+    ) -> Result<StateSpace, StateSpaceError> {
+        StateSpace::try_from_system(model, &self.system, inputs, outputs)
     }
 }

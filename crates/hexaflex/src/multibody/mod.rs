@@ -36,7 +36,7 @@ pub mod strut;
 
 pub use dynamics::{DynamicsError, Hexapod, Pose, State};
 pub use integrator::Rkmk4;
-pub use linearize::{Linearization, StateSpace, linearize};
+pub use linearize::{Linearization, linearize};
 pub use simulation::{SimulationOptions, Trajectory, simulate};
 
 /// Why a multibody model cannot be built, linearised or simulated.
@@ -52,6 +52,11 @@ pub enum MultibodyError {
         /// `|Σ r_i × T_i u_i|` (N m).
         moment_n_m: f64,
     },
+    /// The model has flexible appendages, which the multibody model does not carry.
+    #[error(
+        "the multibody model has no flexible appendages: validate the model without [[appendages]]"
+    )]
+    Appendages,
     /// A leg-mass ratio outside `(0, 1]`.
     #[error(
         "leg mass ratio {ratio} must lie in (0, 1] (each strut weighs the ratio times the platform)"
