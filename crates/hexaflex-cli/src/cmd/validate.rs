@@ -98,14 +98,12 @@ pub fn run(args: &Args) -> Result<()> {
     };
     let v = validate(&loaded.model, &settings)
         .with_context(|| format!("validate {}", loaded.origin()))?;
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&Report::new(&loaded, &v))?
-        );
+    let out = if args.json {
+        serde_json::to_string_pretty(&Report::new(&loaded, &v))? + "\n"
     } else {
-        print!("{}", text(&loaded, &v));
-    }
+        text(&loaded, &v)
+    };
+    emit(None, &out)?;
     if !v.pass() {
         let (passed, total) = checks(&v);
         bail!(
