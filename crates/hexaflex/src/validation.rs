@@ -543,6 +543,8 @@ fn identify_signal(
     _signal: &[f64],
     _dt_s: f64,
     _trend: bool,
+    _damped: bool,
+    _context: &str,
 ) -> Result<Vec<Identified>, ValidateError> {
     Ok(Vec::new())
 }
@@ -605,6 +607,7 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
     };
     let run = run_parameters(settings, highest, lowest)?;
     let equivalent = LinearSystem::of_model(model);
+    let damped = !equivalent.is_undamped();
     let modes = modes_of(&equivalent, "equivalent model")?;
     let inputs: Vec<usize> = settings.inputs.clone().unwrap_or_else(|| (0..6).collect());
     if let Some(&bad) = inputs.iter().find(|&&i| i >= 6) {
@@ -631,7 +634,14 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
             if terms.is_empty() {
                 continue;
             }
-            let found = identify_signal(&t.series(dof), t.sample_interval_s, false)?;
+            let dof_name = crate::stiffness::DOF_NAMES[dof];
+            let found = identify_signal(
+                &t.series(dof),
+                t.sample_interval_s,
+                false,
+                damped,
+                &format!("case {name}, {dof_name}"),
+            )?;
             outputs.push(OutputReport {
                 dof: crate::stiffness::DOF_NAMES[dof].to_string(),
                 terms: match_terms(terms, &found, settings.tolerance),
@@ -690,11 +700,21 @@ pub fn mass_study(
     };
     let run = run_parameters(settings, highest, lowest)?;
     let w = [settings.impulse; 6];
+    let damped = hexapod.struts().iter().any(|s| s.damping_n_s_per_m != 0.0);
     let t =
         run_impulse(&hexapod, &w, &run).map_err(multibody(format!("leg mass ratio {ratio}")))?;
     let mut found: Vec<Identified> = Vec::new();
     for dof in 0..6 {
-        found.extend(identify_signal(&t.series(dof), t.sample_interval_s, false)?);
+        found.extend(identify_signal(
+            &t.series(dof),
+            t.sample_interval_s,
+            false,
+            damped,
+            &format!(
+                "leg mass ratio {ratio}, {}",
+                crate::stiffness::DOF_NAMES[dof]
+            ),
+        )?);
     }
     let rel = |a: f64, b: f64| (a - b).abs() / b;
     row.identified_frequencies_hz = row
@@ -730,6 +750,7 @@ fn amplitude_sweep(
     settings: &ValidateSettings,
     sweep: &SweepSettings,
 ) -> Result<AmplitudeSweep, ValidateError> {
+    let damped = !equivalent.is_undamped();
     let mut levels = Vec::new();
     let mut multipliers = sweep.multipliers.clone();
     multipliers.sort_by(f64::total_cmp);
@@ -758,8 +779,14 @@ fn amplitude_sweep(
                     else {
                         continue;
                     };
-                    let found = identify_signal(&t.series(dof), t.sample_interval_s, true)
-                        .unwrap_or_default();
+                    let found = identify_signal(
+                        &t.series(dof),
+                        t.sample_interval_s,
+                        true,
+                        damped,
+                        "amplitude sweep",
+                    )
+                    .unwrap_or_default();
                     let best = found
                         .iter()
                         .map(|c| (c.0 - primary.0).abs() / primary.0)
