@@ -120,8 +120,23 @@ impl Hexapod {
     /// The multibody model of a validated [`Model`]: its geometry, legs (with their strut
     /// masses), platform and base.
     pub fn try_new(model: &Model) -> Result<Self, MultibodyError> {
+        let unsupported = |what: String| Err(MultibodyError::Unsupported(what));
         if !model.appendages.is_empty() {
-            return Err(MultibodyError::Appendages);
+            return unsupported("flexible appendages ([[appendages]])".into());
+        }
+        if model.gravity_m_per_s2 != Vec3::zeros() {
+            return unsupported("gravity ([environment] gravity)".into());
+        }
+        if model.modal_damping.is_some() {
+            return unsupported("given modal damping ratios".into());
+        }
+        for (i, leg) in model.legs.iter().enumerate() {
+            if leg.elastic != crate::leg::LegElastic::AxialOnly {
+                return unsupported(format!("leg {}'s bending or joint stiffness", i + 1));
+            }
+            if leg.loss_factor != 0.0 {
+                return unsupported(format!("leg {}'s hysteretic loss factor", i + 1));
+            }
         }
         let o = model.reference_m;
         let body = |b: &crate::inertia::RigidBody| BodyInertia {

@@ -52,11 +52,10 @@ pub enum MultibodyError {
         /// `|Σ r_i × T_i u_i|` (N m).
         moment_n_m: f64,
     },
-    /// The model has flexible appendages, which the multibody model does not carry.
-    #[error(
-        "the multibody model has no flexible appendages: validate the model without [[appendages]]"
-    )]
-    Appendages,
+    /// The model holds something the multibody model does not carry (appendages, bending or
+    /// joint stiffness, hysteretic or modal damping, gravity).
+    #[error("the multibody model (axial spring-damper struts, no gravity) cannot represent {0}")]
+    Unsupported(String),
     /// A leg-mass ratio outside `(0, 1]`.
     #[error(
         "leg mass ratio {ratio} must lie in (0, 1] (each strut weighs the ratio times the platform)"
