@@ -271,6 +271,13 @@ fn bad_validate_options_fail_cleanly() {
 }
 
 #[test]
+fn what_the_multibody_model_cannot_carry_is_refused() {
+    let text = format!("{ATHENA}\n[environment]\ngravity = [0.0, 0.0, -9.81]\n");
+    assert_fails(Some(&text), &["validate", "-q"], &["cannot represent gravity"]);
+    assert_fails(Some(&text), &["bode", "-q"], &["cannot represent gravity"]);
+}
+
+#[test]
 fn a_leg_through_zero_length_stops_the_simulation_with_time_and_state() {
     // 1e5 N s up on 10 kg: the platform swings through the base.
     assert_fails(
