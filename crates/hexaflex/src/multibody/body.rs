@@ -169,15 +169,25 @@ impl BodyInertia {
             .fixed_view_mut::<3, 3>(0, 0)
             .copy_from(&(Mat3::identity() * self.mass_kg));
         body_mass.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia);
-        let mj = body_mass * motion.jacobian;
-        *mass += motion.jacobian.transpose() * mj;
         let omega = motion.twist.fixed_rows::<3>(3).into_owned();
         let mut inertial = body_mass * motion.bias;
         let gyro = omega.cross(&(inertia * omega));
         inertial[3] += gyro.x;
         inertial[4] += gyro.y;
         inertial[5] += gyro.z;
-        *forces -= motion.jacobian.transpose() * inertial;
+        // A body that moves with the platform alone (a fixed base) has no base columns: the
+        // leading 6x6 block is all there is, at a third of the cost.
+        if motion.jacobian.fixed_columns::<6>(6).iter().all(|&v| v == 0.0) {
+            let j = motion.jacobian.fixed_columns::<6>(0).into_owned();
+            let mut block = mass.fixed_view_mut::<6, 6>(0, 0);
+            block += j.transpose() * body_mass * j;
+            let mut f = forces.fixed_rows_mut::<6>(0);
+            f -= j.transpose() * inertial;
+        } else {
+            let mj = body_mass * motion.jacobian;
+            *mass += motion.jacobian.transpose() * mj;
+            *forces -= motion.jacobian.transpose() * inertial;
+        }
     }
 }
 
