@@ -306,3 +306,33 @@ fn a_diverging_simulation_stops_cleanly() {
         ],
     );
 }
+
+/// The README's output blocks of these commands are what they print today.
+#[test]
+fn readme_blocks_show_the_current_output() {
+    let readme = include_str!("../../../README.md");
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    for marker in README_BLOCKS {
+        let start_tag = format!("<!-- {marker}:start -->\n```text\n$ hexaflex ");
+        let start = readme.find(&start_tag).expect(marker) + start_tag.len();
+        let end = readme
+            .find(&format!("```\n<!-- {marker}:end -->"))
+            .expect(marker);
+        let (command, shown) = readme[start..end].split_once('\n').unwrap();
+        let out = Command::cargo_bin("hexaflex")
+            .unwrap()
+            .current_dir(root)
+            .args(command.split_whitespace())
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{marker}");
+        assert_eq!(
+            shown.trim_end(),
+            String::from_utf8(out.stdout).unwrap().trim_end(),
+            "regenerate the README block {marker} from `hexaflex {command}`"
+        );
+    }
+}
+
+/// The README blocks checked above.
+const README_BLOCKS: &[&str] = &["bode-output"];
