@@ -9,8 +9,9 @@
 //!    `max|K|`) and its natural frequencies.
 //! 2. **Impulse cases.** Each Table A2 impulse (a jump of the platform's momentum at the
 //!    reference point) through the nonlinear model, integrated by RKMK4; each output DOF's
-//!    oscillations identified blind ([`crate::identify`]) and compared with the analytic
-//!    response of the equivalent model ([`crate::verification::expected_terms`]); a term passes
+//!    oscillations identified blind (the verification's identifier, `crate::identify`) and
+//!    compared with the analytic response of the equivalent model ([`expected_outputs`]),
+//!    matched by [`match_terms`]; a term passes
 //!    when its frequency and amplitude are within the tolerance (default the paper's 10%
 //!    criterion, [`PAPER_CRITERION`]). Each case reports its energy balance
 //!    ([`crate::multibody::simulation`]). With a free base the outputs are the platform's
