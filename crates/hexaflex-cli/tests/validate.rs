@@ -273,7 +273,11 @@ fn bad_validate_options_fail_cleanly() {
 #[test]
 fn what_the_multibody_model_cannot_carry_is_refused() {
     let text = format!("{ATHENA}\n[environment]\ngravity = [0.0, 0.0, -9.81]\n");
-    assert_fails(Some(&text), &["validate", "-q"], &["cannot represent gravity"]);
+    assert_fails(
+        Some(&text),
+        &["validate", "-q"],
+        &["cannot represent gravity"],
+    );
     assert_fails(Some(&text), &["bode", "-q"], &["cannot represent gravity"]);
 }
 

@@ -39,6 +39,7 @@ use nalgebra::DVector;
 use rayon::prelude::*;
 
 use crate::geometry::LEG_COUNT;
+use crate::identify::{IdentifyError, IdentifyOptions, identify};
 use crate::math::max_abs;
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};
@@ -151,6 +152,14 @@ pub enum ValidateError {
         context: String,
         /// What failed.
         error: ModesError,
+    },
+    /// The identification of a signal failed.
+    #[error("{context}: identification: {error}")]
+    Identify {
+        /// Which signal.
+        context: String,
+        /// What failed.
+        error: IdentifyError,
     },
     /// A bad setting.
     #[error("{0}")]
@@ -539,15 +548,30 @@ pub type Identified = (f64, f64);
 /// the paper's distinct modes (120, 193, 352, 400 Hz); the verification's choice.
 pub const MATCH_WINDOW: f64 = 0.01;
 
-/// Identifies the oscillations of one sampled output (blind). Returns the components found.
+/// Identifies the oscillations of one sampled output blind ([`crate::identify`], default
+/// options: up to eight components, a trend only when asked for, decay rates when the model is
+/// damped). Returns each component's frequency and signed amplitude of `sin(ωt)`.
 fn identify_signal(
-    _signal: &[f64],
-    _dt_s: f64,
-    _trend: bool,
-    _damped: bool,
-    _context: &str,
+    signal: &[f64],
+    dt_s: f64,
+    trend: bool,
+    damped: bool,
+    context: &str,
 ) -> Result<Vec<Identified>, ValidateError> {
-    Ok(Vec::new())
+    let options = IdentifyOptions {
+        trend,
+        damped,
+        ..IdentifyOptions::default()
+    };
+    let id = identify(signal, dt_s, &options).map_err(|error| ValidateError::Identify {
+        context: context.to_string(),
+        error,
+    })?;
+    Ok(id
+        .components
+        .iter()
+        .map(|c| (c.frequency_hz, c.signed_amplitude()))
+        .collect())
 }
 
 /// Matches identified components to expected terms (nearest unused frequency within

@@ -8,4 +8,5 @@ pub mod forward;
 pub mod pose;
 pub mod spacecraft;
 pub mod validate;
+pub mod verify;
 pub mod workspace;

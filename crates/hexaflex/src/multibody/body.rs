@@ -177,7 +177,12 @@ impl BodyInertia {
         inertial[5] += gyro.z;
         // A body that moves with the platform alone (a fixed base) has no base columns: the
         // leading 6x6 block is all there is, at a third of the cost.
-        if motion.jacobian.fixed_columns::<6>(6).iter().all(|&v| v == 0.0) {
+        if motion
+            .jacobian
+            .fixed_columns::<6>(6)
+            .iter()
+            .all(|&v| v == 0.0)
+        {
             let j = motion.jacobian.fixed_columns::<6>(0).into_owned();
             let mut block = mass.fixed_view_mut::<6, 6>(0, 0);
             block += j.transpose() * body_mass * j;
