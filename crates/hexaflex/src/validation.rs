@@ -406,6 +406,28 @@ pub fn expected_outputs(
             .collect()
     };
     let mut out: Vec<Vec<(f64, f64)>> = (0..6).map(terms).collect();
+    // With dampers the oscillations ring at the damped frequencies: each term takes that of the
+    // nearest eigenvalue of the state matrix (its amplitude is then only the undamped one, and
+    // is reported, not checked: see `match_terms`), as the verification does.
+    let damped: Vec<f64> = if system.is_undamped() {
+        Vec::new()
+    } else {
+        crate::sim::state_eigenvalues(system)
+            .map(|l| {
+                l.iter()
+                    .filter(|l| l.im > 0.0)
+                    .map(|l| l.im / std::f64::consts::TAU)
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let nearest = |f: f64| {
+        damped
+            .iter()
+            .copied()
+            .min_by(|a, b| (a - f).abs().total_cmp(&(b - f).abs()))
+            .unwrap_or(f)
+    };
     if n == 12 {
         for (dof, list) in out.iter_mut().enumerate() {
             for (f, a) in terms(dof + 6) {
@@ -420,6 +442,9 @@ pub fn expected_outputs(
         for list in &mut out {
             list.retain(|t| t.1.abs() > crate::response::NEGLIGIBLE_AMPLITUDE * largest);
         }
+    }
+    for t in out.iter_mut().flatten() {
+        t.0 = nearest(t.0);
     }
     out
 }
@@ -575,11 +600,13 @@ fn identify_signal(
 }
 
 /// Matches identified components to expected terms (nearest unused frequency within
-/// [`MATCH_WINDOW`], the largest terms first) and checks them against `tolerance`.
+/// [`MATCH_WINDOW`], the largest terms first) and checks them against `tolerance` (the
+/// amplitudes only when `amplitudes_exact`: an undamped model's).
 pub fn match_terms(
     expected: &[(f64, f64)],
     identified: &[Identified],
     tolerance: f64,
+    amplitudes_exact: bool,
 ) -> Vec<TermReport> {
     let largest = expected.iter().fold(0.0_f64, |a, t| a.max(t.1.abs()));
     let mut order: Vec<usize> = (0..expected.len()).collect();
@@ -614,7 +641,7 @@ pub fn match_terms(
             frequency_rel_error,
             amplitude_rel_error,
             pass: frequency_rel_error.is_some_and(|e| e <= tolerance)
-                && amplitude_rel_error.is_some_and(|e| e <= tolerance),
+                && (!amplitudes_exact || amplitude_rel_error.is_some_and(|e| e <= tolerance)),
         });
     }
     out.into_iter().flatten().collect()
@@ -669,7 +696,7 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
             )?;
             outputs.push(OutputReport {
                 dof: crate::stiffness::DOF_NAMES[dof].to_string(),
-                terms: match_terms(terms, &found, settings.tolerance),
+                terms: match_terms(terms, &found, settings.tolerance, !damped),
             });
         }
         let pass = outputs.iter().flat_map(|o| &o.terms).all(|t| t.pass);
