@@ -120,6 +120,48 @@ fn bode_json_has_the_documented_shape_and_peaks_at_the_modes() {
 }
 
 #[test]
+fn validate_json_has_the_documented_shape() {
+    let (code, stdout, stderr) = run(
+        None,
+        &["validate", "-q", "--json", "--input", "fz", "--leg-mass-ratio", "0.01"],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    let cases = v["impulse_cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 1);
+    assert_eq!(cases[0]["input"], "fz");
+    assert!(cases[0]["energy_relative_drift"].as_f64().unwrap() < 1e-6);
+    let term = &cases[0]["outputs"][0]["terms"][0];
+    assert_eq!(cases[0]["outputs"][0]["dof"], "z");
+    for key in [
+        "expected_frequency_hz",
+        "identified_frequency_hz",
+        "expected_amplitude",
+        "identified_amplitude",
+        "frequency_rel_error",
+        "amplitude_rel_error",
+    ] {
+        assert!(term[key].is_number(), "{key}");
+    }
+    assert!(term["frequency_rel_error"].as_f64().unwrap() < 1e-5);
+    let study = v["mass_study"].as_array().unwrap();
+    assert_eq!(study.len(), 1);
+    assert_eq!(study[0]["leg_mass_ratio"], 0.01);
+    for key in ["frequencies_hz", "identified_frequencies_hz", "relative_shift"] {
+        let list = study[0][key].as_array().unwrap();
+        assert_eq!(list.len(), 6, "{key}");
+    }
+    let f: Vec<f64> = study[0]["frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(f.windows(2).all(|w| w[1] >= w[0]), "ascending");
+    assert_eq!(v["pass"], true);
+}
+
+#[test]
 fn bode_csv_has_one_row_per_frequency() {
     let (code, stdout, stderr) = run(
         None,
