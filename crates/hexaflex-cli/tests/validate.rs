@@ -381,4 +381,4 @@ fn readme_blocks_show_the_current_output() {
 }
 
 /// The README blocks checked above.
-const README_BLOCKS: &[&str] = &["bode-output"];
+const README_BLOCKS: &[&str] = &["bode-output", "validate-output"];
