@@ -123,7 +123,15 @@ fn bode_json_has_the_documented_shape_and_peaks_at_the_modes() {
 fn validate_json_has_the_documented_shape() {
     let (code, stdout, stderr) = run(
         None,
-        &["validate", "-q", "--json", "--input", "fz", "--leg-mass-ratio", "0.01"],
+        &[
+            "validate",
+            "-q",
+            "--json",
+            "--input",
+            "fz",
+            "--leg-mass-ratio",
+            "0.01",
+        ],
     );
     assert_eq!(code, 0, "{stderr}");
     let v: Value = serde_json::from_str(&stdout).unwrap();
@@ -147,7 +155,11 @@ fn validate_json_has_the_documented_shape() {
     let study = v["mass_study"].as_array().unwrap();
     assert_eq!(study.len(), 1);
     assert_eq!(study[0]["leg_mass_ratio"], 0.01);
-    for key in ["frequencies_hz", "identified_frequencies_hz", "relative_shift"] {
+    for key in [
+        "frequencies_hz",
+        "identified_frequencies_hz",
+        "relative_shift",
+    ] {
         let list = study[0][key].as_array().unwrap();
         assert_eq!(list.len(), 6, "{key}");
     }
