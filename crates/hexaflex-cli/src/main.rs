@@ -5,9 +5,11 @@
 
 mod cmd;
 mod load;
+mod npy;
 mod output;
 mod samples_file;
 mod table;
+mod values;
 
 use std::process::ExitCode;
 
@@ -31,6 +33,24 @@ enum Command {
     Sweep(cmd::sweep::Args),
     /// Analytic sensitivities of the frequencies to every numeric model key.
     Sensitivity(cmd::sensitivity::Args),
+    /// Frequency response (Bode diagram) of the equivalent and the linearised multibody models.
+    Bode(cmd::bode::Args),
+    /// The equivalent model against the nonlinear multibody hexapod (paper Section 4.4).
+    Validate(cmd::validate::Args),
+    /// The hexapod commanded to a pose: leg lengths, joint angles, stiffness and frequencies.
+    Pose(cmd::pose::Args),
+    /// Forward kinematics: the platform pose of six leg lengths (Newton's method).
+    Forward(cmd::forward::Args),
+    /// Frequencies over a grid of poses, the lowest, and a search for the worst-case pose.
+    Workspace(cmd::workspace::Args),
+    /// The free-floating spacecraft's coupled modes and which subsystems interact.
+    Spacecraft(cmd::spacecraft::Args),
+    /// State-space model (A, B, C, D) or two-port stiffness for control design and multibody tools.
+    Export(cmd::export::Args),
+    /// Checks the model's [requirements]; exits non-zero when one fails.
+    Check(cmd::check::Args),
+    /// Simulate the linear model, identify its oscillations and compare them with the analytic ones.
+    Verify(cmd::verify::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +60,15 @@ fn main() -> ExitCode {
         Command::Montecarlo(args) => cmd::montecarlo::run(&args),
         Command::Sweep(args) => cmd::sweep::run(&args),
         Command::Sensitivity(args) => cmd::sensitivity::run(&args),
+        Command::Bode(args) => cmd::bode::run(&args),
+        Command::Validate(args) => cmd::validate::run(&args),
+        Command::Pose(args) => cmd::pose::run(&args),
+        Command::Forward(args) => cmd::forward::run(&args),
+        Command::Workspace(args) => cmd::workspace::run(&args),
+        Command::Spacecraft(args) => cmd::spacecraft::run(&args),
+        Command::Export(args) => cmd::export::run(&args),
+        Command::Check(args) => cmd::check::run(&args),
+        Command::Verify(args) => cmd::verify::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -12,6 +12,11 @@
 //!                                   ─▶ modes (K v = λ M v) ─▶ response (sums of sines)
 //! ```
 //!
+//! Beyond the paper's axial legs: [`leg`] (beams, flexure joints, a given 6x6, the FE modal
+//! summary), [`preload`] (geometric stiffness, the 1 g ground test), [`damping`] (`C` and the
+//! damped modes) and [`contributions`] (what each part adds to each frequency); `K` and `C`
+//! include them all.
+//!
 //! ## Conventions (fixed throughout)
 //!
 //! * SI units: m, kg, s, N, rad. Angles in model files are in degrees where the key says `_deg`.
@@ -34,19 +39,36 @@
 //! ```
 
 pub mod analysis;
+pub mod contributions;
+pub mod damping;
 pub mod fast;
+pub mod freqresp;
 pub mod geometry;
+pub mod identify;
 pub mod inertia;
+pub mod kinematics;
 pub mod leg;
+pub mod limits;
 pub mod math;
 pub mod model;
 pub mod modes;
+pub mod multibody;
+pub mod pose;
+pub mod preload;
+pub mod requirements;
 pub mod response;
 pub mod sensitivity;
+pub mod sim;
+pub mod spacecraft;
+pub mod state_space;
 pub mod stiffness;
 pub mod sweep;
 pub mod system;
+pub mod two_port;
 pub mod uncertainty;
+pub mod validation;
+pub mod verification;
+pub mod workspace;
 
 pub use analysis::Analysis;
 pub use model::{Model, ModelError, Warning};

@@ -1,6 +1,15 @@
 //! One module per subcommand.
 
 pub mod analyze;
+pub mod bode;
+pub mod check;
+pub mod export;
+pub mod forward;
 pub mod montecarlo;
+pub mod pose;
 pub mod sensitivity;
+pub mod spacecraft;
 pub mod sweep;
+pub mod validate;
+pub mod verify;
+pub mod workspace;

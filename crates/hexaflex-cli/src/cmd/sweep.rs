@@ -7,16 +7,14 @@
 //! `k1_n_per_m` .. `k6_n_per_m` (leg stiffnesses) and, for a six-three geometry,
 //! `bipod_base_length_m`, `bipod_angle_deg`, `offset_m`, `height_m`, `leg_angle_deg`.
 
-use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args as ClapArgs;
 use hexaflex::sweep::{self, Axis, Point};
 use serde_json::json;
 
 use crate::load::load;
-use crate::output::AtomicFile;
 
 /// Arguments of `hexaflex sweep`.
 #[derive(ClapArgs)]
@@ -69,17 +67,7 @@ pub fn run(args: &Args) -> Result<()> {
     } else {
         csv(&axes, &points)
     };
-    match &args.output {
-        Some(path) => {
-            let mut file = AtomicFile::create(path)?;
-            file.writer()
-                .write_all(body.as_bytes())
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            file.commit()?;
-        }
-        None => print!("{body}"),
-    }
-    Ok(())
+    crate::output::emit(args.output.as_deref(), &body)
 }
 
 /// A CSV field, quoted when it holds a comma, a quote or a newline.

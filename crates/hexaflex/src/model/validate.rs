@@ -1,21 +1,34 @@
 //! Validation of a parsed [`ModelFile`] into a typed [`Model`]: required keys per kind,
-//! positivity, geometry, inertia and the stiffness's rank.
+//! positivity, geometry, inertia and the stiffness's rank. The legs' physics beyond the axial
+//! term, the loads and the damping are checked in [`super::leg_physics`].
 
-use super::file::{BaseKind, BaseTable, GeometryKind, GeometryTable, LegKind, LegTable, ModelFile};
-use super::{Base, Model, ModelError, Problem, Warning};
+use super::file::{
+    AppendageTable, BaseKind, BaseTable, GeometryKind, GeometryTable, LegKind, LegTable, ModelFile,
+    RequirementsTable, StrutBodyTable, StrutTable,
+};
+use super::leg_physics::{self, LegContext};
+use super::{Base, Model, ModelError, Problem, Resolver, Warning};
 use crate::geometry::{Geometry, GeometryError, LEG_COUNT, SixThree};
 use crate::inertia::{RigidBody, check_inertia};
-use crate::leg::{AxialStiffness, LegProperties};
-use crate::math::{Mat3, Vec3};
-use crate::stiffness::{check_restrains_all_motions, hexapod_stiffness};
+use crate::leg::{AxialStiffness, LegProperties, StrutBody, StrutMass};
+use crate::limits::LegLimits;
+use crate::math::{Mat3, Vec3, Vec6};
+use crate::requirements::Requirements;
+use crate::spacecraft::Appendage;
+use crate::stiffness::check_restrains_all_motions;
 
 /// The name given to a model whose file has no `name`.
 const DEFAULT_NAME: &str = "unnamed hexapod";
 
-pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelError> {
+pub(super) fn validate(
+    file: &ModelFile,
+    resolve: &Resolver<'_>,
+) -> Result<(Model, Vec<Warning>), ModelError> {
     let mut warnings = Vec::new();
     let geometry = validate_geometry(&file.geometry)?;
-    let legs = validate_legs(&file.legs)?;
+    let mut context = LegContext::new(&geometry, resolve);
+    let mut legs = validate_legs(&file.legs, &mut context)?;
+    warnings.append(&mut context.warnings);
     let platform = validate_body(
         "platform",
         file.platform.mass,
@@ -23,9 +36,15 @@ pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelE
         file.platform.center_of_mass,
         &mut warnings,
     )?;
+    validate_struts(&file.legs, platform.mass_kg, &mut legs, &mut warnings)?;
     let base = validate_base(&file.base, &mut warnings)?;
     let reference_m = Vec3::from(file.reference.point);
     crate::uncertainty::Tolerances::try_from_file(file)?;
+    let limits = validate_limits(&file.legs, &geometry)?;
+    let appendages = validate_appendages(&file.appendages, &base, &reference_m)?;
+    let requirements = validate_requirements(file.requirements.as_ref(), &appendages)?;
+    let gravity_m_per_s2 = leg_physics::gravity(&file.environment, &base)?;
+    let modal_damping = leg_physics::modal_ratios(&file.damping)?;
     let model = Model {
         name: file
             .name
@@ -36,19 +55,25 @@ pub(super) fn validate(file: &ModelFile) -> Result<(Model, Vec<Warning>), ModelE
         platform,
         reference_m,
         base,
+        limits,
+        appendages,
+        requirements,
+        gravity_m_per_s2,
+        modal_damping,
     };
-    let k = hexapod_stiffness(
-        &model.geometry,
-        &model.axial_stiffnesses_n_per_m(),
-        &reference_m,
-    );
-    check_restrains_all_motions(&k.matrix, model.geometry.length_scale_m(&reference_m))
-        .map_err(|e| ModelError::new("geometry", e))?;
+    // The elastic stiffness; for axial legs exactly the core model's axial K.
+    check_restrains_all_motions(
+        &model.elastic_stiffness(),
+        model.geometry.length_scale_m(&reference_m),
+    )
+    .map_err(|e| ModelError::new("geometry", e))?;
+    leg_physics::check_loads(&model, &file.legs, &mut warnings)?;
+    leg_physics::check_damping(&model, file)?;
     Ok((model, warnings))
 }
 
 /// A required positive number.
-fn positive(key: &str, value: Option<f64>, why: &str) -> Result<f64, ModelError> {
+pub(super) fn positive(key: &str, value: Option<f64>, why: &str) -> Result<f64, ModelError> {
     let v = value.ok_or_else(|| ModelError::new(key, Problem::Missing(why.to_string())))?;
     if v > 0.0 {
         Ok(v)
@@ -58,7 +83,7 @@ fn positive(key: &str, value: Option<f64>, why: &str) -> Result<f64, ModelError>
 }
 
 /// A key that must be absent for the given reason.
-fn absent<T>(key: &str, value: &Option<T>, why: &str) -> Result<(), ModelError> {
+pub(super) fn absent<T>(key: &str, value: &Option<T>, why: &str) -> Result<(), ModelError> {
     match value {
         Some(_) => Err(ModelError::new(key, Problem::NotAllowed(why.to_string()))),
         None => Ok(()),
@@ -132,9 +157,12 @@ fn six_points(key: &str, points: &Option<Vec<[f64; 3]>>) -> Result<[Vec3; LEG_CO
     Ok(std::array::from_fn(|i| Vec3::from(points[i])))
 }
 
-fn validate_legs(legs: &LegTable) -> Result<[LegProperties; LEG_COUNT], ModelError> {
+fn validate_legs(
+    legs: &LegTable,
+    context: &mut LegContext<'_>,
+) -> Result<[LegProperties; LEG_COUNT], ModelError> {
     let Some(entries) = &legs.per_leg else {
-        let props = validate_leg("legs", legs, &LegTable::default())?;
+        let props = validate_leg("legs", legs, &LegTable::default(), None, context)?;
         return Ok([props; LEG_COUNT]);
     };
     if entries.len() != LEG_COUNT {
@@ -154,33 +182,44 @@ fn validate_legs(legs: &LegTable) -> Result<[LegProperties; LEG_COUNT], ModelErr
             &entry.per_leg,
             "per_leg entries cannot nest",
         )?;
-        out.push(validate_leg(&key, entry, legs)?);
+        out.push(validate_leg(&key, entry, legs, Some(i), context)?);
     }
     Ok(std::array::from_fn(|i| out[i]))
 }
 
-/// One leg from its own table `entry` (at `key`), falling back on the shared `[legs]` table.
+/// One leg from its own table `entry` (at `key`), falling back on the shared `[legs]` table;
+/// `leg` is its index for a `per_leg` entry, `None` when `[legs]` applies to all six.
 fn validate_leg(
     key: &str,
     entry: &LegTable,
     shared: &LegTable,
+    leg: Option<usize>,
+    context: &mut LegContext<'_>,
 ) -> Result<LegProperties, ModelError> {
     let own_axial = entry.stiffness.is_some();
     let own_beam = entry.youngs_modulus.is_some() || entry.cross_section.is_some();
-    let kind = match (entry.kind, own_axial, own_beam) {
-        (Some(kind), _, _) => kind,
-        (None, true, true) => {
+    let own_other = leg_physics::own_kind(entry);
+    let kind = match (entry.kind, own_axial, own_beam, own_other) {
+        (Some(kind), _, _, _) => kind,
+        (None, true, true, _) => {
             return Err(ModelError::new(
                 format!("{key}.stiffness"),
                 Problem::NotAllowed("give `stiffness` (axial) or `youngs_modulus` and `cross_section` (beam), not both".into()),
             ));
         }
-        (None, true, false) => LegKind::Axial,
-        (None, false, true) => LegKind::Beam,
-        (None, false, false) => shared.kind.ok_or_else(|| {
+        (None, true, false, None) => LegKind::Axial,
+        (None, false, true, None) => LegKind::Beam,
+        (None, false, false, Some(kind)) => kind,
+        (None, _, _, Some(_)) => {
+            return Err(ModelError::new(
+                key,
+                Problem::NotAllowed("give one of `stiffness` (axial), `youngs_modulus` and `cross_section` (beam), `matrix` or `modal_summary`".into()),
+            ));
+        }
+        (None, false, false, None) => shared.kind.ok_or_else(|| {
             ModelError::new(
                 "legs.kind",
-                Problem::Missing("\"axial\" or \"beam\"".into()),
+                Problem::Missing("\"axial\", \"beam\", \"matrix\" or \"modal-summary\"".into()),
             )
         })?,
     };
@@ -216,7 +255,20 @@ fn validate_leg(
                 cross_section_m2: positive(&ka, a, "required for beam legs (m^2)")?,
             }
         }
+        LegKind::Matrix | LegKind::ModalSummary => {
+            let not = "not with a leg given as a matrix or a modal summary";
+            absent(&format!("{key}.stiffness"), &entry.stiffness, not)?;
+            absent(&format!("{key}.youngs_modulus"), &entry.youngs_modulus, not)?;
+            absent(&format!("{key}.cross_section"), &entry.cross_section, not)?;
+            // Replaced by the matrix's axial term below.
+            AxialStiffness::Direct {
+                stiffness_n_per_m: 0.0,
+            }
+        }
     };
+    let (axial, elastic) = leg_physics::elastic(key, entry, shared, kind, axial, leg, context)?;
+    let (kl, loss) = pick("loss_factor", entry.loss_factor, shared.loss_factor);
+    let loss_factor = leg_physics::loss_factor(&kl, loss)?;
     let (kd, damping) = pick("damping", entry.damping, shared.damping);
     let damping_n_s_per_m = damping.unwrap_or(0.0);
     if damping_n_s_per_m < 0.0 {
@@ -227,6 +279,9 @@ fn validate_leg(
         axial,
         damping_n_s_per_m,
         preload_n: preload.unwrap_or(0.0),
+        elastic,
+        loss_factor,
+        strut: crate::leg::StrutMass::Massless,
     })
 }
 
@@ -251,6 +306,102 @@ fn validate_body(
         mass_kg,
         inertia_kg_m2: (inertia + inertia.transpose()) * 0.5,
         center_of_mass_m: Vec3::from(center_of_mass),
+    })
+}
+
+/// Each leg's `strut` table (its own, else the shared `[legs.strut]`) into its strut mass.
+fn validate_struts(
+    legs: &LegTable,
+    platform_mass_kg: f64,
+    out: &mut [LegProperties; LEG_COUNT],
+    warnings: &mut Vec<Warning>,
+) -> Result<(), ModelError> {
+    for (i, props) in out.iter_mut().enumerate() {
+        let own = legs
+            .per_leg
+            .as_ref()
+            .and_then(|e| e.get(i))
+            .and_then(|e| e.strut.as_ref());
+        let (key, table) = match (own, &legs.strut) {
+            (Some(t), _) => (format!("legs.per_leg[{i}].strut"), t),
+            (None, Some(t)) => ("legs.strut".to_string(), t),
+            (None, None) => continue,
+        };
+        props.strut = validate_strut(&key, table, platform_mass_kg, warnings)?;
+    }
+    Ok(())
+}
+
+fn validate_strut(
+    key: &str,
+    t: &StrutTable,
+    platform_mass_kg: f64,
+    warnings: &mut Vec<Warning>,
+) -> Result<StrutMass, ModelError> {
+    let given = [
+        t.mass.is_some(),
+        t.mass_ratio.is_some(),
+        t.lower.is_some() || t.upper.is_some(),
+    ];
+    if given.iter().filter(|&&g| g).count() > 1 {
+        return Err(ModelError::new(
+            key,
+            Problem::NotAllowed("give one of `mass`, `mass_ratio`, or `lower` and `upper`".into()),
+        ));
+    }
+    if let Some(mass_kg) = t.mass {
+        if mass_kg < 0.0 {
+            return Err(ModelError::new(
+                format!("{key}.mass"),
+                Problem::Negative(mass_kg),
+            ));
+        }
+        return Ok(if mass_kg == 0.0 {
+            StrutMass::Massless
+        } else {
+            StrutMass::SlenderRods { mass_kg }
+        });
+    }
+    if let Some(ratio) = t.mass_ratio {
+        if !(ratio > 0.0 && ratio <= 1.0) {
+            return Err(ModelError::new(
+                format!("{key}.mass_ratio"),
+                Problem::OutOfRange {
+                    range: "(0, 1]",
+                    got: ratio,
+                },
+            ));
+        }
+        return Ok(StrutMass::SlenderRods {
+            mass_kg: ratio * platform_mass_kg,
+        });
+    }
+    let body = |name: &str, b: &Option<StrutBodyTable>, warnings: &mut Vec<Warning>| {
+        let b = b.as_ref().ok_or_else(|| {
+            ModelError::new(
+                format!("{key}.{name}"),
+                Problem::Missing("`lower` and `upper` go together".into()),
+            )
+        })?;
+        let body = validate_body(
+            &format!("{key}.{name}"),
+            b.mass,
+            &b.inertia,
+            b.center_of_mass,
+            warnings,
+        )?;
+        Ok::<_, ModelError>(StrutBody {
+            mass_kg: body.mass_kg,
+            inertia_kg_m2: body.inertia_kg_m2,
+            center_of_mass_m: body.center_of_mass_m,
+        })
+    };
+    if t.lower.is_none() && t.upper.is_none() {
+        return Ok(StrutMass::Massless);
+    }
+    Ok(StrutMass::Bodies {
+        lower: body("lower", &t.lower, warnings)?,
+        upper: body("upper", &t.upper, warnings)?,
     })
 }
 
@@ -281,4 +432,244 @@ fn validate_base(b: &BaseTable, warnings: &mut Vec<Warning>) -> Result<Base, Mod
             .map(Base::Free)
         }
     }
+}
+
+/// Each leg's stroke and joint limits, from its `per_leg` entry or the shared `[legs]` table.
+fn validate_limits(
+    legs: &LegTable,
+    geometry: &Geometry,
+) -> Result<[LegLimits; LEG_COUNT], ModelError> {
+    let mut out = [LegLimits::default(); LEG_COUNT];
+    for (i, lim) in out.iter_mut().enumerate() {
+        let entry = legs.per_leg.as_ref().and_then(|e| e.get(i));
+        let pick = |name: &str, own: Option<f64>, shared: Option<f64>| match own {
+            Some(v) => (format!("legs.per_leg[{i}].{name}"), Some(v)),
+            None => (format!("legs.{name}"), shared),
+        };
+        let (key, stroke) = match entry.and_then(|e| e.stroke) {
+            Some(s) => (format!("legs.per_leg[{i}].stroke"), Some(s)),
+            None => ("legs.stroke".to_string(), legs.stroke),
+        };
+        if let Some([min_m, max_m]) = stroke {
+            let home_m = geometry.legs()[i].length_m;
+            if !(min_m <= 0.0 && max_m >= 0.0 && min_m < max_m) {
+                return Err(ModelError::new(
+                    key,
+                    Problem::Invalid(format!(
+                        "stroke [{min_m}, {max_m}] m must be [min, max] changes of the leg length with min <= 0 <= max and min < max (the home pose is inside)"
+                    )),
+                ));
+            }
+            if min_m <= -home_m {
+                return Err(ModelError::new(
+                    key,
+                    Problem::Invalid(format!(
+                        "stroke minimum {min_m} m would shorten leg {} (home length {home_m:.6} m) to nothing",
+                        i + 1
+                    )),
+                ));
+            }
+            lim.stroke_m = Some((min_m, max_m));
+        }
+        for (name, own, shared, slot) in [
+            (
+                "max_base_joint_angle_deg",
+                entry.and_then(|e| e.max_base_joint_angle_deg),
+                legs.max_base_joint_angle_deg,
+                &mut lim.max_base_joint_angle_rad,
+            ),
+            (
+                "max_platform_joint_angle_deg",
+                entry.and_then(|e| e.max_platform_joint_angle_deg),
+                legs.max_platform_joint_angle_deg,
+                &mut lim.max_platform_joint_angle_rad,
+            ),
+        ] {
+            let (key, value) = pick(name, own, shared);
+            if let Some(deg) = value {
+                if !(deg > 0.0 && deg < 180.0) {
+                    return Err(ModelError::new(
+                        key,
+                        Problem::Invalid(format!(
+                            "joint angle limit {deg} deg must lie strictly between 0 and 180 deg"
+                        )),
+                    ));
+                }
+                *slot = Some(deg.to_radians());
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The `[[appendages]]` entries: modal data checked, shapes consistent, and the main body's
+/// residual mass positive definite.
+fn validate_appendages(
+    tables: &[AppendageTable],
+    base: &Base,
+    reference_m: &Vec3,
+) -> Result<Vec<Appendage>, ModelError> {
+    if tables.is_empty() {
+        return Ok(Vec::new());
+    }
+    let Base::Free(body) = base else {
+        return Err(ModelError::new(
+            "appendages",
+            Problem::NotAllowed(
+                "appendages are carried by a free main body: set base.kind = \"free\"".into(),
+            ),
+        ));
+    };
+    let mut out: Vec<Appendage> = Vec::with_capacity(tables.len());
+    for (k, t) in tables.iter().enumerate() {
+        let key = format!("appendages[{k}]");
+        let name = t
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("appendage{}", k + 1));
+        if name.is_empty()
+            || !name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            return Err(ModelError::new(
+                format!("{key}.name"),
+                Problem::Invalid(format!(
+                    "name `{name}` must be non-empty letters, digits, `_` or `-` (it names the appendage's DOFs)"
+                )),
+            ));
+        }
+        if out.iter().any(|a| a.name == name) {
+            return Err(ModelError::new(
+                format!("{key}.name"),
+                Problem::Invalid(format!("name `{name}` is used by another appendage")),
+            ));
+        }
+        let n = t.frequencies_hz.len();
+        if n == 0 {
+            return Err(ModelError::new(
+                format!("{key}.frequencies_hz"),
+                Problem::Invalid("needs at least one mode".into()),
+            ));
+        }
+        for (j, &f) in t.frequencies_hz.iter().enumerate() {
+            if f <= 0.0 {
+                return Err(ModelError::new(
+                    format!("{key}.frequencies_hz[{j}]"),
+                    Problem::Invalid(format!(
+                        "appendage frequency must be positive (got {f} Hz): a cantilevered appendage has no rigid-body mode"
+                    )),
+                ));
+            }
+        }
+        let damping = t.damping_ratios.clone().unwrap_or_else(|| vec![0.0; n]);
+        if damping.len() != n {
+            return Err(ModelError::new(
+                format!("{key}.damping_ratios"),
+                Problem::Invalid(format!(
+                    "needs one damping ratio per mode: {n} (got {})",
+                    damping.len()
+                )),
+            ));
+        }
+        for (j, &z) in damping.iter().enumerate() {
+            if z < 0.0 {
+                return Err(ModelError::new(
+                    format!("{key}.damping_ratios[{j}]"),
+                    Problem::Negative(z),
+                ));
+            }
+        }
+        let shape_error = |got: String| {
+            ModelError::new(
+                format!("{key}.participation"),
+                Problem::Invalid(format!(
+                    "participation matrix must be 6x{n} (six rows x, y, z, rx, ry, rz of one entry per mode), got {got}"
+                )),
+            )
+        };
+        let p = &t.participation;
+        if p.len() != 6 {
+            return Err(shape_error(format!("{} rows", p.len())));
+        }
+        if let Some((r, row)) = p.iter().enumerate().find(|(_, row)| row.len() != n) {
+            return Err(shape_error(format!(
+                "{} entries in row {}",
+                row.len(),
+                r + 1
+            )));
+        }
+        out.push(Appendage {
+            name,
+            attachment_point_m: Vec3::from(t.attachment_point),
+            frequencies_hz: t.frequencies_hz.clone(),
+            damping_ratios: damping,
+            participation: nalgebra::DMatrix::from_fn(6, n, |r, c| p[r][c]),
+        });
+    }
+    // The main body without the appendages' modal masses must keep a positive mass matrix.
+    let mut residual = crate::analysis::to_dynamic(&body.mass_matrix_at(reference_m));
+    for a in &out {
+        let l = a.participation_at(reference_m);
+        residual -= &l * l.transpose();
+    }
+    if residual.cholesky().is_none() {
+        return Err(ModelError::new(
+            "appendages",
+            Problem::Invalid(
+                "the appendages' modal masses exceed the main body's: base.mass and base.inertia must include the appendages (M_B - L L^T must stay positive definite)".into(),
+            ),
+        ));
+    }
+    Ok(out)
+}
+
+fn validate_requirements(
+    table: Option<&RequirementsTable>,
+    appendages: &[Appendage],
+) -> Result<Requirements, ModelError> {
+    let Some(t) = table else {
+        return Ok(Requirements::default());
+    };
+    let pos = |name: &str, v: Option<f64>| -> Result<Option<f64>, ModelError> {
+        match v {
+            Some(x) if x <= 0.0 => Err(ModelError::new(
+                format!("requirements.{name}"),
+                Problem::NotPositive(x),
+            )),
+            _ => Ok(v),
+        }
+    };
+    let r = Requirements {
+        min_first_frequency_hz: pos("min_first_frequency_hz", t.min_first_frequency_hz)?,
+        max_leg_force_n: pos("max_leg_force_n", t.max_leg_force_n)?,
+        max_leg_deflection_m: pos("max_leg_deflection_m", t.max_leg_deflection_m)?,
+        quasi_static_acceleration_m_per_s2: Vec3::from(
+            t.quasi_static_acceleration.unwrap_or_default(),
+        ),
+        quasi_static_wrench: Vec6::from(t.quasi_static_wrench.unwrap_or_default()),
+        min_mode_separation_hz: pos("min_mode_separation_hz", t.min_mode_separation_hz)?,
+    };
+    for (name, v) in [
+        ("max_leg_force_n", r.max_leg_force_n),
+        ("max_leg_deflection_m", r.max_leg_deflection_m),
+    ] {
+        if v.is_some() && !r.has_load() {
+            return Err(ModelError::new(
+                format!("requirements.{name}"),
+                Problem::Missing(
+                    "a load case: requirements.quasi_static_acceleration or requirements.quasi_static_wrench".into(),
+                ),
+            ));
+        }
+    }
+    if r.min_mode_separation_hz.is_some() && appendages.is_empty() {
+        return Err(ModelError::new(
+            "requirements.min_mode_separation_hz",
+            Problem::NotAllowed(
+                "separates hexapod and appendage modes: needs [[appendages]] on a free base".into(),
+            ),
+        ));
+    }
+    Ok(r)
 }
