@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow};
 use hexaflex::Model;
-use hexaflex::model::ATHENA_TOML;
+use hexaflex::model::{ATHENA_TOML, ModelFile};
 
 /// A loaded model with where it came from.
 pub struct Loaded {
@@ -15,6 +15,8 @@ pub struct Loaded {
     pub path: Option<PathBuf>,
     /// The model file's text (the built-in case's when there is no file).
     pub text: String,
+    /// The parsed file (its keys, for sweeps, sensitivities and tolerances).
+    pub file: ModelFile,
 }
 
 impl Loaded {
@@ -49,6 +51,7 @@ pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
     };
     let (model, warnings) =
         Model::from_toml_str_with(&source_text, &resolve).map_err(|e| anyhow!("{label}: {e}"))?;
+    let file = ModelFile::from_toml_str(&source_text).map_err(|e| anyhow!("{label}: {e}"))?;
     if !quiet {
         for w in warnings {
             eprintln!("warning: {label}: {w}");
@@ -58,5 +61,6 @@ pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
         model,
         path: path.map(Path::to_path_buf),
         text: source_text,
+        file,
     })
 }

@@ -9,6 +9,7 @@ mod npy;
 mod output;
 mod plot;
 mod report;
+mod samples_file;
 mod table;
 mod values;
 
@@ -32,6 +33,16 @@ enum Command {
     Plot(cmd::plot::Args),
     /// The whole study as one self-contained HTML report with its figures.
     Report(cmd::report::Args),
+    /// Monte Carlo over manufacturing tolerances: spread of the six frequencies, worst sample.
+    Montecarlo(cmd::montecarlo::Args),
+    /// Frequencies on a one- or two-parameter grid over numeric model keys (CSV or JSON).
+    Sweep(cmd::sweep::Args),
+    /// Analytic sensitivities of the frequencies to every numeric model key.
+    Sensitivity(cmd::sensitivity::Args),
+    /// Frequency response (Bode diagram) of the equivalent and the linearised multibody models.
+    Bode(cmd::bode::Args),
+    /// The equivalent model against the nonlinear multibody hexapod (paper Section 4.4).
+    Validate(cmd::validate::Args),
     /// The hexapod commanded to a pose: leg lengths, joint angles, stiffness and frequencies.
     Pose(cmd::pose::Args),
     /// Forward kinematics: the platform pose of six leg lengths (Newton's method).
@@ -54,6 +65,11 @@ fn main() -> ExitCode {
         Command::Analyze(args) => cmd::analyze::run(&args),
         Command::Plot(args) => cmd::plot::run(&args),
         Command::Report(args) => cmd::report::run(&args),
+        Command::Montecarlo(args) => cmd::montecarlo::run(&args),
+        Command::Sweep(args) => cmd::sweep::run(&args),
+        Command::Sensitivity(args) => cmd::sensitivity::run(&args),
+        Command::Bode(args) => cmd::bode::run(&args),
+        Command::Validate(args) => cmd::validate::run(&args),
         Command::Pose(args) => cmd::pose::run(&args),
         Command::Forward(args) => cmd::forward::run(&args),
         Command::Workspace(args) => cmd::workspace::run(&args),

@@ -2,8 +2,8 @@
 //! in the same directory, then renamed over the target), so that a failed run never leaves a
 //! half-written file behind.
 
-use std::io::Write;
-use std::path::Path;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
@@ -39,5 +39,48 @@ pub fn emit(out: Option<&Path>, text: &str) -> Result<()> {
                 r => r.context("cannot write to stdout"),
             }
         }
+    }
+}
+
+/// A file streamed to disk that appears at its path only on [`AtomicFile::commit`] (for outputs
+/// too large to hold in memory, such as every Monte Carlo sample); dropped uncommitted, the
+/// temporary file is removed.
+pub struct AtomicFile {
+    path: PathBuf,
+    writer: BufWriter<tempfile::NamedTempFile>,
+}
+
+impl AtomicFile {
+    /// Starts writing `path`.
+    pub fn create(path: &Path) -> Result<Self> {
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let tmp = tempfile::NamedTempFile::new_in(dir)
+            .with_context(|| format!("cannot create {}", path.display()))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            writer: BufWriter::with_capacity(1 << 20, tmp),
+        })
+    }
+
+    /// The writer.
+    pub fn writer(&mut self) -> &mut BufWriter<tempfile::NamedTempFile> {
+        &mut self.writer
+    }
+
+    /// Flushes and moves the file into place.
+    pub fn commit(self) -> Result<()> {
+        let context = || format!("cannot write {}", self.path.display());
+        let tmp = self
+            .writer
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .with_context(context)?;
+        tmp.persist(&self.path)
+            .map_err(|e| e.error)
+            .with_context(context)?;
+        Ok(())
     }
 }

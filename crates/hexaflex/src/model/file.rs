@@ -21,6 +21,9 @@ pub struct ModelFile {
     /// The body the legs stand on: fixed (default) or free (a spacecraft main body).
     #[serde(default)]
     pub base: BaseTable,
+    /// Manufacturing tolerances for Monte Carlo (one standard deviation each).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerances: Option<TolerancesTable>,
     /// Flexible appendages (solar arrays, antennas) on a free main body, as cantilevered modal
     /// data.
     #[serde(default)]
@@ -142,6 +145,8 @@ pub struct LegTable {
     pub damping: Option<f64>,
     /// Axial preload `T` at equilibrium (N, tension positive). Default 0.
     pub preload: Option<f64>,
+    /// The strut's mass for the multibody validation model (`[legs.strut]`). Default: massless.
+    pub strut: Option<StrutTable>,
     /// `[min, max]` change of the leg's length from its home length (m; shortening negative).
     /// Default: no stroke limit.
     pub stroke: Option<[f64; 2]>,
@@ -182,6 +187,33 @@ pub struct LegTable {
     pub modal_summary: Option<String>,
     /// Six per-leg overrides of the keys above.
     pub per_leg: Option<Vec<LegTable>>,
+}
+
+/// `[legs.strut]` (or `strut` in a `per_leg` entry, which replaces the shared one whole): either
+/// the default mass model with `mass` or `mass_ratio`, or two general bodies `lower` and `upper`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StrutTable {
+    /// Each strut's mass (kg), both bodies together, in the default mass model.
+    pub mass: Option<f64>,
+    /// Each strut's mass as a fraction of the platform's, in `(0, 1]`.
+    pub mass_ratio: Option<f64>,
+    /// The lower body (on the universal joint at the base point).
+    pub lower: Option<StrutBodyTable>,
+    /// The upper body (on the spherical joint at the platform point).
+    pub upper: Option<StrutBodyTable>,
+}
+
+/// One strut body, in the leg frame (`z` along the leg from the base point to the platform point).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StrutBodyTable {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Inertia tensor about the body's centre of mass, leg-frame axes (kg m²).
+    pub inertia: [[f64; 3]; 3],
+    /// Centre of mass from the body's joint, leg-frame axes (m).
+    pub center_of_mass: [f64; 3],
 }
 
 /// `[platform]`.
@@ -230,6 +262,38 @@ pub struct BaseTable {
     pub inertia: Option<[[f64; 3]; 3]>,
     /// Centre of mass (m, platform frame at equilibrium), free base. Default: the origin.
     pub center_of_mass: Option<[f64; 3]>,
+}
+
+/// How a toleranced quantity is distributed about its nominal value.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Distribution {
+    /// Gaussian with the given standard deviation.
+    #[default]
+    Normal,
+    /// Uniform on `±√3 σ`, which has the standard deviation `σ`.
+    Uniform,
+}
+
+/// `[tolerances]`: one standard deviation of each manufacturing error (see
+/// `crate::uncertainty::tolerances`). Absent keys are exact (zero).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TolerancesTable {
+    /// Relative error of each leg's axial stiffness.
+    pub leg_stiffness_rel: Option<f64>,
+    /// Error of each coordinate of each attachment point (m).
+    pub attachment_point_m: Option<f64>,
+    /// Error of each leg's length (m).
+    pub leg_length_m: Option<f64>,
+    /// Relative error of the platform mass.
+    pub mass_rel: Option<f64>,
+    /// Relative error of each entry of the platform's inertia tensor.
+    pub inertia_rel: Option<f64>,
+    /// Error of each coordinate of the platform's centre of mass (m).
+    pub center_of_mass_m: Option<f64>,
+    /// `"normal"` (default) or `"uniform"`.
+    pub distribution: Option<Distribution>,
 }
 
 /// One `[[appendages]]` entry: a flexible appendage cantilevered on the main body.
