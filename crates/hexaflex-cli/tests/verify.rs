@@ -1,6 +1,9 @@
 //! `hexaflex verify`: the JSON shape of the issue, the paper's numbers through the command,
-//! the convergence study, time series files, and every class of bad input (one error line,
-//! non-zero exit, nothing on stdout, nothing written).
+//! the convergence study, time series files, damped models (decay rates), a closed stdout
+//! pipe, and every class of bad input (one error line, non-zero exit, nothing on stdout,
+//! nothing written).
+
+use std::process::Stdio;
 
 use assert_cmd::Command;
 use serde_json::Value;
@@ -142,6 +145,133 @@ fn the_convergence_study_shows_fourth_order() {
     let exact = rows.iter().find(|r| r["integrator"] == "exact").unwrap();
     assert!(num(&exact["max_amplitude_rel_error"]) < 1e-9);
     assert_eq!(v["pass"], true);
+}
+
+const GROUND_TEST: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../examples/athena_ground_test.toml"
+);
+const MODAL_DAMPING: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../examples/athena_modal_damping.toml"
+);
+
+#[test]
+fn a_damped_model_is_checked_against_analyze_s_decaying_terms_with_decay_rates() {
+    for model in [GROUND_TEST, MODAL_DAMPING] {
+        let v = json(&["verify", "-q", "--json", model]);
+        assert_eq!(v["damped"], true);
+        assert_eq!(v["pass"], true);
+        assert_eq!(num(&v["thresholds"]["decay_rate_rel"]), 1e-4);
+        let analyze = json(&["analyze", "-q", "--json", model]);
+        let mut oscillations = 0;
+        for (c, a) in v["cases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(analyze["impulse_responses"].as_array().unwrap())
+        {
+            for o in c["outputs"].as_array().unwrap() {
+                let analytic = a["outputs"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .find(|x| x["dof"] == o["dof"])
+                    .unwrap()["terms"]
+                    .as_array()
+                    .unwrap();
+                for t in o["terms"].as_array().unwrap() {
+                    // The expected term is analyze's decaying sine, frequency, A, B and σ.
+                    let f = num(&t["expected_frequency_hz"]);
+                    let x = analytic
+                        .iter()
+                        .find(|x| num(&x["frequency_hz"]) == f)
+                        .unwrap_or_else(|| panic!("{t} not in {analytic:?}"));
+                    assert_eq!(num(&t["expected_amplitude"]), num(&x["amplitude"]));
+                    // (analyze leaves out a zero `cos_amplitude`: classical damping)
+                    let b = x.get("cos_amplitude").map_or(0.0, num);
+                    assert_eq!(num(&t["expected_cos_amplitude"]), b);
+                    let sigma = num(&t["expected_decay_rate_per_s"]);
+                    assert_eq!(sigma, num(&x["decay_rate"]));
+                    // ... and the identified decay rate is within issue 6's 1e-4 of it.
+                    let found = num(&t["identified_decay_rate_per_s"]);
+                    let error = num(&t["decay_rate_rel_error"]);
+                    assert!(((found - sigma) / sigma).abs() < 1e-4, "{t}");
+                    assert!((error - ((found - sigma) / sigma).abs()).abs() < 1e-12 * error);
+                    assert!(num(&t["decay_rate_std_per_s"]) >= 0.0);
+                    assert!(num(&t["amplitude_rel_error"]) < 1e-5, "{t}");
+                    oscillations += 1;
+                }
+            }
+        }
+        assert_eq!(oscillations, 18);
+        let (code, stdout, _) = hexaflex(&["verify", "-q", "--input", "fz", model]);
+        assert_eq!(code, 0);
+        assert!(stdout.contains("tolerances: amplitude 1e-5, frequency 1e-5, decay rate 1e-4"));
+        assert!(
+            stdout.contains("expected 1/s    found 1/s decay err"),
+            "{stdout}"
+        );
+        assert!(stdout.contains(", decay rate "), "{stdout}");
+    }
+    // The undamped report has no decay columns or keys.
+    let (_, stdout, _) = hexaflex(&["verify", "-q", "--input", "fz"]);
+    assert!(!stdout.contains("decay"), "{stdout}");
+    let v = json(&["verify", "-q", "--json", "--input", "fz"]);
+    assert!(v["thresholds"].get("decay_rate_rel").is_none());
+    let t = &v["cases"][0]["outputs"][0]["terms"][0];
+    for key in [
+        "decay_rate_rel_error",
+        "expected_cos_amplitude",
+        "decay_rate_std_per_s",
+    ] {
+        assert!(t.get(key).is_none(), "{key} in {t}");
+    }
+}
+
+#[test]
+fn the_decay_rate_tolerance_can_fail_a_damped_model() {
+    // RK4's decay-rate error at 100 steps per period is 3e-7 on the 400 Hz modes.
+    let (code, stdout, stderr) = hexaflex(&[
+        "verify",
+        "-q",
+        "--input",
+        "fx",
+        "--decay-rate-tolerance",
+        "1e-8",
+        MODAL_DAMPING,
+    ]);
+    assert_eq!(code, 1);
+    assert!(stdout.contains("FAIL"), "{stdout}");
+    assert!(stderr.starts_with("error: verification failed"), "{stderr}");
+    assert_fails(
+        &["verify", "--decay-rate-tolerance", "0", MODAL_DAMPING],
+        &["--decay-rate-tolerance", "must be a positive"],
+    );
+}
+
+#[test]
+fn a_closed_stdout_pipe_ends_verify_and_analyze_quietly() {
+    // As `hexaflex verify | head -1` with the reader gone before anything is written: the
+    // command still exits 0, with no panic and no error.
+    for args in [
+        &["verify", "-q"][..],
+        &["verify", "-q", "--json"],
+        &["analyze", "-q"],
+        &["analyze", "-q", "--json"],
+    ] {
+        let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("hexaflex"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert!(stderr.is_empty(), "{args:?}: {stderr}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}");
+    }
 }
 
 #[test]

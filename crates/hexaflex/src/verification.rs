@@ -6,26 +6,35 @@
 //!
 //! # What is compared
 //!
-//! * **Expected terms** come from one function, [`expected_terms`]: today the undamped
-//!   analytic impulse response ([`crate::response::ImpulseResponse`], Eqs. 11-18), one term per
-//!   distinct frequency, signed amplitudes of `sin(ωt)`, and for a free base one drift term
-//!   (frequency 0, amplitude the rate) per output. For a damped model (`C ≠ 0`) each term's
-//!   frequency and decay rate are replaced by those of the nearest eigenvalue `-σ ± iω_d` of the
-//!   state matrix, while the amplitudes stay the undamped ones, which are then only
-//!   approximate (off by `O(ζ)`): they are reported, not checked, until a damped analytic
-//!   response replaces this function.
+//! * **Expected terms** come from one function, [`expected_terms`]: the analytic impulse
+//!   response ([`crate::response::ImpulseResponse`]), one term per distinct frequency, and for a
+//!   free base one drift term (frequency 0, amplitude the rate) per output.
+//!   * Undamped (`C = 0`): `A sin(ωt)` with signed `A` (Eqs. 11-18).
+//!   * Damped (`C ≠ 0`): `e^{-σt} (A sin(ω_d t) + B cos(ω_d t))` from the complex modes
+//!     ([`crate::damping::DampedSystem`], [`crate::response::ImpulseResponse::try_damped`]):
+//!     damped frequency `ω_d = Im λ`, decay rate `σ = -Re λ`; `B = 0` for classical damping,
+//!     non-zero where the damping couples the undamped modes. An over-damped mode has no such
+//!     term and the verification refuses the model ([`VerifyError::Damping`]).
 //! * **Outputs**: every DOF with an expected term. Terms smaller than
-//!   [`VerifySettings::min_term_ratio`] of the output's largest oscillation are listed but not
-//!   checked (below what the identification separates from integration error).
-//! * **Identification**: blind (no frequencies given), undamped unless `C ≠ 0`, with a trend
-//!   on a free base. Each expected oscillation is matched to the unused identified component of
-//!   nearest frequency within [`MATCH_WINDOW`]; the drift to the fitted slope. The identified
-//!   amplitude is [`crate::identify::Component::signed_amplitude`].
-//! * **Errors** are relative: `|f_id - f| / f`, `|A_id - A| / |A|`. A term passes when both are
-//!   within the tolerances (default the paper's 1e-5). An output also fails when an
-//!   unexpected component exceeds the amplitude tolerance times its largest expected term, and a
-//!   case fails when a DOF with no expected response moves by more than the amplitude tolerance
-//!   times the case's largest expected term.
+//!   [`VerifySettings::min_term_ratio`] of the output's largest oscillation (by `√(A² + B²)`)
+//!   are listed but not checked (below what the identification separates from integration
+//!   error).
+//! * **Identification**: blind (no frequencies given), with decay rates when `C ≠ 0`
+//!   ([`IdentifyOptions::damped`]), with a trend on a free base. Each expected oscillation is
+//!   matched to the unused identified component of nearest frequency within [`MATCH_WINDOW`];
+//!   the drift to the fitted slope.
+//! * **Errors** are relative. Frequency: `|f_id - f| / f`. Amplitude, undamped:
+//!   `|A_id - A| / |A|` with `A_id` = [`crate::identify::Component::signed_amplitude`]; damped:
+//!   the error of the complex amplitude `A + iB`, `|(a_id - A) + i(b_id - B)| / |A + iB|` with
+//!   `a_id`, `b_id` the identified sine and cosine coefficients, so that a wrong phase counts as
+//!   well as a wrong size. Decay rate (damped models only): `|σ_id - σ| / σ`, or `|σ_id| / ω_d`
+//!   (an error in the damping ratio) for a mode the damping leaves undamped (`σ = 0`, to
+//!   [`UNDAMPED_DECAY_RATIO`]).
+//! * **Pass/fail**: a term passes when its errors are within the tolerances (default the
+//!   paper's 1e-5 for amplitude and frequency, [`DECAY_RATE_TOLERANCE`] for the decay rate). An
+//!   output also fails when an unexpected component exceeds the amplitude tolerance times its
+//!   largest expected term, and a case fails when a DOF with no expected response moves by more
+//!   than the amplitude tolerance times the case's largest expected term.
 //!
 //! The convergence study ([`convergence`]) repeats the verification with RK4 at several steps
 //! per period and fits the observed order `p` from `error ∝ (steps per period)^-p` by least
@@ -35,6 +44,7 @@
 
 use nalgebra::DVector;
 
+use crate::damping::{DampedSystem, DampingError};
 use crate::identify::{Component, IdentifyError, IdentifyOptions, identify};
 use crate::model::Model;
 use crate::modes::Modes;
@@ -48,6 +58,17 @@ use crate::system::LinearSystem;
 /// The paper's threshold for amplitude and frequency errors (Section 4.1: "low relative errors
 /// (<0.001%) are expected").
 pub const PAPER_TOLERANCE: f64 = 1e-5;
+
+/// The default threshold for decay-rate errors: issue 6's requirement that the identified
+/// decay rates of the simulated impulse response match the complex eigenvalues to 1e-4
+/// relative. RK4 at the paper's step is far inside it (its error in `σ` is about `θ⁴/24` plus
+/// `θ⁵/(144 ζ)` relative, `θ = ωh`: 1e-6 at `ζ = 0.001`).
+pub const DECAY_RATE_TOLERANCE: f64 = 1e-4;
+
+/// A decay rate below this fraction of its mode's damped angular frequency (`ζ < 1e-12`) is
+/// the round-off of a damping that leaves the mode undamped (a modal ratio of 0 turned into
+/// `C` and back), and is taken as 0.
+pub const UNDAMPED_DECAY_RATIO: f64 = 1e-12;
 
 /// The steps per period of the convergence study: a factor 16 in step, from the coarsest step
 /// that still resolves the highest mode well (10) upwards by halvings.
@@ -72,6 +93,8 @@ pub struct VerifySettings {
     pub amplitude_tolerance: f64,
     /// Relative frequency tolerance. Default [`PAPER_TOLERANCE`].
     pub frequency_tolerance: f64,
+    /// Relative decay-rate tolerance (damped models). Default [`DECAY_RATE_TOLERANCE`].
+    pub decay_rate_tolerance: f64,
     /// Terms below this fraction of the output's largest oscillation are not checked. Default
     /// 1e-4: ten times the identifier's detection floor (1e-5), so that a checked term is always
     /// sought.
@@ -90,6 +113,7 @@ impl Default for VerifySettings {
             inputs: None,
             amplitude_tolerance: PAPER_TOLERANCE,
             frequency_tolerance: PAPER_TOLERANCE,
+            decay_rate_tolerance: DECAY_RATE_TOLERANCE,
             min_term_ratio: 1e-4,
             identify: IdentifyOptions::default(),
             keep_series: false,
@@ -103,6 +127,10 @@ pub enum VerifyError {
     /// The simulation cannot run.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// The damped analytic response does not exist (an over-damped mode) or cannot be
+    /// computed.
+    #[error(transparent)]
+    Damping(#[from] DampingError),
     /// A signal cannot be identified.
     #[error("identification of {dof} under {input}: {source}")]
     Identify {
@@ -131,36 +159,40 @@ pub enum VerifyError {
     },
 }
 
-/// One expected oscillation (or drift) of one output.
+/// One expected oscillation (or drift) of one output:
+/// `e^{-σt} (A sin(2π f t) + B cos(2π f t))`, or the drift `A t` when `f = 0`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ExpectedTerm {
-    /// Frequency (Hz); 0 for a drift.
+    /// Frequency (Hz), damped when the system is; 0 for a drift.
     pub frequency_hz: f64,
-    /// Signed amplitude of `sin(ωt)` (m, rad), or the drift rate (m/s, rad/s).
+    /// Signed amplitude `A` of `sin(ωt)` (m, rad), or the drift rate (m/s, rad/s).
     pub amplitude: f64,
+    /// Amplitude `B` of `cos(ωt)` (m, rad): non-zero only with non-classical damping.
+    pub cos_amplitude: f64,
     /// Decay rate `σ` (1/s) of `e^{-σt}`; 0 when undamped.
     pub decay_rate_per_s: f64,
-    /// Whether the amplitude is exact (and so checked).
-    pub amplitude_exact: bool,
 }
 
-/// The expected response of every output DOF to the impulse `impulse` (see the module doc).
-/// This is the one place a damped analytic response will replace.
+impl ExpectedTerm {
+    /// The size of the oscillation, `√(A² + B²)` (m, rad; `|A|` for a drift).
+    pub fn magnitude(&self) -> f64 {
+        self.amplitude.hypot(self.cos_amplitude)
+    }
+}
+
+/// The expected response of every output DOF to the impulse `impulse` (see the module doc):
+/// undamped sines when `C = 0`, decaying sines from the complex modes otherwise. This is the
+/// one source of analytic terms of the verification.
 pub fn expected_terms(
     system: &LinearSystem,
     modes: &Modes,
     impulse: &DVector<f64>,
-) -> Result<Vec<Vec<ExpectedTerm>>, SimError> {
-    let response = ImpulseResponse::new(modes, impulse);
-    let damped = !system.is_undamped();
-    let eigen: Vec<(f64, f64)> = if damped {
-        sim::state_eigenvalues(system)?
-            .into_iter()
-            .filter(|l| l.im > 0.0)
-            .map(|l| (l.im / std::f64::consts::TAU, -l.re))
-            .collect()
+) -> Result<Vec<Vec<ExpectedTerm>>, VerifyError> {
+    let response = if system.is_undamped() {
+        ImpulseResponse::new(modes, impulse)
     } else {
-        Vec::new()
+        let damped = DampedSystem::try_new(modes, system.damping())?;
+        ImpulseResponse::try_damped(&damped, impulse)?
     };
     Ok(response
         .outputs()
@@ -168,30 +200,17 @@ pub fn expected_terms(
         .map(|terms| {
             terms
                 .iter()
-                .map(|t| {
-                    let nearest = (t.frequency_hz > 0.0)
-                        .then(|| {
-                            eigen.iter().copied().min_by(|a, b| {
-                                (a.0 - t.frequency_hz)
-                                    .abs()
-                                    .total_cmp(&(b.0 - t.frequency_hz).abs())
-                            })
-                        })
-                        .flatten();
-                    match nearest {
-                        Some((f, s)) => ExpectedTerm {
-                            frequency_hz: f,
-                            amplitude: t.amplitude,
-                            decay_rate_per_s: s,
-                            amplitude_exact: false,
-                        },
-                        None => ExpectedTerm {
-                            frequency_hz: t.frequency_hz,
-                            amplitude: t.amplitude,
-                            decay_rate_per_s: 0.0,
-                            amplitude_exact: !damped || t.frequency_hz == 0.0,
-                        },
-                    }
+                .map(|t| ExpectedTerm {
+                    frequency_hz: t.frequency_hz,
+                    amplitude: t.amplitude,
+                    cos_amplitude: t.cos_amplitude,
+                    decay_rate_per_s: if t.decay_rate_per_s.abs()
+                        <= UNDAMPED_DECAY_RATIO * std::f64::consts::TAU * t.frequency_hz
+                    {
+                        0.0
+                    } else {
+                        t.decay_rate_per_s
+                    },
                 })
                 .collect()
         })
@@ -221,14 +240,20 @@ pub struct TermCheck {
     pub identified: Option<Component>,
     /// The identified frequency (Hz); 0 for a drift.
     pub identified_frequency_hz: Option<f64>,
-    /// The identified signed amplitude, or the fitted drift rate.
+    /// The identified amplitude of `sin(ωt)`: undamped, the signed amplitude
+    /// ([`Component::signed_amplitude`]); damped, the sine coefficient
+    /// ([`Component::sine_coefficient`]); for a drift, the fitted rate.
     pub identified_amplitude: Option<f64>,
+    /// The identified cosine coefficient ([`Component::cosine_coefficient`]); damped models only.
+    pub identified_cos_amplitude: Option<f64>,
     /// Its standard deviation.
     pub amplitude_std: Option<f64>,
     /// `|f_id - f| / f` (`None` for a drift).
     pub frequency_rel_error: Option<f64>,
-    /// `|A_id - A| / |A|`.
+    /// `|A_id - A| / |A|`, or for a damped model the complex amplitude's (module doc).
     pub amplitude_rel_error: Option<f64>,
+    /// `|σ_id - σ| / σ` (or `|σ_id| / ω_d` where `σ = 0`); damped oscillations only.
+    pub decay_rate_rel_error: Option<f64>,
     /// Whether the term is checked (large enough, see [`VerifySettings::min_term_ratio`]).
     pub checked: bool,
     /// Whether it is within the tolerances (true when not checked).
@@ -301,7 +326,7 @@ pub struct Verification {
     pub lowest_frequency_hz: f64,
     /// The impulse of each case (N s, N m s).
     pub impulse: f64,
-    /// Whether `C ≠ 0` (identification with decay rates; amplitudes unchecked).
+    /// Whether `C ≠ 0` (decaying analytic terms, identification with decay rates).
     pub damped: bool,
     /// The system's DOF names.
     pub dofs: Vec<String>,
@@ -311,6 +336,8 @@ pub struct Verification {
     pub amplitude_tolerance: f64,
     /// The tolerances used.
     pub frequency_tolerance: f64,
+    /// The tolerances used (applied to damped models only).
+    pub decay_rate_tolerance: f64,
     /// The cases.
     pub cases: Vec<CaseCheck>,
 }
@@ -343,12 +370,27 @@ impl Verification {
             .flat_map(|o| &o.terms)
             .filter(|t| t.checked && kinds.contains(&t.kind))
         {
-            if t.expected.amplitude_exact {
-                out.0 = out.0.max(t.amplitude_rel_error?);
-            }
+            out.0 = out.0.max(t.amplitude_rel_error?);
             if t.kind != TermKind::Drift {
                 out.1 = out.1.max(t.frequency_rel_error?);
             }
+        }
+        Some(out)
+    }
+
+    /// The largest relative decay-rate error over the checked oscillation terms of the given
+    /// kinds: `Some(0)` for an undamped model, `None` if some such term was not identified.
+    pub fn max_decay_rate_error(&self, kinds: &[TermKind]) -> Option<f64> {
+        let mut out = 0.0_f64;
+        for t in self
+            .cases
+            .iter()
+            .flat_map(|c| &c.outputs)
+            .flat_map(|o| &o.terms)
+            .filter(|t| self.damped && t.checked && t.kind != TermKind::Drift)
+            .filter(|t| kinds.contains(&t.kind))
+        {
+            out = out.max(t.decay_rate_rel_error?);
         }
         Some(out)
     }
@@ -379,6 +421,7 @@ pub fn verify_system(
         ("impulse", settings.impulse),
         ("amplitude tolerance", settings.amplitude_tolerance),
         ("frequency tolerance", settings.frequency_tolerance),
+        ("decay-rate tolerance", settings.decay_rate_tolerance),
         ("minimum term ratio", settings.min_term_ratio),
     ] {
         if !(value.is_finite() && value > 0.0) {
@@ -434,6 +477,7 @@ pub fn verify_system(
         frequencies_hz: modes.frequencies_hz().iter().copied().collect(),
         amplitude_tolerance: settings.amplitude_tolerance,
         frequency_tolerance: settings.frequency_tolerance,
+        decay_rate_tolerance: settings.decay_rate_tolerance,
         cases,
     })
 }
@@ -452,7 +496,7 @@ fn check_case(
         .iter()
         .flatten()
         .filter(|t| t.frequency_hz > 0.0)
-        .fold(0.0_f64, |a, t| a.max(t.amplitude.abs()));
+        .fold(0.0_f64, |a, t| a.max(t.magnitude()));
     let dt = series.sample_interval_s();
     let mut outputs = Vec::new();
     let mut silent = Vec::new();
@@ -479,7 +523,7 @@ fn check_case(
             dof: dof_name.clone(),
             source,
         })?;
-        outputs.push(check_output(settings, dof_name, terms, &id));
+        outputs.push(check_output(settings, options.damped, dof_name, terms, &id));
     }
     let pass = outputs.iter().all(|o| o.pass) && silent.iter().all(|s| s.pass);
     Ok(CaseCheck {
@@ -492,9 +536,11 @@ fn check_case(
     })
 }
 
-/// Matches the identified components to the expected terms of one output.
+/// Matches the identified components to the expected terms of one output; `damped` selects
+/// the damped comparison (complex amplitude, decay rate; module doc).
 fn check_output(
     settings: &VerifySettings,
+    damped: bool,
     dof: String,
     terms: &[ExpectedTerm],
     id: &crate::identify::Identification,
@@ -502,15 +548,10 @@ fn check_output(
     let largest = terms
         .iter()
         .filter(|t| t.frequency_hz > 0.0)
-        .fold(0.0_f64, |a, t| a.max(t.amplitude.abs()));
+        .fold(0.0_f64, |a, t| a.max(t.magnitude()));
     let mut used = vec![false; id.components.len()];
     let mut order: Vec<usize> = (0..terms.len()).collect();
-    order.sort_by(|&a, &b| {
-        terms[b]
-            .amplitude
-            .abs()
-            .total_cmp(&terms[a].amplitude.abs())
-    });
+    order.sort_by(|&a, &b| terms[b].magnitude().total_cmp(&terms[a].magnitude()));
     let mut checks: Vec<Option<TermCheck>> = vec![None; terms.len()];
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     for &i in &order {
@@ -525,14 +566,16 @@ fn check_output(
                 identified: None,
                 identified_frequency_hz: slope.map(|_| 0.0),
                 identified_amplitude: slope.map(|(s, _)| s),
+                identified_cos_amplitude: None,
                 amplitude_std: slope.map(|(_, s)| s),
                 frequency_rel_error: None,
                 amplitude_rel_error,
+                decay_rate_rel_error: None,
                 checked: true,
                 pass,
             }
         } else {
-            let kind = if e.amplitude.abs() == largest {
+            let kind = if e.magnitude() == largest {
                 TermKind::Primary
             } else {
                 TermKind::Secondary
@@ -550,23 +593,51 @@ fn check_output(
             if let Some((j, _)) = best {
                 used[j] = true;
             }
-            let checked = e.amplitude.abs() >= settings.min_term_ratio * largest;
+            let checked = e.magnitude() >= settings.min_term_ratio * largest;
             let c = best.map(|(_, c)| c);
             let frequency_rel_error = c.map(|c| rel(c.frequency_hz, e.frequency_hz));
-            let amplitude_rel_error = c.map(|c| rel(c.signed_amplitude(), e.amplitude));
+            let (identified_amplitude, identified_cos_amplitude, amplitude_rel_error) = if damped {
+                (
+                    c.map(|c| c.sine_coefficient()),
+                    c.map(|c| c.cosine_coefficient()),
+                    c.map(|c| {
+                        (c.sine_coefficient() - e.amplitude)
+                            .hypot(c.cosine_coefficient() - e.cos_amplitude)
+                            / e.magnitude()
+                    }),
+                )
+            } else {
+                (
+                    c.map(|c| c.signed_amplitude()),
+                    None,
+                    c.map(|c| rel(c.signed_amplitude(), e.amplitude)),
+                )
+            };
+            let decay_rate_rel_error = c.filter(|_| damped).map(|c| {
+                let scale = if e.decay_rate_per_s > 0.0 {
+                    e.decay_rate_per_s
+                } else {
+                    std::f64::consts::TAU * e.frequency_hz
+                };
+                (c.decay_rate_per_s - e.decay_rate_per_s).abs() / scale
+            });
             let pass = !checked
                 || (frequency_rel_error.is_some_and(|x| x <= settings.frequency_tolerance)
-                    && (!e.amplitude_exact
-                        || amplitude_rel_error.is_some_and(|x| x <= settings.amplitude_tolerance)));
+                    && amplitude_rel_error.is_some_and(|x| x <= settings.amplitude_tolerance)
+                    && (!damped
+                        || decay_rate_rel_error
+                            .is_some_and(|x| x <= settings.decay_rate_tolerance)));
             TermCheck {
                 kind,
                 expected: e,
                 identified: c,
                 identified_frequency_hz: c.map(|c| c.frequency_hz),
-                identified_amplitude: c.map(|c| c.signed_amplitude()),
+                identified_amplitude,
+                identified_cos_amplitude,
                 amplitude_std: c.map(|c| c.amplitude_std),
                 frequency_rel_error,
                 amplitude_rel_error,
+                decay_rate_rel_error,
                 checked,
                 pass,
             }

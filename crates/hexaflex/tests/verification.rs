@@ -1,6 +1,7 @@
 //! The paper's verification (Section 4.3) with the numbers: RK4 at 100 steps per period
 //! (amplitude errors < 1e-5, frequency errors < 1e-6), the exact discretisation (< 1e-9), the
-//! observed RK4 order, a free base (six rigid-body modes, six flexible ones), a damped model.
+//! observed RK4 order, a free base (six rigid-body modes, six flexible ones). Damped models:
+//! `damped_verification.rs`.
 
 use std::f64::consts::TAU;
 
@@ -189,31 +190,6 @@ fn a_free_base_has_six_rigid_modes_and_six_flexible_ones_that_the_simulation_fin
     };
     let momentum = 10.0 * slope("x") + 50.0 * (slope("base_x") + slope("base_ry") * -0.8);
     assert!((momentum / 0.01 - 1.0).abs() < 1e-9, "{momentum}");
-}
-
-#[test]
-fn a_damped_model_is_identified_with_its_decay_rates() {
-    let text = ATHENA_TOML.replace(
-        "cross_section = 1e-4",
-        "cross_section = 1e-4\ndamping = 100.0",
-    );
-    let model = Model::from_toml_str(&text).unwrap().0;
-    let v = verify(&model, &with(Integrator::Exact)).unwrap();
-    assert!(v.damped);
-    assert!(v.pass());
-    for t in all_terms(&v) {
-        let c = t.identified.unwrap();
-        // Frequency and decay rate: the state matrix's eigenvalue, to round-off.
-        assert!(t.frequency_rel_error.unwrap() < 1e-9, "{t:?}");
-        let s = t.expected.decay_rate_per_s;
-        assert!(
-            s > 0.0 && ((c.decay_rate_per_s - s) / s).abs() < 1e-6,
-            "{t:?}"
-        );
-        // The amplitudes are the undamped ones: approximate, reported, not checked.
-        assert!(!t.expected.amplitude_exact);
-        assert!(t.amplitude_rel_error.unwrap() < 1e-3);
-    }
 }
 
 #[test]

@@ -18,6 +18,7 @@ use hexaflex::{Analysis, Model};
 use serde::Serialize;
 
 use crate::load::{Loaded, load};
+use crate::output::emit;
 use crate::table::{matrix6, sci};
 
 /// Arguments of `hexaflex analyze`.
@@ -51,12 +52,12 @@ pub fn run(args: &Args) -> Result<()> {
     let loaded = load(args.model.as_deref(), args.quiet)?;
     let analysis = Analysis::try_new(&loaded.model, args.impulse).context("modal analysis")?;
     let report = Report::try_new(&loaded, &analysis, args.impulse)?;
+    // Through the one stdout writer: a closed pipe (`| head`) ends the command quietly.
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        emit(None, &(serde_json::to_string_pretty(&report)? + "\n"))
     } else {
-        print!("{}", text(&loaded, &report));
+        emit(None, &text(&loaded, &report))
     }
-    Ok(())
 }
 
 /// The JSON shape of `analyze --json`.

@@ -2,7 +2,10 @@
 //! integrated under each Table A2 impulse, its oscillations identified blind and compared with
 //! the analytic ones; `--convergence` repeats it for RK4 at 10 to 160 steps per period;
 //! `--history FILE` integrates a wrench time history and compares the integrator with the exact
-//! discretisation. Exit status 1 when a check fails.
+//! discretisation. Exit status 1 when a check fails. A damped model is checked against its
+//! decaying analytic response: damped frequencies, complex amplitudes and decay rates.
+//! Everything goes to stdout through [`crate::output::emit`], so a closed pipe (`| head`) ends
+//! the command quietly.
 
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -19,12 +22,13 @@ use hexaflex::sim::{
     StepSize, TimeSeries,
 };
 use hexaflex::verification::{
-    CONVERGENCE_STEPS_PER_PERIOD, Convergence, PAPER_TOLERANCE, TermCheck, TermKind, Verification,
-    VerifySettings, convergence, input_name, verify_system,
+    CONVERGENCE_STEPS_PER_PERIOD, Convergence, DECAY_RATE_TOLERANCE, PAPER_TOLERANCE, TermCheck,
+    TermKind, Verification, VerifySettings, convergence, input_name, verify_system,
 };
 use serde::Serialize;
 
 use crate::load::{Loaded, load};
+use crate::output::emit;
 
 /// The convergence study passes when RK4's observed order is within this range of 4.
 const ORDER_RANGE: std::ops::RangeInclusive<f64> = 3.5..=4.5;
@@ -79,6 +83,9 @@ pub struct Args {
     /// Relative frequency tolerance.
     #[arg(long, default_value_t = PAPER_TOLERANCE, value_name = "REL", allow_hyphen_values = true)]
     pub frequency_tolerance: f64,
+    /// Relative decay-rate tolerance (damped models; issue 6's 1e-4).
+    #[arg(long, default_value_t = DECAY_RATE_TOLERANCE, value_name = "REL", allow_hyphen_values = true)]
+    pub decay_rate_tolerance: f64,
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
@@ -134,6 +141,7 @@ pub fn run(args: &Args) -> Result<()> {
     positive("--impulse", args.impulse)?;
     positive("--amplitude-tolerance", args.amplitude_tolerance)?;
     positive("--frequency-tolerance", args.frequency_tolerance)?;
+    positive("--decay-rate-tolerance", args.decay_rate_tolerance)?;
     // Read the history before anything runs, so a bad file stops everything.
     let history = match &args.history {
         Some(p) => {
@@ -166,6 +174,7 @@ pub fn run(args: &Args) -> Result<()> {
         inputs,
         amplitude_tolerance: args.amplitude_tolerance,
         frequency_tolerance: args.frequency_tolerance,
+        decay_rate_tolerance: args.decay_rate_tolerance,
         keep_series: args.csv.is_some(),
         ..VerifySettings::default()
     };
@@ -189,9 +198,9 @@ pub fn run(args: &Args) -> Result<()> {
                 observed_amplitude_order: c.observed_amplitude_order,
                 pass,
             };
-            println!("{}", serde_json::to_string_pretty(&report)?);
+            emit(None, &(serde_json::to_string_pretty(&report)? + "\n"))?;
         } else {
-            print!("{}", convergence_text(&loaded, &c));
+            emit(None, &convergence_text(&loaded, &c))?;
         }
         if !pass {
             bail!(
@@ -221,12 +230,12 @@ pub fn run(args: &Args) -> Result<()> {
         write_files(dir, &files)?;
     }
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&Report::new(&loaded, &v))?
-        );
+        emit(
+            None,
+            &(serde_json::to_string_pretty(&Report::new(&loaded, &v))? + "\n"),
+        )?;
     } else {
-        print!("{}", text(&loaded, &v));
+        emit(None, &text(&loaded, &v))?;
     }
     let (passed, total) = v.checks();
     if !v.pass() {
@@ -308,6 +317,9 @@ struct Report {
 struct Thresholds {
     amplitude_rel: f64,
     frequency_rel: f64,
+    /// Damped models only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    decay_rate_rel: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -341,13 +353,28 @@ struct TermJson {
     identified_phase_rad: Option<f64>,
     expected_decay_rate_per_s: f64,
     identified_decay_rate_per_s: Option<f64>,
+    /// Damped models: `|σ_id - σ| / σ` (or `|σ_id| / ω_d` where `σ = 0`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    decay_rate_rel_error: Option<f64>,
+    /// Damped models: the standard deviation of the identified decay rate (1/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    decay_rate_std_per_s: Option<f64>,
+    /// Damped models: the analytic `B` of `e^{-σt} B cos(ωt)` (non-zero with non-classical
+    /// damping); `expected_amplitude` is then the `A` of `A sin(ωt)`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    expected_cos_amplitude: Option<f64>,
+    /// Damped models: the identified cosine coefficient.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    identified_cos_amplitude: Option<f64>,
+    /// Whether the amplitude takes part in the check (every checked term's does).
     amplitude_checked: bool,
     checked: bool,
     pass: bool,
 }
 
 impl TermJson {
-    fn new(t: &TermCheck) -> Self {
+    fn new(t: &TermCheck, damped: bool) -> Self {
+        let oscillation = damped && t.kind != TermKind::Drift;
         Self {
             kind: t.kind,
             expected_frequency_hz: t.expected.frequency_hz,
@@ -361,7 +388,14 @@ impl TermJson {
             identified_phase_rad: t.identified.map(|c| c.phase_rad),
             expected_decay_rate_per_s: t.expected.decay_rate_per_s,
             identified_decay_rate_per_s: t.identified.map(|c| c.decay_rate_per_s),
-            amplitude_checked: t.expected.amplitude_exact,
+            decay_rate_rel_error: t.decay_rate_rel_error,
+            decay_rate_std_per_s: t
+                .identified
+                .filter(|_| oscillation)
+                .map(|c| c.decay_rate_std_per_s),
+            expected_cos_amplitude: oscillation.then_some(t.expected.cos_amplitude),
+            identified_cos_amplitude: t.identified_cos_amplitude,
+            amplitude_checked: t.checked,
             checked: t.checked,
             pass: t.pass,
         }
@@ -389,6 +423,7 @@ impl Report {
             thresholds: Thresholds {
                 amplitude_rel: v.amplitude_tolerance,
                 frequency_rel: v.frequency_tolerance,
+                decay_rate_rel: v.damped.then_some(v.decay_rate_tolerance),
             },
             cases: v
                 .cases
@@ -400,7 +435,7 @@ impl Report {
                         .iter()
                         .map(|o| OutputJson {
                             dof: o.dof.clone(),
-                            terms: o.terms.iter().map(TermJson::new).collect(),
+                            terms: o.terms.iter().map(|t| TermJson::new(t, v.damped)).collect(),
                             unexpected_components: o.unexpected.clone(),
                             residual_rms: o.residual_rms,
                             pass: o.pass,
@@ -476,20 +511,37 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
     let _ = writeln!(
         o,
         "  identification: blind (Hann-windowed FFT seeds, variable-projection least squares{})",
-        if v.damped {
-            ", decay rates; damped amplitudes are not checked"
-        } else {
-            ""
-        }
+        if v.damped { ", decay rates" } else { "" }
     );
+    if v.damped {
+        let _ = writeln!(
+            o,
+            "  expected: the complex modes' decaying sines e^(-decay t) (A sin(w t) + B cos(w t)); A error: that of A + iB (B in --json)"
+        );
+        let _ = writeln!(
+            o,
+            "  impulse {} N s or N m s; tolerances: amplitude {:e}, frequency {:e}, decay rate {:e} (relative)\n",
+            v.impulse, v.amplitude_tolerance, v.frequency_tolerance, v.decay_rate_tolerance
+        );
+    } else {
+        let _ = writeln!(
+            o,
+            "  impulse {} N s or N m s; tolerances: amplitude {:e}, frequency {:e} (relative)\n",
+            v.impulse, v.amplitude_tolerance, v.frequency_tolerance
+        );
+    }
+    // Damped models get three more columns: the decay rates and their error.
+    let decay_header = if v.damped {
+        format!(
+            "  {:>12} {:>12} {:>9}",
+            "expected 1/s", "found 1/s", "decay err"
+        )
+    } else {
+        String::new()
+    };
     let _ = writeln!(
         o,
-        "  impulse {} N s or N m s; tolerances: amplitude {:e}, frequency {:e} (relative)\n",
-        v.impulse, v.amplitude_tolerance, v.frequency_tolerance
-    );
-    let _ = writeln!(
-        o,
-        "  {:<6} {:<8} {:<9} {:>13} {:>13} {:>9}  {:>19} {:>19} {:>10}  result",
+        "  {:<6} {:<8} {:<9} {:>13} {:>13} {:>9}{decay_header}  {:>19} {:>19} {:>10}  result",
         "input",
         "output",
         "term",
@@ -521,9 +573,20 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
                 } else {
                     "FAIL"
                 };
+                let decay = match (v.damped, t.kind) {
+                    (false, _) => String::new(),
+                    (true, TermKind::Drift) => format!("  {:>12} {:>12} {:>9}", "-", "-", "-"),
+                    (true, _) => format!(
+                        "  {:>12.6} {:>12} {:>9}",
+                        t.expected.decay_rate_per_s,
+                        t.identified
+                            .map_or("-".to_string(), |c| format!("{:.6}", c.decay_rate_per_s)),
+                        rel(t.decay_rate_rel_error)
+                    ),
+                };
                 let _ = writeln!(
                     o,
-                    "  {:<6} {:<8} {:<9} {:>13.6} {:>13} {:>9}  {:>19} {:>19} {:>10}  {result}",
+                    "  {:<6} {:<8} {:<9} {:>13.6} {:>13} {:>9}{decay}  {:>19} {:>19} {:>10}  {result}",
                     c.input,
                     out.dof,
                     kind,
@@ -534,17 +597,18 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
                     format!("{:.8e} {u}", t.expected.amplitude),
                     t.identified_amplitude
                         .map_or("-".to_string(), |a| format!("{a:.8e} {u}")),
-                    if t.expected.amplitude_exact {
-                        rel(t.amplitude_rel_error)
-                    } else {
-                        format!("({})", rel(t.amplitude_rel_error))
-                    },
+                    rel(t.amplitude_rel_error),
                 );
             }
             for x in &out.unexpected {
+                let decay = if v.damped {
+                    format!("  {:>12} {:>12.6} {:>9}", "-", x.decay_rate_per_s, "")
+                } else {
+                    String::new()
+                };
                 let _ = writeln!(
                     o,
-                    "  {:<6} {:<8} {:<9} {:>13} {:>13.6} {:>9}  {:>19} {:>19}",
+                    "  {:<6} {:<8} {:<9} {:>13} {:>13.6} {:>9}{decay}  {:>19} {:>19}",
                     c.input,
                     out.dof,
                     "unexpect.",
@@ -571,6 +635,11 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
             o,
             "; largest primary errors: amplitude {a:.2e}, frequency {f:.2e}"
         );
+        if v.damped
+            && let Some(d) = v.max_decay_rate_error(&[TermKind::Primary])
+        {
+            let _ = write!(o, ", decay rate {d:.2e}");
+        }
     }
     o.push('\n');
     o
@@ -703,7 +772,7 @@ fn run_history(
         outputs,
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        emit(None, &(serde_json::to_string_pretty(&report)? + "\n"))?;
     } else {
         let mut o = String::new();
         let _ = writeln!(
@@ -733,7 +802,7 @@ fn run_history(
                 r.relative_difference
             );
         }
-        print!("{o}");
+        emit(None, &o)?;
     }
     Ok(())
 }
