@@ -26,6 +26,10 @@ struct Cli {
 enum Command {
     /// Derived geometry, stiffness K, mass matrix M, modes and the Table A2 oscillations.
     Analyze(cmd::analyze::Args),
+    /// Frequency response (Bode diagram) of the equivalent and the linearised multibody models.
+    Bode(cmd::bode::Args),
+    /// The equivalent model against the nonlinear multibody hexapod (paper Section 4.4).
+    Validate(cmd::validate::Args),
     /// The hexapod commanded to a pose: leg lengths, joint angles, stiffness and frequencies.
     Pose(cmd::pose::Args),
     /// Forward kinematics: the platform pose of six leg lengths (Newton's method).
@@ -46,6 +50,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Analyze(args) => cmd::analyze::run(&args),
+        Command::Bode(args) => cmd::bode::run(&args),
+        Command::Validate(args) => cmd::validate::run(&args),
         Command::Pose(args) => cmd::pose::run(&args),
         Command::Forward(args) => cmd::forward::run(&args),
         Command::Workspace(args) => cmd::workspace::run(&args),

@@ -41,6 +41,7 @@
 pub mod analysis;
 pub mod contributions;
 pub mod damping;
+pub mod freqresp;
 pub mod geometry;
 pub mod identify;
 pub mod inertia;
@@ -50,6 +51,7 @@ pub mod limits;
 pub mod math;
 pub mod model;
 pub mod modes;
+pub mod multibody;
 pub mod pose;
 pub mod preload;
 pub mod requirements;
@@ -60,6 +62,7 @@ pub mod state_space;
 pub mod stiffness;
 pub mod system;
 pub mod two_port;
+pub mod validation;
 pub mod verification;
 pub mod workspace;
 

@@ -157,7 +157,17 @@ impl StateSpace {
         inputs: &[String],
         outputs: &[String],
     ) -> Result<Self, StateSpaceError> {
-        let sys = LinearSystem::of_model(model);
+        Self::try_from_system(model, &LinearSystem::of_model(model), inputs, outputs)
+    }
+
+    /// The same for another linear system of the model with the same DOFs (a linearised
+    /// multibody model, say: [`crate::multibody::Linearization::system`]).
+    pub fn try_from_system(
+        model: &Model,
+        sys: &LinearSystem,
+        inputs: &[String],
+        outputs: &[String],
+    ) -> Result<Self, StateSpaceError> {
         let n = sys.len();
         let free = matches!(model.base, Base::Free(_));
         let jac: Vec<[f64; 6]> = model
