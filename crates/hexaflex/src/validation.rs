@@ -5,7 +5,7 @@
 //! # What is compared
 //!
 //! 1. **Linearisation.** The multibody model linearised about equilibrium
-//!    ([`crate::multibody::linearize`]) against the equivalent model: its `K` (relative to
+//!    ([`crate::multibody::linearize()`]) against the equivalent model: its `K` (relative to
 //!    `max|K|`) and its natural frequencies.
 //! 2. **Impulse cases.** Each Table A2 impulse (a jump of the platform's momentum at the
 //!    reference point) through the nonlinear model, integrated by RKMK4; each output DOF's
@@ -408,7 +408,9 @@ pub fn expected_outputs(
     let mut out: Vec<Vec<(f64, f64)>> = (0..6).map(terms).collect();
     // With dampers the oscillations ring at the damped frequencies: each term takes that of the
     // nearest eigenvalue of the state matrix (its amplitude is then only the undamped one, and
-    // is reported, not checked: see `match_terms`), as the verification does.
+    // is reported, not checked: see `match_terms`). The linear verification checks damped
+    // amplitudes and decay rates (`crate::verification::expected_terms`); this check keeps to
+    // frequencies.
     let damped: Vec<f64> = if system.is_undamped() {
         Vec::new()
     } else {

@@ -21,7 +21,7 @@
 //! the base's six follow. The equations of motion `M(q) ν̇ = Q(q, ν)` are assembled from the
 //! bodies by Kane's method ([`body`], [`dynamics`]), each strut's configuration following from
 //! the platform (and base) pose by exact inverse kinematics; [`integrator`] steps them on the
-//! Lie group `(R³ × SO(3))ⁿ`, [`simulation`] runs and watches them, [`linearize`] gives the
+//! Lie group `(R³ × SO(3))ⁿ`, [`simulation`] runs and watches them, [`mod@linearize`] gives the
 //! linear model about equilibrium.
 //!
 //! Units: SI (m, kg, s, N, rad).
