@@ -125,6 +125,7 @@ fn monte_carlo(c: &mut Criterion) {
             threads,
             percentiles: vec![1.0, 5.0, 50.0, 95.0, 99.0],
             keep_samples: false,
+            keep_frequencies: false,
         };
         g.bench_function(name, |b| {
             b.iter(|| mc.run(&options, &|_| {}, &mut |_| Ok(())).unwrap())

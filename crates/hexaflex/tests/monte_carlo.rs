@@ -24,6 +24,7 @@ fn run(mc: &MonteCarlo, samples: u64, threads: usize) -> Summary {
         threads: Some(threads),
         percentiles: DEFAULT_PERCENTILES.to_vec(),
         keep_samples: false,
+        keep_frequencies: false,
     };
     mc.run(&options, &|_| {}, &mut |_| Ok(())).unwrap()
 }
@@ -186,6 +187,7 @@ fn zero_samples_and_bad_percentiles_are_errors() {
         threads: None,
         percentiles: vec![50.0],
         keep_samples: false,
+        keep_frequencies: false,
     };
     assert!(matches!(
         mc.run(&options, &|_| {}, &mut |_| Ok(())),
@@ -200,21 +202,35 @@ fn zero_samples_and_bad_percentiles_are_errors() {
 }
 
 #[test]
-fn the_sink_receives_every_sample_in_order() {
+fn the_sink_and_the_kept_frequencies_receive_every_sample_in_order() {
     let mc = MonteCarlo::try_new(&Model::athena(), athena_tolerances(), 4).unwrap();
     let options = RunOptions {
         samples: 10_000,
         threads: Some(2),
         percentiles: vec![50.0],
         keep_samples: true,
+        keep_frequencies: true,
     };
     let mut seen = Vec::new();
+    let mut outcomes = Vec::new();
     let summary = mc
         .run(&options, &|_| {}, &mut |records| {
             seen.extend(records.iter().map(|r| (r.index, r.outcome.is_ok())));
+            outcomes.extend(records.iter().map(|r| r.outcome.clone().ok()));
             Ok(())
         })
         .unwrap();
+    // The kept columns hold each sample's frequencies bit for bit, NaN where it failed.
+    let columns = summary.frequency_samples_hz.as_ref().unwrap();
+    for (i, outcome) in outcomes.iter().enumerate() {
+        for m in 0..6 {
+            match outcome {
+                Some(f) => assert_eq!(columns[m][i].to_bits(), f[m].to_bits()),
+                None => assert!(columns[m][i].is_nan()),
+            }
+        }
+    }
+    assert!(run(&mc, 10, 1).frequency_samples_hz.is_none());
     assert_eq!(seen.len(), 10_000);
     assert!(
         seen.iter()

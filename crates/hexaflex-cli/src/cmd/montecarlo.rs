@@ -25,6 +25,8 @@ use serde::Serialize;
 use serde_json::{Map, Value, json};
 
 use crate::load::load;
+use crate::plot::histogram::{self, Panel};
+use crate::plot::{Figure, Format};
 use crate::samples_file::SamplesFile;
 
 /// Default sample count: a few tenths of a second, enough for percentiles to two digits.
@@ -54,6 +56,9 @@ pub struct Args {
     /// Write every sample to this file, CSV or NPY by its extension (.csv, .npy).
     #[arg(long, value_name = "FILE")]
     pub samples_out: Option<PathBuf>,
+    /// Draw a histogram of each frequency to this figure (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    pub histogram: Option<PathBuf>,
     /// Print one JSON object on stdout instead of text.
     #[arg(long)]
     pub json: bool,
@@ -155,6 +160,9 @@ pub fn run(args: &Args) -> Result<()> {
             "warning: every tolerance is zero: each sample is the nominal model (set [tolerances] or --leg-stiffness-rel, ...)"
         );
     }
+    if let Some(path) = &args.histogram {
+        Format::of_path(path).context("--histogram")?;
+    }
     let mc = MonteCarlo::try_new(&loaded.model, tolerances, args.seed).context("montecarlo")?;
     let mut samples_file = match &args.samples_out {
         Some(path) => Some(SamplesFile::create(path, args.samples)?),
@@ -176,9 +184,10 @@ pub fn run(args: &Args) -> Result<()> {
         threads: args.threads,
         percentiles: args.percentiles.clone(),
         keep_samples: samples_file.is_some(),
+        keep_frequencies: args.histogram.is_some(),
     };
     let started = Instant::now();
-    let summary = mc
+    let mut summary = mc
         .run(
             &options,
             &|n| bar.inc(n),
@@ -192,6 +201,11 @@ pub fn run(args: &Args) -> Result<()> {
     bar.finish_and_clear();
     if let Some(f) = samples_file {
         f.commit()?;
+    }
+    if let Some(path) = &args.histogram {
+        histogram_figure(&loaded.model.name, &mut summary)?
+            .save(path)
+            .context("--histogram")?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&json_report(&summary))?);
@@ -209,6 +223,33 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// One histogram panel per mode, from the run's kept frequencies.
+fn histogram_figure(model_name: &str, summary: &mut Summary) -> Result<Figure> {
+    let columns = summary
+        .frequency_samples_hz
+        .take()
+        .context("the run kept no frequencies")?;
+    let panels: Vec<Panel> = columns
+        .into_iter()
+        .enumerate()
+        .map(|(m, samples)| Panel {
+            label: format!("mode {}", m + 1),
+            samples,
+        })
+        .collect();
+    let subtitle = format!(
+        "{} samples (seed {}), {} failed; frequency (Hz) against samples per bin",
+        summary.samples, summary.seed, summary.failed_samples
+    );
+    histogram::figure(
+        &format!("Monte Carlo frequencies: {model_name}"),
+        &subtitle,
+        &panels,
+        3,
+        "montecarlo-histogram",
+    )
 }
 
 /// The sampled parameters of one sample, for JSON.

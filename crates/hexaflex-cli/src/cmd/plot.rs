@@ -151,7 +151,7 @@ pub fn input_name(s: &str) -> Result<usize, String> {
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
     // Check the file name before any work, so a bad extension fails fast.
-    Format::of_path(&args.out)?;
+    Format::of_path(&args.out).context("--out")?;
     if !matches!(args.kind, Kind::Response | Kind::Bode)
         && (args.duration.is_some() || args.input != 0 || args.output != 0)
     {

@@ -2,10 +2,6 @@
 //! grid), each with its mean and ±1σ marked, bins chosen by the Freedman-Diaconis rule
 //! (bin width `2 IQR n^(-1/3)`; Freedman and Diaconis, *Z. Wahrscheinlichkeitstheorie* 57, 1981),
 //! capped at [`MAX_BINS`].
-//!
-//! (Drawn by the subcommands that produce these results; until those are part of the build,
-//! only this module's tests use it.)
-#![cfg_attr(not(test), allow(dead_code))]
 
 use anyhow::{Result, bail};
 use plotters::prelude::*;

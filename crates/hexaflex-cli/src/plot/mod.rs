@@ -67,11 +67,11 @@ impl Format {
             Some("svg") => Ok(Self::Svg),
             Some("png") => Ok(Self::Png),
             Some(other) => bail!(
-                "--out {}: unknown figure format `.{other}` (use a .svg or .png file name)",
+                "{}: unknown figure format `.{other}` (use a .svg or .png file name)",
                 path.display()
             ),
             None => bail!(
-                "--out {}: no file extension (use a .svg or .png file name)",
+                "{}: no file extension (use a .svg or .png file name)",
                 path.display()
             ),
         }

@@ -93,6 +93,9 @@ pub struct RunOptions {
     pub percentiles: Vec<f64>,
     /// Whether to hand every sample to the sink (otherwise it is called with none).
     pub keep_samples: bool,
+    /// Whether to return every sample's frequencies in [`Summary::frequency_samples_hz`]
+    /// (for histograms; 48 bytes a sample).
+    pub keep_frequencies: bool,
 }
 
 /// One sample as handed to the sink.
@@ -157,6 +160,9 @@ pub struct Summary {
     pub worst: Option<KeptSample<SampleSolution>>,
     /// The failed sample with the lowest index.
     pub first_failure: Option<KeptSample<SampleFailure>>,
+    /// Every sample's six frequencies, one column per mode in sample order, NaN where the
+    /// sample failed; only with [`RunOptions::keep_frequencies`].
+    pub frequency_samples_hz: Option<[Vec<f64>; 6]>,
 }
 
 /// A model and its tolerances, ready to sample.
@@ -329,10 +335,6 @@ impl MonteCarlo {
                 })
                 .collect()
         };
-        let keep = |index: u64| {
-            let (parameters, result) = self.sample(index);
-            (parameters, result)
-        };
         Ok(Summary {
             samples: n,
             failed_samples: failures_by_kind.iter().sum(),
@@ -343,7 +345,7 @@ impl MonteCarlo {
             nominal_frequencies_hz: nominal,
             frequencies,
             // Solved again alone: a lane's result does not depend on its batch.
-            worst: worst.and_then(|(index, _)| match keep(index) {
+            worst: worst.and_then(|(index, _)| match self.sample(index) {
                 (parameters, Ok(result)) => Some(KeptSample {
                     index,
                     parameters,
@@ -356,6 +358,7 @@ impl MonteCarlo {
                 parameters: self.sampler.draw(index).0,
                 result,
             }),
+            frequency_samples_hz: options.keep_frequencies.then_some(columns),
         })
     }
 
