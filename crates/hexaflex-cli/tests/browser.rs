@@ -150,6 +150,8 @@ fn the_report_renders_in_chromium_without_network_requests() {
         "Every check of this report",
         "K at the reference point",
         "Analytic oscillations",
+        "Validation: the Table A2 impulses through the nonlinear model",
+        "Strut-mass study: flexible frequencies per leg-mass ratio",
     ] {
         assert!(
             captions.iter().any(|c| c.starts_with(want)),

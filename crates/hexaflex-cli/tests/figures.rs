@@ -129,25 +129,29 @@ fn the_mode_chart_shows_six_frequencies_and_the_fractions_per_dof() {
     assert_eq!(facts.texts.iter().filter(|t| *t == "100.0").count(), 2);
 }
 
+/// The response figure's five series: the analytic response, both simulations and their
+/// residuals.
+const RESPONSE_SERIES: [&str; 5] = [
+    "analytic (equivalent stiffness model)",
+    "verification: linear two-body model (rk4)",
+    "validation: nonlinear multibody model (rkmk4)",
+    "verification: linear two-body model (rk4) − analytic",
+    "validation: nonlinear multibody model (rkmk4) − analytic",
+];
+
 #[test]
-fn the_response_figure_overlays_the_verification_and_its_residual() {
+fn the_response_figure_overlays_both_simulations_and_their_residuals() {
     // fx -> x: 1.31 µm at 120 Hz (Table A2), so the axis is in µm.
     let facts = plot_svg(&["response", "--input", "fx", "--output", "x"], None);
-    assert_eq!(
-        facts.series,
-        set(&[
-            "analytic (equivalent stiffness model)",
-            "verification simulation (rk4)",
-            "verification simulation (rk4) − analytic",
-        ])
-    );
+    assert_eq!(facts.series, set(&RESPONSE_SERIES));
     assert!(has_text(&facts, "Time (ms)"));
     assert!(has_text(&facts, "x (µm)"), "{:?}", facts.texts);
     assert!(has_text(
         &facts,
         "Residual: simulation − analytic (own scale)"
     ));
-    // The residual is far smaller than the response: its own, smaller SI prefix.
+    // Both residuals are far smaller than the response (issue 3: 1e-5, issue 4: 1e-4 of the
+    // amplitude at most): the residual axis has its own, smaller SI prefix.
     let residual = facts
         .texts
         .iter()
@@ -159,6 +163,30 @@ fn the_response_figure_overlays_the_verification_and_its_residual() {
             .any(|p| residual.ends_with(p)),
         "{residual}"
     );
+    // The subtitle names both integrators and their steps.
+    assert!(
+        facts
+            .texts
+            .iter()
+            .any(|t| t.contains("linear two-body model, rk4 at")
+                && t.contains("nonlinear multibody model, RKMK4 at")),
+        "{:?}",
+        facts.texts
+    );
+    // The induced rotation (the paper's Figs. 5 and 7) and another model.
+    let facts = plot_svg(&["response", "--input", "fx", "--output", "ry"], None);
+    assert_eq!(facts.series, set(&RESPONSE_SERIES));
+    assert!(
+        facts
+            .texts
+            .iter()
+            .any(|t| t.starts_with("ry (") && t.ends_with("rad)"))
+    );
+    let facts = plot_svg(
+        &["response", "--input", "ty", "--output", "ry"],
+        Some(&gough66()),
+    );
+    assert_eq!(facts.series, set(&RESPONSE_SERIES));
     // Analytic only, for another model.
     let facts = plot_svg(
         &[
@@ -182,11 +210,36 @@ fn the_response_figure_overlays_the_verification_and_its_residual() {
             .iter()
             .any(|t| t.starts_with("rz (") && t.ends_with("rad)"))
     );
-    let facts = plot_svg(
-        &["response", "--input", "ty", "--output", "ry"],
-        Some(&gough66()),
+}
+
+#[test]
+fn a_model_the_multibody_model_cannot_represent_draws_the_verification_alone() {
+    let model =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/athena_modal_damping.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r.svg");
+    let run = hexaflex()
+        .args([
+            "plot", "response", "--input", "fx", "--output", "x", "--out",
+        ])
+        .arg(&out)
+        .arg(&model)
+        .assert()
+        .success();
+    let stderr = String::from_utf8_lossy(&run.get_output().stderr).to_string();
+    assert!(
+        stderr.contains("warning: the validation simulation is not drawn"),
+        "{stderr}"
     );
-    assert_eq!(facts.series.len(), 3);
+    let facts = parse_svg(&std::fs::read_to_string(&out).unwrap());
+    assert_eq!(
+        facts.series,
+        set(&[
+            "analytic (equivalent stiffness model)",
+            "verification: linear two-body model (rk4)",
+            "verification: linear two-body model (rk4) − analytic",
+        ])
+    );
 }
 
 #[test]
@@ -307,20 +360,61 @@ fn the_workspace_map_is_a_heat_map_over_two_coordinates_or_lines_over_one() {
     assert!(e.contains("apply to `plot workspace` only"), "{e}");
 }
 
+/// The curves of `hexaflex bode` at the default leg-mass ratios.
+const BODE_SERIES: [&str; 4] = [
+    "equivalent model",
+    "multibody (leg mass ratio 0.0001)",
+    "multibody (leg mass ratio 0.001)",
+    "multibody (leg mass ratio 0.01)",
+];
+
+/// `hexaflex bode --json ARGS [MODEL]`, parsed.
+fn bode_json(args: &[&str], model: Option<&Path>) -> serde_json::Value {
+    let mut cmd = hexaflex();
+    cmd.args(["bode", "--json", "--quiet"]).args(args);
+    if let Some(m) = model {
+        cmd.arg(m);
+    }
+    let out = cmd.assert().success();
+    serde_json::from_slice(&out.get_output().stdout).unwrap()
+}
+
+/// The model's `n`-th natural frequency (from 1), from `hexaflex analyze --json`.
+fn frequency_hz(model: Option<&Path>, n: usize) -> f64 {
+    let mut cmd = hexaflex();
+    cmd.args(["analyze", "--json", "--quiet"]);
+    if let Some(m) = model {
+        cmd.arg(m);
+    }
+    let out = cmd.assert().success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    v["frequencies_hz"][n - 1].as_f64().unwrap()
+}
+
 #[test]
-fn the_bode_diagram_has_magnitude_phase_and_a_zoom() {
+fn the_bode_diagram_draws_the_curves_of_hexaflex_bode_with_a_zoom() {
     for model in [None, Some(gough66())] {
         let facts = plot_svg(
             &["bode", "--input", "fx", "--output", "ry"],
             model.as_deref(),
         );
-        assert_eq!(facts.series, set(&["equivalent stiffness model"]));
+        assert_eq!(facts.series, set(&BODE_SERIES));
+        // The same curves, by label, as `hexaflex bode --json`.
+        let json = bode_json(&["--input", "fx", "--output", "ry"], model.as_deref());
+        let labels: BTreeSet<String> = json["curves"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["label"].as_str().unwrap().to_string())
+            .collect();
+        assert_eq!(facts.series, labels);
         for label in [
             "|H| (dB re 1 rad/N)",
             "Phase (deg)",
             "Frequency (Hz)",
             "Magnitude",
             "Phase",
+            "Peak in the window",
         ] {
             assert!(has_text(&facts, label), "{label}: {:?}", facts.texts);
         }
@@ -338,6 +432,63 @@ fn the_bode_diagram_has_magnitude_phase_and_a_zoom() {
         "{:?}",
         facts.texts
     );
+    // Zoomed on mode 5 (the paper's Fig. 9): each curve's peak in the window is the peak of
+    // `hexaflex bode --json` on the same window (±5% around mode 5, 2001 points), and the
+    // strut mass moves it down (1% struts: 1.7%, README).
+    let facts = plot_svg(
+        &[
+            "bode",
+            "--input",
+            "fx",
+            "--output",
+            "ry",
+            "--zoom-mode",
+            "5",
+        ],
+        None,
+    );
+    let f5 = frequency_hz(None, 5);
+    let (lo, hi) = (f5 * (1.0 - 0.05), f5 * (1.0 + 0.05));
+    let json = bode_json(
+        &[
+            "--input",
+            "fx",
+            "--output",
+            "ry",
+            "--from-hz",
+            &lo.to_string(),
+            "--to-hz",
+            &hi.to_string(),
+            "--points",
+            "2001",
+        ],
+        None,
+    );
+    let f: Vec<f64> = json["frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let mut peaks = Vec::new();
+    for c in json["curves"].as_array().unwrap() {
+        let m: Vec<f64> = c["magnitude"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let k = (0..m.len()).max_by(|&a, &b| m[a].total_cmp(&m[b])).unwrap();
+        let label = format!("peak {:.4} Hz", f[k]);
+        assert!(has_text(&facts, &label), "{label}: {:?}", facts.texts);
+        peaks.push(f[k]);
+    }
+    assert!((peaks[0] - f5).abs() < 1e-4 * f5, "{peaks:?} vs {f5}");
+    assert!(peaks.windows(2).all(|w| w[1] < w[0]), "{peaks:?}");
+    assert!(
+        (peaks[3] / peaks[0] - 1.0 + 0.0175).abs() < 1e-3,
+        "{peaks:?}"
+    );
     let facts = plot_svg(
         &[
             "bode",
@@ -347,8 +498,14 @@ fn the_bode_diagram_has_magnitude_phase_and_a_zoom() {
             "rz",
             "--zoom-mode",
             "3",
+            "--leg-mass-ratio",
+            "0.02",
         ],
         None,
+    );
+    assert_eq!(
+        facts.series,
+        set(&["equivalent model", "multibody (leg mass ratio 0.02)"])
     );
     assert!(has_text(&facts, "|H| (dB re 1 rad/(N m))"));
     assert!(has_text(&facts, "Zoom: magnitude near 193.3 Hz"));
@@ -359,4 +516,11 @@ fn the_bode_diagram_has_magnitude_phase_and_a_zoom() {
         dir.path(),
     );
     assert!(e.contains("--to-hz 10 must exceed --from-hz 100"), "{e}");
+    let e = plot_fails(
+        &["bode", "--leg-mass-ratio", "2", "--out", &out],
+        dir.path(),
+    );
+    assert!(e.contains("--leg-mass-ratio"), "{e}");
+    let e = plot_fails(&["bode", "--output", "rq", "--out", &out], dir.path());
+    assert!(e.contains("unknown DOF `rq`"), "{e}");
 }

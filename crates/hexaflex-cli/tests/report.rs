@@ -82,9 +82,15 @@ fn the_papers_report_is_valid_complete_and_self_contained() {
         "Frequencies, effective mass fractions",
         "Analytic oscillations",
         "Verification: analytic and identified oscillations",
+        "Validation: linearised multibody frequencies against the equivalent model",
+        "Validation: the Table A2 impulses through the nonlinear model",
+        "Validation: each case's oscillations within the criterion and its energy balance",
+        "Strut-mass study: flexible frequencies per leg-mass ratio",
+        "Strut-mass study: agreement with the exact small-motion model per ratio",
     ] {
         table(&html, caption);
     }
+    validation_tables_hold_the_papers_numbers(&html);
     // The verification identified every primary term within the paper's 1e-5 (issue 3's
     // numbers: RK4 at 100 steps per period), each row with both values.
     let verification = table(&html, "Verification: analytic and identified oscillations");
@@ -104,9 +110,22 @@ fn the_papers_report_is_valid_complete_and_self_contained() {
     {
         assert!((got - want).abs() < 1e-3, "{got} vs {want}");
     }
-    // Every check passes, and the paper's comparisons are among them.
+    // Every check passes, and the paper's comparisons are among them, the validation's and the
+    // strut-mass study's with their thresholds (the paper's 10%, issue 4's 1e-8, 1e-6, 1e-4).
     let checks = table(&html, "Every check of this report");
     assert!(checks.iter().all(|r| r[4] == "pass"), "{checks:?}");
+    for (section, threshold) in [
+        ("Validation", "≤ 1.00e-1"),
+        ("Validation", "≤ 1.00e-8"),
+        ("Validation", "≤ 1.00e-6"),
+        ("Validation", "≤ 1.00e-5"),
+        ("Strut mass", "≤ 1.00e-4"),
+    ] {
+        assert!(
+            checks.iter().any(|r| r[0] == section && r[3] == threshold),
+            "no {section} check at {threshold}: {checks:?}"
+        );
+    }
     assert!(
         checks
             .iter()
@@ -135,6 +154,22 @@ fn the_papers_report_is_valid_complete_and_self_contained() {
     // points to the network; no script.
     let imgs = select(&html, "img");
     assert!(imgs.len() >= 14, "{} figures", imgs.len());
+    // The time responses (Figs. 4-7) overlay both simulations on the analytic response, and
+    // the Bode diagrams (Figs. 8-9) hold the equivalent model and the three strut masses.
+    let srcs: Vec<&str> = imgs
+        .iter()
+        .map(|i| i.value().attr("src").unwrap())
+        .collect();
+    for (name, series) in [
+        ("figures/response-fx-x.svg", 5),
+        ("figures/response-fx-ry.svg", 5),
+        ("figures/bode-fx-ry-low.svg", 4),
+        ("figures/bode-fx-ry-high.svg", 4),
+    ] {
+        assert!(srcs.contains(&name), "{name} not in {srcs:?}");
+        let facts = parse_svg(&std::fs::read_to_string(root.join(name)).unwrap());
+        assert_eq!(facts.series.len(), series, "{name}: {:?}", facts.series);
+    }
     for img in &imgs {
         let src = img.value().attr("src").unwrap();
         assert!(!is_remote(src), "{src}");
@@ -162,6 +197,66 @@ fn the_papers_report_is_valid_complete_and_self_contained() {
         .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
         .collect();
     assert_eq!(left, ["report"]);
+}
+
+fn number(cell: &str) -> f64 {
+    cell.replace('−', "-")
+        .parse()
+        .unwrap_or_else(|e| panic!("{cell:?}: {e}"))
+}
+
+/// The validation tables of the paper's case: every Table A2 oscillation identified within
+/// issue 4's numbers, and the strut-mass study consistent with itself (each shift recomputed
+/// from its frequencies, linearised and identified frequencies within 1e-4 of the exact ones,
+/// the shifts falling in proportion to the ratio).
+fn validation_tables_hold_the_papers_numbers(html: &Html) {
+    let rows = table(
+        html,
+        "Validation: the Table A2 impulses through the nonlinear model",
+    );
+    // Table A2's 18 oscillations (README), like `hexaflex validate`.
+    assert_eq!(rows.len(), 18);
+    for r in &rows {
+        assert_eq!(r[9], "pass", "{r:?}");
+        let (f, f_id) = (number(&r[3]), number(&r[4]));
+        assert!((f_id - f).abs() <= 1e-5 * f, "{r:?}");
+        if r[2] == "primary" {
+            let (a, a_id) = (number(&r[6]), number(&r[7]));
+            assert!((a_id - a).abs() <= 1e-4 * a.abs(), "{r:?}");
+        }
+    }
+    let cases = table(
+        html,
+        "Validation: each case's oscillations within the criterion and its energy balance",
+    );
+    assert_eq!(cases.len(), 6);
+    assert!(cases.iter().all(|r| number(&r[2]) < 1e-6 && r[3] == "pass"));
+    let study = table(
+        html,
+        "Strut-mass study: flexible frequencies per leg-mass ratio",
+    );
+    assert_eq!(study.len(), 18, "three ratios, six modes");
+    for r in &study {
+        let (ratio, f0, lin, exact, id, shift) = (
+            number(&r[0]),
+            number(&r[2]),
+            number(&r[3]),
+            number(&r[4]),
+            number(&r[5]),
+            number(&r[6]),
+        );
+        // Frequencies printed to 1e-5 Hz, shifts to four digits.
+        assert!(
+            ((lin - f0) / f0 - shift).abs() <= 1e-5 / f0 + 1e-3 * shift.abs(),
+            "{r:?}"
+        );
+        assert!((lin - exact).abs() <= 1e-4 * exact && (id - exact).abs() <= 1e-4 * exact);
+        // Strut mass lowers every mode, by 1 to 2 times the ratio (README: 1.0 to 1.8).
+        assert!(
+            shift < 0.0 && (-shift / ratio) > 0.9 && (-shift / ratio) < 2.0,
+            "{r:?}"
+        );
+    }
 }
 
 #[test]

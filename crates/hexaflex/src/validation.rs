@@ -100,6 +100,8 @@ pub struct ValidateSettings {
     pub leg_mass_ratios: Vec<f64>,
     /// The amplitude sweep, when asked for.
     pub sweep: Option<SweepSettings>,
+    /// Keep each impulse case's trajectory ([`ImpulseCase::trajectory`]), for figures.
+    pub keep_series: bool,
 }
 
 impl Default for ValidateSettings {
@@ -112,6 +114,7 @@ impl Default for ValidateSettings {
             tolerance: PAPER_CRITERION,
             leg_mass_ratios: DEFAULT_LEG_MASS_RATIOS.to_vec(),
             sweep: None,
+            keep_series: false,
         }
     }
 }
@@ -502,6 +505,9 @@ pub struct ImpulseCase {
     pub energy_relative_drift: f64,
     /// Every term within the tolerance.
     pub pass: bool,
+    /// The sampled run, when [`ValidateSettings::keep_series`] asked for it (not serialised).
+    #[serde(skip)]
+    pub trajectory: Option<Trajectory>,
 }
 
 /// A whole validation.
@@ -707,6 +713,7 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
             outputs,
             energy_relative_drift: t.energy_relative_drift,
             pass,
+            trajectory: settings.keep_series.then_some(t),
         })
     });
     let impulse_cases = cases.into_iter().collect::<Result<Vec<_>, _>>()?;

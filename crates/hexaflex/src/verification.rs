@@ -180,6 +180,22 @@ impl ExpectedTerm {
     }
 }
 
+/// The analytic response of `system` (with its undamped `modes`) to the impulse `impulse`
+/// (N s, N m s, one entry per DOF): [`ImpulseResponse::new`] when `C = 0`, the complex modes'
+/// decaying sines ([`ImpulseResponse::try_damped`]) otherwise.
+pub fn analytic_response(
+    system: &LinearSystem,
+    modes: &Modes,
+    impulse: &DVector<f64>,
+) -> Result<ImpulseResponse, VerifyError> {
+    if system.is_undamped() {
+        Ok(ImpulseResponse::new(modes, impulse))
+    } else {
+        let damped = DampedSystem::try_new(modes, system.damping())?;
+        Ok(ImpulseResponse::try_damped(&damped, impulse)?)
+    }
+}
+
 /// The expected response of every output DOF to the impulse `impulse` (see the module doc):
 /// undamped sines when `C = 0`, decaying sines from the complex modes otherwise. This is the
 /// one source of analytic terms of the verification.
@@ -188,13 +204,7 @@ pub fn expected_terms(
     modes: &Modes,
     impulse: &DVector<f64>,
 ) -> Result<Vec<Vec<ExpectedTerm>>, VerifyError> {
-    let response = if system.is_undamped() {
-        ImpulseResponse::new(modes, impulse)
-    } else {
-        let damped = DampedSystem::try_new(modes, system.damping())?;
-        ImpulseResponse::try_damped(&damped, impulse)?
-    };
-    Ok(response
+    Ok(analytic_response(system, modes, impulse)?
         .outputs()
         .iter()
         .map(|terms| {

@@ -55,22 +55,51 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// The JSON shape of `bode --json`.
+/// The JSON shape of `bode --json`; also what `hexaflex plot bode` draws.
 #[derive(Serialize)]
 pub struct Report {
-    input: String,
-    output: String,
-    frequencies_hz: Vec<f64>,
-    curves: Vec<Curve>,
+    /// The input's name.
+    pub input: String,
+    /// The output's name.
+    pub output: String,
+    /// The grid (Hz), undamped poles stepped around.
+    pub frequencies_hz: Vec<f64>,
+    /// The equivalent model's curve first, then the multibody models'.
+    pub curves: Vec<Curve>,
 }
 
+/// One model's frequency response on the grid.
 #[derive(Serialize)]
-struct Curve {
-    label: String,
-    leg_mass_ratio: Option<f64>,
-    magnitude: Vec<f64>,
-    magnitude_db: Vec<f64>,
-    phase_deg: Vec<f64>,
+pub struct Curve {
+    /// The model (`equivalent model`, `multibody (leg mass ratio 0.01)`).
+    pub label: String,
+    /// Each strut's mass over the platform's (`None` for the equivalent model).
+    pub leg_mass_ratio: Option<f64>,
+    /// `|H|` (SI output per input).
+    pub magnitude: Vec<f64>,
+    /// `20 log10 |H|`.
+    pub magnitude_db: Vec<f64>,
+    /// `arg H` (deg).
+    pub phase_deg: Vec<f64>,
+}
+
+/// What to compute: the transfer from `input` to `output` of the equivalent model and of the
+/// linearised multibody model at each leg-mass ratio, on a log grid.
+pub struct Request<'a> {
+    /// A wrench component on the platform (`fx` ... `tz`) or a free base (`base_fx` ...).
+    pub input: &'a str,
+    /// An output DOF (`x` ... `rz`, `base_x` ...).
+    pub output: &'a str,
+    /// The leg-mass ratios.
+    pub leg_mass_ratios: &'a [f64],
+    /// Lowest frequency (Hz).
+    pub from_hz: f64,
+    /// Highest frequency (Hz).
+    pub to_hz: f64,
+    /// Log-grid points.
+    pub points: usize,
+    /// Modal damping added to every mode of every curve (`None`: the model's own).
+    pub damping_ratio: Option<f64>,
 }
 
 /// The DOF an input wrench component drives: `fx` -> `x`, `tz` -> `rz`, `base_fx` -> `base_x`.
@@ -94,6 +123,31 @@ fn input_dof(name: &str) -> Option<String> {
 pub fn run(args: &Args) -> Result<()> {
     let loaded = load(args.model.as_deref(), args.quiet)?;
     let model = &loaded.model;
+    let report = compute(
+        model,
+        &Request {
+            input: &args.input,
+            output: &args.output,
+            leg_mass_ratios: &args.leg_mass_ratio,
+            from_hz: args.from_hz,
+            to_hz: args.to_hz,
+            points: args.points,
+            damping_ratio: args.damping_ratio,
+        },
+    )?;
+    let out = if args.json {
+        serde_json::to_string_pretty(&report)? + "\n"
+    } else if args.csv {
+        csv(&report)
+    } else {
+        text(&loaded.origin(), model, &report)?
+    };
+    emit(None, &out)
+}
+
+/// The frequency responses of `request` (the one implementation behind `hexaflex bode` and the
+/// Bode figures).
+pub fn compute(model: &hexaflex::Model, request: &Request<'_>) -> Result<Report> {
     let equivalent = LinearSystem::of_model(model);
     let dofs = equivalent.dofs();
     let inputs: Vec<String> = dofs
@@ -103,24 +157,24 @@ pub fn run(args: &Args) -> Result<()> {
             None => input_name(d),
         })
         .collect();
-    let input = input_dof(&args.input)
+    let input = input_dof(request.input)
         .and_then(|d| equivalent.dof_index(&d))
         .ok_or_else(|| {
             anyhow!(
                 "--input: `{}` is not an input of this model (one of {})",
-                args.input,
+                request.input,
                 inputs.join(", ")
             )
         })?;
-    let output = equivalent.dof_index(&args.output).ok_or_else(|| {
+    let output = equivalent.dof_index(request.output).ok_or_else(|| {
         anyhow!(
             "--output: `{}` is not a DOF of this model (one of {})",
-            args.output,
+            request.output,
             dofs.join(", ")
         )
     })?;
-    let grid =
-        log_grid(args.from_hz, args.to_hz, args.points).context("--from-hz/--to-hz/--points")?;
+    let grid = log_grid(request.from_hz, request.to_hz, request.points)
+        .context("--from-hz/--to-hz/--points")?;
     // The curves' systems: the equivalent model, the model's own struts when they weigh
     // something, then each ratio.
     let mut systems: Vec<(String, Option<f64>, LinearSystem)> =
@@ -136,7 +190,7 @@ pub fn run(args: &Args) -> Result<()> {
             lin.system().clone(),
         ));
     }
-    for &r in &args.leg_mass_ratio {
+    for &r in request.leg_mass_ratios {
         let massive = with_leg_mass_ratio(model, r).context("--leg-mass-ratio")?;
         let hexapod = Hexapod::try_new(&massive).context("multibody model")?;
         let lin = linearize(&hexapod).context("linearisation")?;
@@ -146,7 +200,7 @@ pub fn run(args: &Args) -> Result<()> {
             lin.system().clone(),
         ));
     }
-    if let Some(z) = args.damping_ratio {
+    if let Some(z) = request.damping_ratio {
         for s in &mut systems {
             s.2 = with_modal_damping(&s.2, z).context("--damping-ratio")?;
         }
@@ -171,20 +225,12 @@ pub fn run(args: &Args) -> Result<()> {
             phase_deg: h.phase_deg(),
         });
     }
-    let report = Report {
-        input: args.input.clone(),
-        output: args.output.clone(),
+    Ok(Report {
+        input: request.input.to_string(),
+        output: request.output.to_string(),
         frequencies_hz,
         curves,
-    };
-    let out = if args.json {
-        serde_json::to_string_pretty(&report)? + "\n"
-    } else if args.csv {
-        csv(&report)
-    } else {
-        text(&loaded.origin(), model, &report)?
-    };
-    emit(None, &out)
+    })
 }
 
 fn input_name(dof: &str) -> String {
@@ -233,7 +279,7 @@ fn csv(r: &Report) -> String {
 }
 
 /// The unit of `|H|` for this input and output.
-fn unit(input: &str, output: &str) -> &'static str {
+pub fn unit(input: &str, output: &str) -> &'static str {
     let torque = input.trim_start_matches("base_").starts_with('t');
     let rotation = output.trim_start_matches("base_").starts_with('r');
     match (rotation, torque) {

@@ -9,6 +9,8 @@ use hexaflex::analysis::to_dynamic;
 use hexaflex::modal_mass::ModalMass;
 use hexaflex::response::TABLE_A2_IMPULSE;
 use hexaflex::stiffness::DOF_NAMES;
+use hexaflex::system::LinearSystem;
+use hexaflex::validation::DEFAULT_LEG_MASS_RATIOS;
 use hexaflex::workspace::{Axis, Grid, NelderMead, WorkspaceMap};
 
 use crate::load::load;
@@ -23,11 +25,13 @@ pub enum Kind {
     Geometry,
     /// The natural frequencies and each mode's modal effective mass fractions per DOF.
     Modes,
-    /// One output's response to one Table A2 impulse: the analytic sum of sines, with any
-    /// available simulation overlaid and its residual below.
+    /// One output's response to one Table A2 impulse: the analytic sum of sines with the
+    /// verification (linear) and validation (nonlinear multibody) simulations overlaid, and
+    /// their residuals below.
     Response,
-    /// Magnitude and phase from --input to --output over --from-hz..--to-hz, with a zoomed
-    /// panel around one mode (--zoom-mode).
+    /// Magnitude and phase from --input to --output over --from-hz..--to-hz for the equivalent
+    /// model and the linearised multibody model at each --leg-mass-ratio, with a zoomed panel
+    /// around one mode (--zoom-mode).
     Bode,
     /// A mode's frequency over a grid of poses: a heat map over two swept coordinates (the
     /// worst pose marked), or all six frequencies along one.
@@ -81,11 +85,12 @@ pub struct Args {
     #[arg(long, default_value_t = TABLE_A2_IMPULSE, value_parser = crate::cmd::analyze::positive_f64)]
     pub impulse: f64,
     /// response: the time span (s) of the analytic response alone; default: ten periods of
-    /// the output's slowest oscillation. (With the simulation, the span is the verification's.)
+    /// the output's slowest oscillation. (With the simulations, the span is theirs: 20 periods
+    /// of the slowest mode.)
     #[arg(long, value_parser = crate::cmd::analyze::positive_f64)]
     pub duration: Option<f64>,
-    /// response: draw the analytic response only, without the verification simulation and
-    /// its residual.
+    /// response: draw the analytic response only, without the simulations and their
+    /// residuals.
     #[arg(long)]
     pub analytic_only: bool,
     /// bode: lowest frequency (Hz).
@@ -94,13 +99,22 @@ pub struct Args {
     /// bode: highest frequency (Hz).
     #[arg(long, default_value_t = 1000.0, value_parser = crate::cmd::analyze::positive_f64)]
     pub to_hz: f64,
-    /// bode: frequencies on the logarithmic grid.
+    /// bode: frequencies on the logarithmic grid (`hexaflex bode --points`; the zoom has its
+    /// own grid).
     #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u32).range(2..=1_000_000))]
     pub points: u32,
     /// bode: the mode to zoom on (1 = lowest); default: the lowest mode the input excites in
     /// the output.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub zoom_mode: Option<u32>,
+    /// bode: the leg-mass ratios of the linearised multibody curves (each strut's mass over the
+    /// platform's, in (0, 1]), comma-separated, as `hexaflex bode`'s.
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_LEG_MASS_RATIOS, allow_negative_numbers = true)]
+    pub leg_mass_ratio: Vec<f64>,
+    /// bode: add this modal damping ratio to every mode of every curve, as `hexaflex bode
+    /// --damping-ratio` (default: the model's own damping, undamped poles stepped around).
+    #[arg(long, allow_negative_numbers = true)]
+    pub damping_ratio: Option<f64>,
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
@@ -206,30 +220,27 @@ pub fn run(args: &Args) -> Result<()> {
             plot::modes::figure(&model.name, &analysis.modes, &mass, &DOF_NAMES)?
         }
         Kind::Response => {
-            let analysis = Analysis::try_new(model, args.impulse).context("modal analysis")?;
             if !args.analytic_only && args.duration.is_none() {
-                let v = crate::report::verification::run(model, args.impulse, Some(args.input))?;
-                let response = &analysis.table_a2[args.input];
-                if response.terms(args.output).is_empty() {
-                    let output = DOF_NAMES[args.output];
-                    anyhow::bail!(
-                        "--output {output}: the {} impulse does not move {output} (outputs with a response: {})",
-                        hexaflex::response::INPUT_NAMES[args.input],
-                        (0..6)
-                            .filter(|&d| !response.terms(d).is_empty())
-                            .map(|d| DOF_NAMES[d])
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    );
+                let verification =
+                    crate::report::verification::run(model, args.impulse, Some(args.input))?;
+                let validation =
+                    crate::report::validation::run(model, args.impulse, Some(args.input), &[]);
+                if let Err(e) = &validation
+                    && !args.quiet
+                {
+                    eprintln!("warning: the validation simulation is not drawn: {e:#}");
                 }
-                crate::report::verification::figure(
+                crate::report::response::figure(
                     model,
-                    &v,
-                    &analysis.table_a2[args.input],
+                    args.impulse,
+                    &crate::report::response::Simulations {
+                        verification: Some(&verification),
+                        validation: validation.as_ref().ok(),
+                    },
                     (args.input, args.output),
                 )?
-                .ok_or_else(|| anyhow::anyhow!("the verification kept no time series"))?
             } else {
+                let analysis = Analysis::try_new(model, args.impulse).context("modal analysis")?;
                 response_figure(
                     &model.name,
                     &analysis,
@@ -244,16 +255,18 @@ pub fn run(args: &Args) -> Result<()> {
         }
         Kind::Bode => {
             let analysis = Analysis::try_new(model, TABLE_A2_IMPULSE).context("modal analysis")?;
+            let zoom_hz = zoom_frequency(&analysis, args)?;
             bode_figure(
                 model,
-                &analysis,
                 &BodeRequest {
                     input: args.input,
                     output: args.output,
                     from_hz: args.from_hz,
                     to_hz: args.to_hz,
                     points: args.points as usize,
-                    zoom_mode: args.zoom_mode.map(|m| m as usize),
+                    zoom_hz,
+                    leg_mass_ratios: &args.leg_mass_ratio,
+                    damping_ratio: args.damping_ratio,
                 },
             )?
         }
@@ -301,23 +314,15 @@ pub struct ResponseRequest {
     pub duration_s: Option<f64>,
 }
 
-/// The response figure of one Table A2 case (analytic; simulations join it when their
-/// simulators are part of the build).
+/// The analytic response figure of one Table A2 case (`--analytic-only` or `--duration`).
 pub fn response_figure(name: &str, analysis: &Analysis, args: &ResponseRequest) -> Result<Figure> {
     let response = &analysis.table_a2[args.input];
     let terms = response.terms(args.output);
     let input = hexaflex::response::INPUT_NAMES[args.input];
     let output = DOF_NAMES[args.output];
-    if terms.is_empty() {
-        anyhow::bail!(
-            "--output {output}: the {input} impulse does not move {output} (outputs with a response: {})",
-            (0..6)
-                .filter(|&d| !response.terms(d).is_empty())
-                .map(|d| DOF_NAMES[d])
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-    }
+    crate::report::response::require_response(args.input, args.output, |d| {
+        !response.terms(d).is_empty()
+    })?;
     let slowest = terms
         .iter()
         .map(|t| t.frequency_hz)
@@ -361,11 +366,12 @@ pub fn response_figure(name: &str, analysis: &Analysis, args: &ResponseRequest) 
     plot::response::figure(&plot)
 }
 
-/// Points of the dense linear grid in the zoom window.
-const ZOOM_POINTS: usize = 400;
+/// Points of the zoom window's own log grid: 2001 over ±5%, a step of 5e-5 relative, half the
+/// frequency shift of the smallest strut mass studied (1e-4), so every curve's peak is resolved.
+pub const ZOOM_POINTS: usize = 2001;
 
 /// What a Bode figure shows.
-pub struct BodeRequest {
+pub struct BodeRequest<'a> {
     /// Input index (`fx` ... `tz`).
     pub input: usize,
     /// Output DOF index.
@@ -376,17 +382,21 @@ pub struct BodeRequest {
     pub to_hz: f64,
     /// Points of the log grid.
     pub points: usize,
-    /// The mode to zoom on (from 1), or the lowest excited one.
-    pub zoom_mode: Option<usize>,
+    /// The frequency (Hz) of the mode to zoom on, if any.
+    pub zoom_hz: Option<f64>,
+    /// The leg-mass ratios of the multibody curves.
+    pub leg_mass_ratios: &'a [f64],
+    /// Modal damping added to every curve (`None`: the model's own).
+    pub damping_ratio: Option<f64>,
 }
 
 /// The zoom: the chosen mode's frequency, or the lowest mode this input moves this output with.
-fn zoom_frequency(analysis: &Analysis, args: &BodeRequest) -> Result<Option<f64>> {
+fn zoom_frequency(analysis: &Analysis, args: &Args) -> Result<Option<f64>> {
     let freqs = analysis.modes.frequencies_hz();
     let excited = analysis.table_a2[args.input].terms(args.output);
     Ok(match args.zoom_mode {
         Some(m) => {
-            let j = m - 1;
+            let j = m as usize - 1;
             if j >= freqs.len() {
                 anyhow::bail!("--zoom-mode {m}: the model has modes 1 to {}", freqs.len());
             }
@@ -396,65 +406,70 @@ fn zoom_frequency(analysis: &Analysis, args: &BodeRequest) -> Result<Option<f64>
     })
 }
 
-/// The Bode figure of the equivalent model from `--input` to `--output` (the strut-mass curves
-/// join it when the multibody model is part of the build).
-pub fn bode_figure(
-    model: &hexaflex::Model,
-    analysis: &Analysis,
-    args: &BodeRequest,
-) -> Result<Figure> {
+/// The zoom window around `centre_hz`: `centre (1 ∓ ZOOM_HALF_WIDTH)` (Hz).
+pub fn zoom_window(centre_hz: f64) -> (f64, f64) {
+    (
+        centre_hz * (1.0 - ZOOM_HALF_WIDTH),
+        centre_hz * (1.0 + ZOOM_HALF_WIDTH),
+    )
+}
+
+/// The Bode figure from `--input` to `--output`: the curves of `hexaflex bode` (the same
+/// computation, [`crate::cmd::bode::compute`]) on the log grid, and on the zoom window's own
+/// grid beside them.
+pub fn bode_figure(model: &hexaflex::Model, args: &BodeRequest<'_>) -> Result<Figure> {
     let input = hexaflex::response::INPUT_NAMES[args.input];
     let output = DOF_NAMES[args.output];
-    let ss = hexaflex::state_space::StateSpace::try_new(
-        model,
-        &[input.to_string()],
-        &[output.to_string()],
-    )?;
-    let n = args.points;
-    let (a, b) = (args.from_hz.ln(), args.to_hz.ln());
-    let zoom_hz = zoom_frequency(analysis, args)?;
-    // The log grid, plus a dense linear one in the zoom window so the zoomed peak is smooth.
-    let mut grid: Vec<f64> = (0..n)
-        .map(|i| (a + (b - a) * i as f64 / (n - 1) as f64).exp())
-        .collect();
-    if let Some(f) = zoom_hz {
-        let (lo, hi) = (f * (1.0 - ZOOM_HALF_WIDTH), f * (1.0 + ZOOM_HALF_WIDTH));
-        grid.extend((0..ZOOM_POINTS).map(|i| lo + (hi - lo) * i as f64 / (ZOOM_POINTS - 1) as f64));
-        grid.retain(|f| *f >= args.from_hz && *f <= args.to_hz);
-        grid.sort_by(f64::total_cmp);
-    }
-    let mut frequencies_hz = Vec::with_capacity(grid.len());
-    let mut magnitude = Vec::with_capacity(grid.len());
-    let mut phase_deg = Vec::with_capacity(grid.len());
-    for f in grid {
-        // A frequency exactly on an undamped pole has no finite response: it is left out.
-        if let Some(h) = ss.frequency_response(std::f64::consts::TAU * f) {
-            let h = h[(0, 0)];
-            frequencies_hz.push(f);
-            magnitude.push(h.norm());
-            phase_deg.push(h.arg().to_degrees());
+    let request = |from_hz: f64, to_hz: f64, points: usize| crate::cmd::bode::Request {
+        input,
+        output,
+        leg_mass_ratios: args.leg_mass_ratios,
+        from_hz,
+        to_hz,
+        points,
+        damping_ratio: args.damping_ratio,
+    };
+    let main = crate::cmd::bode::compute(model, &request(args.from_hz, args.to_hz, args.points))?;
+    let zoom = match args
+        .zoom_hz
+        .filter(|f| *f > args.from_hz && *f < args.to_hz)
+    {
+        Some(centre_hz) => {
+            let (lo, hi) = zoom_window(centre_hz);
+            let z = crate::cmd::bode::compute(model, &request(lo, hi, ZOOM_POINTS))?;
+            Some(plot::bode::BodeZoom {
+                centre_hz,
+                frequencies_hz: z.frequencies_hz,
+                magnitudes: z.curves.into_iter().map(|c| c.magnitude).collect(),
+            })
         }
-    }
-    let unit = format!(
-        "{}/{}",
-        if args.output < 3 { "m" } else { "rad" },
-        if args.input < 3 { "N" } else { "(N m)" }
-    );
+        None => None,
+    };
+    let damping = match args.damping_ratio {
+        Some(z) => format!("modal damping {z} on every mode"),
+        None if LinearSystem::of_model(model).is_undamped() => {
+            "undamped (poles stepped around by 1e-6 relative)".to_string()
+        }
+        None => "the model's damping".to_string(),
+    };
     plot::bode::figure(&plot::bode::BodePlot {
         title: format!("{}: {input} → {output} frequency response", model.name),
         subtitle: format!(
-            "H(jω) = C (jωI − A)⁻¹ B of the equivalent stiffness model, undamped; {n} log-spaced frequencies"
+            "H(jω) = e_outᵀ (K − ω²M + jωC)⁻¹ e_in of the equivalent model and the linearised multibody model per strut-mass ratio; {damping}; {} log-spaced frequencies",
+            args.points
         ),
-        frequencies_hz,
-        curves: vec![plot::bode::BodeCurve {
-            label: "equivalent stiffness model".to_string(),
-            magnitude,
-            phase_deg,
-        }],
-        unit,
-        zoom: zoom_hz
-            .filter(|f| *f > args.from_hz && *f < args.to_hz)
-            .map(|f| (f, ZOOM_HALF_WIDTH * f)),
+        frequencies_hz: main.frequencies_hz,
+        curves: main
+            .curves
+            .into_iter()
+            .map(|c| plot::bode::BodeCurve {
+                label: c.label,
+                magnitude: c.magnitude,
+                phase_deg: c.phase_deg,
+            })
+            .collect(),
+        unit: crate::cmd::bode::unit(input, output).to_string(),
+        zoom,
         name: format!("bode-{input}-{output}"),
     })
 }

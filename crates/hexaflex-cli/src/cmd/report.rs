@@ -44,7 +44,7 @@ impl report::sections::Progress for Bar {
 }
 
 /// The number of progress steps of a report (see `report::sections::build`).
-const STEPS: u64 = 7;
+const STEPS: u64 = 9;
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {

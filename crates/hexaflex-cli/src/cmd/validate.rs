@@ -95,6 +95,7 @@ pub fn run(args: &Args) -> Result<()> {
             tolerance: args.sweep_tolerance,
             ..SweepSettings::default()
         }),
+        keep_series: false,
     };
     let v = validate(&loaded.model, &settings)
         .with_context(|| format!("validate {}", loaded.origin()))?;

@@ -1,7 +1,8 @@
 //! Bode diagrams like the paper's Figs. 8-9: the magnitude (dB) and phase (deg) of the transfer
 //! from one input wrench component to one output DOF, on a logarithmic frequency axis, for the
 //! equivalent model and each strut-mass ratio; beside them, the magnitude zoomed around one
-//! chosen mode on a linear frequency axis, where the shifts between the models show.
+//! chosen mode on a linear frequency axis, computed on its own dense grid, where the shifts
+//! between the models show, with each curve's peak frequency in the window listed below it.
 //!
 //! Magnitudes are in dB of the SI ratio (`20 log10 |H|`, `|H|` in m/N, rad/(N m), ...);
 //! phases are wrapped to (−180°, 180°].
@@ -42,10 +43,37 @@ pub struct BodePlot {
     pub curves: Vec<BodeCurve>,
     /// The magnitude's unit (`m/N`, `rad/(N m)`, ...).
     pub unit: String,
-    /// The zoomed panel: the mode's frequency and the half-width of the window (Hz).
-    pub zoom: Option<(f64, f64)>,
+    /// The zoomed panel.
+    pub zoom: Option<BodeZoom>,
     /// File stem of the figure.
     pub name: String,
+}
+
+/// The zoomed panel: the magnitudes near one mode on their own, denser grid.
+#[derive(Debug, Clone)]
+pub struct BodeZoom {
+    /// The mode's frequency (Hz), the window's centre.
+    pub centre_hz: f64,
+    /// The window's grid (Hz, ascending).
+    pub frequencies_hz: Vec<f64>,
+    /// `|H|` of each curve (in [`BodePlot::curves`]' order) on that grid.
+    pub magnitudes: Vec<Vec<f64>>,
+}
+
+/// The frequency (Hz) of the largest finite value of `magnitude` on `frequencies_hz`.
+pub fn peak_hz(frequencies_hz: &[f64], magnitude: &[f64]) -> Option<f64> {
+    frequencies_hz
+        .iter()
+        .zip(magnitude)
+        .filter(|(_, m)| m.is_finite())
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(f, _)| *f)
+}
+
+/// How a peak frequency is written in the zoomed panel: to 0.1 mHz, finer than the smallest
+/// strut-mass shift drawn (1e-4 relative of 120 Hz is 12 mHz).
+pub fn peak_label(frequency_hz: f64) -> String {
+    format!("peak {frequency_hz:.4} Hz")
 }
 
 /// A log-axis tick label, shown only at 1, 2 and 5 times a power of ten (the others would
@@ -118,6 +146,102 @@ fn log_panel<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The zoomed panel: magnitudes on a linear frequency axis (top) and each curve's peak
+/// frequency in the window (below).
+fn zoom_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    plot: &BodePlot,
+    zoom: &BodeZoom,
+    tagged: &[TagColor],
+    mag_desc: &str,
+    fallback_range: (f64, f64),
+) -> Result<()> {
+    let f = &zoom.frequencies_hz;
+    let (z0, z1) = (f[0], f[f.len() - 1]);
+    let inside: Vec<(Vec<(f64, f64)>, TagColor)> = zoom
+        .magnitudes
+        .iter()
+        .zip(tagged)
+        .map(|(m, &t)| {
+            (
+                f.iter()
+                    .copied()
+                    .zip(m.iter().map(|&v| db(v)))
+                    .filter(|(_, y)| y.is_finite())
+                    .collect(),
+                t,
+            )
+        })
+        .collect();
+    let (lo, hi) = inside
+        .iter()
+        .flat_map(|(p, _)| p.iter().map(|q| q.1))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+            (a.min(y), b.max(y))
+        });
+    let range = if lo.is_finite() {
+        padded(lo, hi, 0.05)
+    } else {
+        fallback_range
+    };
+    let rows = plot.curves.len() as u32 + 1;
+    let list_px = (rows as f64 * style::TICK_PX * 1.6) as u32 + 16;
+    let h = area.dim_in_pixel().1;
+    let (chart_area, list) = area.split_vertically(h.saturating_sub(list_px));
+    let mut chart = ChartBuilder::on(&chart_area)
+        .margin(10)
+        .margin_top(32)
+        .margin_left(16)
+        .x_label_area_size(48)
+        .y_label_area_size(78)
+        .build_cartesian_2d(z0..z1, range.0..range.1)
+        .map_err(draw_err("bode"))?;
+    chart
+        .configure_mesh()
+        .x_desc("Frequency (Hz)")
+        .y_desc(mag_desc.to_string())
+        .axis_desc_style(style::text(style::LABEL_PX, style::INK))
+        .label_style(style::text(style::TICK_PX, style::INK))
+        .light_line_style(WHITE)
+        .bold_line_style(style::GRID)
+        .axis_style(style::INK)
+        .x_labels(5)
+        .draw()
+        .map_err(draw_err("bode"))?;
+    chart_area
+        .draw(&Text::new(
+            format!("Zoom: magnitude near {:.1} Hz", zoom.centre_hz),
+            (94, 6),
+            style::text(style::LABEL_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
+        ))
+        .map_err(draw_err("bode"))?;
+    for (points, tag) in &inside {
+        chart
+            .draw_series(LineSeries::new(points.iter().copied(), tag.stroke()))
+            .map_err(draw_err("bode"))?;
+    }
+    let row_px = (style::TICK_PX * 1.6) as i32;
+    list.draw(&Text::new(
+        "Peak in the window".to_string(),
+        (110, 4),
+        style::text(style::TICK_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
+    ))
+    .map_err(draw_err("bode"))?;
+    for (i, (m, tag)) in zoom.magnitudes.iter().zip(tagged).enumerate() {
+        let y = 4 + row_px * (i as i32 + 1) + row_px / 2;
+        let label = peak_hz(f, m).map_or_else(|| "no peak".to_string(), peak_label);
+        list.draw(&PathElement::new(vec![(110, y), (146, y)], tag.stroke()))
+            .map_err(draw_err("bode"))?;
+        list.draw(&Text::new(
+            label,
+            (154, y),
+            style::text(style::TICK_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Center)),
+        ))
+        .map_err(draw_err("bode"))?;
+    }
+    Ok(())
+}
+
 /// The Bode figure.
 pub fn figure(plot: &BodePlot) -> Result<Figure> {
     super::font::register();
@@ -131,6 +255,15 @@ pub fn figure(plot: &BodePlot) -> Result<Figure> {
         .any(|c| c.magnitude.len() != f.len() || c.phase_deg.len() != f.len())
     {
         bail!("every Bode curve needs one value per frequency");
+    }
+    if let Some(z) = &plot.zoom
+        && (z.frequencies_hz.len() < 2
+            || z.magnitudes.len() != plot.curves.len()
+            || z.magnitudes
+                .iter()
+                .any(|m| m.len() != z.frequencies_hz.len()))
+    {
+        bail!("the zoomed Bode panel needs one value per frequency of each curve");
     }
     let mut tags = Tags::new();
     let tagged: Vec<TagColor> = plot
@@ -198,63 +331,8 @@ pub fn figure(plot: &BodePlot) -> Result<Figure> {
             (-190.0, 190.0),
             "Phase",
         )?;
-        if let (Some(area), Some((centre, half))) = (side, plot.zoom) {
-            let (z0, z1) = (centre - half, centre + half);
-            let inside: Vec<(Vec<(f64, f64)>, TagColor)> = mags
-                .iter()
-                .map(|(v, t)| {
-                    (
-                        f.iter()
-                            .copied()
-                            .zip(v.iter().copied())
-                            .filter(|(x, y)| *x >= z0 && *x <= z1 && y.is_finite())
-                            .collect(),
-                        *t,
-                    )
-                })
-                .collect();
-            let (lo, hi) = inside
-                .iter()
-                .flat_map(|(p, _)| p.iter().map(|q| q.1))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-                    (a.min(y), b.max(y))
-                });
-            let range = if lo.is_finite() {
-                padded(lo, hi, 0.05)
-            } else {
-                mag_range
-            };
-            let mut chart = ChartBuilder::on(&area)
-                .margin(10)
-                .margin_top(32)
-                .margin_left(16)
-                .x_label_area_size(48)
-                .y_label_area_size(78)
-                .build_cartesian_2d(z0..z1, range.0..range.1)
-                .map_err(draw_err("bode"))?;
-            chart
-                .configure_mesh()
-                .x_desc("Frequency (Hz)")
-                .y_desc(mag_desc.clone())
-                .axis_desc_style(style::text(style::LABEL_PX, style::INK))
-                .label_style(style::text(style::TICK_PX, style::INK))
-                .light_line_style(WHITE)
-                .bold_line_style(style::GRID)
-                .axis_style(style::INK)
-                .x_labels(5)
-                .draw()
-                .map_err(draw_err("bode"))?;
-            area.draw(&Text::new(
-                format!("Zoom: magnitude near {centre:.1} Hz"),
-                (94, 6),
-                style::text(style::LABEL_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
-            ))
-            .map_err(draw_err("bode"))?;
-            for (points, tag) in &inside {
-                chart
-                    .draw_series(LineSeries::new(points.iter().copied(), tag.stroke()))
-                    .map_err(draw_err("bode"))?;
-            }
+        if let (Some(area), Some(zoom)) = (side, &plot.zoom) {
+            zoom_panel(&area, plot, zoom, &tagged, &mag_desc, mag_range)?;
         }
         let items: Vec<(Swatch, String)> = plot
             .curves
@@ -313,13 +391,24 @@ mod tests {
         let f: Vec<f64> = (0..400)
             .map(|i| 10f64.powf(1.0 + 2.0 * f64::from(i) / 399.0))
             .collect();
+        // 110 to 130 Hz by 0.1 Hz: the peaks fall on grid points next to the poles.
+        let zoom_f: Vec<f64> = (0..=200)
+            .map(|i| 110.0 + 0.1 * f64::from(i) + 0.03)
+            .collect();
         let plot = BodePlot {
             title: "test".into(),
             subtitle: "two oscillators".into(),
             frequencies_hz: f.clone(),
             curves: vec![oscillator(&f, 120.0), oscillator(&f, 118.0)],
             unit: "m/N".into(),
-            zoom: Some((120.0, 10.0)),
+            zoom: Some(BodeZoom {
+                centre_hz: 120.0,
+                frequencies_hz: zoom_f.clone(),
+                magnitudes: vec![
+                    oscillator(&zoom_f, 120.0).magnitude,
+                    oscillator(&zoom_f, 118.0).magnitude,
+                ],
+            }),
             name: "bode-test".into(),
         };
         let fig = figure(&plot).unwrap();
@@ -332,6 +421,9 @@ mod tests {
         for axis in ["|H| (dB re 1 m/N)", "Phase (deg)", "Frequency (Hz)"] {
             assert!(fig.svg.contains(axis), "{axis}");
         }
+        // The peaks next to 120 and 118 Hz, each listed under the zoom.
+        assert!(fig.svg.contains("peak 120.0300 Hz"), "{}", fig.svg.len());
+        assert!(fig.svg.contains("peak 118.0300 Hz"));
         let bad = BodePlot {
             frequencies_hz: vec![1.0],
             ..plot

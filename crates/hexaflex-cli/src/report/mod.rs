@@ -5,8 +5,11 @@
 //!
 //! Provenance (software version, model source, the model file's SHA-256 and text), a pass/fail
 //! summary of every check against its threshold, the model and its units, the derived
-//! geometry, `K` and `M`, the modes with their effective mass fractions, and the Table A2
-//! oscillations. Each check compares two independent computations (see [`checks`]).
+//! geometry, `K` and `M`, the modes with their effective mass fractions, the Table A2
+//! oscillations, the verification ([`verification`]), the validation against the nonlinear
+//! multibody model and the strut-mass study with their Bode diagrams ([`validation`]), and the
+//! time responses with both simulations overlaid ([`response`]). Each check compares two
+//! independent computations (see [`checks`]).
 //!
 //! # Writing
 //!
@@ -16,7 +19,9 @@
 
 pub mod checks;
 pub mod html;
+pub mod response;
 pub mod sections;
+pub mod validation;
 pub mod verification;
 
 use std::path::{Path, PathBuf};

@@ -1,5 +1,6 @@
 //! The report's sections, in reading order: provenance, summary, model, geometry, stiffness and
-//! mass, modes, Table A2. Each section writes its tables and adds its figures.
+//! mass, modes, Table A2, verification, validation, time responses, strut mass with the Bode
+//! diagrams, workspace. Each section writes its tables and adds its figures.
 
 use anyhow::{Context, Result};
 use hexaflex::analysis::to_dynamic;
@@ -7,6 +8,7 @@ use hexaflex::modal_mass::ModalMass;
 use hexaflex::model::ATHENA_TOML;
 use hexaflex::response::INPUT_NAMES;
 use hexaflex::stiffness::DOF_NAMES;
+use hexaflex::validation::DEFAULT_LEG_MASS_RATIOS;
 use hexaflex::workspace::{Axis, Grid, NelderMead, WorkspaceMap};
 use hexaflex::{Analysis, Model};
 
@@ -51,6 +53,18 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         Err(_) => checks.push(Check::above(
             "Verification",
             "The verification simulations ran (1 = yes)",
+            0.0,
+            0.5,
+        )),
+    }
+    progress.step("validation simulations (nonlinear multibody model)");
+    let validation = super::validation::run(model, inputs.impulse, None, &DEFAULT_LEG_MASS_RATIOS);
+    match &validation {
+        Ok(v) => checks.extend(super::validation::checks(model, v, paper_case)),
+        // Likewise: a model the multibody hexapod cannot represent is not validated.
+        Err(_) => checks.push(Check::above(
+            "Validation",
+            "The validation simulations ran (1 = yes)",
             0.0,
             0.5,
         )),
@@ -109,45 +123,56 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         figures.push(plot::workspace::figure(&model.name, map)?);
     }
 
-    if let Ok(v) = &verification
-        && let Some(fig) = super::verification::figure(
-            model,
-            v,
-            &analysis.table_a2[super::verification::FIGURE_CASE.0],
-            super::verification::FIGURE_CASE,
-        )?
-    {
-        figures.push(fig);
-    }
-    for &(input, output) in &BODE_CASES {
-        let mut fig = crate::cmd::plot::response_figure(
-            &model.name,
-            &analysis,
-            &crate::cmd::plot::ResponseRequest {
-                input,
-                output,
-                impulse: inputs.impulse,
-                duration_s: None,
-            },
-        )?;
-        fig.name = format!("response-{}-{}", INPUT_NAMES[input], DOF_NAMES[output]);
-        figures.push(fig);
+    progress.step("time-response figures");
+    let sims = super::response::Simulations {
+        verification: verification.as_ref().ok(),
+        validation: validation.as_ref().ok(),
+    };
+    let mut responses: Vec<(usize, usize, Option<String>)> = Vec::new();
+    for &(input, output) in &RESPONSE_CASES {
+        match super::response::figure(model, inputs.impulse, &sims, (input, output)) {
+            Ok(fig) => {
+                figures.push(fig);
+                responses.push((input, output, None));
+            }
+            Err(e) => responses.push((input, output, Some(format!("{e:#}")))),
+        }
     }
 
     progress.step("frequency responses");
-    for &(input, output) in &BODE_CASES {
-        figures.push(crate::cmd::plot::bode_figure(
+    let (bode_in, bode_out) = BODE_CASE;
+    let excited: Vec<f64> = analysis.table_a2[bode_in]
+        .terms(bode_out)
+        .iter()
+        .map(|t| t.frequency_hz)
+        .collect();
+    // Zoomed on the lowest and the highest mode the input excites in the output (the paper's
+    // Figs. 8 and 9), or unzoomed when it excites none.
+    let zooms: Vec<(&str, Option<f64>)> = match (excited.first(), excited.last()) {
+        (Some(&lo), Some(&hi)) if hi != lo => vec![("low", Some(lo)), ("high", Some(hi))],
+        (Some(&lo), _) => vec![("low", Some(lo))],
+        _ => vec![("", None)],
+    };
+    let mut bodes: Vec<(String, Option<f64>)> = Vec::new();
+    for (tag, zoom_hz) in zooms {
+        let mut fig = crate::cmd::plot::bode_figure(
             model,
-            &analysis,
             &crate::cmd::plot::BodeRequest {
-                input,
-                output,
+                input: bode_in,
+                output: bode_out,
                 from_hz: BODE_FROM_HZ,
                 to_hz: BODE_TO_HZ,
                 points: BODE_POINTS,
-                zoom_mode: None,
+                zoom_hz,
+                leg_mass_ratios: &DEFAULT_LEG_MASS_RATIOS,
+                damping_ratio: None,
             },
-        )?);
+        )?;
+        if !tag.is_empty() {
+            fig.name = format!("{}-{tag}", fig.name);
+        }
+        bodes.push((fig.name.clone(), zoom_hz));
+        figures.push(fig);
     }
 
     progress.step("writing the page");
@@ -436,15 +461,6 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         &["input", "output", "frequency (Hz)", "amplitude"],
         &rows,
     );
-    for &(input, output) in &BODE_CASES {
-        let (i, o) = (INPUT_NAMES[input], DOF_NAMES[output]);
-        body.figure(
-            &fig_src(&format!("response-{i}-{o}")),
-            &format!("{}: {o} response to an {i} impulse", model.name),
-            &format!("The analytic {o} response to the {i} impulse over ten periods of its slowest oscillation."),
-        );
-    }
-
     // Verification.
     nav.push(("verification".into(), "Verification".into()));
     body.h2(
@@ -452,32 +468,69 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         "Verification: the linear model integrated in time (Section 4.3)",
     );
     match &verification {
-        Ok(v) => {
-            super::verification::section(&mut body, v);
-            if figures.iter().any(|f| f.name == "verification-response") {
-                body.figure(
-                    &fig_src("verification-response"),
-                    &format!("{}: verification of the x response to the fx impulse", model.name),
-                    "The analytic response and the verification simulation overlaid (top), and the simulation minus the analytic response on its own scale (bottom).",
-                );
-            }
-        }
+        Ok(v) => super::verification::section(&mut body, v),
         Err(e) => body.p(&format!("The verification could not run: {e:#}.")),
     }
 
-    // Frequency responses.
-    nav.push(("bode".into(), "Frequency responses".into()));
-    body.h2("bode", "Frequency responses (Bode diagrams)");
+    // Validation.
+    nav.push(("validation".into(), "Validation".into()));
+    body.h2(
+        "validation",
+        "Validation: the nonlinear multibody model (Section 4.4)",
+    );
+    match &validation {
+        Ok(v) => super::validation::section(&mut body, v),
+        Err(e) => body.p(&format!("The validation could not run: {e:#}.")),
+    }
+
+    // Time responses.
+    nav.push(("responses".into(), "Time responses".into()));
+    body.h2(
+        "responses",
+        "Time responses: analytic, verification and validation (Figs. 4-7)",
+    );
+    for (input, output, failure) in &responses {
+        let (i, o) = (INPUT_NAMES[*input], DOF_NAMES[*output]);
+        match failure {
+            None => body.figure(
+                &fig_src(&format!("response-{i}-{o}")),
+                &format!("{}: {o} response to an {i} impulse", model.name),
+                &format!(
+                    "The {o} response to the {i} impulse: the analytic response, the verification simulation (linear two-body model) and the validation simulation (nonlinear multibody model) overlaid (top); each simulation minus the analytic response on its own scale (bottom)."
+                ),
+            ),
+            Some(e) => body.p(&format!("No {o} response figure for the {i} impulse: {e}.")),
+        }
+    }
+
+    // Strut mass and frequency responses.
+    nav.push(("strut-mass".into(), "Strut mass".into()));
+    body.h2(
+        "strut-mass",
+        "Strut mass: frequencies and Bode diagrams (Figs. 8-9)",
+    );
+    match &validation {
+        Ok(v) => super::validation::mass_study_section(&mut body, v),
+        Err(e) => body.p(&format!(
+            "No strut-mass study: the validation could not run: {e:#}."
+        )),
+    }
+    let (i, o) = (INPUT_NAMES[bode_in], DOF_NAMES[bode_out]);
     body.p(&format!(
-        "Magnitude and phase of H(jω) = C (jωI − A)⁻¹ B of the equivalent stiffness model (undamped), {} to {} Hz, zoomed around the lowest mode each input excites in the output.",
-        BODE_FROM_HZ, BODE_TO_HZ
+        "Magnitude and phase of H(jω) = e_outᵀ (K − ω²M + jωC)⁻¹ e_in from {i} to {o}, {BODE_FROM_HZ} to {BODE_TO_HZ} Hz ({BODE_POINTS} log-spaced frequencies), for the equivalent model and the linearised multibody model at leg-mass ratios {} (the curves of hexaflex bode), each zoomed to ±5% around a mode the input excites in the output.",
+        DEFAULT_LEG_MASS_RATIOS.map(|r| r.to_string()).join(", ")
     ));
-    for &(input, output) in &BODE_CASES {
-        let (i, o) = (INPUT_NAMES[input], DOF_NAMES[output]);
+    for (name, zoom_hz) in &bodes {
         body.figure(
-            &fig_src(&format!("bode-{i}-{o}")),
+            &fig_src(name),
             &format!("{}: {i} → {o} frequency response", model.name),
-            &format!("From the {i} input to the {o} output."),
+            &match zoom_hz {
+                Some(f) => format!(
+                    "From the {i} input to the {o} output, zoomed around the {} Hz mode.",
+                    fixed(*f, 2)
+                ),
+                None => format!("From the {i} input to the {o} output."),
+            },
         );
     }
 
@@ -527,9 +580,11 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     })
 }
 
-/// The report's time responses and Bode diagrams: a force to its translation (fx → x) and a
-/// torque to its rotation (tx → rx), the transfers of the paper's Figs. 4-9.
-const BODE_CASES: [(usize, usize); 2] = [(0, 0), (3, 3)];
+/// The report's time responses: fx → x and fx → ry, the paper's Figs. 4-7 (a force's primary
+/// translation and the rotation it induces).
+const RESPONSE_CASES: [(usize, usize); 2] = [(0, 0), (0, 4)];
+/// The report's Bode diagrams: fx → ry, the paper's Figs. 8-9.
+const BODE_CASE: (usize, usize) = (0, 4);
 /// The band of the report's Bode diagrams (Hz): a decade below the paper's lowest mode to past
 /// its highest.
 const BODE_FROM_HZ: f64 = 10.0;

@@ -1,21 +1,15 @@
 //! The report's verification section (the paper's Section 4.3): the linear two-body model
 //! integrated in time under each Table A2 impulse (`hexaflex::verification`, RK4 at its
 //! defaults), the oscillations identified blind from the signal and compared with the analytic
-//! ones; a table of every checked term, the checks against the tolerances, and the response
-//! figure of one case with the simulation overlaid on the analytic response and its residual.
+//! ones; a table of every checked term and the checks against the tolerances (its time series
+//! feed the response figures, `super::response`).
 
 use anyhow::{Context, Result};
 use hexaflex::Model;
-use hexaflex::response::ImpulseResponse;
 use hexaflex::verification::{Verification, VerifySettings, verify};
 
 use super::checks::Check;
 use super::html::{Page, fixed, sci};
-use crate::plot::response::{Curve, ResponsePlot, Simulated};
-use crate::plot::{self, Figure};
-
-/// The case drawn as a figure: fx on x, the paper's Fig. 4.
-pub const FIGURE_CASE: (usize, usize) = (0, 0);
 
 /// Runs the verification with its time series kept, for every Table A2 input or only `input`.
 pub fn run(model: &Model, impulse: f64, input: Option<usize>) -> Result<Verification> {
@@ -73,67 +67,6 @@ pub fn checks(v: &Verification) -> Vec<Check> {
             0.5,
         ),
     ]
-}
-
-/// The time-response figure of input `input`'s case on output `dof`: analytic, simulation,
-/// residual (`None` when the case was not simulated).
-pub fn figure(
-    model: &Model,
-    v: &Verification,
-    analytic: &ImpulseResponse,
-    (input, dof): (usize, usize),
-) -> Result<Option<Figure>> {
-    let Some(case) = v.cases.iter().find(|c| c.input_index == input) else {
-        return Ok(None);
-    };
-    let Some(series) = &case.series else {
-        return Ok(None);
-    };
-    let terms = analytic.terms(dof);
-    let value = |t: f64| terms.iter().map(|x| x.value(t)).sum::<f64>();
-    let sim: Vec<(f64, f64)> = series
-        .times_s
-        .iter()
-        .zip(&series.displacements[dof])
-        .map(|(&t, &x)| (t, x))
-        .collect();
-    let residual = sim.iter().map(|&(t, x)| (t, x - value(t))).collect();
-    let analytic_points = sim.iter().map(|&(t, _)| (t, value(t))).collect();
-    let out = hexaflex::stiffness::DOF_NAMES[dof];
-    let input_name = hexaflex::response::INPUT_NAMES[input];
-    let fig = plot::response::figure(&ResponsePlot {
-        title: format!(
-            "{}: {out} response to an {input_name} impulse, verified",
-            model.name
-        ),
-        subtitle: format!(
-            "Linear two-body model integrated by {}, step {} µs ({} steps per period of the highest mode)",
-            v.integrator,
-            fixed(1e6 * v.step_s, 3),
-            fixed(v.steps_per_period, 1)
-        ),
-        output: out,
-        rotation: dof >= 3,
-        analytic: Curve {
-            label: "analytic (equivalent stiffness model)".into(),
-            points: analytic_points,
-        },
-        simulations: vec![Simulated {
-            curve: Curve {
-                label: format!("verification simulation ({})", v.integrator),
-                points: sim,
-            },
-            residual,
-        }],
-    })?;
-    Ok(Some(Figure {
-        name: if (input, dof) == FIGURE_CASE {
-            "verification-response".into()
-        } else {
-            format!("verification-response-{input_name}-{out}")
-        },
-        ..fig
-    }))
 }
 
 /// The section's table.
