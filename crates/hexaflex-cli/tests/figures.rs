@@ -523,4 +523,9 @@ fn the_bode_diagram_draws_the_curves_of_hexaflex_bode_with_a_zoom() {
     assert!(e.contains("--leg-mass-ratio"), "{e}");
     let e = plot_fails(&["bode", "--output", "rq", "--out", &out], dir.path());
     assert!(e.contains("unknown DOF `rq`"), "{e}");
+    let e = plot_fails(
+        &["modes", "--leg-mass-ratio", "0.1", "--out", &out],
+        dir.path(),
+    );
+    assert!(e.contains("apply to `plot bode` only"), "{e}");
 }

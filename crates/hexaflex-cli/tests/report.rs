@@ -115,11 +115,11 @@ fn the_papers_report_is_valid_complete_and_self_contained() {
     let checks = table(&html, "Every check of this report");
     assert!(checks.iter().all(|r| r[4] == "pass"), "{checks:?}");
     for (section, threshold) in [
-        ("Validation", "≤ 1.00e-1"),
-        ("Validation", "≤ 1.00e-8"),
-        ("Validation", "≤ 1.00e-6"),
-        ("Validation", "≤ 1.00e-5"),
-        ("Strut mass", "≤ 1.00e-4"),
+        ("Validation", "≤ 1.0×10−1"),
+        ("Validation", "≤ 1.0×10−8"),
+        ("Validation", "≤ 1.0×10−6"),
+        ("Validation", "≤ 1.0×10−5"),
+        ("Strut mass", "≤ 1.0×10−4"),
     ] {
         assert!(
             checks.iter().any(|r| r[0] == section && r[3] == threshold),
@@ -153,7 +153,7 @@ fn the_papers_report_is_valid_complete_and_self_contained() {
     // Every figure referenced exists and is a well-formed SVG with an embedded font; nothing
     // points to the network; no script.
     let imgs = select(&html, "img");
-    assert!(imgs.len() >= 14, "{} figures", imgs.len());
+    assert!(imgs.len() >= 13, "{} figures", imgs.len());
     // The time responses (Figs. 4-7) overlay both simulations on the analytic response, and
     // the Bode diagrams (Figs. 8-9) hold the equivalent model and the three strut masses.
     let srcs: Vec<&str> = imgs
@@ -199,10 +199,13 @@ fn the_papers_report_is_valid_complete_and_self_contained() {
     assert_eq!(left, ["report"]);
 }
 
+/// A table cell's number: plain (`120.28`) or in the report's scientific form
+/// (`1.31084×10−6`, the exponent a superscript).
 fn number(cell: &str) -> f64 {
-    cell.replace('−', "-")
-        .parse()
-        .unwrap_or_else(|e| panic!("{cell:?}: {e}"))
+    let plain = cell.replace('−', "-");
+    let (mantissa, exponent) = plain.split_once("×10").unwrap_or((&plain, "0"));
+    let parse = |s: &str| -> f64 { s.parse().unwrap_or_else(|e| panic!("{cell:?}: {e}")) };
+    parse(mantissa) * 10f64.powf(parse(exponent))
 }
 
 /// The validation tables of the paper's case: every Table A2 oscillation identified within

@@ -180,6 +180,11 @@ pub fn run(args: &Args) -> Result<()> {
             args.from_hz
         );
     }
+    if args.kind != Kind::Bode
+        && (args.damping_ratio.is_some() || args.leg_mass_ratio != DEFAULT_LEG_MASS_RATIOS)
+    {
+        anyhow::bail!("--leg-mass-ratio and --damping-ratio apply to `plot bode` only");
+    }
     if args.mode.is_some() && !matches!(args.kind, Kind::Geometry | Kind::Workspace) {
         anyhow::bail!("--mode applies to `plot geometry` and `plot workspace` only");
     }

@@ -319,7 +319,7 @@ pub fn mass_study_section(body: &mut Page, v: &Validation) {
                 fixed(row.frequencies_hz[j], 5),
                 fixed(row.exact_frequencies_hz[j], 5),
                 opt(row.identified_frequencies_hz[j], |f| fixed(f, 5)),
-                sci(row.relative_shift[j], 3),
+                sci(row.relative_shift[j], 4),
                 fixed(row.relative_shift[j] / row.leg_mass_ratio, 4),
             ]);
         }
