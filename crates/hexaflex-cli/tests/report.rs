@@ -134,6 +134,8 @@ fn the_papers_report_is_valid_complete_and_self_contained() {
             >= 2
     );
     assert!(text.contains("PASS: all"));
+    // Markup is never shown as text (a regression: exponents in paragraphs were escaped).
+    assert!(!text.contains("&lt;sup&gt;"), "escaped <sup> in the page");
     // Provenance: the version and the hash of the built-in model file's text.
     let prov = table(&html, "Provenance");
     assert_eq!(

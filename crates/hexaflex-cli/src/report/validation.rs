@@ -177,7 +177,8 @@ fn verdict(pass: bool) -> String {
 /// term of every Table A2 case, and each case's energy balance.
 pub fn section(body: &mut Page, v: &Validation) {
     let r = &v.run;
-    body.p(&format!(
+    // HTML: the numbers carry <sup> exponents (no user text here).
+    body.p_html(&format!(
         "The nonlinear multibody hexapod ({} base{}; struts {}), integrated by {}: step {} s ({} steps per period of the highest linearised mode), {} s ({} steps) per run, sampled every {} s for the identification; tolerance {} (the paper's criterion), relative.",
         if v.free_base { "free" } else { "fixed" },
         if v.free_base {
@@ -202,7 +203,8 @@ pub fn section(body: &mut Page, v: &Validation) {
         v.tolerance
     ));
     let l = &v.linearization;
-    body.p(&format!(
+    // HTML: the numbers carry <sup> exponents (no user text here).
+    body.p_html(&format!(
         "Linearisation about equilibrium by central differences (steps {} m, {} rad): K against the equivalent model {} relative (finite-difference error estimate {}).",
         sci(l.fd_steps[0], 1),
         sci(l.fd_steps[1], 1),

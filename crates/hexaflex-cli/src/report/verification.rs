@@ -71,7 +71,8 @@ pub fn checks(v: &Verification) -> Vec<Check> {
 
 /// The section's table.
 pub fn section(body: &mut Page, v: &Verification) {
-    body.p(&format!(
+    // HTML: the numbers carry <sup> exponents (no user text here).
+    body.p_html(&format!(
         "{}, step {} s ({} steps per period of the {} Hz mode), {} s simulated ({} periods of the slowest mode); tolerances {} (amplitude) and {} (frequency), relative.",
         v.integrator,
         sci(v.step_s, 4),
