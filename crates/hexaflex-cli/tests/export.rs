@@ -20,6 +20,8 @@ const SPACECRAFT_PATH: &str = concat!(
     "/../../examples/spacecraft.toml"
 );
 
+const GOUGH66_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/gough66.toml");
+
 fn run(args: &[&str]) -> (i32, String, String) {
     let out = Command::cargo_bin("hexaflex")
         .unwrap()
@@ -460,4 +462,81 @@ fn a_failed_write_leaves_nothing_behind() {
     assert_eq!(v["inputs"], serde_json::json!(["fz"]));
     let leftovers = std::fs::read_dir(dir.path()).unwrap().count();
     assert_eq!(leftovers, 1);
+}
+
+const PYTHON_AT_HZ: &str = r#"
+import json, sys
+import numpy as np
+import control
+
+d = json.load(open(sys.argv[1]))
+hz = json.load(open(sys.argv[2]))
+s = control.StateSpace(np.array(d["A"]), np.array(d["B"]), np.array(d["C"]), np.array(d["D"]))
+h = np.array([s(2j * np.pi * f, squeeze=False)[0][0] for f in hz])
+print(json.dumps({"re": h.real.tolist(), "im": h.imag.tolist()}))
+"#;
+
+#[test]
+fn the_export_rebuilt_by_python_control_gives_hexaflex_bode_s_curve() {
+    if !python_control_available() {
+        let _ = std::io::stderr().write_all(
+            b"SKIPPED the_export_rebuilt_by_python_control...: python3 cannot import \
+              python-control and numpy (`python3 -m pip install control numpy`, as .ci/run does)\n",
+        );
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for (input, output, model) in [
+        ("fx", "ry", None),
+        ("tz", "rz", None),
+        ("fz", "z", Some(GOUGH66_PATH)),
+    ] {
+        let mut bode = vec!["bode", "--input", input, "--output", output, "--json", "-q"];
+        bode.extend(["--from-hz", "20", "--to-hz", "600", "--points", "80"]);
+        let mut export = vec!["export", "--inputs", input, "--outputs", output, "-q"];
+        if let Some(m) = model {
+            bode.push(m);
+            export.push(m);
+        }
+        let curves: Value = serde_json::from_str(&ok(&bode)).unwrap();
+        let equivalent = curves["curves"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["leg_mass_ratio"].is_null())
+            .unwrap();
+        let hz: Vec<f64> = curves["frequencies_hz"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let json_path = dir.path().join(format!("{input}-{output}.json"));
+        std::fs::write(&json_path, ok(&export)).unwrap();
+        let hz_path = dir.path().join("hz.json");
+        std::fs::write(&hz_path, serde_json::to_string(&hz).unwrap()).unwrap();
+        let py = dir.path().join("at_hz.py");
+        std::fs::write(&py, PYTHON_AT_HZ).unwrap();
+        let out = Process::new("python3")
+            .arg(&py)
+            .args([&json_path, &hz_path])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let mut worst = 0.0f64;
+        for k in 0..hz.len() {
+            let magnitude = equivalent["magnitude"][k].as_f64().unwrap();
+            let phase = equivalent["phase_deg"][k].as_f64().unwrap().to_radians();
+            let bode_h = Complex::from_polar(magnitude, phase);
+            let python_h = Complex::new(v["re"][k].as_f64().unwrap(), v["im"][k].as_f64().unwrap());
+            worst = worst.max((python_h - bode_h).norm() / bode_h.norm());
+        }
+        eprintln!("python-control on the export vs hexaflex bode, {input} -> {output}: {worst:e}");
+        assert!(worst < 1e-9, "{input} -> {output}: {worst:e}");
+    }
 }

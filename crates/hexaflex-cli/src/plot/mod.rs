@@ -92,34 +92,8 @@ impl Figure {
     pub fn save(&self, path: &Path) -> Result<()> {
         let format = Format::of_path(path)?;
         let bytes = self.bytes(format)?;
-        write_atomically(path, &bytes)
+        crate::output::write_atomically(path, &bytes)
     }
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    use std::io::Write;
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".hexaflex-");
-    // An ordinary file's permissions (tempfile's default, 0600, is for secrets).
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    let mut tmp = builder
-        .tempfile_in(dir)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    tmp.write_all(bytes)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    tmp.persist(path)
-        .map_err(|e| e.error)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
 }
 
 /// At most about `max_points` points of `points` (sorted by x) that draw the same curve at

@@ -153,7 +153,7 @@ pub fn write_figures(report: &Report, dir: &Path) -> Result<()> {
         bail!("--figures {}: not a directory", dir.display());
     }
     for f in &report.figures {
-        crate::plot::write_atomically(&dir.join(format!("{}.svg", f.name)), f.svg.as_bytes())?;
+        crate::output::write_atomically(&dir.join(format!("{}.svg", f.name)), f.svg.as_bytes())?;
     }
     Ok(())
 }
