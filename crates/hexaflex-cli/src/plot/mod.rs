@@ -28,7 +28,7 @@ pub mod workspace;
 
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 
 /// A finished figure.
 #[derive(Debug, Clone)]
