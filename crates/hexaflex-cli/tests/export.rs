@@ -5,11 +5,13 @@
 //! the `.npy` files and the generated script; the two-port stiffness against the legs; and bad
 //! input as one clear error line.
 
+mod common;
+
 use std::io::Write as _;
 use std::path::Path;
 use std::process::Command as Process;
 
-use assert_cmd::Command;
+use common::{assert_fails, ok, run};
 use hexaflex::Model;
 use hexaflex::system::LinearSystem;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -21,38 +23,6 @@ const SPACECRAFT_PATH: &str = concat!(
 );
 
 const GOUGH66_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/gough66.toml");
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::cargo_bin("hexaflex")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
-
-fn ok(args: &[&str]) -> String {
-    let (code, stdout, stderr) = run(args);
-    assert_eq!(code, 0, "{stderr}");
-    stdout
-}
-
-/// Exit 1, nothing on stdout, exactly one error line containing every needle.
-fn assert_fails(args: &[&str], needles: &[&str]) {
-    let (code, stdout, stderr) = run(args);
-    assert_eq!(code, 1, "stderr: {stderr}");
-    assert!(stdout.is_empty(), "stdout: {stdout}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
-    assert_eq!(errors.len(), 1, "stderr: {stderr}");
-    for n in needles {
-        assert!(errors[0].contains(n), "`{n}` not in `{}`", errors[0]);
-    }
-}
 
 fn matrix(v: &Value) -> DMatrix<f64> {
     let rows = v.as_array().unwrap();

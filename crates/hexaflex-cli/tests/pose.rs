@@ -3,44 +3,15 @@
 //! beyond the stroke, a singular pose, forward kinematics that does not converge, malformed
 //! options) as one clear error line.
 
+mod common;
+
 use std::path::PathBuf;
 
 use assert_cmd::Command;
+use common::{assert_fails, json, run};
 use serde_json::Value;
 
 const ATHENA: &str = include_str!("../../../examples/athena.toml");
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::cargo_bin("hexaflex")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
-
-fn json(args: &[&str]) -> Value {
-    let (code, stdout, stderr) = run(args);
-    assert_eq!(code, 0, "{stderr}");
-    serde_json::from_str(&stdout).unwrap()
-}
-
-/// Exit 1, nothing on stdout, exactly one error line containing every needle.
-fn assert_fails(args: &[&str], needles: &[&str]) {
-    let (code, stdout, stderr) = run(args);
-    assert_eq!(code, 1, "stderr: {stderr}");
-    assert!(stdout.is_empty(), "stdout: {stdout}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
-    assert_eq!(errors.len(), 1, "stderr: {stderr}");
-    for n in needles {
-        assert!(errors[0].contains(n), "`{n}` not in `{}`", errors[0]);
-    }
-}
 
 /// The paper's model with a stroke, in a temporary file.
 fn with_stroke(dir: &tempfile::TempDir) -> PathBuf {

@@ -1,46 +1,13 @@
 //! `hexaflex montecarlo`, `sweep` and `sensitivity`: their JSON and file contracts, and clean
 //! failures on bad input.
 
+mod common;
+
 use std::path::Path;
 
-use assert_cmd::Command;
-use serde_json::Value;
+use common::{assert_fails, json, run};
 
 const ATHENA: &str = include_str!("../../../examples/athena.toml");
-
-fn hexaflex(args: &[&str]) -> (i32, String, String) {
-    let out = Command::cargo_bin("hexaflex")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
-
-fn json(args: &[&str]) -> Value {
-    let (code, stdout, stderr) = hexaflex(args);
-    assert_eq!(code, 0, "{stderr}");
-    serde_json::from_str(&stdout).unwrap()
-}
-
-/// Asserts a failure with a one-line error naming every needle and no panic.
-fn assert_fails(args: &[&str], needles: &[&str]) {
-    let (code, stdout, stderr) = hexaflex(args);
-    assert_ne!(code, 0, "{stderr}");
-    assert!(stdout.is_empty(), "{stdout}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    let first = stderr
-        .lines()
-        .find(|l| l.starts_with("error:"))
-        .unwrap_or_else(|| panic!("no error line in {stderr}"));
-    for n in needles {
-        assert!(first.contains(n), "`{n}` not in `{first}`");
-    }
-}
 
 #[test]
 fn montecarlo_json_has_the_documented_shape_and_does_not_depend_on_threads() {
@@ -241,7 +208,7 @@ fn montecarlo_bad_input_fails_cleanly() {
 
 #[test]
 fn sweeps_give_csv_and_json_grids_and_report_invalid_points() {
-    let (code, csv, stderr) = hexaflex(&[
+    let (code, csv, stderr) = run(&[
         "sweep",
         "-q",
         "--param",
@@ -273,7 +240,7 @@ fn sweeps_give_csv_and_json_grids_and_report_invalid_points() {
     assert!((f1 - 120.2847).abs() < 1e-3, "{f1}");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sweep.csv");
-    let (code, stdout, _) = hexaflex(&[
+    let (code, stdout, _) = run(&[
         "sweep",
         "-q",
         "--param",
@@ -335,7 +302,7 @@ fn sensitivities_print_and_check_against_finite_differences() {
     for n in e["normalised"].as_array().unwrap() {
         assert!((n.as_f64().unwrap() - 0.5).abs() < 1e-9);
     }
-    let (code, text, _) = hexaflex(&["sensitivity", "-q"]);
+    let (code, text, _) = run(&["sensitivity", "-q"]);
     assert_eq!(code, 0);
     assert!(text.contains("(p / f) df/dp") && text.contains("geometry.base_angle_deg"));
 }

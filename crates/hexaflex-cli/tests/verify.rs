@@ -3,29 +3,12 @@
 //! pipe, and every class of bad input (one error line, non-zero exit, nothing on stdout,
 //! nothing written).
 
+mod common;
+
 use std::process::Stdio;
 
-use assert_cmd::Command;
+use common::{json, run};
 use serde_json::Value;
-
-fn hexaflex(args: &[&str]) -> (i32, String, String) {
-    let out = Command::cargo_bin("hexaflex")
-        .unwrap()
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
-
-fn json(args: &[&str]) -> Value {
-    let (code, stdout, stderr) = hexaflex(args);
-    assert_eq!(code, 0, "{stderr}");
-    serde_json::from_str(&stdout).unwrap()
-}
 
 fn num(v: &Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
@@ -116,7 +99,7 @@ fn the_exact_integrator_reaches_round_off_and_text_output_says_pass() {
             "{t}"
         );
     }
-    let (code, stdout, _) = hexaflex(&["verify", "-q", "--integrator", "exact", "--input", "fz"]);
+    let (code, stdout, _) = run(&["verify", "-q", "--integrator", "exact", "--input", "fz"]);
     assert_eq!(code, 0);
     assert!(
         stdout.contains("1 of 1 checked oscillations pass"),
@@ -205,7 +188,7 @@ fn a_damped_model_is_checked_against_analyze_s_decaying_terms_with_decay_rates()
             }
         }
         assert_eq!(oscillations, 18);
-        let (code, stdout, _) = hexaflex(&["verify", "-q", "--input", "fz", model]);
+        let (code, stdout, _) = run(&["verify", "-q", "--input", "fz", model]);
         assert_eq!(code, 0);
         assert!(stdout.contains("tolerances: amplitude 1e-5, frequency 1e-5, decay rate 1e-4"));
         assert!(
@@ -215,7 +198,7 @@ fn a_damped_model_is_checked_against_analyze_s_decaying_terms_with_decay_rates()
         assert!(stdout.contains(", decay rate "), "{stdout}");
     }
     // The undamped report has no decay columns or keys.
-    let (_, stdout, _) = hexaflex(&["verify", "-q", "--input", "fz"]);
+    let (_, stdout, _) = run(&["verify", "-q", "--input", "fz"]);
     assert!(!stdout.contains("decay"), "{stdout}");
     let v = json(&["verify", "-q", "--json", "--input", "fz"]);
     assert!(v["thresholds"].get("decay_rate_rel").is_none());
@@ -232,7 +215,7 @@ fn a_damped_model_is_checked_against_analyze_s_decaying_terms_with_decay_rates()
 #[test]
 fn the_decay_rate_tolerance_can_fail_a_damped_model() {
     // RK4's decay-rate error at 100 steps per period is 3e-7 on the 400 Hz modes.
-    let (code, stdout, stderr) = hexaflex(&[
+    let (code, stdout, stderr) = run(&[
         "verify",
         "-q",
         "--input",
@@ -278,7 +261,7 @@ fn a_closed_stdout_pipe_ends_verify_and_analyze_quietly() {
 fn csv_files_hold_each_case_s_time_series() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("series");
-    let (code, _, stderr) = hexaflex(&[
+    let (code, _, stderr) = run(&[
         "verify",
         "-q",
         "--integrator",
@@ -309,8 +292,7 @@ fn csv_files_hold_each_case_s_time_series() {
 #[test]
 fn a_failed_verification_prints_the_report_and_exits_1() {
     // Newmark's period error at 100 steps per period (3.3e-4) is above the 1e-5 tolerance.
-    let (code, stdout, stderr) =
-        hexaflex(&["verify", "-q", "--integrator", "newmark", "--input", "fz"]);
+    let (code, stdout, stderr) = run(&["verify", "-q", "--integrator", "newmark", "--input", "fz"]);
     assert_eq!(code, 1);
     assert!(stdout.contains("FAIL"), "{stdout}");
     assert!(
@@ -318,7 +300,7 @@ fn a_failed_verification_prints_the_report_and_exits_1() {
         "{stderr}"
     );
     // ... and passes with a tolerance that admits it.
-    let (code, _, _) = hexaflex(&[
+    let (code, _, _) = run(&[
         "verify",
         "-q",
         "--integrator",
@@ -355,7 +337,7 @@ fn a_wrench_history_is_integrated_and_compared_with_the_exact_method() {
 
 /// Asserts a clean failure: non-zero exit, nothing on stdout, one error line with every needle.
 fn assert_fails(args: &[&str], needles: &[&str]) {
-    let (code, stdout, stderr) = hexaflex(args);
+    let (code, stdout, stderr) = run(args);
     assert_ne!(code, 0, "{args:?}: {stderr}");
     assert!(stdout.is_empty(), "{args:?}: {stdout}");
     assert!(!stderr.contains("panicked"), "{stderr}");
@@ -466,7 +448,7 @@ fn readme_shows_the_current_verify_output() {
     let end = readme
         .find("```\n<!-- verify-output:end -->")
         .expect("end marker");
-    let (code, stdout, stderr) = hexaflex(&["verify"]);
+    let (code, stdout, stderr) = run(&["verify"]);
     assert_eq!(code, 0);
     assert_eq!(
         readme[start..end].trim_end(),

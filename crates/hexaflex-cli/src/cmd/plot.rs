@@ -11,11 +11,11 @@ use hexaflex::response::TABLE_A2_IMPULSE;
 use hexaflex::stiffness::DOF_NAMES;
 use hexaflex::system::LinearSystem;
 use hexaflex::validation::DEFAULT_LEG_MASS_RATIOS;
-use hexaflex::workspace::{Axis, Grid, NelderMead, WorkspaceMap};
+use hexaflex::workspace::{NelderMead, WorkspaceMap};
 
+use super::workspace::PoseGrid;
 use crate::load::load;
 use crate::plot::{self, Figure, Format};
-use crate::values::{AxisSpec, axis};
 
 /// The figures `hexaflex plot` draws.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -53,24 +53,10 @@ pub struct Args {
     /// workspace: the mode whose frequency is mapped (default 1).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub mode: Option<u32>,
-    /// workspace: translation x of the reference point (m), VALUE or MIN:MAX:COUNT.
-    #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
-    pub x: AxisSpec,
-    /// workspace: translation y (m).
-    #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
-    pub y: AxisSpec,
-    /// workspace: translation z (m).
-    #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
-    pub z: AxisSpec,
-    /// workspace: rotation vector component x (deg).
-    #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
-    pub rx_deg: AxisSpec,
-    /// workspace: rotation vector component y (deg).
-    #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
-    pub ry_deg: AxisSpec,
-    /// workspace: rotation vector component z (deg).
-    #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
-    pub rz_deg: AxisSpec,
+    /// workspace: the grid of poses (--x, --y, --z in m, --rx-deg, --ry-deg, --rz-deg in deg,
+    /// each VALUE or MIN:MAX:COUNT).
+    #[command(flatten)]
+    pub poses: PoseGrid,
     /// geometry --mode: the modal coordinate q (kg^½ m) to displace by; default: the largest
     /// attachment-point displacement drawn at 15% of the platform's size.
     #[arg(long, requires = "mode", value_parser = finite_f64)]
@@ -188,15 +174,13 @@ pub fn run(args: &Args) -> Result<()> {
     if args.mode.is_some() && !matches!(args.kind, Kind::Geometry | Kind::Workspace) {
         anyhow::bail!("--mode applies to `plot geometry` and `plot workspace` only");
     }
-    let axes = [
-        args.x,
-        args.y,
-        args.z,
-        args.rx_deg,
-        args.ry_deg,
-        args.rz_deg,
-    ];
-    if args.kind != Kind::Workspace && axes.iter().any(|a| a.count > 1 || a.min != 0.0) {
+    if args.kind != Kind::Workspace
+        && args
+            .poses
+            .axes()
+            .iter()
+            .any(|a| a.count > 1 || a.min != 0.0)
+    {
         anyhow::bail!("--x ... --rz-deg apply to `plot workspace` only");
     }
     let loaded = load(args.model.as_deref(), args.quiet)?;
@@ -276,20 +260,7 @@ pub fn run(args: &Args) -> Result<()> {
             )?
         }
         Kind::Workspace => {
-            let r = 1f64.to_radians();
-            let to_axis = |s: &AxisSpec, scale: f64| Axis {
-                min: s.min * scale,
-                max: s.max * scale,
-                count: s.count,
-            };
-            let grid = Grid::try_new([
-                to_axis(&args.x, 1.0),
-                to_axis(&args.y, 1.0),
-                to_axis(&args.z, 1.0),
-                to_axis(&args.rx_deg, r),
-                to_axis(&args.ry_deg, r),
-                to_axis(&args.rz_deg, r),
-            ])?;
+            let grid = args.poses.grid()?;
             let mode = args.mode.unwrap_or(1) as usize;
             let map = WorkspaceMap::try_new(model, &grid, mode, &NelderMead::default())?;
             plot::workspace::figure(&model.name, &map)?

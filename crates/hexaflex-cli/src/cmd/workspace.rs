@@ -25,12 +25,10 @@ pub enum Format {
     Json,
 }
 
-/// Arguments of `hexaflex workspace`. Each coordinate is `VALUE` (fixed) or `MIN:MAX:COUNT`;
-/// rotations form the rotation vector about the reference point.
-#[derive(ClapArgs)]
-pub struct Args {
-    /// Model file (TOML). Without one, the paper's built-in case study.
-    pub model: Option<PathBuf>,
+/// A grid of poses: each coordinate `VALUE` (fixed) or `MIN:MAX:COUNT`, the rotations forming
+/// the rotation vector about the reference point (shared by `workspace` and `plot workspace`).
+#[derive(ClapArgs, Debug, Clone, Copy)]
+pub struct PoseGrid {
     /// Translation x of the reference point (m).
     #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
     pub x: AxisSpec,
@@ -49,6 +47,45 @@ pub struct Args {
     /// Rotation vector component z (deg).
     #[arg(long, value_parser = axis, allow_hyphen_values = true, default_value = "0")]
     pub rz_deg: AxisSpec,
+}
+
+impl PoseGrid {
+    /// The six coordinates, translations in m and rotations in deg.
+    pub fn axes(&self) -> [AxisSpec; 6] {
+        [
+            self.x,
+            self.y,
+            self.z,
+            self.rx_deg,
+            self.ry_deg,
+            self.rz_deg,
+        ]
+    }
+
+    /// The library's grid (rotations in rad).
+    pub fn grid(&self) -> Result<Grid> {
+        let r = 1f64.to_radians();
+        let scales = [1.0, 1.0, 1.0, r, r, r];
+        let axes = std::array::from_fn(|k| {
+            let s = self.axes()[k];
+            Axis {
+                min: s.min * scales[k],
+                max: s.max * scales[k],
+                count: s.count,
+            }
+        });
+        Ok(Grid::try_new(axes)?)
+    }
+}
+
+/// Arguments of `hexaflex workspace`. Each coordinate is `VALUE` (fixed) or `MIN:MAX:COUNT`;
+/// rotations form the rotation vector about the reference point.
+#[derive(ClapArgs)]
+pub struct Args {
+    /// Model file (TOML). Without one, the paper's built-in case study.
+    pub model: Option<PathBuf>,
+    #[command(flatten)]
+    pub poses: PoseGrid,
     /// The mode whose frequency is minimised, from 1. Default 1: the first natural frequency,
     /// the one stiffness requirements bound.
     #[arg(long, default_value_t = 1)]
@@ -70,20 +107,7 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
     let loaded = load(args.model.as_deref(), args.quiet)?;
-    let to_axis = |s: &AxisSpec, scale: f64| Axis {
-        min: s.min * scale,
-        max: s.max * scale,
-        count: s.count,
-    };
-    let r = 1f64.to_radians();
-    let grid = Grid::try_new([
-        to_axis(&args.x, 1.0),
-        to_axis(&args.y, 1.0),
-        to_axis(&args.z, 1.0),
-        to_axis(&args.rx_deg, r),
-        to_axis(&args.ry_deg, r),
-        to_axis(&args.rz_deg, r),
-    ])?;
+    let grid = args.poses.grid()?;
     let search = NelderMead {
         max_iterations: args.max_iterations,
         ..NelderMead::default()

@@ -14,7 +14,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::legend::{self, Swatch};
 use super::style::{self, SeriesStyle, TagColor, Tags};
-use super::{Figure, draw_err, padded, svg};
+use super::{Figure, draw_err, heading, padded, svg};
 
 /// Figure size (px).
 const SIZE_PX: (u32, u32) = (1300, 820);
@@ -297,19 +297,7 @@ pub fn figure(plot: &BodePlot) -> Result<Figure> {
     let mut raw = String::new();
     {
         let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err("bode"))?;
-        root.draw(&Text::new(
-            plot.title.clone(),
-            (24, 16),
-            style::text(style::TITLE_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
-        ))
-        .map_err(draw_err("bode"))?;
-        root.draw(&Text::new(
-            plot.subtitle.clone(),
-            (24, 46),
-            style::text(style::NOTE_PX, style::MUTED).pos(Pos::new(HPos::Left, VPos::Top)),
-        ))
-        .map_err(draw_err("bode"))?;
+        heading(&root, &plot.title, &plot.subtitle).map_err(draw_err("bode"))?;
         let body = root.margin(70, 64, 8, 8);
         let (main, side) = match plot.zoom {
             Some(_) => {

@@ -14,7 +14,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::style::{self, SeriesStyle, Tags};
-use super::{Figure, draw_err, svg};
+use super::{Figure, draw_err, heading, svg};
 
 /// Viridis at 0, 1/8, ..., 1 (entries 0, 32, ..., 255 of matplotlib's table).
 const VIRIDIS: [(u8, u8, u8); 9] = [
@@ -141,19 +141,7 @@ pub fn figure(map: &HeatMap) -> Result<Figure> {
     let mut raw = String::new();
     {
         let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err("heat map"))?;
-        root.draw(&Text::new(
-            map.title.clone(),
-            (24, 16),
-            style::text(style::TITLE_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
-        ))
-        .map_err(draw_err("heat map"))?;
-        root.draw(&Text::new(
-            map.subtitle.clone(),
-            (24, 46),
-            style::text(style::NOTE_PX, style::MUTED).pos(Pos::new(HPos::Left, VPos::Top)),
-        ))
-        .map_err(draw_err("heat map"))?;
+        heading(&root, &map.title, &map.subtitle).map_err(draw_err("heat map"))?;
         let body = root.margin(70, 8, 8, 8);
         let (main, bar) = body.split_horizontally(body.dim_in_pixel().0 - 170);
         let mut chart = ChartBuilder::on(&main)

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::style::{self, SeriesStyle, Tags};
-use super::{Figure, draw_err, svg};
+use super::{Figure, draw_err, heading, svg};
 
 /// Most bins per histogram: beyond this a panel of ~350 px shows no more detail.
 pub const MAX_BINS: usize = 60;
@@ -83,19 +83,7 @@ pub fn figure(
     let mut raw = String::new();
     {
         let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err("histogram"))?;
-        root.draw(&Text::new(
-            title.to_string(),
-            (24, 16),
-            style::text(style::TITLE_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
-        ))
-        .map_err(draw_err("histogram"))?;
-        root.draw(&Text::new(
-            subtitle.to_string(),
-            (24, 46),
-            style::text(style::NOTE_PX, style::MUTED).pos(Pos::new(HPos::Left, VPos::Top)),
-        ))
-        .map_err(draw_err("histogram"))?;
+        heading(&root, title, subtitle).map_err(draw_err("histogram"))?;
         let body = root.margin(70, 8, 8, 8);
         let areas = body.split_evenly((rows, columns));
         for (panel, area) in panels.iter().zip(areas.iter()) {

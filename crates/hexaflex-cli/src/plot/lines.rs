@@ -3,11 +3,10 @@
 
 use anyhow::{Result, bail};
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::legend::{self, Swatch};
 use super::style::{self, SeriesStyle, TagColor, Tags};
-use super::{Figure, draw_err, padded, svg};
+use super::{Figure, draw_err, heading, padded, svg};
 
 /// Figure size (px).
 const SIZE_PX: (u32, u32) = (1000, 640);
@@ -64,19 +63,7 @@ pub fn figure(chart: &LineChart) -> Result<Figure> {
     let mut raw = String::new();
     {
         let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err("line chart"))?;
-        root.draw(&Text::new(
-            chart.title.clone(),
-            (24, 16),
-            style::text(style::TITLE_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
-        ))
-        .map_err(draw_err("line chart"))?;
-        root.draw(&Text::new(
-            chart.subtitle.clone(),
-            (24, 46),
-            style::text(style::NOTE_PX, style::MUTED).pos(Pos::new(HPos::Left, VPos::Top)),
-        ))
-        .map_err(draw_err("line chart"))?;
+        heading(&root, &chart.title, &chart.subtitle).map_err(draw_err("line chart"))?;
         let body = root.margin(70, 60, 8, 8);
         let mut c = ChartBuilder::on(&body)
             .margin(10)

@@ -29,6 +29,9 @@ pub mod workspace;
 use std::path::Path;
 
 use anyhow::{Result, bail};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// A finished figure.
 #[derive(Debug, Clone)]
@@ -94,6 +97,26 @@ impl Figure {
         let bytes = self.bytes(format)?;
         crate::output::write_atomically(path, &bytes)
     }
+}
+
+/// Clears `root` to white and writes a figure's title and, under it, its subtitle, top left.
+pub fn heading<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    subtitle: &str,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let top_left = Pos::new(HPos::Left, VPos::Top);
+    root.fill(&WHITE)?;
+    root.draw(&Text::new(
+        title.to_string(),
+        (24, 16),
+        style::text(style::TITLE_PX, style::INK).pos(top_left),
+    ))?;
+    root.draw(&Text::new(
+        subtitle.to_string(),
+        (24, 46),
+        style::text(style::NOTE_PX, style::MUTED).pos(top_left),
+    ))
 }
 
 /// At most about `max_points` points of `points` (sorted by x) that draw the same curve at

@@ -11,7 +11,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::style::{self, SeriesStyle, Tags};
-use super::{Figure, draw_err, svg};
+use super::{Figure, draw_err, heading, svg};
 
 /// Figure size (px).
 const SIZE_PX: (u32, u32) = (1200, 600);
@@ -62,19 +62,7 @@ pub fn figure(model_name: &str, modes: &Modes, mass: &ModalMass, dofs: &[&str]) 
     let mut raw = String::new();
     {
         let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err("modes"))?;
-        root.draw(&Text::new(
-            title.clone(),
-            (24, 16),
-            style::text(style::TITLE_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
-        ))
-        .map_err(draw_err("modes"))?;
-        root.draw(&Text::new(
-            "Left: frequencies of K φ = ω² M φ. Right: share of each DOF's mass (kg, or kg m² for rotations) carried by each mode; columns sum to 100%.",
-            (24, 46),
-            style::text(style::NOTE_PX, style::MUTED).pos(Pos::new(HPos::Left, VPos::Top)),
-        ))
-        .map_err(draw_err("modes"))?;
+        heading(&root, &title, "Left: frequencies of K φ = ω² M φ. Right: share of each DOF's mass (kg, or kg m² for rotations) carried by each mode; columns sum to 100%.").map_err(draw_err("modes"))?;
         let body = root.margin(80, 8, 8, 16);
         let (left, right) = body.split_horizontally(body.dim_in_pixel().0 * 9 / 20);
         let rows = 0.5..(n as f64 + 0.5);

@@ -13,7 +13,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::legend::{self, Swatch};
 use super::style::{self, SeriesStyle, TagColor, Tags};
-use super::{Figure, decimate, draw_err, padded, svg, tick};
+use super::{Figure, decimate, draw_err, heading, padded, svg, tick};
 
 /// Points kept per curve after decimation: about two per horizontal pixel of the plot.
 const MAX_POINTS: usize = 2400;
@@ -183,19 +183,7 @@ pub fn figure(plot: &ResponsePlot<'_>) -> Result<Figure> {
     let mut raw = String::new();
     {
         let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err("response"))?;
-        root.draw(&Text::new(
-            plot.title.clone(),
-            (24, 16),
-            style::text(style::TITLE_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
-        ))
-        .map_err(draw_err("response"))?;
-        root.draw(&Text::new(
-            plot.subtitle.clone(),
-            (24, 46),
-            style::text(style::NOTE_PX, style::MUTED).pos(Pos::new(HPos::Left, VPos::Top)),
-        ))
-        .map_err(draw_err("response"))?;
+        heading(&root, &plot.title, &plot.subtitle).map_err(draw_err("response"))?;
         let body = root.margin(70, 60, 8, 8);
         let mut top_curves: Vec<(&[(f64, f64)], TagColor)> =
             vec![(plot.analytic.points.as_slice(), analytic)];

@@ -14,6 +14,42 @@ pub fn hexaflex() -> Command {
     Command::cargo_bin("hexaflex").expect("the hexaflex binary is built")
 }
 
+/// Runs `hexaflex ARGS`: exit status, stdout, stderr.
+pub fn run(args: &[&str]) -> (i32, String, String) {
+    let out = hexaflex().args(args).output().expect("hexaflex runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8(out.stdout).expect("UTF-8 stdout"),
+        String::from_utf8(out.stderr).expect("UTF-8 stderr"),
+    )
+}
+
+/// Runs `hexaflex ARGS`, which must succeed; its stdout.
+pub fn ok(args: &[&str]) -> String {
+    let (code, stdout, stderr) = run(args);
+    assert_eq!(code, 0, "{stderr}");
+    stdout
+}
+
+/// Runs `hexaflex ARGS`, which must succeed and print JSON; the JSON.
+pub fn json(args: &[&str]) -> serde_json::Value {
+    serde_json::from_str(&ok(args)).expect("JSON on stdout")
+}
+
+/// Exit 1 (2 for a command-line usage error), nothing on stdout, no panic, exactly one error
+/// line containing every needle.
+pub fn assert_fails(args: &[&str], needles: &[&str]) {
+    let (code, stdout, stderr) = run(args);
+    assert!(code == 1 || code == 2, "exit {code}, stderr: {stderr}");
+    assert!(stdout.is_empty(), "stdout: {stdout}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
+    assert_eq!(errors.len(), 1, "stderr: {stderr}");
+    for n in needles {
+        assert!(errors[0].contains(n), "`{n}` not in `{}`", errors[0]);
+    }
+}
+
 /// The second example model: a 6-6 hexapod given by points.
 pub fn gough66() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/gough66.toml")
