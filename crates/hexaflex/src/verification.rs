@@ -59,7 +59,7 @@ use crate::system::LinearSystem;
 /// (<0.001%) are expected").
 pub const PAPER_TOLERANCE: f64 = 1e-5;
 
-/// The default threshold for decay-rate errors: issue 6's requirement that the identified
+/// The default threshold for decay-rate errors: the requirement that the identified
 /// decay rates of the simulated impulse response match the complex eigenvalues to 1e-4
 /// relative. RK4 at the paper's step is far inside it (its error in `σ` is about `θ⁴/24` plus
 /// `θ⁵/(144 ζ)` relative, `θ = ωh`: 1e-6 at `ζ = 0.001`).

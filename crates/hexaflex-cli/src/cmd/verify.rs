@@ -83,7 +83,7 @@ pub struct Args {
     /// Relative frequency tolerance.
     #[arg(long, default_value_t = PAPER_TOLERANCE, value_name = "REL", allow_hyphen_values = true)]
     pub frequency_tolerance: f64,
-    /// Relative decay-rate tolerance (damped models; issue 6's 1e-4).
+    /// Relative decay-rate tolerance (damped models).
     #[arg(long, default_value_t = DECAY_RATE_TOLERANCE, value_name = "REL", allow_hyphen_values = true)]
     pub decay_rate_tolerance: f64,
     /// Print no warnings.
