@@ -6,21 +6,9 @@ use std::fmt::Write;
 
 use hexaflex::math::Mat6;
 
-/// Escapes text for HTML content and attribute values.
-pub fn esc(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '&' => out.push_str("&amp;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
+/// Escapes text for HTML content and attribute values (the five XML entities, which HTML5
+/// knows too).
+pub use crate::plot::svg::escape_attr as esc;
 
 /// A number in scientific notation with `digits` significant digits, `0` for zero; with a
 /// real minus sign.
