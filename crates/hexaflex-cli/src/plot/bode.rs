@@ -115,12 +115,8 @@ fn log_panel<DB: DrawingBackend>(
         .build_cartesian_2d((f0..f1).log_scale(), range.0..range.1)
         .map_err(draw_err("bode"))?;
     let mut mesh = chart.configure_mesh();
-    mesh.y_desc(y_desc)
-        .axis_desc_style(style::text(style::LABEL_PX, style::INK))
-        .label_style(style::text(style::TICK_PX, style::INK))
-        .light_line_style(WHITE)
-        .bold_line_style(style::GRID)
-        .axis_style(style::INK)
+    style::mesh(&mut mesh)
+        .y_desc(y_desc)
         .x_label_formatter(&log_tick);
     if let Some(x) = x_desc {
         mesh.x_desc(x);
@@ -196,15 +192,9 @@ fn zoom_panel<DB: DrawingBackend>(
         .y_label_area_size(78)
         .build_cartesian_2d(z0..z1, range.0..range.1)
         .map_err(draw_err("bode"))?;
-    chart
-        .configure_mesh()
+    style::mesh(&mut chart.configure_mesh())
         .x_desc("Frequency (Hz)")
         .y_desc(mag_desc.to_string())
-        .axis_desc_style(style::text(style::LABEL_PX, style::INK))
-        .label_style(style::text(style::TICK_PX, style::INK))
-        .light_line_style(WHITE)
-        .bold_line_style(style::GRID)
-        .axis_style(style::INK)
         .x_labels(5)
         .draw()
         .map_err(draw_err("bode"))?;

@@ -340,17 +340,11 @@ fn draw_view<DB: DrawingBackend>(
         .map_err(draw_err("geometry"))?;
     let decimals = if (x1 - x0).max(y1 - y0) < 2.0 { 2 } else { 1 };
     let fmt = move |v: &f64| super::tick(*v, decimals);
-    chart
-        .configure_mesh()
+    style::mesh(&mut chart.configure_mesh())
         .x_desc(view.labels.0)
         .y_desc(view.labels.1)
-        .axis_desc_style(style::text(style::LABEL_PX, style::INK))
-        .label_style(style::text(style::TICK_PX, style::INK))
         .x_label_formatter(&fmt)
         .y_label_formatter(&fmt)
-        .light_line_style(WHITE)
-        .bold_line_style(style::GRID)
-        .axis_style(style::INK)
         .draw()
         .map_err(draw_err("geometry"))?;
     let p2 = |p: &Vec3| (p[ax], p[ay]);

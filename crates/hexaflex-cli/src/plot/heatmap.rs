@@ -151,14 +151,10 @@ pub fn figure(map: &HeatMap) -> Result<Figure> {
             .y_label_area_size(90)
             .build_cartesian_2d(xe[0]..xe[nx], ye[0]..ye[ny])
             .map_err(draw_err("heat map"))?;
-        chart
-            .configure_mesh()
+        style::mesh(&mut chart.configure_mesh())
             .disable_mesh()
             .x_desc(map.x_label.clone())
             .y_desc(map.y_label.clone())
-            .axis_desc_style(style::text(style::LABEL_PX, style::INK))
-            .label_style(style::text(style::TICK_PX, style::INK))
-            .axis_style(style::INK)
             .draw()
             .map_err(draw_err("heat map"))?;
         for (j, row) in cells.iter().enumerate() {
@@ -186,13 +182,10 @@ pub fn figure(map: &HeatMap) -> Result<Figure> {
             .y_label_area_size(70)
             .build_cartesian_2d(0.0..1.0, lo..hi)
             .map_err(draw_err("heat map"))?;
-        cb.configure_mesh()
+        style::mesh(&mut cb.configure_mesh())
             .disable_mesh()
             .disable_x_axis()
             .y_desc(map.value_label.clone())
-            .axis_desc_style(style::text(style::LABEL_PX, style::INK))
-            .label_style(style::text(style::TICK_PX, style::INK))
-            .axis_style(style::INK)
             .draw()
             .map_err(draw_err("heat map"))?;
         cb.draw_series((0..BAR_STEPS).map(|k| {

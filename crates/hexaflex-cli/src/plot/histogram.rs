@@ -113,17 +113,13 @@ pub fn figure(
                 .y_label_area_size(64)
                 .build_cartesian_2d(x0..x1, 0.0..top)
                 .map_err(draw_err("histogram"))?;
-            chart
-                .configure_mesh()
+            style::mesh(&mut chart.configure_mesh())
                 .x_desc("Frequency (Hz)")
                 .y_desc("Samples")
                 .x_labels(4)
                 .y_labels(4)
                 .axis_desc_style(style::text(style::TICK_PX, style::INK))
                 .label_style(style::text(style::NOTE_PX, style::INK))
-                .light_line_style(WHITE)
-                .bold_line_style(style::GRID)
-                .axis_style(style::INK)
                 .draw()
                 .map_err(draw_err("histogram"))?;
             area.draw(&Text::new(

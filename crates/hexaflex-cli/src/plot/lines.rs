@@ -72,14 +72,9 @@ pub fn figure(chart: &LineChart) -> Result<Figure> {
             .y_label_area_size(90)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(draw_err("line chart"))?;
-        c.configure_mesh()
+        style::mesh(&mut c.configure_mesh())
             .x_desc(chart.x_label.clone())
             .y_desc(chart.y_label.clone())
-            .axis_desc_style(style::text(style::LABEL_PX, style::INK))
-            .label_style(style::text(style::TICK_PX, style::INK))
-            .light_line_style(WHITE)
-            .bold_line_style(style::GRID)
-            .axis_style(style::INK)
             .draw()
             .map_err(draw_err("line chart"))?;
         for ((_, values), tag) in chart.series.iter().zip(&tagged) {

@@ -75,17 +75,11 @@ pub fn figure(model_name: &str, modes: &Modes, mass: &ModalMass, dofs: &[&str]) 
             .y_label_area_size(84)
             .build_cartesian_2d(0.0..f_max * 1.28, rows.clone())
             .map_err(draw_err("modes"))?;
-        chart
-            .configure_mesh()
+        style::mesh(&mut chart.configure_mesh())
             .disable_y_mesh()
             .disable_y_axis()
             .x_desc("Natural frequency (Hz)")
             .x_label_formatter(&|v| super::tick(*v, 0))
-            .axis_desc_style(style::text(style::LABEL_PX, style::INK))
-            .label_style(style::text(style::TICK_PX, style::INK))
-            .light_line_style(WHITE)
-            .bold_line_style(style::GRID)
-            .axis_style(style::INK)
             .draw()
             .map_err(draw_err("modes"))?;
         chart
@@ -119,12 +113,10 @@ pub fn figure(model_name: &str, modes: &Modes, mass: &ModalMass, dofs: &[&str]) 
             .y_label_area_size(10)
             .build_cartesian_2d(0.0..n as f64, rows)
             .map_err(draw_err("modes"))?;
-        table
-            .configure_mesh()
+        style::mesh(&mut table.configure_mesh())
             .disable_mesh()
             .disable_axes()
             .x_desc("Modal effective mass fraction per DOF (%)")
-            .axis_desc_style(style::text(style::LABEL_PX, style::INK))
             .draw()
             .map_err(draw_err("modes"))?;
         let border = ShapeStyle::from(style::GRID).stroke_width(1);

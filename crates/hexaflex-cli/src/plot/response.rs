@@ -120,12 +120,8 @@ fn panel<DB: DrawingBackend>(
         .map_err(draw_err("response"))?;
     let y_desc = format!("{y_name} ({prefix}{unit})");
     let mut mesh = chart.configure_mesh();
-    mesh.y_desc(y_desc)
-        .axis_desc_style(style::text(style::LABEL_PX, style::INK))
-        .label_style(style::text(style::TICK_PX, style::INK))
-        .light_line_style(WHITE)
-        .bold_line_style(style::GRID)
-        .axis_style(style::INK)
+    style::mesh(&mut mesh)
+        .y_desc(y_desc)
         .x_label_formatter(&|v| tick(*v, 0));
     if let Some(x) = x_desc {
         mesh.x_desc(x);

@@ -17,7 +17,10 @@
 //! SVG by the series' real colour, its dash pattern and a `data-series="label"` attribute (which
 //! the tests count). Legend swatches use the same tag, so they show the same dash.
 
-use plotters::style::{RGBColor, ShapeStyle};
+use plotters::chart::MeshStyle;
+use plotters::coord::ranged1d::Ranged;
+use plotters::prelude::DrawingBackend;
+use plotters::style::{RGBColor, ShapeStyle, WHITE};
 
 /// Title size (px): readable at half size on a page.
 pub const TITLE_PX: f64 = 21.0;
@@ -211,6 +214,18 @@ pub fn text(size_px: f64, color: RGBColor) -> plotters::style::TextStyle<'static
     (super::font::PLOT_FAMILY, size_px)
         .into_font()
         .color(&color.to_rgba())
+}
+
+/// The house style of a chart's mesh: axis titles at label size, tick labels at tick size, a
+/// gray grid at the major ticks only (minor lines white), axes in ink.
+pub fn mesh<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
+    m: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB> {
+    m.axis_desc_style(text(LABEL_PX, INK))
+        .label_style(text(TICK_PX, INK))
+        .light_line_style(WHITE)
+        .bold_line_style(GRID)
+        .axis_style(INK)
 }
 
 #[cfg(test)]
