@@ -14,7 +14,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::legend::{self, Swatch};
 use super::style::{self, SeriesStyle, TagColor, Tags};
-use super::{Figure, draw_err, heading, padded, svg};
+use super::{Figure, draw_err, finite_extent, heading, padded, svg};
 
 /// Figure size (px).
 const SIZE_PX: (u32, u32) = (1300, 820);
@@ -169,17 +169,8 @@ fn zoom_panel<DB: DrawingBackend>(
             )
         })
         .collect();
-    let (lo, hi) = inside
-        .iter()
-        .flat_map(|(p, _)| p.iter().map(|q| q.1))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-            (a.min(y), b.max(y))
-        });
-    let range = if lo.is_finite() {
-        padded(lo, hi, 0.05)
-    } else {
-        fallback_range
-    };
+    let range = finite_extent(inside.iter().flat_map(|(p, _)| p.iter().map(|q| q.1)))
+        .map_or(fallback_range, |(lo, hi)| padded(lo, hi, 0.05));
     let rows = plot.curves.len() as u32 + 1;
     let list_px = (rows as f64 * style::TICK_PX * 1.6) as u32 + 16;
     let h = area.dim_in_pixel().1;
@@ -274,15 +265,8 @@ pub fn figure(plot: &BodePlot) -> Result<Figure> {
         .zip(&tagged)
         .map(|(c, &t)| (c.phase_deg.clone(), t))
         .collect();
-    let finite = |v: &[(Vec<f64>, TagColor)]| {
-        v.iter()
-            .flat_map(|(x, _)| x.iter().copied())
-            .filter(|x| x.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-                (a.min(x), b.max(x))
-            })
-    };
-    let (lo, hi) = finite(&mags);
+    let (lo, hi) = finite_extent(mags.iter().flat_map(|(x, _)| x.iter().copied()))
+        .unwrap_or((f64::INFINITY, f64::NEG_INFINITY));
     let mag_range = padded(lo, hi, 0.05);
     let mut raw = String::new();
     {

@@ -14,7 +14,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::style::{self, SeriesStyle, Tags};
-use super::{Figure, draw_err, heading, svg};
+use super::{Figure, draw_err, finite_extent, heading, svg};
 
 /// Viridis at 0, 1/8, ..., 1 (entries 0, 32, ..., 255 of matplotlib's table).
 const VIRIDIS: [(u8, u8, u8); 9] = [
@@ -99,21 +99,10 @@ pub fn figure(map: &HeatMap) -> Result<Figure> {
     if nx == 0 || ny == 0 || map.values.len() != ny || map.values.iter().any(|r| r.len() != nx) {
         bail!("a heat map needs values[{ny}][{nx}] on a non-empty grid");
     }
-    let finite: Vec<f64> = map
-        .values
-        .iter()
-        .flatten()
-        .copied()
-        .filter(|v| v.is_finite())
-        .collect();
-    let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let (lo, hi) = if lo.is_finite() && hi > lo {
-        (lo, hi)
-    } else if lo.is_finite() {
-        (lo - 0.5, lo + 0.5)
-    } else {
-        (0.0, 1.0)
+    let (lo, hi) = match finite_extent(map.values.iter().flatten().copied()) {
+        Some((lo, hi)) if hi > lo => (lo, hi),
+        Some((lo, _)) => (lo - 0.5, lo + 0.5),
+        None => (0.0, 1.0),
     };
     let t = |v: f64| (v - lo) / (hi - lo);
     let mut tags = Tags::new();

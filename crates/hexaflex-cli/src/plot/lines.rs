@@ -6,7 +6,7 @@ use plotters::prelude::*;
 
 use super::legend::{self, Swatch};
 use super::style::{self, SeriesStyle, TagColor, Tags};
-use super::{Figure, draw_err, heading, padded, svg};
+use super::{Figure, draw_err, finite_extent, heading, padded, svg};
 
 /// Figure size (px).
 const SIZE_PX: (u32, u32) = (1000, 640);
@@ -47,19 +47,8 @@ pub fn figure(chart: &LineChart) -> Result<Figure> {
         .map(|(i, (label, _))| tags.series(label.clone(), SeriesStyle::nth(i)))
         .collect();
     let (x0, x1) = (chart.xs[0], chart.xs[chart.xs.len() - 1]);
-    let (lo, hi) = chart
-        .series
-        .iter()
-        .flat_map(|(_, v)| v.iter().copied())
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    let (y0, y1) = if lo.is_finite() {
-        padded(lo, hi, 0.05)
-    } else {
-        (0.0, 1.0)
-    };
+    let (y0, y1) = finite_extent(chart.series.iter().flat_map(|(_, v)| v.iter().copied()))
+        .map_or((0.0, 1.0), |(lo, hi)| padded(lo, hi, 0.05));
     let mut raw = String::new();
     {
         let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();

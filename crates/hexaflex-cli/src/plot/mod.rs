@@ -99,6 +99,17 @@ impl Figure {
     }
 }
 
+/// The smallest and largest finite value of `values`; `None` when there is none.
+pub fn finite_extent(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
+    values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold(None, |e, v| match e {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((f64::min(lo, v), f64::max(hi, v))),
+        })
+}
+
 /// Clears `root` to white and writes a figure's title and, under it, its subtitle, top left.
 pub fn heading<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
