@@ -1,6 +1,11 @@
 //! Loading a model: from a file, or the built-in paper case when no path is given. Warnings go
 //! to stderr; errors name the file, the line and the key.
+//!
+//! Every file a user names (the model, the files it refers to, a force history) is read by
+//! [`read_text`], with a size cap of [`MAX_INPUT_BYTES`]: a file that never ends (`/dev/zero`)
+//! or a huge one is refused with a clear error instead of filling the memory.
 
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow};
@@ -29,15 +34,42 @@ impl Loaded {
     }
 }
 
+/// The largest input file read: 64 MiB, a thousand times the largest model or modal summary
+/// one would write by hand, and a force history of a million samples.
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+
+/// Reads the UTF-8 text file at `path` (named `what` in errors), at most [`MAX_INPUT_BYTES`].
+pub fn read_text(path: &Path, what: &str) -> Result<String> {
+    let context = || format!("cannot read {what} {}", path.display());
+    let file = std::fs::File::open(path).with_context(context)?;
+    if file.metadata().with_context(context)?.is_dir() {
+        anyhow::bail!("cannot read {what} {}: it is a directory", path.display());
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .with_context(context)?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        anyhow::bail!(
+            "cannot read {what} {}: larger than the {} MiB limit (is it the right file?)",
+            path.display(),
+            MAX_INPUT_BYTES >> 20
+        );
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        anyhow!(
+            "cannot read {what} {}: not UTF-8 text (invalid byte at offset {})",
+            path.display(),
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
 /// Reads and validates the model at `path`, or the built-in case. Prints warnings on stderr
 /// unless `quiet`.
 pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
     let (source_text, label) = match path {
-        Some(p) => (
-            std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read model file {}", p.display()))?,
-            p.display().to_string(),
-        ),
+        Some(p) => (read_text(p, "model file")?, p.display().to_string()),
         None => (ATHENA_TOML.to_string(), "built-in model".to_string()),
     };
     // Files the model refers to (a leg's modal summary) are relative to the model's directory.
@@ -47,14 +79,17 @@ pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
             Some(d) => d.join(referenced),
             None => PathBuf::from(referenced),
         };
-        std::fs::read_to_string(&full).map_err(|e| format!("cannot read {}: {e}", full.display()))
+        read_text(&full, "file").map_err(|e| format!("{e:#}"))
     };
     let (model, warnings) =
         Model::from_toml_str_with(&source_text, &resolve).map_err(|e| anyhow!("{label}: {e}"))?;
     let file = ModelFile::from_toml_str(&source_text).map_err(|e| anyhow!("{label}: {e}"))?;
     if !quiet {
         for w in warnings {
-            eprintln!("warning: {label}: {w}");
+            eprintln!(
+                "{}",
+                crate::output::terminal_safe(&format!("warning: {label}: {w}"))
+            );
         }
     }
     Ok(Loaded {

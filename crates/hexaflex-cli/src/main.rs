@@ -3,7 +3,10 @@
 //! Every subcommand takes an optional model file (TOML); without one it runs the paper's
 //! built-in case study. Errors are one line on stderr with a non-zero exit status.
 
+mod budget;
 mod cmd;
+mod finite;
+mod interrupt;
 mod load;
 mod npy;
 mod output;
@@ -15,7 +18,8 @@ mod values;
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::error::{ContextKind, ContextValue, ErrorKind};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// Flexible hexapod models: stiffness, modes and responses, verified.
 #[derive(Parser)]
@@ -59,8 +63,48 @@ enum Command {
     Verify(cmd::verify::Args),
 }
 
+/// Every option that takes a value takes a negative number as that value (`--seed -1`), so that
+/// the option's own check can say what is wrong with it instead of clap's "unexpected argument".
+fn negative_numbers_are_values(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|a| {
+        if a.get_num_args().is_some_and(|n| n.takes_values()) && !a.is_positional() {
+            a.allow_negative_numbers(true)
+        } else {
+            a
+        }
+    })
+    .mut_subcommands(negative_numbers_are_values)
+}
+
+/// Parses the command line; a negative number given to an option that cannot be negative gets
+/// one line that says so.
+fn parse() -> Cli {
+    let matches = negative_numbers_are_values(Cli::command())
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m));
+    match matches {
+        Ok(cli) => cli,
+        Err(e) => {
+            if matches!(
+                e.kind(),
+                ErrorKind::ValueValidation | ErrorKind::InvalidValue
+            ) && let (Some(ContextValue::String(arg)), Some(ContextValue::String(value))) = (
+                e.get(ContextKind::InvalidArg),
+                e.get(ContextKind::InvalidValue),
+            ) && value.trim().parse::<f64>().is_ok_and(|v| v < 0.0)
+                && e.to_string().contains("invalid digit")
+            {
+                eprintln!("error: invalid value '{value}' for '{arg}': must not be negative");
+                std::process::exit(2);
+            }
+            e.exit()
+        }
+    }
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    interrupt::install();
+    let cli = parse();
     let result = match cli.command {
         Command::Analyze(args) => cmd::analyze::run(&args),
         Command::Plot(args) => cmd::plot::run(&args),
@@ -81,7 +125,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", one_line(&e));
+            eprintln!("error: {}", output::terminal_safe(&one_line(&e)));
             ExitCode::FAILURE
         }
     }

@@ -288,10 +288,23 @@ fn a_points_model_gets_its_own_report() {
 fn a_second_run_replaces_the_report_and_figures_can_be_exported() {
     let dir = tempfile::tempdir().unwrap();
     report(None, dir.path());
+    // The user's own file in the report directory.
+    std::fs::write(dir.path().join("report/notes.txt"), b"mine").unwrap();
     let figures = dir.path().join("figs");
     std::fs::create_dir(&figures).unwrap();
-    hexaflex()
+    // Without --force a non-empty directory is refused, and left as it was.
+    let a = hexaflex()
         .args(["report", "--quiet", "--out"])
+        .arg(dir.path().join("report"))
+        .arg(gough66())
+        .assert()
+        .failure();
+    let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(e.contains("not empty") && e.contains("--force"), "{e}");
+    let page = std::fs::read_to_string(dir.path().join("report/index.html")).unwrap();
+    assert!(!page.contains("6-6 Gough-Stewart bench mount"));
+    hexaflex()
+        .args(["report", "--quiet", "--force", "--out"])
         .arg(dir.path().join("report"))
         .arg("--figures")
         .arg(&figures)
@@ -300,6 +313,11 @@ fn a_second_run_replaces_the_report_and_figures_can_be_exported() {
         .success();
     let page = std::fs::read_to_string(dir.path().join("report/index.html")).unwrap();
     assert!(page.contains("6-6 Gough-Stewart bench mount"));
+    // Only the report's own files were replaced.
+    assert_eq!(
+        std::fs::read(dir.path().join("report/notes.txt")).unwrap(),
+        b"mine"
+    );
     for name in ["geometry.svg", "modes.svg", "mode-shape-1.svg"] {
         parse_svg(&std::fs::read_to_string(figures.join(name)).unwrap());
     }
@@ -321,12 +339,12 @@ fn bad_output_paths_fail_cleanly_and_leave_nothing() {
     // A missing parent directory.
     let e = fails(&dir.path().join("missing/report"));
     assert!(e.contains("does not exist"), "{e}");
-    // A directory that is not a report is never replaced.
+    // A non-empty directory is refused without --force.
     let other = dir.path().join("photos");
     std::fs::create_dir(&other).unwrap();
     std::fs::write(other.join("cat.jpg"), b"meow").unwrap();
     let e = fails(&other);
-    assert!(e.contains("refusing to replace"), "{e}");
+    assert!(e.contains("not empty"), "{e}");
     assert_eq!(std::fs::read(other.join("cat.jpg")).unwrap(), b"meow");
     // A file in the way.
     std::fs::write(dir.path().join("file"), b"x").unwrap();
@@ -416,7 +434,7 @@ fn without_a_terminal_there_is_no_progress_bar_and_quiet_prints_nothing() {
     assert_eq!(stderr.lines().count(), 2, "{stderr}");
     assert!(stderr.lines().last().unwrap().starts_with("wrote "));
     let out = hexaflex()
-        .args(["report", "--quiet", "--out"])
+        .args(["report", "--quiet", "--force", "--out"])
         .arg(dir.path().join("r"))
         .assert()
         .success();

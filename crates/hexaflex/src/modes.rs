@@ -7,11 +7,31 @@
 //! tridiagonalisation and implicit QR, Golub and Van Loan, *Matrix Computations*, §8.3). It
 //! works for any size: 6 for the hexapod, 12 for a free base, more with appendages.
 //!
+//! # Scaling
+//!
+//! The problem is non-dimensionalised before it is solved, so that very light, heavy, small or
+//! large models (masses of 1e-9 kg or 1e9 kg, stiffnesses near the float limits, coordinates of
+//! kilometres) give the frequencies they have, or a refusal naming what is out of range:
+//!
+//! ```text
+//! κ = max |K_ij|,  μ = max |M_ij|,  D = diag(1 / √(M_ii / μ))
+//! K̃ = D (K/κ) D,   M̃ = D (M/μ) D     (unit diagonal: the units of each coordinate drop out)
+//! K̃ ṽ = λ̃ M̃ ṽ   ⇒   λ = (κ/μ) λ̃,  v = D ṽ / √μ
+//! ```
+//!
+//! Multiplying `K` and `M` by one factor, or changing the unit of any coordinate, leaves `K̃`
+//! and `M̃` unchanged up to round-off. The eigenvalues' absolute precision is `ε · λ_max`
+//! (a backward-stable solver), so an eigenvalue below [`RIGID_BODY_TOLERANCE`] `· λ_max` is
+//! not resolved: for a positive semi-definite `K` (a free base) it is a rigid-body mode, but a
+//! positive definite `K` (a fixed base, `E K E` with `E = diag(1/√K_ii)` definite) has none,
+//! and such a problem is refused ([`ModesError::Unresolvable`]) rather than given a 0 Hz mode.
+//!
 //! # Guarantees
 //!
 //! * Eigenvalues `λ_j = ω_j²` ascending; frequencies `f_j = ω_j / 2π` in Hz.
 //! * `K` may be positive semi-definite (a free base): eigenvalues below
-//!   [`RIGID_BODY_TOLERANCE`] `· λ_max` are set to exactly zero (rigid-body modes).
+//!   [`RIGID_BODY_TOLERANCE`] `· λ_max` are then set to exactly zero (rigid-body modes). A
+//!   positive definite `K` has none: every eigenvalue is positive, or the problem is refused.
 //! * Mode shapes are the columns of `Φ`, mass-normalised: `Φᵀ M Φ = I`, `Φᵀ K Φ = diag(λ)`.
 //! * Within a group of repeated frequencies (relative difference below
 //!   [`REPEATED_TOLERANCE`]) the basis is not unique; it is made deterministic and aligned with
@@ -44,6 +64,34 @@ pub enum ModesError {
     /// The damped modes or the damped response cannot be computed.
     #[error(transparent)]
     Damping(#[from] crate::damping::DampingError),
+    /// `K` or `M` has a NaN or infinite entry: a model value beyond the floating-point range.
+    #[error(
+        "the {matrix} matrix has a non-finite entry: a model value is beyond the floating-point range (about 1e308) once assembled"
+    )]
+    NotFinite {
+        /// `stiffness` or `mass`.
+        matrix: &'static str,
+    },
+    /// The eigenvalues `ω² = (κ/μ) λ̃` or the mode shapes lie beyond the floating-point range.
+    #[error(
+        "the natural frequencies are beyond the floating-point range: largest stiffness entry {largest_stiffness:e} against largest mass entry {largest_mass:e}"
+    )]
+    OutOfRange {
+        /// The largest `|K_ij|`.
+        largest_stiffness: f64,
+        /// The largest `|M_ij|`.
+        largest_mass: f64,
+    },
+    /// A definite `K` whose frequencies span more than the solution resolves.
+    #[error(
+        "the natural frequencies span more than can be resolved: ω² from about {lowest:.3e} to {highest:.3e} (rad/s)², a ratio beyond 1e10 (is a mass or stiffness in the wrong unit, or the centre of mass or the reference point far from the hexapod?)"
+    )]
+    Unresolvable {
+        /// The lowest eigenvalue as computed ((rad/s)², at round-off level).
+        lowest: f64,
+        /// The highest ((rad/s)²).
+        highest: f64,
+    },
     /// `K` has a clearly negative eigenvalue: the equilibrium is unstable.
     #[error(
         "stiffness matrix has a negative eigenvalue {eigenvalue:.6e} (rad/s)^2: unstable equilibrium"
@@ -71,47 +119,112 @@ impl Modes {
                 mass: format!("{}x{}", m.nrows(), m.ncols()),
             });
         }
+        for (matrix, a) in [("stiffness", k), ("mass", m)] {
+            if a.iter().any(|v| !v.is_finite()) {
+                return Err(ModesError::NotFinite { matrix });
+            }
+        }
+        // Non-dimensionalise (see the module doc): K̃ = D (K / κ) D, M̃ = D (M / μ) D.
+        let largest = |a: &DMatrix<f64>| a.iter().fold(0.0_f64, |x, v| x.max(v.abs()));
+        let kappa = match largest(k) {
+            0.0 => 1.0,
+            v => v,
+        };
+        let mu = largest(m);
         let m_sym = (m + m.transpose()) * 0.5;
-        let chol = m_sym
+        let m_scaled = &m_sym / mu;
+        if mu == 0.0 || (0..n).any(|i| !(m_scaled[(i, i)] > 0.0)) {
+            return Err(ModesError::MassNotPositiveDefinite);
+        }
+        let d = DVector::from_iterator(n, (0..n).map(|i| m_scaled[(i, i)].sqrt().recip()));
+        // Symmetrised against round-off.
+        let equilibrate = |a: &DMatrix<f64>| {
+            DMatrix::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]) * d[i] * d[j])
+        };
+        let m_t = equilibrate(&m_scaled);
+        let k_t = equilibrate(&(k / kappa));
+        // ω² = (κ / μ) λ̃: beyond the floating-point range, no answer is right.
+        let ratio = kappa / mu;
+        if !ratio.is_finite() || ratio == 0.0 {
+            return Err(ModesError::OutOfRange {
+                largest_stiffness: kappa,
+                largest_mass: mu,
+            });
+        }
+        let definite = is_definite(&k_t);
+        let chol = m_t
             .clone()
             .cholesky()
             .ok_or(ModesError::MassNotPositiveDefinite)?;
         let l = chol.l();
-        // A = L⁻¹ K L⁻ᵀ, symmetrised against round-off.
-        let k_sym = (k + k.transpose()) * 0.5;
+        // A = L⁻¹ K̃ L⁻ᵀ, symmetrised against round-off.
         let linv_k = l
-            .solve_lower_triangular(&k_sym)
+            .solve_lower_triangular(&k_t)
             .ok_or(ModesError::MassNotPositiveDefinite)?;
         let a = l
             .solve_lower_triangular(&linv_k.transpose())
             .ok_or(ModesError::MassNotPositiveDefinite)?;
         let a = (&a + a.transpose()) * 0.5;
         let eigen = SymmetricEigen::new(a);
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&i, &j| eigen.eigenvalues[i].total_cmp(&eigen.eigenvalues[j]));
         let lambda_max = eigen
             .eigenvalues
             .iter()
             .fold(0.0_f64, |a, v| a.max(v.abs()));
-        let mut eigenvalues = DVector::zeros(n);
-        let mut y = DMatrix::zeros(n, n);
-        for (col, &i) in order.iter().enumerate() {
+        // ṽ = L⁻ᵀ y, M̃-normalised.
+        let shapes_t = l
+            .transpose()
+            .solve_upper_triangular(&eigen.eigenvectors)
+            .ok_or(ModesError::MassNotPositiveDefinite)?;
+        let mut pairs: Vec<(f64, usize)> = Vec::with_capacity(n);
+        for i in 0..n {
             let lambda = eigen.eigenvalues[i];
             if lambda < -RIGID_BODY_TOLERANCE * lambda_max {
-                return Err(ModesError::NegativeStiffness { eigenvalue: lambda });
+                return Err(ModesError::NegativeStiffness {
+                    eigenvalue: lambda * ratio,
+                });
             }
-            eigenvalues[col] = if lambda.abs() <= RIGID_BODY_TOLERANCE * lambda_max {
-                0.0
-            } else {
+            let value = if lambda.abs() > RIGID_BODY_TOLERANCE * lambda_max {
                 lambda
+            } else if definite {
+                // A definite K has no rigid-body mode: this one is below what the solution
+                // resolves (its absolute precision is ε·λ_max), so no answer would be right.
+                let lowest = eigen
+                    .eigenvalues
+                    .iter()
+                    .fold(f64::INFINITY, |a, v| a.min(*v));
+                return Err(ModesError::Unresolvable {
+                    lowest: lowest.max(0.0) * ratio,
+                    highest: lambda_max * ratio,
+                });
+            } else {
+                0.0
             };
-            y.set_column(col, &eigen.eigenvectors.column(i));
+            pairs.push((value, i));
         }
-        // v = L⁻ᵀ y.
-        let mut shapes = l
-            .transpose()
-            .solve_upper_triangular(&y)
-            .ok_or(ModesError::MassNotPositiveDefinite)?;
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut eigenvalues = DVector::zeros(n);
+        let mut shapes = DMatrix::zeros(n, n);
+        // Back to physical units: λ = (κ / μ) λ̃, v = D ṽ / √μ (so that vᵀ M v = ṽᵀ M̃ ṽ = 1).
+        let back = mu.sqrt().recip();
+        for (col, &(value, i)) in pairs.iter().enumerate() {
+            let lambda = value * ratio;
+            if !lambda.is_finite() {
+                return Err(ModesError::OutOfRange {
+                    largest_stiffness: kappa,
+                    largest_mass: mu,
+                });
+            }
+            eigenvalues[col] = lambda;
+            for r in 0..n {
+                shapes[(r, col)] = shapes_t[(r, i)] * d[r] * back;
+            }
+        }
+        if shapes.iter().any(|v| !v.is_finite()) {
+            return Err(ModesError::OutOfRange {
+                largest_stiffness: kappa,
+                largest_mass: mu,
+            });
+        }
         // Deterministic basis inside each group of repeated frequencies.
         let mut start = 0;
         while start < n {
@@ -165,6 +278,22 @@ impl Modes {
     pub fn shapes(&self) -> &DMatrix<f64> {
         &self.shapes
     }
+}
+
+/// Whether the (equilibrated) stiffness is positive definite: the unit-diagonal form
+/// `E K E`, `E = diag(1/√K_ii)`, has its smallest eigenvalue above [`RIGID_BODY_TOLERANCE`]
+/// (scale-free: it does not depend on the units of each coordinate).
+fn is_definite(k: &DMatrix<f64>) -> bool {
+    let n = k.nrows();
+    if (0..n).any(|i| !(k[(i, i)] > 0.0)) {
+        return false;
+    }
+    let e: Vec<f64> = (0..n).map(|i| k[(i, i)].sqrt().recip()).collect();
+    let unit = DMatrix::from_fn(n, n, |i, j| k[(i, j)] * e[i] * e[j]);
+    SymmetricEigen::new(unit)
+        .eigenvalues
+        .iter()
+        .all(|&v| v > RIGID_BODY_TOLERANCE)
 }
 
 /// Whether two frequencies are one repeated frequency (relative difference below

@@ -53,8 +53,10 @@ pub fn run(args: &Args) -> Result<()> {
     let analysis = Analysis::try_new(&loaded.model, args.impulse).context("modal analysis")?;
     let report = Report::try_new(&loaded, &analysis, args.impulse)?;
     // Through the one stdout writer: a closed pipe (`| head`) ends the command quietly.
+    // No NaN or infinity reaches the output, in either form.
+    crate::finite::check(&report)?;
     if args.json {
-        emit(None, &(serde_json::to_string_pretty(&report)? + "\n"))
+        emit(None, &crate::output::json(&report)?)
     } else {
         emit(None, &text(&loaded, &report))
     }

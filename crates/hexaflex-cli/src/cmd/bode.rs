@@ -123,6 +123,13 @@ fn input_dof(name: &str) -> Option<String> {
 pub fn run(args: &Args) -> Result<()> {
     let loaded = load(args.model.as_deref(), args.quiet)?;
     let model = &loaded.model;
+    // Each point of each curve keeps a frequency, a magnitude and a phase, and a line of text.
+    crate::budget::ensure_fits(
+        &format!("--points {}", args.points),
+        args.points as f64 * (1 + args.leg_mass_ratio.len()) as f64,
+        256.0,
+        "ask for fewer points",
+    )?;
     let report = compute(
         model,
         &Request {
@@ -135,8 +142,9 @@ pub fn run(args: &Args) -> Result<()> {
             damping_ratio: args.damping_ratio,
         },
     )?;
+    crate::finite::check(&report)?;
     let out = if args.json {
-        serde_json::to_string_pretty(&report)? + "\n"
+        crate::output::json(&report)?
     } else if args.csv {
         csv(&report)
     } else {

@@ -80,13 +80,10 @@ pub fn run(args: &Args) -> Result<()> {
             leg_deflections_m: l.leg_deflections_m,
         }),
     };
+    // No NaN or infinity reaches the output, in either form.
+    crate::finite::check(&report)?;
     if args.json {
-        emit(
-            None,
-            &(serde_json::to_string_pretty(&report)?
-                + "
-"),
-        )?;
+        emit(None, &crate::output::json(&report)?)?;
     } else {
         emit(None, &text(&report))?;
     }

@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use crate::load::{Loaded, load};
 use crate::npy;
-use crate::output::{emit, write_atomically};
+use crate::output::{FileSet, emit};
 use crate::values::{Names, names, vec3};
 
 /// Export formats.
@@ -121,6 +121,9 @@ pub fn run(args: &Args) -> Result<()> {
         let ss = StateSpace::try_new(&loaded.model, &inputs, &outputs)?;
         state_space(&loaded, &ss)?
     };
+    for m in &export.matrices {
+        crate::finite::check(&m.matrix).with_context(|| format!("matrix {}", m.name))?;
+    }
     match args.format {
         Format::Json => emit(args.out.as_deref(), &(json(&export)? + "\n")),
         Format::Matlab => emit(args.out.as_deref(), &matlab(&export)),
@@ -332,6 +335,8 @@ fn matlab(e: &Export) -> String {
 
 fn directory(dir: &Path, e: &Export, npy_files: bool) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    // All the files or none (a full disk leaves no partial set).
+    let mut files = FileSet::default();
     for Named {
         name,
         matrix: m,
@@ -340,7 +345,7 @@ fn directory(dir: &Path, e: &Export, npy_files: bool) -> Result<()> {
     } in &e.matrices
     {
         if npy_files {
-            write_atomically(&dir.join(format!("{name}.npy")), &npy::matrix(m))?;
+            files.add(&dir.join(format!("{name}.npy")), &npy::matrix(m))?;
         } else {
             let mut o = String::new();
             let _ = writeln!(o, ",{}", c.join(","));
@@ -348,11 +353,12 @@ fn directory(dir: &Path, e: &Export, npy_files: bool) -> Result<()> {
                 let v: Vec<String> = row.iter().map(|x| num(*x)).collect();
                 let _ = writeln!(o, "{},{}", r[i], v.join(","));
             }
-            write_atomically(&dir.join(format!("{name}.csv")), o.as_bytes())?;
+            files.add(&dir.join(format!("{name}.csv")), o.as_bytes())?;
         }
     }
-    write_atomically(
+    files.add(
         &dir.join("system.json"),
         (serde_json::to_string_pretty(&e.meta)? + "\n").as_bytes(),
-    )
+    )?;
+    files.commit()
 }

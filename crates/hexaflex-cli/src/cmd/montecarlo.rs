@@ -25,6 +25,7 @@ use serde::Serialize;
 use serde_json::{Map, Value, json};
 
 use crate::load::load;
+use crate::output::{self, emit};
 use crate::plot::histogram::{self, Panel};
 use crate::plot::{Figure, Format};
 use crate::samples_file::SamplesFile;
@@ -97,13 +98,24 @@ pub enum DistributionArg {
     Uniform,
 }
 
+/// A positive whole number, also in exponent notation (`1e6`).
 fn positive_count(s: &str) -> Result<u64, String> {
-    match s.trim().parse::<i128>() {
-        Ok(v) if v >= 1 && v <= i128::from(u64::MAX) => Ok(v as u64),
-        Ok(v) => Err(format!("must be a positive integer (got {v})")),
-        Err(_) => Err(format!("`{s}` is not an integer")),
+    let v = match s.trim().parse::<i128>() {
+        Ok(v) => v,
+        Err(_) => match s.trim().parse::<f64>() {
+            Ok(f) if f.is_finite() && f.fract() == 0.0 && f.abs() < 1e38 => f as i128,
+            _ => return Err(format!("`{s}` is not a whole number")),
+        },
+    };
+    if v >= 1 && v <= i128::from(u64::MAX) {
+        Ok(v as u64)
+    } else {
+        Err(format!("must be a positive whole number (got {s})"))
     }
 }
+
+/// Memory a run keeps per sample: its six frequencies (the exact percentiles need them all).
+const BYTES_PER_SAMPLE: f64 = 48.0;
 
 fn positive_threads(s: &str) -> Result<usize, String> {
     match s.trim().parse::<i64>() {
@@ -163,6 +175,12 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(path) = &args.histogram {
         Format::of_path(path).context("--histogram")?;
     }
+    crate::budget::ensure_fits(
+        &format!("--samples {}", args.samples),
+        args.samples as f64,
+        BYTES_PER_SAMPLE,
+        "ask for fewer samples (the exact percentiles keep every sample's six frequencies)",
+    )?;
     let mc = MonteCarlo::try_new(&loaded.model, tolerances, args.seed).context("montecarlo")?;
     let mut samples_file = match &args.samples_out {
         Some(path) => Some(SamplesFile::create(path, args.samples)?),
@@ -202,15 +220,16 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(f) = samples_file {
         f.commit()?;
     }
+    check_finite(&summary)?;
     if let Some(path) = &args.histogram {
         histogram_figure(&loaded.model.name, &mut summary)?
             .save(path)
             .context("--histogram")?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&json_report(&summary))?);
+        emit(None, &output::json(&json_report(&summary))?)?;
     } else {
-        print!("{}", text(&loaded.origin(), &loaded.model.name, &summary));
+        emit(None, &text(&loaded.origin(), &loaded.model.name, &summary))?;
     }
     if !args.quiet {
         eprintln!(
@@ -223,6 +242,24 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The run's numbers that reach the output (the JSON object is built with `json!`, which
+/// would turn a NaN into `null` silently).
+fn check_finite(s: &Summary) -> Result<()> {
+    #[derive(Serialize)]
+    struct Checked<'a> {
+        frequencies: &'a [hexaflex::uncertainty::FrequencyStatistics],
+        nominal_frequencies_hz: &'a [f64; 6],
+        worst_frequencies_hz: Option<&'a [f64]>,
+        worst_mode_shapes: Option<&'a [[f64; 6]; 6]>,
+    }
+    crate::finite::check(&Checked {
+        frequencies: &s.frequencies,
+        nominal_frequencies_hz: &s.nominal_frequencies_hz,
+        worst_frequencies_hz: s.worst.as_ref().map(|w| &w.result.frequencies_hz[..]),
+        worst_mode_shapes: s.worst.as_ref().map(|w| &w.result.shapes),
+    })
 }
 
 /// One histogram panel per mode, from the run's kept frequencies.

@@ -52,13 +52,10 @@ pub fn run(args: &Args) -> Result<()> {
     let pose = pose_of(&args.translation, &args.rotation_deg);
     let analysis = PoseAnalysis::try_new(&loaded.model, &pose)?;
     let report = Report::new(&loaded, &analysis);
+    // No NaN or infinity reaches the output, in either form.
+    crate::finite::check(&report)?;
     if args.json {
-        emit(
-            None,
-            &(serde_json::to_string_pretty(&report)?
-                + "
-"),
-        )?;
+        emit(None, &crate::output::json(&report)?)?;
     } else {
         emit(None, &text(&report))?;
     }

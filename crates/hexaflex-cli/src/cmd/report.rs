@@ -19,9 +19,13 @@ pub struct Args {
     /// Model file (TOML). Without one, the paper's built-in case study.
     pub model: Option<PathBuf>,
     /// The report directory to write (`index.html` and `figures/`); its parent must exist. An
-    /// existing report there is replaced, atomically.
+    /// existing directory must be empty, or --force given.
     #[arg(long, short)]
     pub out: PathBuf,
+    /// Write into an existing non-empty directory: the report's own files (index.html,
+    /// figures/*.svg) are replaced, all together; nothing else there is touched.
+    #[arg(long)]
+    pub force: bool,
     /// Also write every figure as DIR/NAME.svg (an existing directory), e.g. docs/figures.
     #[arg(long, value_name = "DIR")]
     pub figures: Option<PathBuf>,
@@ -73,7 +77,7 @@ pub fn run(args: &Args) -> Result<()> {
         impulse: args.impulse,
     };
     let built = report::build(&inputs, &mut progress)?;
-    report::write_dir(&built, &args.out)?;
+    report::write_dir(&built, &args.out, args.force)?;
     if let Some(dir) = &args.figures {
         report::write_figures(&built, dir)?;
     }

@@ -52,6 +52,7 @@ pub fn run(args: &Args) -> Result<()> {
     } else {
         None
     };
+    crate::finite::check(&(&s, &deviations))?;
     if args.json {
         let mut v = serde_json::to_value(&s)?;
         v["model"] = json!(loaded.model.name);
@@ -63,7 +64,7 @@ pub fn run(args: &Args) -> Result<()> {
         if let Some(d) = &deviations {
             v["finite_difference_relative_deviation"] = json!(d);
         }
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        crate::output::emit(None, &crate::output::json(&v)?)?;
         return Ok(());
     }
     let mut out = String::new();
@@ -116,8 +117,7 @@ pub fn run(args: &Args) -> Result<()> {
             d.len()
         );
     }
-    print!("{out}");
-    Ok(())
+    crate::output::emit(None, &out)
 }
 
 /// Rounds away the round-off of a derivative that is zero by symmetry (below 1e-12 of one).

@@ -95,13 +95,10 @@ pub fn run(args: &Args) -> Result<()> {
             separation_hz: s.separation_hz,
         }),
     };
+    // No NaN or infinity reaches the output, in either form.
+    crate::finite::check(&report)?;
     if args.json {
-        emit(
-            None,
-            &(serde_json::to_string_pretty(&report)?
-                + "
-"),
-        )?;
+        emit(None, &crate::output::json(&report)?)?;
         return Ok(());
     }
     let mut o = String::new();

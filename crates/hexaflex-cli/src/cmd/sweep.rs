@@ -61,7 +61,22 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(path) = &args.plot {
         Format::of_path(path).context("--plot")?;
     }
+    // Each point keeps its result and, for the output, its text: about a kilobyte.
+    let count: f64 = axes.iter().map(|a| a.count as f64).product();
+    crate::budget::ensure_fits(
+        &format!("a sweep grid of {count} points"),
+        count,
+        1024.0,
+        "use fewer points per axis",
+    )?;
     let points = sweep::run(&loaded.file, &axes)?;
+    // No NaN or infinity reaches the output (a failed point is reported as failed).
+    for (i, p) in points.iter().enumerate() {
+        if let Ok(r) = &p.result {
+            crate::finite::check(r)
+                .with_context(|| format!("sweep point {i} at {:?}", p.values))?;
+        }
+    }
     if let Some(path) = &args.plot {
         let figure = figure(
             &loaded.model.name,
@@ -85,7 +100,7 @@ pub fn run(args: &Args) -> Result<()> {
                 "result": p.result.as_ref().ok(),
             })).collect::<Vec<_>>(),
         });
-        serde_json::to_string_pretty(&report)? + "\n"
+        crate::output::json(&report)?
     } else {
         csv(&axes, &points)
     };

@@ -99,8 +99,10 @@ pub fn run(args: &Args) -> Result<()> {
     };
     let v = validate(&loaded.model, &settings)
         .with_context(|| format!("validate {}", loaded.origin()))?;
+    let report = Report::new(&loaded, &v);
+    crate::finite::check(&report)?;
     let out = if args.json {
-        serde_json::to_string_pretty(&Report::new(&loaded, &v))? + "\n"
+        crate::output::json(&report)?
     } else {
         text(&loaded, &v)
     };

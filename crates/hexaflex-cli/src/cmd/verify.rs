@@ -145,8 +145,7 @@ pub fn run(args: &Args) -> Result<()> {
     // Read the history before anything runs, so a bad file stops everything.
     let history = match &args.history {
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read history file {}", p.display()))?;
+            let text = crate::load::read_text(p, "history file")?;
             Some(History::from_csv_str(&text).map_err(|e| anyhow!("{}: {e}", p.display()))?)
         }
         None => None,
@@ -198,7 +197,7 @@ pub fn run(args: &Args) -> Result<()> {
                 observed_amplitude_order: c.observed_amplitude_order,
                 pass,
             };
-            emit(None, &(serde_json::to_string_pretty(&report)? + "\n"))?;
+            emit(None, &crate::output::json(&report)?)?;
         } else {
             emit(None, &convergence_text(&loaded, &c))?;
         }
@@ -229,11 +228,10 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(dir) = &args.csv {
         write_files(dir, &files)?;
     }
+    let report = Report::new(&loaded, &v);
+    crate::finite::check(&report)?;
     if args.json {
-        emit(
-            None,
-            &(serde_json::to_string_pretty(&Report::new(&loaded, &v))? + "\n"),
-        )?;
+        emit(None, &crate::output::json(&report)?)?;
     } else {
         emit(None, &text(&loaded, &v))?;
     }
@@ -771,8 +769,9 @@ fn run_history(
         duration_s: series.steps as f64 * series.step_s,
         outputs,
     };
+    crate::finite::check(&report)?;
     if args.json {
-        emit(None, &(serde_json::to_string_pretty(&report)? + "\n"))?;
+        emit(None, &crate::output::json(&report)?)?;
     } else {
         let mut o = String::new();
         let _ = writeln!(

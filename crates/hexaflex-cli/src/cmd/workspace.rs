@@ -74,6 +74,14 @@ impl PoseGrid {
                 count: s.count,
             }
         });
+        // Each pose keeps its coordinates, frequencies and a line of output.
+        let poses: f64 = axes.iter().map(|a: &Axis| a.count as f64).product();
+        crate::budget::ensure_fits(
+            &format!("a grid of {poses} poses"),
+            poses,
+            512.0,
+            "use fewer points per axis",
+        )?;
         Ok(Grid::try_new(axes)?)
     }
 }
@@ -113,12 +121,12 @@ pub fn run(args: &Args) -> Result<()> {
         ..NelderMead::default()
     };
     let map = WorkspaceMap::try_new(&loaded.model, &grid, args.mode, &search)?;
+    let report = Report::new(&loaded.model.name, &map);
+    crate::finite::check(&report)?;
     let out = match args.format {
         Format::Text => text(&loaded.model.name, &map),
         Format::Csv => csv(&map),
-        Format::Json => {
-            serde_json::to_string_pretty(&Report::new(&loaded.model.name, &map))? + "\n"
-        }
+        Format::Json => crate::output::json(&report)?,
     };
     emit(args.out.as_deref(), &out)
 }

@@ -13,9 +13,11 @@
 //!
 //! # Writing
 //!
-//! The report is built in memory, written into a fresh temporary directory beside the target,
-//! and renamed into place only when complete ([`write_dir`]): an error at any point leaves no
-//! half-written report, and an existing report is replaced only by a complete one.
+//! The report is built in memory, then written by [`write_dir`]: a new directory appears only
+//! when complete (written into a temporary directory beside it, then renamed); an existing
+//! directory must be empty, or `--force` given, and then only the report's own files in it are
+//! replaced, all together. Nothing the user had there is deleted, and no file name comes from
+//! the model's text.
 
 pub mod checks;
 pub mod html;
@@ -54,28 +56,71 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
         .collect()
 }
 
-/// Writes `report` as the directory `out` (`index.html` and `figures/`), atomically: into a
-/// temporary directory beside `out`, then renamed. An existing `out` is replaced only if it is
-/// empty or a previous report (it holds an `index.html`); anything else is refused.
-pub fn write_dir(report: &Report, out: &Path) -> Result<()> {
+/// Whether `name` may be a figure's file name: ASCII letters, digits, `-` and `_` only, so
+/// that no figure is written outside `figures/` or hidden (the names are the code's own,
+/// never a model's text; this is the guard that keeps it so).
+fn safe_file_stem(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 100
+        && name
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_')
+}
+
+/// The figures' file names, refusing an unsafe or repeated one.
+fn figure_files(report: &Report) -> Result<Vec<String>> {
+    let mut names: Vec<String> = Vec::with_capacity(report.figures.len());
+    for f in &report.figures {
+        if !safe_file_stem(&f.name) {
+            bail!(
+                "internal error: figure name `{}` is not a safe file name",
+                f.name.escape_debug()
+            );
+        }
+        let file = format!("{}.svg", f.name);
+        if names.contains(&file) {
+            bail!("internal error: two figures are named `{}`", f.name);
+        }
+        names.push(file);
+    }
+    Ok(names)
+}
+
+/// Writes `report` as the directory `out` (`index.html` and `figures/`).
+///
+/// * `out` does not exist: the report is written into a fresh temporary directory beside it,
+///   which is renamed to `out` when complete.
+/// * `out` is an empty directory, or `force` is given and it is a directory: the report's own
+///   files (`index.html`, `figures/NAME.svg`) are written into it, all of them staged first and
+///   renamed into place together ([`crate::output::FileSet`]); nothing else there is touched.
+/// * Anything else (a non-empty directory without `force`, a file, a link) is refused, so that
+///   nothing the user had there is ever deleted.
+pub fn write_dir(report: &Report, out: &Path, force: bool) -> Result<()> {
+    let files = figure_files(report)?;
     let parent = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    if out.exists() {
-        if !out.is_dir() {
-            bail!("--out {}: exists and is not a directory", out.display());
+    match std::fs::symlink_metadata(out) {
+        Ok(meta) if meta.is_dir() => {
+            let entries = std::fs::read_dir(out)
+                .with_context(|| format!("--out {}: cannot read the directory", out.display()))?
+                .count();
+            if entries > 0 && !force {
+                bail!(
+                    "--out {}: the directory is not empty ({entries} entries); pass --force to write the report's files into it (index.html and {FIGURES_DIR}/*.svg; nothing else is touched)",
+                    out.display()
+                );
+            }
+            return write_into(report, &files, out);
         }
-        let empty = std::fs::read_dir(out)
-            .with_context(|| format!("--out {}: cannot read the directory", out.display()))?
-            .next()
-            .is_none();
-        if !empty && !out.join("index.html").is_file() {
-            bail!(
-                "--out {}: refusing to replace a directory that is not a hexaflex report (no index.html)",
-                out.display()
-            );
-        }
+        Ok(meta) if meta.file_type().is_symlink() => bail!(
+            "--out {}: is a symbolic link; name the directory itself",
+            out.display()
+        ),
+        Ok(_) => bail!("--out {}: exists and is not a directory", out.display()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(e).with_context(|| format!("--out {}", out.display())),
     }
     if !parent.is_dir() {
         bail!(
@@ -94,11 +139,12 @@ pub fn write_dir(report: &Report, out: &Path) -> Result<()> {
                 parent.display()
             )
         })?;
+    let _registered = crate::interrupt::register(tmp.path());
     let figures = tmp.path().join(FIGURES_DIR);
     std::fs::create_dir(&figures)
         .with_context(|| format!("cannot create {}", figures.display()))?;
-    for f in &report.figures {
-        let path = figures.join(format!("{}.svg", f.name));
+    for (f, file) in report.figures.iter().zip(&files) {
+        let path = figures.join(file);
         std::fs::write(&path, &f.svg)
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
@@ -114,48 +160,46 @@ pub fn write_dir(report: &Report, out: &Path) -> Result<()> {
                 .with_context(|| format!("cannot set permissions of {}", dir.display()))?;
         }
     }
-    let tmp_path = tmp.keep();
-    if out.exists() {
-        // Move the old report aside, the new one in, then delete the old one.
-        let old = tempfile::Builder::new()
-            .prefix(".hexaflex-report-old-")
-            .tempdir_in(&parent)
-            .with_context(|| format!("cannot write in {}", parent.display()))?
-            .keep();
-        std::fs::remove_dir(&old).ok();
-        std::fs::rename(out, &old).with_context(|| {
-            let _ = std::fs::remove_dir_all(&tmp_path);
-            format!(
-                "--out {}: cannot replace the existing report",
-                out.display()
-            )
-        })?;
-        if let Err(e) = std::fs::rename(&tmp_path, out) {
-            let _ = std::fs::rename(&old, out);
-            let _ = std::fs::remove_dir_all(&tmp_path);
-            return Err(e).with_context(|| {
-                format!("--out {}: cannot move the report into place", out.display())
-            });
-        }
-        std::fs::remove_dir_all(&old).ok();
-    } else if let Err(e) = std::fs::rename(&tmp_path, out) {
-        let _ = std::fs::remove_dir_all(&tmp_path);
-        return Err(e).with_context(|| {
-            format!("--out {}: cannot move the report into place", out.display())
-        });
-    }
+    // `rename` does not replace an existing non-empty directory: one that appeared meanwhile
+    // is left alone (and the temporary directory is removed when `tmp` drops).
+    std::fs::rename(tmp.path(), out)
+        .with_context(|| format!("--out {}: cannot move the report into place", out.display()))?;
+    // The directory is now `out`; nothing is left to remove.
+    let _ = tmp.keep();
     Ok(())
 }
 
-/// Writes each figure of `report` as `dir/NAME.svg` (each file atomically); `dir` must exist.
+/// Writes the report's own files into the existing directory `out`, all or none.
+fn write_into(report: &Report, files: &[String], out: &Path) -> Result<()> {
+    let figures = out.join(FIGURES_DIR);
+    match std::fs::symlink_metadata(&figures) {
+        Ok(m) if m.is_dir() => {}
+        Ok(_) => bail!(
+            "--out {}: {} exists and is not a directory",
+            out.display(),
+            figures.display()
+        ),
+        Err(_) => std::fs::create_dir(&figures)
+            .with_context(|| format!("cannot create {}", figures.display()))?,
+    }
+    let mut set = crate::output::FileSet::default();
+    for (f, file) in report.figures.iter().zip(files) {
+        set.add(&figures.join(file), f.svg.as_bytes())?;
+    }
+    set.add(&out.join("index.html"), report.html.as_bytes())?;
+    set.commit()
+}
+
+/// Writes each figure of `report` as `dir/NAME.svg`, all or none; `dir` must exist.
 pub fn write_figures(report: &Report, dir: &Path) -> Result<()> {
     if !dir.is_dir() {
         bail!("--figures {}: not a directory", dir.display());
     }
-    for f in &report.figures {
-        crate::output::write_atomically(&dir.join(format!("{}.svg", f.name)), f.svg.as_bytes())?;
+    let mut set = crate::output::FileSet::default();
+    for (f, file) in report.figures.iter().zip(figure_files(report)?) {
+        set.add(&dir.join(file), f.svg.as_bytes())?;
     }
-    Ok(())
+    set.commit()
 }
 
 #[cfg(test)]
@@ -169,5 +213,13 @@ mod tests {
             sha256_hex(b"abc"),
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
         );
+    }
+
+    #[test]
+    fn figure_names_cannot_leave_the_figures_directory() {
+        assert!(safe_file_stem("response-fx-x"));
+        for bad in ["", "../x", "a/b", ".hidden", "a b", "x\u{1b}", "é"] {
+            assert!(!safe_file_stem(bad), "{bad}");
+        }
     }
 }

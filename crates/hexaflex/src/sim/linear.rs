@@ -104,10 +104,21 @@ pub fn run(
             force,
         )?),
     };
-    let samples = (steps / output_every as u64) as usize + 1;
-    let mut times_s = Vec::with_capacity(samples);
-    let mut displacements = vec![Vec::with_capacity(samples); n];
-    let mut velocities = vec![Vec::with_capacity(samples); n];
+    let samples = usize::try_from(steps / output_every as u64)
+        .unwrap_or(usize::MAX)
+        .saturating_add(1);
+    // The output buffers, reserved before the run: a size beyond the memory is an error.
+    let too_large = || SimError::OutOfMemory {
+        bytes: (samples as f64) * (1 + 2 * n) as f64 * 8.0,
+    };
+    let buffer = || -> Result<Vec<f64>, SimError> {
+        let mut b = Vec::new();
+        b.try_reserve_exact(samples).map_err(|_| too_large())?;
+        Ok(b)
+    };
+    let mut times_s = buffer()?;
+    let mut displacements = (0..n).map(|_| buffer()).collect::<Result<Vec<_>, _>>()?;
+    let mut velocities = (0..n).map(|_| buffer()).collect::<Result<Vec<_>, _>>()?;
     let mut record = |t: f64, q: &DVector<f64>, v: &DVector<f64>| {
         times_s.push(t);
         for i in 0..n {

@@ -214,6 +214,14 @@ pub enum SimError {
         /// `the step` or `the duration`.
         what: &'static str,
     },
+    /// The output buffers do not fit in memory.
+    #[error(
+        "the response needs {bytes:.3e} bytes of memory, more than is available: use a shorter duration, a longer step or a sparser output"
+    )]
+    OutOfMemory {
+        /// The bytes the samples need.
+        bytes: f64,
+    },
     /// The system's matrices have no modes (mass not positive definite, unstable stiffness).
     #[error(transparent)]
     Modes(#[from] ModesError),
