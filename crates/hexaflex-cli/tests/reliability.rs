@@ -313,13 +313,7 @@ fn interrupted(signal: &str, expected: i32) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("samples.csv");
     let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("hexaflex"))
-        .args([
-            "montecarlo",
-            "-q",
-            "--samples",
-            "100000000",
-            "--samples-out",
-        ])
+        .args(["montecarlo", "-q", "--samples", "20000000", "--samples-out"])
         .arg(&out)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())

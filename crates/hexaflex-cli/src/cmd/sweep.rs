@@ -45,9 +45,43 @@ pub struct Args {
     /// The mode (1-based) a two-parameter sweep's heat map shows.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
     pub plot_mode: u16,
+    /// Refuse a sweep estimated to take longer than this (minutes; the estimate, from timing
+    /// the first point, is printed on stderr for any run over a few seconds).
+    #[arg(long, default_value_t = 10.0, value_parser = crate::cmd::analyze::positive_f64)]
+    pub max_minutes: f64,
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// Runs longer than this (s) say their estimate on stderr before they start.
+const ANNOUNCE_S: f64 = 5.0;
+
+/// The estimated wall time (s) of a sweep over `axes`: one point timed (the best of three),
+/// times the points, over the cores.
+fn estimate_s(file: &hexaflex::model::file::ModelFile, axes: &[Axis]) -> f64 {
+    let first: Vec<Axis> = axes
+        .iter()
+        .map(|a| Axis {
+            count: 1,
+            stop: a.start,
+            ..a.clone()
+        })
+        .collect();
+    let one = (0..3)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            let _ = sweep::run(file, &first);
+            t.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min);
+    let points: f64 = axes.iter().map(|a| a.count as f64).product();
+    one * points / rayon_threads()
+}
+
+/// The cores the sweep runs on.
+fn rayon_threads() -> f64 {
+    std::thread::available_parallelism().map_or(1.0, |n| n.get() as f64)
 }
 
 /// Runs the subcommand.
@@ -69,6 +103,17 @@ pub fn run(args: &Args) -> Result<()> {
         1024.0,
         "use fewer points per axis",
     )?;
+    let estimate = estimate_s(&loaded.file, &axes);
+    if estimate > args.max_minutes * 60.0 {
+        bail!(
+            "the sweep would take about {:.0} minutes ({count} points), more than --max-minutes {}: use fewer points or raise --max-minutes",
+            estimate / 60.0,
+            args.max_minutes
+        );
+    }
+    if estimate > ANNOUNCE_S && !args.quiet {
+        eprintln!("sweep: {count} points, about {estimate:.0} s");
+    }
     let points = sweep::run(&loaded.file, &axes)?;
     // No NaN or infinity reaches the output (a failed point is reported as failed).
     for (i, p) in points.iter().enumerate() {

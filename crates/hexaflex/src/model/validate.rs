@@ -62,9 +62,27 @@ pub(super) fn validate(
         modal_damping,
     };
     // The elastic stiffness; for axial legs exactly the core model's axial K.
+    let elastic = model.elastic_stiffness();
+    if elastic.iter().any(|v| !v.is_finite()) {
+        return Err(ModelError::new(
+            "geometry",
+            Problem::Invalid(
+                "the stiffness matrix overflows the floating-point range (about 1e308): a coordinate, a leg stiffness or the reference point is too large".into(),
+            ),
+        ));
+    }
+    // Whether the legs restrain the platform does not depend on where K is expressed: checked
+    // at the attachment points' centroid, so that a far reference point is not "singular".
+    let centroid = model
+        .geometry
+        .legs()
+        .iter()
+        .flat_map(|l| [l.base_point_m, l.platform_point_m])
+        .sum::<Vec3>()
+        / (2 * LEG_COUNT) as f64;
     check_restrains_all_motions(
-        &model.elastic_stiffness(),
-        model.geometry.length_scale_m(&reference_m),
+        &crate::math::transport_matrix(&elastic, &(reference_m - centroid)),
+        model.geometry.length_scale_m(&centroid),
     )
     .map_err(|e| ModelError::new("geometry", e))?;
     leg_physics::check_loads(&model, &file.legs, &mut warnings)?;
