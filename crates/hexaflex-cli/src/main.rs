@@ -4,7 +4,9 @@
 //! built-in case study. Errors are one line on stderr with a non-zero exit status.
 
 mod cmd;
+mod fmu;
 mod load;
+mod matfile;
 mod npy;
 mod output;
 mod plot;

@@ -11,7 +11,7 @@ use std::io::Write as _;
 use std::path::Path;
 use std::process::Command as Process;
 
-use common::{assert_fails, ok, run};
+use common::{assert_fails, ok};
 use hexaflex::Model;
 use hexaflex::system::LinearSystem;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -212,7 +212,7 @@ from_json = control.StateSpace(np.array(d["A"]), np.array(d["B"]), np.array(d["C
 from_npy = control.StateSpace(*(np.load(f"{npy_dir}/{m}.npy") for m in "ABCD"))
 namespace = {}
 exec(open(script_path).read(), namespace)
-from_script = namespace["sys"]
+from_script = namespace["system"]()
 out = {}
 for name, s in [("json", from_json), ("npy", from_npy), ("python", from_script)]:
     h = np.array([s(1j * w, squeeze=False) for w in omegas])
@@ -322,6 +322,29 @@ fn matlab_csv_and_json_hold_the_same_bits() {
     };
     assert!(script.contains("sys = ss(A, B, C, D);"));
     assert!(script.contains("sys.InputName = inputs;"));
+    for (cell, key) in [
+        ("state_units", "states"),
+        ("input_units", "inputs"),
+        ("output_units", "outputs"),
+    ] {
+        let units: Vec<String> = v["units"][key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|u| format!("'{}'", u.as_str().unwrap()))
+            .collect();
+        assert!(
+            script.contains(&format!("{cell} = {{{}}};", units.join(", "))),
+            "{cell}"
+        );
+    }
+    for property in [
+        "StateUnit = state_units",
+        "InputUnit = input_units",
+        "OutputUnit = output_units",
+    ] {
+        assert!(script.contains(&format!("sys.{property};")), "{property}");
+    }
     let csv_dir = dir.path().join("csv");
     args.extend([
         "--format".into(),
@@ -403,9 +426,14 @@ fn bad_names_and_options_are_one_line_errors() {
         &["export", "-q", "--two-port", "--inputs", "fx"],
         &["do not apply to --two-port"],
     );
-    let (code, _, stderr) = run(&["export", "--base-point=0,0,0"]);
-    assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("--two-port"), "{stderr}");
+    assert_fails(
+        &["export", "-q", "--base-point=0,0,0"],
+        &["--base-point applies to --two-port and --format nastran only"],
+    );
+    assert_fails(
+        &["export", "-q", "--format", "mat"],
+        &["give --out FILE.mat"],
+    );
 }
 
 #[test]
@@ -509,4 +537,149 @@ fn the_export_rebuilt_by_python_control_gives_hexaflex_bode_s_curve() {
         eprintln!("python-control on the export vs hexaflex bode, {input} -> {output}: {worst:e}");
         assert!(worst < 1e-9, "{input} -> {output}: {worst:e}");
     }
+}
+
+/// Whether `python3` can import SciPy and numpy.
+fn scipy_available() -> bool {
+    Process::new("python3")
+        .args(["-c", "import scipy.io, numpy"])
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+const LOADMAT: &str = r#"
+import json, sys
+import numpy as np
+import scipy.io
+
+m = scipy.io.loadmat(sys.argv[1])
+out = {}
+for k, v in m.items():
+    if k.startswith("__"):
+        continue
+    if v.dtype == object:
+        out[k] = [str(x[0]) if x.size else "" for x in v.ravel()]
+    else:
+        out[k] = v.tolist()
+out["__header__"] = m["__header__"].decode()
+print(json.dumps(out))
+"#;
+
+#[test]
+fn scipy_reads_the_mat_file_back_bit_for_bit() {
+    if !scipy_available() {
+        let _ = std::io::stderr().write_all(
+            b"SKIPPED scipy_reads_the_mat_file_back...: python3 cannot import scipy and numpy \
+              (`python3 -m pip install scipy numpy`, as .ci/run does)\n",
+        );
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (_, v) = export_json(dir.path());
+    let mat = dir.path().join("sys.mat");
+    let two = dir.path().join("k.mat");
+    let mut args = vec![
+        "export".to_string(),
+        SPACECRAFT_PATH.to_string(),
+        "--inputs".into(),
+        INPUTS.join(","),
+        "--outputs".into(),
+        OUTPUTS.join(","),
+    ];
+    args.extend([
+        "--format".into(),
+        "mat".into(),
+        "--out".into(),
+        mat.to_str().unwrap().into(),
+    ]);
+    ok(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    ok(&[
+        "export",
+        "-q",
+        "--two-port",
+        "--format",
+        "mat",
+        "--out",
+        two.to_str().unwrap(),
+    ]);
+    let py = dir.path().join("loadmat.py");
+    std::fs::write(&py, LOADMAT).unwrap();
+    let read = |path: &Path| -> Value {
+        let out = Process::new("python3").arg(&py).arg(path).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let m = read(&mat);
+    for name in ["A", "B", "C", "D"] {
+        assert_eq!(matrix(&m[name]), matrix(&v[name]), "{name}");
+    }
+    for (cell, key) in [
+        ("states", "states"),
+        ("inputs", "inputs"),
+        ("outputs", "outputs"),
+    ] {
+        assert_eq!(m[cell], v[key], "{cell}");
+    }
+    assert_eq!(m["output_units"], v["units"]["outputs"]);
+    assert!(
+        m["__header__"]
+            .as_str()
+            .unwrap()
+            .starts_with("MATLAB 5.0 MAT-file")
+    );
+    let k = read(&two);
+    let json: Value = serde_json::from_str(&ok(&["export", "-q", "--two-port"])).unwrap();
+    assert_eq!(matrix(&k["K"]), matrix(&json["stiffness"]));
+    assert_eq!(k["dofs"], json["dofs"]);
+}
+
+#[test]
+fn undamped_exports_have_no_eigenvalue_right_of_the_imaginary_axis() {
+    // The default (modal) realisation of undamped models: every eigenvalue of A, as nalgebra's
+    // real Schur form computes it, has a real part of exactly zero. The physical realisation
+    // of the same model shows the round-off that this avoids.
+    let dir = tempfile::tempdir().unwrap();
+    let gough = common::gough66();
+    for (model, outputs) in [
+        (None, "x,ry,leg4"),
+        (Some(gough.to_str().unwrap()), "z,rz_dot"),
+        (Some(SPACECRAFT_PATH), "rx,base_rz,array_plus_y_q1"),
+    ] {
+        let mut args = vec!["export", "-q", "--outputs", outputs, "--inputs", "fx,leg1"];
+        args.extend(model);
+        let v: Value = serde_json::from_str(&ok(&args)).unwrap();
+        let sys = match model {
+            Some(p) => LinearSystem::of_model(
+                &Model::from_toml_str(&std::fs::read_to_string(p).unwrap())
+                    .unwrap()
+                    .0,
+            ),
+            None => LinearSystem::of_model(&Model::athena()),
+        };
+        if !sys.is_undamped() {
+            assert_eq!(v["realization"], "physical");
+            continue;
+        }
+        assert_eq!(v["realization"], "modal");
+        let eig = matrix(&v["A"]).complex_eigenvalues();
+        let worst = eig.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+        eprintln!("{model:?}: largest real part of an eigenvalue of A: {worst:e}");
+        assert!(worst <= 0.0, "{worst:e}");
+        let physical: Value = {
+            let mut a = args.clone();
+            a.extend(["--realization", "physical"]);
+            serde_json::from_str(&ok(&a)).unwrap()
+        };
+        let rounded = matrix(&physical["A"])
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| z.re.abs())
+            .fold(0.0, f64::max);
+        eprintln!("{model:?}: the physical realisation's largest |real part|: {rounded:e}");
+    }
+    let _ = dir;
 }

@@ -54,6 +54,7 @@ pub mod modal_mass;
 pub mod model;
 pub mod modes;
 pub mod multibody;
+pub mod nastran;
 pub mod pose;
 pub mod preload;
 pub mod requirements;

@@ -30,6 +30,17 @@
 //! * `<dof>_dot`: its velocity;
 //! * `leg1`, ..., `leg6`: the leg's length change `Jᵢ (x_P - x_B)` (m), `leg<i>_dot` its rate.
 //!
+//! # Modal realisation (undamped systems)
+//!
+//! [`StateSpace::to_modal`] writes the same input-output model in the states of the undamped
+//! modes (`K φₖ = ωₖ² M φₖ`, `φₖᵀ M φₖ = 1`, `x = Σ φₖ qₖ`): per mode, in mode order,
+//! `zₖ = [ωₖ qₖ; q̇ₖ]`, so that `A = diag([[0, ωₖ], [-ωₖ, 0]])` (`[[0, 1], [0, 0]]` with
+//! `zₖ = [qₖ; q̇ₖ]` for a rigid-body mode, `ωₖ = 0`), `B` has the rows `[0; φₖᵀ F]` and `C` the
+//! columns `[Cx φₖ / ωₖ, Cv φₖ]`. Its eigenvalues, as any eigenvalue solver computes them from
+//! the 2x2 blocks, are `±jωₖ` with a real part of exactly zero, where the physical
+//! realisation's `-M⁻¹K` gives real parts of round-off size and either sign (an undamped model
+//! that looks unstable).
+//!
 //! # Frequency response
 //!
 //! `H(jω) = C (jω I - A)⁻¹ B + D`, by LU decomposition with partial pivoting (Golub and Van
@@ -90,6 +101,14 @@ pub enum StateSpaceError {
     /// The mass matrix has no Cholesky factor.
     #[error("mass matrix is not positive definite")]
     MassNotPositiveDefinite,
+    /// The modal realisation of a damped system.
+    #[error(
+        "the modal realisation is for undamped models, and this one has damping; use the physical one"
+    )]
+    Damped,
+    /// The modes of the system could not be computed.
+    #[error("the modal realisation needs the modes: {0}")]
+    Modes(String),
 }
 
 /// A continuous-time state-space model with named states, inputs and outputs (SI units).
@@ -289,6 +308,57 @@ impl StateSpace {
         })
     }
 
+    /// The modal realisation of this (physical, undamped) model of `sys` (see the module doc);
+    /// states `mode<k>`, `mode<k>_dot` (`k` from 1, ascending frequency).
+    pub fn to_modal(&self, sys: &LinearSystem) -> Result<Self, StateSpaceError> {
+        if !sys.is_undamped() {
+            return Err(StateSpaceError::Damped);
+        }
+        let modes = sys
+            .modes()
+            .map_err(|e| StateSpaceError::Modes(e.to_string()))?;
+        let n = sys.len();
+        let (inputs, outputs) = (self.b.ncols(), self.c.nrows());
+        let phi = modes.shapes();
+        let omega = modes.angular_frequencies();
+        // φᵀ F = φᵀ M (M⁻¹ F), with M⁻¹ F the lower block of B.
+        let modal_force = phi.transpose() * sys.mass() * self.b.rows(n, n);
+        let cx_phi = self.c.columns(0, n) * phi;
+        let cv_phi = self.c.columns(n, n) * phi;
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        let mut b = DMatrix::zeros(2 * n, inputs);
+        let mut c = DMatrix::zeros(outputs, 2 * n);
+        let mut states = Vec::with_capacity(2 * n);
+        let mut state_units = Vec::with_capacity(2 * n);
+        for k in 0..n {
+            let (q, v) = (2 * k, 2 * k + 1);
+            let w = omega[k];
+            if w > 0.0 {
+                a[(q, v)] = w;
+                a[(v, q)] = -w;
+                c.column_mut(q).copy_from(&(cx_phi.column(k) / w));
+                state_units.push("kg^0.5 m/s");
+            } else {
+                a[(q, v)] = 1.0;
+                c.column_mut(q).copy_from(&cx_phi.column(k));
+                state_units.push("kg^0.5 m");
+            }
+            c.column_mut(v).copy_from(&cv_phi.column(k));
+            b.row_mut(v).copy_from(&modal_force.row(k));
+            states.push(format!("mode{}", k + 1));
+            states.push(format!("mode{}_dot", k + 1));
+            state_units.push("kg^0.5 m/s");
+        }
+        Ok(Self {
+            a,
+            b,
+            c,
+            states,
+            state_units,
+            ..self.clone()
+        })
+    }
+
     /// `H(jω) = C (jω I - A)⁻¹ B + D` at the angular frequency `omega` (rad/s), or `None` when
     /// `jω` is an eigenvalue of `A` (an undamped resonance, or `ω = 0` with rigid-body modes).
     pub fn frequency_response(&self, omega: f64) -> Option<DMatrix<Complex<f64>>> {
@@ -349,6 +419,26 @@ mod tests {
                 assert!(rel < 1e-9, "{i} {j}: {rel}");
             }
         }
+    }
+
+    #[test]
+    fn the_modal_realisation_has_the_same_response_and_imaginary_poles() {
+        let model = Model::athena();
+        let inputs = ["fx".to_string(), "leg2".to_string()];
+        let outputs = ["ry".to_string(), "leg3_dot".to_string(), "z".to_string()];
+        let physical = StateSpace::try_new(&model, &inputs, &outputs).unwrap();
+        let modal = physical.to_modal(&LinearSystem::of_model(&model)).unwrap();
+        for w in [1.0, 700.0, 2000.0, 9000.0] {
+            let (h1, h2) = (
+                physical.frequency_response(w).unwrap(),
+                modal.frequency_response(w).unwrap(),
+            );
+            let rel = (&h1 - &h2).map(|z| z.norm()).amax() / h1.map(|z| z.norm()).amax();
+            assert!(rel < 1e-10, "{w}: {rel:e}");
+        }
+        let eig = modal.a.clone().complex_eigenvalues();
+        assert!(eig.iter().all(|z| z.re == 0.0), "{eig}");
+        assert_eq!(modal.states[1], "mode1_dot");
     }
 
     fn platform_dofs_inputs() -> Vec<String> {

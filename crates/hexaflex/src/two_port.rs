@@ -25,7 +25,7 @@ use nalgebra::DMatrix;
 
 use crate::analysis::to_dynamic;
 use crate::geometry::Geometry;
-use crate::math::{Vec3, transport};
+use crate::math::{Mat6, Vec3, transport};
 use crate::model::Model;
 use crate::stiffness::DOF_NAMES;
 
@@ -51,17 +51,11 @@ pub fn base_centroid_m(geometry: &Geometry) -> Vec3 {
 impl TwoPortStiffness {
     /// The model's two-port stiffness with the base port at `base_reference_m`.
     pub fn new(model: &Model, base_reference_m: &Vec3) -> Self {
-        let k = to_dynamic(&model.stiffness().matrix);
-        let mut link = DMatrix::zeros(12, 12);
-        link.view_mut((0, 0), (6, 6)).copy_from(&k);
-        link.view_mut((6, 6), (6, 6)).copy_from(&k);
-        link.view_mut((0, 6), (6, 6)).copy_from(&(-&k));
-        link.view_mut((6, 0), (6, 6)).copy_from(&(-&k));
-        let mut g = DMatrix::identity(12, 12);
-        g.view_mut((6, 6), (6, 6)).copy_from(&to_dynamic(&transport(
-            &(model.reference_m - base_reference_m),
-        )));
-        let matrix = g.transpose() * link * g;
+        let matrix = two_port_of(
+            &model.stiffness().matrix,
+            &model.reference_m,
+            base_reference_m,
+        );
         Self {
             matrix,
             platform_reference_m: model.reference_m,
@@ -73,6 +67,21 @@ impl TwoPortStiffness {
                 .collect(),
         }
     }
+}
+
+/// A link matrix `A` known at `o` (the legs' stiffness or damping), as the 12x12 two-port
+/// `Gᵀ [[A, -A], [-A, A]] G`, `G = diag(I, T(o - o_B))`, of the module doc.
+pub fn two_port_of(link_at_o: &Mat6, o: &Vec3, base_reference_m: &Vec3) -> DMatrix<f64> {
+    let a = to_dynamic(link_at_o);
+    let mut link = DMatrix::zeros(12, 12);
+    link.view_mut((0, 0), (6, 6)).copy_from(&a);
+    link.view_mut((6, 6), (6, 6)).copy_from(&a);
+    link.view_mut((0, 6), (6, 6)).copy_from(&(-&a));
+    link.view_mut((6, 0), (6, 6)).copy_from(&(-&a));
+    let mut g = DMatrix::identity(12, 12);
+    g.view_mut((6, 6), (6, 6))
+        .copy_from(&to_dynamic(&transport(&(o - base_reference_m))));
+    g.transpose() * link * g
 }
 
 #[cfg(test)]

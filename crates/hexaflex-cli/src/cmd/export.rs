@@ -1,23 +1,33 @@
 //! `hexaflex export`: the state-space model `(A, B, C, D)` of a model's linear system with
 //! named inputs and outputs, or the hexapod's 12x12 two-port stiffness, as JSON, NumPy `.npy`
-//! files, CSV files, a MATLAB script or a Python script. Files are written atomically.
+//! files, CSV files, a MATLAB script or `.mat` file, a Python script; the two-port with the
+//! platform's mass as Nastran bulk data ([`hexaflex::nastran`]); the state space as an FMI 2.0
+//! FMU ([`crate::fmu`]). Files are written atomically: a refused or failed export leaves
+//! nothing behind.
+//!
+//! The state space of an undamped model is written in modal coordinates by default
+//! (`--realization auto`, [`StateSpace::to_modal`]): the only realisation whose eigenvalues, as
+//! MATLAB, python-control or an FMI importer compute them, have no positive real part of
+//! round-off size. A damped model's is physical, states `[x; dx/dt]`.
 
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, ValueEnum};
-use hexaflex::Model;
 use hexaflex::math::Vec3;
+use hexaflex::nastran::{FieldFormat, NastranOptions, Provenance, StiffnessCard, bulk_data};
 use hexaflex::state_space::{StateSpace, WRENCH_INPUTS, platform_dofs};
 use hexaflex::two_port::{TwoPortStiffness, base_centroid_m};
+use hexaflex::{LinearSystem, Model};
 use nalgebra::DMatrix;
 use serde::Serialize;
 
 use crate::load::{Loaded, load};
-use crate::npy;
 use crate::output::{emit, write_atomically};
+use crate::report::sha256_hex;
 use crate::values::{Names, names, vec3};
+use crate::{fmu, matfile, npy};
 
 /// Export formats.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -30,8 +40,49 @@ pub enum Format {
     Csv,
     /// A MATLAB script that rebuilds the model with `ss(A, B, C, D)`.
     Matlab,
-    /// A Python script that rebuilds the model with python-control's `StateSpace`.
+    /// A Python script whose `system()` rebuilds the model with python-control's `StateSpace`.
     Python,
+    /// A MATLAB `.mat` file (level 5): the matrices and the names and units as cell arrays
+    /// (`--out FILE`).
+    Mat,
+    /// Nastran bulk data: two GRIDs, the two-port stiffness, the platform's CONM2 (stdout, or
+    /// `--out FILE`).
+    Nastran,
+    /// An FMI 2.0 Functional Mock-up Unit, Model Exchange and Co-Simulation (`--out FILE`).
+    Fmu,
+}
+
+/// The states of a state-space export.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Realization {
+    /// Modal for an undamped model, physical for a damped one.
+    Auto,
+    /// `[x; dx/dt]`.
+    Physical,
+    /// `[ω q; dq/dt]` per undamped mode (undamped models only).
+    Modal,
+}
+
+/// How the bulk data holds the stiffness.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Stiffness {
+    /// DMIG matrix for `K2GG` (needs `K2GG = KHEX` in the case control).
+    Dmig,
+    /// A GENEL element.
+    Genel,
+    /// An equivalent CBUSH and PBUSH, where one is exact.
+    Cbush,
+}
+
+/// Nastran field format.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Field {
+    /// 16-character fields (12 or more significant digits).
+    Large,
+    /// 8-character fields.
+    Small,
+    /// Comma-separated, 17 significant digits.
+    Free,
 }
 
 /// Arguments of `hexaflex export`.
@@ -58,8 +109,23 @@ pub struct Args {
     pub two_port: bool,
     /// The two-port's base reference point `X,Y,Z` (m, platform frame). Default: the centroid
     /// of the base attachment points.
-    #[arg(long, value_parser = vec3, allow_hyphen_values = true, requires = "two_port")]
+    #[arg(long, value_parser = vec3, allow_hyphen_values = true)]
     pub base_point: Option<[f64; 3]>,
+    /// The states of a state-space export.
+    #[arg(long, value_enum, default_value_t = Realization::Auto)]
+    pub realization: Realization,
+    /// Nastran: how the stiffness is written.
+    #[arg(long, value_enum)]
+    pub stiffness: Option<Stiffness>,
+    /// Nastran: the field format.
+    #[arg(long, value_enum)]
+    pub field: Option<Field>,
+    /// Nastran: add the two-port damping as DMIG for `B2GG`.
+    #[arg(long)]
+    pub damping: bool,
+    /// Nastran: added to every card ID, to merge the deck into a larger one.
+    #[arg(long)]
+    pub id_offset: Option<u32>,
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
@@ -88,6 +154,8 @@ struct Export {
     matrices: Vec<Named>,
     /// The metadata as JSON (without the matrices).
     meta: serde_json::Map<String, serde_json::Value>,
+    /// Lists of names written as cell arrays in a `.mat` file.
+    cells: Vec<(&'static str, Vec<String>)>,
     /// Python / MATLAB code that builds the final object from the matrices.
     python_tail: String,
     matlab_tail: String,
@@ -103,47 +171,146 @@ struct Units {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
+    check_options(args)?;
     let loaded = load(args.model.as_deref(), args.quiet)?;
+    let base = args
+        .base_point
+        .map_or_else(|| base_centroid_m(&loaded.model.geometry), Vec3::from);
+    if args.format == Format::Nastran {
+        return nastran(args, &loaded, &base);
+    }
     let export = if args.two_port {
-        if args.inputs.is_some() || args.outputs.is_some() {
-            bail!("--inputs and --outputs do not apply to --two-port");
-        }
-        let base = args
-            .base_point
-            .map_or_else(|| base_centroid_m(&loaded.model.geometry), Vec3::from);
         two_port(&loaded, &base)?
     } else {
         let inputs = args.inputs.clone().map_or_else(
             || WRENCH_INPUTS.iter().map(|s| s.to_string()).collect(),
             |n| n.0,
         );
-        let outputs = args.outputs.clone().map_or_else(platform_dofs, |n| n.0);
-        let ss = StateSpace::try_new(&loaded.model, &inputs, &outputs)?;
-        state_space(&loaded, &ss)?
+        let outputs = args.outputs.clone().map_or_else(
+            || {
+                let dofs = platform_dofs();
+                if args.format == Format::Fmu {
+                    // The FMU's default outputs: the platform's DOFs and their rates.
+                    let rates = dofs.iter().map(|d| format!("{d}_dot")).collect::<Vec<_>>();
+                    dofs.into_iter().chain(rates).collect()
+                } else {
+                    dofs
+                }
+            },
+            |n| n.0,
+        );
+        let physical = StateSpace::try_new(&loaded.model, &inputs, &outputs)?;
+        let sys = LinearSystem::of_model(&loaded.model);
+        let modal = match args.realization {
+            Realization::Physical => false,
+            Realization::Modal => true,
+            Realization::Auto => sys.is_undamped(),
+        };
+        let ss = if modal {
+            physical.to_modal(&sys)?
+        } else {
+            physical
+        };
+        if args.format == Format::Fmu {
+            let Some(out) = args.out.as_deref() else {
+                bail!("--format fmu writes a file: give --out FILE.fmu");
+            };
+            let tool = format!("hexaflex {}", env!("CARGO_PKG_VERSION"));
+            let bytes = fmu::pack(&ss, &loaded.model.name, &tool)?;
+            return write_atomically(out, &bytes);
+        }
+        state_space(&loaded, &ss, modal)?
     };
     match args.format {
         Format::Json => emit(args.out.as_deref(), &(json(&export)? + "\n")),
         Format::Matlab => emit(args.out.as_deref(), &matlab(&export)),
         Format::Python => emit(args.out.as_deref(), &python(&export)),
+        Format::Mat => {
+            let Some(out) = args.out.as_deref() else {
+                bail!("--format mat writes a binary file: give --out FILE.mat");
+            };
+            write_atomically(out, &mat(&export))
+        }
         Format::Npy | Format::Csv => {
             let Some(dir) = args.out.as_deref() else {
                 bail!("--format npy and csv write one file per matrix: give --out DIR");
             };
             directory(dir, &export, args.format == Format::Npy)
         }
+        Format::Nastran | Format::Fmu => unreachable!("handled above"),
     }
+}
+
+/// Refuses options that do not apply to the chosen export, naming them.
+fn check_options(args: &Args) -> Result<()> {
+    let nastran = args.format == Format::Nastran;
+    if !nastran {
+        for (given, name) in [
+            (args.stiffness.is_some(), "--stiffness"),
+            (args.field.is_some(), "--field"),
+            (args.damping, "--damping"),
+            (args.id_offset.is_some(), "--id-offset"),
+        ] {
+            if given {
+                bail!("{name} applies to --format nastran only");
+            }
+        }
+    }
+    if args.base_point.is_some() && !args.two_port && !nastran {
+        bail!("--base-point applies to --two-port and --format nastran only");
+    }
+    if (args.two_port || nastran) && (args.inputs.is_some() || args.outputs.is_some()) {
+        bail!("--inputs and --outputs do not apply to --two-port or --format nastran");
+    }
+    if args.two_port && args.format == Format::Fmu {
+        bail!("--format fmu exports the state space, not --two-port");
+    }
+    if (args.two_port || nastran) && args.realization != Realization::Auto {
+        bail!("--realization applies to state-space exports only");
+    }
+    Ok(())
+}
+
+/// The bulk data (see [`hexaflex::nastran`]).
+fn nastran(args: &Args, loaded: &Loaded, base: &Vec3) -> Result<()> {
+    let options = NastranOptions {
+        id_offset: args.id_offset.unwrap_or(0),
+        field: match args.field.unwrap_or(Field::Large) {
+            Field::Large => FieldFormat::Large,
+            Field::Small => FieldFormat::Small,
+            Field::Free => FieldFormat::Free,
+        },
+        stiffness: match args.stiffness.unwrap_or(Stiffness::Dmig) {
+            Stiffness::Dmig => StiffnessCard::Dmig,
+            Stiffness::Genel => StiffnessCard::Genel,
+            Stiffness::Cbush => StiffnessCard::Cbush,
+        },
+        damping: args.damping,
+        base_reference_m: *base,
+    };
+    let provenance = Provenance {
+        tool: format!("hexaflex {}", env!("CARGO_PKG_VERSION")),
+        source: loaded.origin(),
+        sha256: sha256_hex(loaded.text.as_bytes()),
+    };
+    let text = bulk_data(&loaded.model, &options, &provenance)?;
+    emit(args.out.as_deref(), &text)
 }
 
 fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     m.row_iter().map(|r| r.iter().copied().collect()).collect()
 }
 
-fn state_space(loaded: &Loaded, ss: &StateSpace) -> Result<Export> {
+fn state_space(loaded: &Loaded, ss: &StateSpace, modal: bool) -> Result<Export> {
     let model: &Model = &loaded.model;
     let mut meta = serde_json::Map::new();
     meta.insert("name".into(), model.name.clone().into());
     meta.insert("source".into(), loaded.origin().into());
     meta.insert("kind".into(), "state-space".into());
+    meta.insert(
+        "realization".into(),
+        if modal { "modal" } else { "physical" }.into(),
+    );
     meta.insert("states".into(), serde_json::to_value(&ss.states)?);
     meta.insert("inputs".into(), serde_json::to_value(&ss.inputs)?);
     meta.insert("outputs".into(), serde_json::to_value(&ss.outputs)?);
@@ -162,7 +329,12 @@ fn state_space(loaded: &Loaded, ss: &StateSpace) -> Result<Export> {
     );
     meta.insert(
         "frame".into(),
-        "twists and wrenches at the reference point, platform frame at equilibrium; states [x; dx/dt]; leg inputs are forces along the leg (positive extending), leg outputs length changes".into(),
+        if modal {
+            "twists and wrenches at the reference point, platform frame at equilibrium; states [w_k q_k; dq_k/dt] per undamped mode k (mass-normalised shapes, ascending frequency); leg inputs are forces along the leg (positive extending), leg outputs length changes"
+        } else {
+            "twists and wrenches at the reference point, platform frame at equilibrium; states [x; dx/dt]; leg inputs are forces along the leg (positive extending), leg outputs length changes"
+        }
+        .into(),
     );
     let s = &ss.states;
     let names = |v: &[String]| v.to_vec();
@@ -174,8 +346,31 @@ fn state_space(loaded: &Loaded, ss: &StateSpace) -> Result<Export> {
             named("D", ss.d.clone(), names(&ss.outputs), names(&ss.inputs)),
         ],
         meta,
-        python_tail: "sys = control.StateSpace(A, B, C, D, states=states, inputs=inputs, outputs=outputs)\n".into(),
-        matlab_tail: "sys = ss(A, B, C, D);\nsys.StateName = states;\nsys.InputName = inputs;\nsys.OutputName = outputs;\n".into(),
+        cells: vec![
+            ("states", ss.states.clone()),
+            ("inputs", ss.inputs.clone()),
+            ("outputs", ss.outputs.clone()),
+            ("state_units", owned(&ss.state_units)),
+            ("input_units", owned(&ss.input_units)),
+            ("output_units", owned(&ss.output_units)),
+        ],
+        python_tail: format!(
+            "state_units = [{}]\ninput_units = [{}]\noutput_units = [{}]\n\n\n\
+             def system():\n    \"\"\"The model as a python-control StateSpace (SI units).\"\"\"\n    \
+             return control.StateSpace(A, B, C, D, states=states, inputs=inputs, outputs=outputs)\n",
+            quoted(&ss.state_units, '"'),
+            quoted(&ss.input_units, '"'),
+            quoted(&ss.output_units, '"'),
+        ),
+        matlab_tail: format!(
+            "state_units = {{{}}};\ninput_units = {{{}}};\noutput_units = {{{}}};\n\
+             sys = ss(A, B, C, D);\nsys.StateName = states;\nsys.InputName = inputs;\n\
+             sys.OutputName = outputs;\nsys.StateUnit = state_units;\nsys.InputUnit = input_units;\n\
+             sys.OutputUnit = output_units;\n",
+            quoted(&ss.state_units, '\''),
+            quoted(&ss.input_units, '\''),
+            quoted(&ss.output_units, '\''),
+        ),
     })
 }
 
@@ -200,11 +395,32 @@ fn two_port(loaded: &Loaded, base: &Vec3) -> Result<Export> {
     );
     let d = t.dofs.clone();
     Ok(Export {
-        matrices: vec![named("K", t.matrix, d.clone(), d)],
+        matrices: vec![named("K", t.matrix, d.clone(), d.clone())],
         meta,
+        cells: vec![("dofs", d)],
         python_tail: String::new(),
         matlab_tail: String::new(),
     })
+}
+
+fn owned(v: &[&str]) -> Vec<String> {
+    v.iter().map(|s| s.to_string()).collect()
+}
+
+/// The `.mat` file: each matrix, then the name lists as cell arrays of strings.
+fn mat(e: &Export) -> Vec<u8> {
+    let mut file = matfile::MatFile::new(&format!(
+        "{} exported by hexaflex {}",
+        e.meta["kind"].as_str().unwrap_or(""),
+        env!("CARGO_PKG_VERSION")
+    ));
+    for m in &e.matrices {
+        file.matrix(m.name, &m.matrix);
+    }
+    for (name, list) in &e.cells {
+        file.strings(name, list);
+    }
+    file.into_bytes()
 }
 
 /// One JSON object: the matrices (row-major, one row per line) then the metadata.
@@ -238,9 +454,9 @@ fn num(x: f64) -> String {
     format!("{x:e}")
 }
 
-fn quoted(v: &[String], q: char) -> String {
+fn quoted<S: AsRef<str>>(v: &[S], q: char) -> String {
     v.iter()
-        .map(|s| format!("{q}{s}{q}"))
+        .map(|s| format!("{q}{}{q}", s.as_ref()))
         .collect::<Vec<_>>()
         .join(", ")
 }
