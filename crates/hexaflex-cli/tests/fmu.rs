@@ -45,7 +45,10 @@ fn export(dir: &Path, model: &Path, names: &[&str], tag: &str) -> (PathBuf, Path
         args.extend(names);
         if format == "json" && !names.contains(&"--outputs") {
             // The FMU's default outputs: the platform DOFs and their rates.
-            args.extend(["--outputs", "x,y,z,rx,ry,rz,x_dot,y_dot,z_dot,rx_dot,ry_dot,rz_dot"]);
+            args.extend([
+                "--outputs",
+                "x,y,z,rx,ry,rz,x_dot,y_dot,z_dot,rx_dot,ry_dot,rz_dot",
+            ]);
         }
         args.extend(["--format", format, "--out", out.to_str().unwrap()]);
         ok(&args);

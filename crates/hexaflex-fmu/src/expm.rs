@@ -168,7 +168,7 @@ mod tests {
         // Three masses in a chain with damping, as a first-order system, at several scales.
         let n = 6;
         let k = [[2.0, -1.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 1.0]];
-        for &(scale, t) in &[(1.0, 0.5), (1e6, 1e-3), (4e4, 0.01)] {
+        for &(scale, t) in &[(1.0f64, 0.5), (1e6, 1e-3), (4e4, 0.01)] {
             let mut a = vec![0.0; n * n];
             for i in 0..3 {
                 a[i * n + 3 + i] = 1.0;

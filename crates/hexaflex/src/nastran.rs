@@ -478,7 +478,7 @@ fn genel(eid: i64, k: &Mat6, o: &Vec3, ob: &Vec3, gp: i64, gb: i64) -> (String, 
 
 /// Blank fields up to the end of the current line of eight data fields.
 fn pad_to_line(f: &mut Vec<Field>) {
-    while f.len() % 8 != 0 {
+    while !f.len().is_multiple_of(8) {
         f.push(Blank);
     }
 }
