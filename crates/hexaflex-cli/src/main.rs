@@ -6,8 +6,10 @@
 mod budget;
 mod cmd;
 mod finite;
+mod fmu;
 mod interrupt;
 mod load;
+mod matfile;
 mod npy;
 mod output;
 mod plot;
