@@ -49,6 +49,7 @@ pub mod inertia;
 pub mod kinematics;
 pub mod leg;
 pub mod limits;
+pub mod matching;
 pub mod math;
 pub mod modal_mass;
 pub mod model;

@@ -11,9 +11,13 @@
 //!    reference point) through the nonlinear model, integrated by RKMK4; each output DOF's
 //!    oscillations identified blind (the verification's identifier, `crate::identify`) and
 //!    compared with the analytic response of the equivalent model ([`expected_outputs`]),
-//!    matched by [`match_terms`]; a term passes
-//!    when its frequency and amplitude are within the tolerance (default the paper's 10%
-//!    criterion, [`PAPER_CRITERION`]). Each case reports its energy balance
+//!    matched by the verification's matcher ([`check_output`], [`crate::matching`]: terms below
+//!    the case's floor, [`MIN_TERM_RATIO`] of its largest, are listed and not checked;
+//!    near-degenerate terms are compared as a cluster); a checked term passes when its frequency
+//!    and amplitude are within the tolerance (default the paper's 10% criterion,
+//!    [`PAPER_CRITERION`]). With the default span, the record is lengthened to resolve the
+//!    closest pair of checked terms, up to [`MAX_AUTO_RECORD_STEPS`] steps
+//!    ([`Validation::record`]). Each case reports its energy balance
 //!    ([`crate::multibody::simulation`]). With a free base the outputs are the platform's
 //!    motion relative to the base, in base axes, which carries no rigid-body drift; the expected
 //!    terms are the 12-DOF response's platform terms less its base terms.
@@ -39,7 +43,8 @@ use nalgebra::DVector;
 use rayon::prelude::*;
 
 use crate::geometry::LEG_COUNT;
-use crate::identify::{IdentifyError, IdentifyOptions, identify};
+use crate::identify::{Component, IdentifyError, IdentifyOptions, identify};
+use crate::matching::{ExpectedTerm, TermKind};
 use crate::math::max_abs;
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};
@@ -51,6 +56,7 @@ use crate::multibody::{
 };
 use crate::response::TABLE_A2_IMPULSE;
 use crate::system::LinearSystem;
+use crate::verification::RecordChoice;
 
 /// The paper's pass criterion: 10% relative on frequencies and amplitudes.
 pub const PAPER_CRITERION: f64 = 0.1;
@@ -387,71 +393,58 @@ pub fn mass_study_linear(
 }
 
 /// Expected oscillations of the validated outputs for the platform impulse `impulse`: the
-/// equivalent model's analytic response, for a free base the platform's terms less the base's
-/// (module doc). `terms[dof]` are `(frequency Hz, signed amplitude)`, by ascending frequency.
+/// equivalent model's analytic response (the complex modes' decaying sines when it is damped,
+/// [`crate::verification::analytic_response`]), for a free base the platform's terms less the
+/// base's (module doc), by ascending frequency.
 pub fn expected_outputs(
     system: &LinearSystem,
     modes: &Modes,
     impulse: &[f64; 6],
-) -> Vec<Vec<(f64, f64)>> {
+) -> Result<Vec<Vec<ExpectedTerm>>, ValidateError> {
     let n = system.len();
     let mut w = DVector::zeros(n);
     for (i, v) in impulse.iter().enumerate() {
         w[i] = *v;
     }
-    let response = crate::response::ImpulseResponse::new(modes, &w);
-    let terms = |dof: usize| -> Vec<(f64, f64)> {
+    let response = crate::verification::analytic_response(system, modes, &w).map_err(|e| {
+        ValidateError::Setting(format!("the equivalent model's analytic response: {e}"))
+    })?;
+    let terms = |dof: usize| -> Vec<ExpectedTerm> {
         response
             .terms(dof)
             .iter()
             .filter(|t| t.frequency_hz > 0.0)
-            .map(|t| (t.frequency_hz, t.amplitude))
+            .map(|t| ExpectedTerm {
+                frequency_hz: t.frequency_hz,
+                amplitude: t.amplitude,
+                cos_amplitude: t.cos_amplitude,
+                decay_rate_per_s: t.decay_rate_per_s,
+            })
             .collect()
     };
-    let mut out: Vec<Vec<(f64, f64)>> = (0..6).map(terms).collect();
-    // With dampers the oscillations ring at the damped frequencies: each term takes that of the
-    // nearest eigenvalue of the state matrix (its amplitude is then only the undamped one, and
-    // is reported, not checked: see `match_terms`). The linear verification checks damped
-    // amplitudes and decay rates (`crate::verification::expected_terms`); this check keeps to
-    // frequencies.
-    let damped: Vec<f64> = if system.is_undamped() {
-        Vec::new()
-    } else {
-        crate::sim::state_eigenvalues(system)
-            .map(|l| {
-                l.iter()
-                    .filter(|l| l.im > 0.0)
-                    .map(|l| l.im / std::f64::consts::TAU)
-                    .collect()
-            })
-            .unwrap_or_default()
-    };
-    let nearest = |f: f64| {
-        damped
-            .iter()
-            .copied()
-            .min_by(|a, b| (a - f).abs().total_cmp(&(b - f).abs()))
-            .unwrap_or(f)
-    };
+    let mut out: Vec<Vec<ExpectedTerm>> = (0..6).map(terms).collect();
     if n == 12 {
         for (dof, list) in out.iter_mut().enumerate() {
-            for (f, a) in terms(dof + 6) {
-                match list.iter_mut().find(|(g, _)| crate::modes::repeated(*g, f)) {
-                    Some(t) => t.1 -= a,
-                    None => list.push((f, -a)),
+            for t in terms(dof + 6) {
+                match list
+                    .iter_mut()
+                    .find(|g| crate::modes::repeated(g.frequency_hz, t.frequency_hz))
+                {
+                    Some(g) => {
+                        g.amplitude -= t.amplitude;
+                        g.cos_amplitude -= t.cos_amplitude;
+                    }
+                    None => list.push(ExpectedTerm {
+                        amplitude: -t.amplitude,
+                        cos_amplitude: -t.cos_amplitude,
+                        ..t
+                    }),
                 }
             }
-            list.sort_by(|a, b| a.0.total_cmp(&b.0));
-        }
-        let largest = out.iter().flatten().fold(0.0_f64, |m, t| m.max(t.1.abs()));
-        for list in &mut out {
-            list.retain(|t| t.1.abs() > crate::response::NEGLIGIBLE_AMPLITUDE * largest);
+            list.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
         }
     }
-    for t in out.iter_mut().flatten() {
-        t.0 = nearest(t.0);
-    }
-    out
+    Ok(out)
 }
 
 /// Each leg's strut mass over the platform's (for reports).
@@ -467,7 +460,8 @@ pub fn in_order<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync + Send
 /// One expected oscillation against what was identified.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct TermReport {
-    /// `primary` (the output's largest) or `secondary`.
+    /// `primary` (the output's largest), `secondary` or `cluster` (the combined response of
+    /// near-degenerate terms, [`crate::matching`]).
     pub kind: &'static str,
     /// The equivalent model's frequency (Hz).
     pub expected_frequency_hz: f64,
@@ -479,9 +473,12 @@ pub struct TermReport {
     pub identified_amplitude: Option<f64>,
     /// `|f_id - f| / f`.
     pub frequency_rel_error: Option<f64>,
-    /// `|A_id - A| / |A|`.
+    /// `|A_id - A| / |A|` (for a cluster, of the complex amplitude).
     pub amplitude_rel_error: Option<f64>,
-    /// Both within the tolerance.
+    /// Whether it reaches the case's floor ([`ImpulseCase::floor`]); a term below it is
+    /// listed, not checked.
+    pub checked: bool,
+    /// Within the tolerance (true when not checked).
     pub pass: bool,
 }
 
@@ -499,7 +496,14 @@ pub struct OutputReport {
 pub struct ImpulseCase {
     /// `fx`, ..., `tz`.
     pub input: String,
-    /// The outputs with an expected response.
+    /// The case's floor (m, a platform translation's; a rotation's is this over the radius of
+    /// gyration): terms below it are not checked ([`crate::matching`]).
+    pub floor: f64,
+    /// Terms below the floor, over the outputs.
+    pub below_floor: usize,
+    /// Clusters of near-degenerate terms, over the outputs.
+    pub clusters: usize,
+    /// The outputs with an expected response at or above the floor.
     pub outputs: Vec<OutputReport>,
     /// `max |E + W_d - E(0)| / E(0)` over the run.
     pub energy_relative_drift: f64,
@@ -515,6 +519,8 @@ pub struct ImpulseCase {
 pub struct Validation {
     /// The run parameters of the impulse cases.
     pub run: RunParameters,
+    /// How the span was chosen (lengthened to resolve the closest checked pair, or capped).
+    pub record: RecordChoice,
     /// The impulse (N s, N m s).
     pub impulse: f64,
     /// The pass tolerance.
@@ -573,24 +579,27 @@ pub fn input_name(i: usize) -> &'static str {
     crate::response::INPUT_NAMES[i]
 }
 
-/// An identified oscillation: `(frequency Hz, signed amplitude of sin(ωt))`.
-pub type Identified = (f64, f64);
+pub use crate::matching::MATCH_WINDOW;
 
-/// An identified component matches an expected term within this relative frequency window:
-/// 1%, far above the errors validated here at the default amplitude, below the separation of
-/// the paper's distinct modes (120, 193, 352, 400 Hz); the verification's choice.
-pub const MATCH_WINDOW: f64 = 0.01;
+/// Terms below this fraction of the case's largest oscillation are not checked: the
+/// verification's default ([`crate::verification::VerifySettings::min_term_ratio`]).
+pub const MIN_TERM_RATIO: f64 = 1e-4;
+
+/// The longest record chosen automatically to resolve a close pair, in steps: a longer one is
+/// capped here (the pair is then compared as a cluster) and the output says which `--duration`
+/// would resolve it.
+pub const MAX_AUTO_RECORD_STEPS: usize = 300_000;
 
 /// Identifies the oscillations of one sampled output blind ([`crate::identify`], default
 /// options: up to eight components, a trend only when asked for, decay rates when the model is
-/// damped). Returns each component's frequency and signed amplitude of `sin(ωt)`.
+/// damped).
 fn identify_signal(
     signal: &[f64],
     dt_s: f64,
     trend: bool,
     damped: bool,
     context: &str,
-) -> Result<Vec<Identified>, ValidateError> {
+) -> Result<Vec<Component>, ValidateError> {
     let options = IdentifyOptions {
         trend,
         damped,
@@ -600,59 +609,83 @@ fn identify_signal(
         context: context.to_string(),
         error,
     })?;
-    Ok(id
-        .components
-        .iter()
-        .map(|c| (c.frequency_hz, c.signed_amplitude()))
-        .collect())
+    Ok(id.components)
 }
 
-/// Matches identified components to expected terms (nearest unused frequency within
-/// [`MATCH_WINDOW`], the largest terms first) and checks them against `tolerance` (the
-/// amplitudes only when `amplitudes_exact`: an undamped model's).
-pub fn match_terms(
-    expected: &[(f64, f64)],
-    identified: &[Identified],
+/// Checks one output: its targets ([`crate::matching::match_output`], the reference
+/// identification of the analytic signal sampled every `dt_s` for clusters) against
+/// `tolerance` (the amplitudes only when `amplitudes_exact`: an undamped model's).
+#[allow(clippy::too_many_arguments)]
+pub fn check_output(
+    expected: &[ExpectedTerm],
+    identified: &[Component],
+    floor: f64,
+    samples: usize,
+    dt_s: f64,
+    damped: bool,
     tolerance: f64,
-    amplitudes_exact: bool,
-) -> Vec<TermReport> {
-    let largest = expected.iter().fold(0.0_f64, |a, t| a.max(t.1.abs()));
-    let mut order: Vec<usize> = (0..expected.len()).collect();
-    order.sort_by(|&a, &b| expected[b].1.abs().total_cmp(&expected[a].1.abs()));
-    let mut used = vec![false; identified.len()];
-    let mut out: Vec<Option<TermReport>> = vec![None; expected.len()];
+    context: &str,
+) -> Result<(Vec<TermReport>, usize, usize), ValidateError> {
+    let record_s = (samples.max(1) - 1) as f64 * dt_s;
+    let reference = || {
+        let times: Vec<f64> = (0..samples).map(|k| k as f64 * dt_s).collect();
+        let analytic = crate::matching::analytic_signal(expected, &times);
+        identify_signal(
+            &analytic,
+            dt_s,
+            false,
+            damped,
+            &format!("{context}, analytic reference"),
+        )
+    };
+    let m = crate::matching::match_output(expected, identified, floor, record_s, reference)?;
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
-    for &i in &order {
-        let (f, a) = expected[i];
-        let best = identified
-            .iter()
-            .enumerate()
-            .filter(|(j, c)| !used[*j] && rel(c.0, f) <= MATCH_WINDOW)
-            .min_by(|x, y| rel(x.1.0, f).total_cmp(&rel(y.1.0, f)))
-            .map(|(j, c)| (j, *c));
-        if let Some((j, _)) = best {
-            used[j] = true;
-        }
-        let c = best.map(|(_, c)| c);
-        let frequency_rel_error = c.map(|c| rel(c.0, f));
-        let amplitude_rel_error = c.map(|c| rel(c.1, a));
-        out[i] = Some(TermReport {
-            kind: if a.abs() == largest {
-                "primary"
-            } else {
-                "secondary"
-            },
-            expected_frequency_hz: f,
-            identified_frequency_hz: c.map(|c| c.0),
-            expected_amplitude: a,
-            identified_amplitude: c.map(|c| c.1),
-            frequency_rel_error,
-            amplitude_rel_error,
-            pass: frequency_rel_error.is_some_and(|e| e <= tolerance)
-                && (!amplitudes_exact || amplitude_rel_error.is_some_and(|e| e <= tolerance)),
-        });
-    }
-    out.into_iter().flatten().collect()
+    let amplitudes_exact = !damped;
+    let terms = m
+        .terms
+        .iter()
+        .filter(|t| t.kind != TermKind::Drift)
+        .map(|t| {
+            let cluster = t.kind == TermKind::Cluster;
+            let e = t.expected;
+            let c = t.identified;
+            let frequency_rel_error = c.map(|c| rel(c.frequency_hz, e.frequency_hz));
+            let amplitude_rel_error = c.map(|c| {
+                if cluster {
+                    (c.sine_coefficient() - e.amplitude)
+                        .hypot(c.cosine_coefficient() - e.cos_amplitude)
+                        / e.magnitude()
+                } else {
+                    rel(c.signed_amplitude(), e.amplitude)
+                }
+            });
+            TermReport {
+                kind: match t.kind {
+                    TermKind::Primary => "primary",
+                    TermKind::Cluster => "cluster",
+                    _ => "secondary",
+                },
+                expected_frequency_hz: e.frequency_hz,
+                identified_frequency_hz: c.map(|c| c.frequency_hz),
+                expected_amplitude: e.amplitude,
+                identified_amplitude: c.map(|c| {
+                    if cluster {
+                        c.sine_coefficient()
+                    } else {
+                        c.signed_amplitude()
+                    }
+                }),
+                frequency_rel_error,
+                amplitude_rel_error,
+                checked: t.checked,
+                pass: !t.checked
+                    || (frequency_rel_error.is_some_and(|e| e <= tolerance)
+                        && (!amplitudes_exact
+                            || amplitude_rel_error.is_some_and(|e| e <= tolerance))),
+            }
+        })
+        .collect();
+    Ok((terms, m.below_floor, m.clusters))
 }
 
 /// Runs the whole validation of `model` (module doc).
@@ -665,7 +698,7 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
             "the model has no flexible mode".into(),
         ));
     };
-    let run = run_parameters(settings, highest, lowest)?;
+    let mut run = run_parameters(settings, highest, lowest)?;
     let equivalent = LinearSystem::of_model(model);
     let damped = !equivalent.is_undamped();
     let modes = modes_of(&equivalent, "equivalent model")?;
@@ -683,33 +716,63 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
         w[i] = scale;
         w
     };
+    let weights = crate::matching::dof_weights(equivalent.mass());
+    let expected: Vec<crate::verification::CaseTerms> = inputs
+        .iter()
+        .map(|&i| {
+            let e = expected_outputs(&equivalent, &modes, &impulse_of(i, settings.impulse))?;
+            let floor = crate::matching::case_floor(
+                &e,
+                &weights,
+                MIN_TERM_RATIO,
+                crate::matching::spread(&linearization.equivalent_frequencies_hz),
+            );
+            Ok((e, crate::matching::output_floors(floor, &weights)))
+        })
+        .collect::<Result<_, ValidateError>>()?;
+    let record = choose_record(settings, &mut run, &expected)?;
     // Impulse cases and strut-mass runs are independent: run them in parallel, in order.
     let cases = in_order(&inputs, |&i| -> Result<ImpulseCase, ValidateError> {
         let name = input_name(i);
         let w = impulse_of(i, settings.impulse);
         let t = run_impulse(&hexapod, &w, &run).map_err(multibody(format!("case {name}")))?;
-        let expected = expected_outputs(&equivalent, &modes, &w);
+        let k = inputs.iter().position(|&j| j == i).unwrap_or(0);
+        let (expected, floors) = &expected[k];
         let mut outputs = Vec::new();
+        let (mut below_floor, mut clusters) = (0, 0);
         for (dof, terms) in expected.iter().enumerate() {
-            if terms.is_empty() {
+            let floor = &floors[dof];
+            if terms.iter().all(|t| t.magnitude() < *floor) {
+                below_floor += terms.len();
                 continue;
             }
             let dof_name = crate::stiffness::DOF_NAMES[dof];
-            let found = identify_signal(
-                &t.series(dof),
+            let context = format!("case {name}, {dof_name}");
+            let series = t.series(dof);
+            let found = identify_signal(&series, t.sample_interval_s, false, damped, &context)?;
+            let (terms, below, cl) = check_output(
+                terms,
+                &found,
+                *floor,
+                series.len(),
                 t.sample_interval_s,
-                false,
                 damped,
-                &format!("case {name}, {dof_name}"),
+                settings.tolerance,
+                &context,
             )?;
+            below_floor += below;
+            clusters += cl;
             outputs.push(OutputReport {
-                dof: crate::stiffness::DOF_NAMES[dof].to_string(),
-                terms: match_terms(terms, &found, settings.tolerance, !damped),
+                dof: dof_name.to_string(),
+                terms,
             });
         }
         let pass = outputs.iter().flat_map(|o| &o.terms).all(|t| t.pass);
         Ok(ImpulseCase {
             input: name.to_string(),
+            floor: floors[0],
+            below_floor,
+            clusters,
             outputs,
             energy_relative_drift: t.energy_relative_drift,
             pass,
@@ -735,6 +798,7 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
     };
     Ok(Validation {
         run,
+        record,
         impulse: settings.impulse,
         tolerance: settings.tolerance,
         free_base: hexapod.is_free_base(),
@@ -744,6 +808,43 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
         mass_study,
         amplitude_sweep,
     })
+}
+
+/// Lengthens the default span to resolve the closest pair of checked terms (capped at
+/// [`MAX_AUTO_RECORD_STEPS`]); says what was chosen.
+fn choose_record(
+    settings: &ValidateSettings,
+    run: &mut RunParameters,
+    expected: &[crate::verification::CaseTerms],
+) -> Result<RecordChoice, ValidateError> {
+    let mut record = RecordChoice {
+        requested_s: run.duration_s,
+        resolving_s: None,
+        closest_pair_hz: None,
+        lengthened: false,
+        capped: false,
+    };
+    let need = expected
+        .iter()
+        .filter_map(|(e, floors)| crate::matching::required_record_s(e, floors))
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    if let Some((t, f1, f2)) = need {
+        record.resolving_s = Some(t);
+        record.closest_pair_hz = Some((f1, f2));
+        if t > run.duration_s {
+            if settings.duration_s.is_none() {
+                let cap = (MAX_AUTO_RECORD_STEPS as f64 * run.step_s).max(run.duration_s);
+                record.capped = t > cap;
+                record.lengthened = cap > run.duration_s;
+                run.duration_s = t.min(cap);
+                run.steps =
+                    step_count(run.step_s, run.duration_s).map_err(multibody("settings"))?;
+            } else {
+                record.capped = true;
+            }
+        }
+    }
+    Ok(record)
 }
 
 /// One row of the strut-mass study (module doc).
@@ -764,7 +865,7 @@ pub fn mass_study(
     let damped = hexapod.struts().iter().any(|s| s.damping_n_s_per_m != 0.0);
     let t =
         run_impulse(&hexapod, &w, &run).map_err(multibody(format!("leg mass ratio {ratio}")))?;
-    let mut found: Vec<Identified> = Vec::new();
+    let mut found: Vec<Component> = Vec::new();
     for dof in 0..6 {
         found.extend(identify_signal(
             &t.series(dof),
@@ -785,9 +886,9 @@ pub fn mass_study(
             // The component of this frequency with the largest amplitude over the outputs.
             found
                 .iter()
-                .filter(|c| rel(c.0, f) <= MATCH_WINDOW)
-                .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
-                .map(|c| c.0)
+                .filter(|c| rel(c.frequency_hz, f) <= MATCH_WINDOW)
+                .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+                .map(|c| c.frequency_hz)
         })
         .collect();
     row.identified_rel_error = row
@@ -833,10 +934,16 @@ fn amplitude_sweep(
                     .iter()
                     .map(|x| x.fixed_rows::<3>(3).norm())
                     .fold(0.0, f64::max);
-                let expected = expected_outputs(equivalent, modes, &w);
+                let expected = expected_outputs(equivalent, modes, &w).unwrap_or_default();
+                let weights = crate::matching::dof_weights(equivalent.mass());
+                let floor = crate::matching::case_floor(&expected, &weights, MIN_TERM_RATIO, 1.0);
                 let mut drift = Some(0.0_f64);
                 for (dof, terms) in expected.iter().enumerate() {
-                    let Some(primary) = terms.iter().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+                    let floor = floor / weights[dof];
+                    let Some(primary) = terms
+                        .iter()
+                        .max_by(|a, b| a.magnitude().total_cmp(&b.magnitude()))
+                        .filter(|p| p.magnitude() >= floor)
                     else {
                         continue;
                     };
@@ -850,7 +957,9 @@ fn amplitude_sweep(
                     .unwrap_or_default();
                     let best = found
                         .iter()
-                        .map(|c| (c.0 - primary.0).abs() / primary.0)
+                        .map(|c| {
+                            (c.frequency_hz - primary.frequency_hz).abs() / primary.frequency_hz
+                        })
                         .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.min(e))));
                     drift = match (drift, best) {
                         (Some(d), Some(b)) => Some(d.max(b)),

@@ -15,14 +15,26 @@
 //!     damped frequency `ω_d = Im λ`, decay rate `σ = -Re λ`; `B = 0` for classical damping,
 //!     non-zero where the damping couples the undamped modes. An over-damped mode has no such
 //!     term and the verification refuses the model ([`VerifyError::Damping`]).
-//! * **Outputs**: every DOF with an expected term. Terms smaller than
-//!   [`VerifySettings::min_term_ratio`] of the output's largest oscillation (by `√(A² + B²)`)
-//!   are listed but not checked (below what the identification separates from integration
-//!   error).
+//! * **Outputs and floor**: the terms of every output are judged against the case's floor
+//!   ([`crate::matching`]): [`VerifySettings::min_term_ratio`] of the case's largest
+//!   oscillation (every output of the impulse, by `√(A² + B²)`), lifted to the analytic
+//!   model's round-off. Terms below it are listed and counted, not checked; a DOF with no term
+//!   at the floor is a silent output, which must not move by more than its terms' `Σ |A|` plus
+//!   the amplitude tolerance of the case's largest term.
 //! * **Identification**: blind (no frequencies given), with decay rates when `C ≠ 0`
-//!   ([`IdentifyOptions::damped`]), with a trend on a free base. Each expected oscillation is
-//!   matched to the unused identified component of nearest frequency within [`MATCH_WINDOW`];
-//!   the drift to the fitted slope.
+//!   ([`IdentifyOptions::damped`]), with a trend on a free base; targets are matched by
+//!   [`crate::matching::match_output`]. Terms closer than the record resolves form a cluster,
+//!   compared by the combined response that a reference identification of the sampled analytic
+//!   signal finds (its complex amplitude, frequency and decay rate).
+//! * **Record and cost** ([`plan`]): with the default span (20 periods of the slowest mode) the
+//!   record is lengthened to resolve the closest pair of checked terms, up to
+//!   [`MAX_AUTO_RECORD_STEPS`] steps ([`RecordChoice`] says what was chosen, and the span that
+//!   would resolve the pair when capped). Where RK4 would need more than
+//!   [`EXACT_ABOVE_STEPS`] steps and the integrator was not chosen by the user, the exact
+//!   discretisation runs at [`EXACT_SAMPLES_PER_PERIOD`] steps per period of the highest mode.
+//!   Records are decimated to about [`MAX_IDENTIFY_SAMPLES`] samples for the identification
+//!   (never under [`MIN_SAMPLES_PER_PERIOD`] per period of the highest mode), and a run above
+//!   [`MAX_CASE_STEPS`] steps per case is refused up front with its estimate.
 //! * **Errors** are relative. Frequency: `|f_id - f| / f`. Amplitude, undamped:
 //!   `|A_id - A| / |A|` with `A_id` = [`crate::identify::Component::signed_amplitude`]; damped:
 //!   the error of the complex amplitude `A + iB`, `|(a_id - A) + i(b_id - B)| / |A + iB|` with
@@ -32,8 +44,8 @@
 //!   [`UNDAMPED_DECAY_RATIO`]).
 //! * **Pass/fail**: a term passes when its errors are within the tolerances (default the
 //!   paper's 1e-5 for amplitude and frequency, [`DECAY_RATE_TOLERANCE`] for the decay rate). An
-//!   output also fails when an unexpected component exceeds the amplitude tolerance times its
-//!   largest expected term, and a case fails when a DOF with no expected response moves by more
+//!   output also fails when an unexpected component exceeds the amplitude tolerance times the
+//!   case's largest expected term, and a case fails when a DOF with no expected response moves by more
 //!   than the amplitude tolerance times the case's largest expected term.
 //!
 //! The convergence study ([`convergence`]) repeats the verification with RK4 at several steps
@@ -50,8 +62,8 @@ use crate::model::Model;
 use crate::modes::Modes;
 use crate::response::{INPUT_NAMES, ImpulseResponse, TABLE_A2_IMPULSE};
 use crate::sim::{
-    self, DEFAULT_STEPS_PER_PERIOD, Excitation, Integrator, SimError, SimSettings, StepSize,
-    TimeSeries,
+    self, DEFAULT_STEPS_PER_PERIOD, Duration, Excitation, Integrator, SimError, SimSettings,
+    StepSize, TimeSeries,
 };
 use crate::system::LinearSystem;
 
@@ -74,10 +86,35 @@ pub const UNDAMPED_DECAY_RATIO: f64 = 1e-12;
 /// that still resolves the highest mode well (10) upwards by halvings.
 pub const CONVERGENCE_STEPS_PER_PERIOD: [f64; 5] = [10.0, 20.0, 40.0, 80.0, 160.0];
 
-/// An identified component matches an expected term when their frequencies differ by less
-/// than this fraction (1%: far above any integrator error verified here, far below the
-/// separation of distinct modes).
-pub const MATCH_WINDOW: f64 = 0.01;
+pub use crate::matching::{ExpectedTerm, MATCH_WINDOW, TermKind};
+
+/// Above this many RK4 steps per case, a verification whose integrator was not chosen by the
+/// user runs the exact discretisation instead ([`VerifySettings::exact_above_steps`]): its cost
+/// per step is one matrix-vector product whatever the highest mode, and its step need only
+/// sample the highest mode ([`EXACT_SAMPLES_PER_PERIOD`]), not resolve it for accuracy.
+pub const EXACT_ABOVE_STEPS: u64 = 400_000;
+
+/// The exact discretisation's step when it replaces RK4: 20 samples per period of the highest
+/// mode (ten times Nyquist), which the identifier resolves as well as a finer record.
+pub const EXACT_SAMPLES_PER_PERIOD: f64 = 20.0;
+
+/// The most steps a verification runs per case: above it the run is refused up front with the
+/// estimate (a span or a step that is almost certainly not what was meant).
+pub const MAX_CASE_STEPS: u64 = 4_000_000;
+
+/// Records are identified from at most about this many samples (every `k`-th step kept, never
+/// fewer than [`MIN_SAMPLES_PER_PERIOD`] per period of the highest mode): the least-squares
+/// identification costs `O(samples)` per iteration, and more samples of a noise-free signal do
+/// not make it more accurate.
+pub const MAX_IDENTIFY_SAMPLES: u64 = 20_000;
+
+/// The fewest samples per period of the highest mode that decimation keeps (Nyquist is 2).
+pub const MIN_SAMPLES_PER_PERIOD: f64 = 10.0;
+
+/// The longest record chosen automatically to resolve a close pair, in steps of the run: a
+/// longer record is capped here and the output says which `--duration` would resolve the pair
+/// (the cluster check compares the pair's combined response meanwhile).
+pub const MAX_AUTO_RECORD_STEPS: u64 = 400_000;
 
 /// What to verify and how.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,10 +132,14 @@ pub struct VerifySettings {
     pub frequency_tolerance: f64,
     /// Relative decay-rate tolerance (damped models). Default [`DECAY_RATE_TOLERANCE`].
     pub decay_rate_tolerance: f64,
-    /// Terms below this fraction of the output's largest oscillation are not checked. Default
-    /// 1e-4: ten times the identifier's detection floor (1e-5), so that a checked term is always
-    /// sought.
+    /// Terms below this fraction of the case's largest oscillation (every output of the
+    /// impulse) are not checked (the case's floor, [`crate::matching`]). Default 1e-4: ten times
+    /// the identifier's detection floor (1e-5), so that a checked term is always sought.
     pub min_term_ratio: f64,
+    /// Run the exact discretisation instead of RK4 when RK4 would need more than this many
+    /// steps per case (`None`: never; the CLI's `--integrator` given explicitly). Default
+    /// [`EXACT_ABOVE_STEPS`].
+    pub exact_above_steps: Option<u64>,
     /// The identifier's options (`damped` and `trend` are set from the system).
     pub identify: IdentifyOptions,
     /// Keep each case's time series in the result (for plotting).
@@ -115,6 +156,7 @@ impl Default for VerifySettings {
             frequency_tolerance: PAPER_TOLERANCE,
             decay_rate_tolerance: DECAY_RATE_TOLERANCE,
             min_term_ratio: 1e-4,
+            exact_above_steps: Some(EXACT_ABOVE_STEPS),
             identify: IdentifyOptions::default(),
             keep_series: false,
         }
@@ -149,6 +191,20 @@ pub enum VerifyError {
         /// The system's DOFs.
         dofs: usize,
     },
+    /// The run would be too long: refused up front with the estimate.
+    #[error(
+        "{steps:.3e} {integrator} steps per case exceed the limit of {limit}: about {seconds:.0} s per case; shorten --duration or use a larger step"
+    )]
+    TooLarge {
+        /// Steps per case the run would take.
+        steps: f64,
+        /// [`MAX_CASE_STEPS`].
+        limit: u64,
+        /// The integrator.
+        integrator: Integrator,
+        /// The estimated time per case (s).
+        seconds: f64,
+    },
     /// A tolerance or ratio is not a positive finite number.
     #[error("{what} must be a positive finite number (got {value})")]
     NotPositive {
@@ -157,27 +213,6 @@ pub enum VerifyError {
         /// Its value.
         value: f64,
     },
-}
-
-/// One expected oscillation (or drift) of one output:
-/// `e^{-σt} (A sin(2π f t) + B cos(2π f t))`, or the drift `A t` when `f = 0`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct ExpectedTerm {
-    /// Frequency (Hz), damped when the system is; 0 for a drift.
-    pub frequency_hz: f64,
-    /// Signed amplitude `A` of `sin(ωt)` (m, rad), or the drift rate (m/s, rad/s).
-    pub amplitude: f64,
-    /// Amplitude `B` of `cos(ωt)` (m, rad): non-zero only with non-classical damping.
-    pub cos_amplitude: f64,
-    /// Decay rate `σ` (1/s) of `e^{-σt}`; 0 when undamped.
-    pub decay_rate_per_s: f64,
-}
-
-impl ExpectedTerm {
-    /// The size of the oscillation, `√(A² + B²)` (m, rad; `|A|` for a drift).
-    pub fn magnitude(&self) -> f64 {
-        self.amplitude.hypot(self.cos_amplitude)
-    }
 }
 
 /// The analytic response of `system` (with its undamped `modes`) to the impulse `impulse`
@@ -227,44 +262,36 @@ pub fn expected_terms(
         .collect())
 }
 
-/// The role of a term in its output.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum TermKind {
-    /// The largest oscillation of the output.
-    Primary,
-    /// Any other oscillation.
-    Secondary,
-    /// A rigid-body drift (free base).
-    Drift,
-}
-
 /// One expected term against its identified counterpart.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TermCheck {
     /// Its role.
     pub kind: TermKind,
-    /// The analytic term.
+    /// The analytic term (for a cluster, the reference identification's component).
     pub expected: ExpectedTerm,
     /// The matched component (`None` for a drift or when nothing matched).
     pub identified: Option<Component>,
     /// The identified frequency (Hz); 0 for a drift.
     pub identified_frequency_hz: Option<f64>,
     /// The identified amplitude of `sin(ωt)`: undamped, the signed amplitude
-    /// ([`Component::signed_amplitude`]); damped, the sine coefficient
+    /// ([`Component::signed_amplitude`]); damped or a cluster, the sine coefficient
     /// ([`Component::sine_coefficient`]); for a drift, the fitted rate.
     pub identified_amplitude: Option<f64>,
-    /// The identified cosine coefficient ([`Component::cosine_coefficient`]); damped models only.
+    /// The identified cosine coefficient ([`Component::cosine_coefficient`]); damped models and
+    /// clusters only.
     pub identified_cos_amplitude: Option<f64>,
     /// Its standard deviation.
     pub amplitude_std: Option<f64>,
     /// `|f_id - f| / f` (`None` for a drift).
     pub frequency_rel_error: Option<f64>,
-    /// `|A_id - A| / |A|`, or for a damped model the complex amplitude's (module doc).
+    /// `|A_id - A| / |A|`, or for a damped model or a cluster the complex amplitude's (module
+    /// doc).
     pub amplitude_rel_error: Option<f64>,
     /// `|σ_id - σ| / σ` (or `|σ_id| / ω_d` where `σ = 0`); damped oscillations only.
     pub decay_rate_rel_error: Option<f64>,
-    /// Whether the term is checked (large enough, see [`VerifySettings::min_term_ratio`]).
+    /// The analytic terms it stands for: 1, or the size of its cluster.
+    pub members: usize,
+    /// Whether the term is checked (at or above the case's floor, [`CaseCheck::floor`]).
     pub checked: bool,
     /// Whether it is within the tolerances (true when not checked).
     pub pass: bool,
@@ -281,11 +308,16 @@ pub struct OutputCheck {
     pub unexpected: Vec<Component>,
     /// The identification's residual RMS.
     pub residual_rms: f64,
+    /// Terms below the case's floor (listed, not checked).
+    pub below_floor: usize,
+    /// Clusters of near-degenerate terms (compared by their combined response).
+    pub clusters: usize,
     /// Whether every checked term passed and no large unexpected component was found.
     pub pass: bool,
 }
 
-/// A DOF with no expected response.
+/// A DOF with no expected response at or above the case's floor: it must not move by more than
+/// its analytic terms allow (`Σ |A|`) plus the amplitude tolerance of the case's largest term.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SilentOutput {
     /// The DOF name.
@@ -294,7 +326,10 @@ pub struct SilentOutput {
     pub peak: f64,
     /// `peak` over the case's largest expected amplitude.
     pub relative_peak: f64,
-    /// `relative_peak` within the amplitude tolerance.
+    /// The most it may move, over the case's largest amplitude: its terms' `Σ |A|` relative,
+    /// plus the amplitude tolerance.
+    pub relative_bound: f64,
+    /// `relative_peak ≤ relative_bound`.
     pub pass: bool,
 }
 
@@ -305,7 +340,12 @@ pub struct CaseCheck {
     pub input: String,
     /// The input's DOF index.
     pub input_index: usize,
-    /// The outputs with an expected response.
+    /// The case's largest expected oscillation, weighted (m; [`crate::matching::dof_weights`]).
+    pub largest: f64,
+    /// The case's noise floor (m, a platform translation's; a rotation's is this over the radius
+    /// of gyration): terms below it are not checked ([`crate::matching`]).
+    pub floor: f64,
+    /// The outputs with an expected response at or above the floor.
     pub outputs: Vec<OutputCheck>,
     /// The outputs without one.
     pub silent: Vec<SilentOutput>,
@@ -315,19 +355,43 @@ pub struct CaseCheck {
     pub pass: bool,
 }
 
+/// How the record length was chosen.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RecordChoice {
+    /// The span asked for or the default (s).
+    pub requested_s: f64,
+    /// The span that resolves the closest pair of checked terms (s), and that pair (Hz), when
+    /// some output has two.
+    pub resolving_s: Option<f64>,
+    /// The closest pair of checked frequencies (Hz).
+    pub closest_pair_hz: Option<(f64, f64)>,
+    /// Whether the record was lengthened to resolve that pair.
+    pub lengthened: bool,
+    /// Whether the resolving span exceeds what is run automatically (its close pairs are then
+    /// compared as clusters; `--duration` of `resolving_s` would resolve them).
+    pub capped: bool,
+}
+
 /// A whole verification.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Verification {
     /// The integrator.
     pub integrator: Integrator,
+    /// Whether the integrator was switched from RK4 to the exact discretisation because RK4
+    /// would have needed more than [`VerifySettings::exact_above_steps`] steps.
+    pub switched_to_exact: bool,
     /// The step (s).
     pub step_s: f64,
     /// Steps per period of the highest mode that this step is.
     pub steps_per_period: f64,
     /// Steps taken per case.
     pub steps: u64,
+    /// Every how many steps a sample was kept for the identification.
+    pub sample_every: usize,
     /// The simulated span (s).
     pub duration_s: f64,
+    /// How the span was chosen.
+    pub record: RecordChoice,
     /// Periods of the slowest flexible mode in the span.
     pub slowest_periods: f64,
     /// The highest natural frequency (Hz).
@@ -348,6 +412,8 @@ pub struct Verification {
     pub frequency_tolerance: f64,
     /// The tolerances used (applied to damped models only).
     pub decay_rate_tolerance: f64,
+    /// The floor's fraction of each case's largest term ([`VerifySettings::min_term_ratio`]).
+    pub min_term_ratio: f64,
     /// The cases.
     pub cases: Vec<CaseCheck>,
 }
@@ -358,15 +424,26 @@ impl Verification {
         self.cases.iter().all(|c| c.pass)
     }
 
-    /// `(passed, total)` checked terms.
-    pub fn checks(&self) -> (usize, usize) {
-        let terms = self
-            .cases
+    fn terms(&self) -> impl Iterator<Item = &TermCheck> {
+        self.cases
             .iter()
             .flat_map(|c| &c.outputs)
             .flat_map(|o| &o.terms)
-            .filter(|t| t.checked);
-        terms.fold((0, 0), |(p, n), t| (p + usize::from(t.pass), n + 1))
+    }
+
+    /// `(passed, total)` checked terms.
+    pub fn checks(&self) -> (usize, usize) {
+        self.terms()
+            .filter(|t| t.checked)
+            .fold((0, 0), |(p, n), t| (p + usize::from(t.pass), n + 1))
+    }
+
+    /// Terms below their case's floor, and clusters, over every output.
+    pub fn below_floor_and_clusters(&self) -> (usize, usize) {
+        self.cases
+            .iter()
+            .flat_map(|c| &c.outputs)
+            .fold((0, 0), |(b, k), o| (b + o.below_floor, k + o.clusters))
     }
 
     /// The largest relative `(amplitude, frequency)` errors over the checked oscillation terms
@@ -374,10 +451,7 @@ impl Verification {
     pub fn max_errors(&self, kinds: &[TermKind]) -> Option<(f64, f64)> {
         let mut out = (0.0_f64, 0.0_f64);
         for t in self
-            .cases
-            .iter()
-            .flat_map(|c| &c.outputs)
-            .flat_map(|o| &o.terms)
+            .terms()
             .filter(|t| t.checked && kinds.contains(&t.kind))
         {
             out.0 = out.0.max(t.amplitude_rel_error?);
@@ -393,10 +467,7 @@ impl Verification {
     pub fn max_decay_rate_error(&self, kinds: &[TermKind]) -> Option<f64> {
         let mut out = 0.0_f64;
         for t in self
-            .cases
-            .iter()
-            .flat_map(|c| &c.outputs)
-            .flat_map(|o| &o.terms)
+            .terms()
             .filter(|t| self.damped && t.checked && t.kind != TermKind::Drift)
             .filter(|t| kinds.contains(&t.kind))
         {
@@ -422,10 +493,154 @@ pub fn verify(model: &Model, settings: &VerifySettings) -> Result<Verification, 
     verify_system(&LinearSystem::of_model(model), settings)
 }
 
+/// The run a verification will make: integrator, step, steps, decimation and record choice.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plan {
+    /// The integrator.
+    pub integrator: Integrator,
+    /// Whether it replaced RK4 (see [`EXACT_ABOVE_STEPS`]).
+    pub switched_to_exact: bool,
+    /// The step and span.
+    pub resolved: sim::Resolved,
+    /// Every how many steps a sample is kept.
+    pub sample_every: usize,
+    /// How the span was chosen.
+    pub record: RecordChoice,
+}
+
+/// One case's expected terms (`[dof]`) and each output's floor in its own unit.
+pub type CaseTerms = (Vec<Vec<ExpectedTerm>>, Vec<f64>);
+
+/// The expected terms of every case (`[case][dof]`), and each case's floors.
+fn expectations(
+    system: &LinearSystem,
+    modes: &Modes,
+    settings: &VerifySettings,
+    inputs: &[usize],
+) -> Result<Vec<CaseTerms>, VerifyError> {
+    let spread = crate::matching::spread(modes.frequencies_hz().as_slice());
+    let weights = crate::matching::dof_weights(system.mass());
+    inputs
+        .iter()
+        .map(|&input| {
+            let mut load = DVector::zeros(system.len());
+            load[input] = settings.impulse;
+            let expected = expected_terms(system, modes, &load)?;
+            let floor =
+                crate::matching::case_floor(&expected, &weights, settings.min_term_ratio, spread);
+            Ok((expected, crate::matching::output_floors(floor, &weights)))
+        })
+        .collect()
+}
+
+/// Plans the run (module doc): the record lengthened to resolve the closest checked pair
+/// (capped at [`MAX_AUTO_RECORD_STEPS`]) when the span is the default, the exact
+/// discretisation where RK4 would need more than [`VerifySettings::exact_above_steps`] steps,
+/// the samples decimated to about [`MAX_IDENTIFY_SAMPLES`], and a refusal with the estimate
+/// above [`MAX_CASE_STEPS`].
+pub fn plan(system: &LinearSystem, settings: &VerifySettings) -> Result<Plan, VerifyError> {
+    let modes = system.modes().map_err(SimError::from)?;
+    let inputs = inputs_of(system, settings)?;
+    let cases = expectations(system, &modes, settings, &inputs)?;
+    plan_with(system, settings, &cases)
+}
+
+fn inputs_of(system: &LinearSystem, settings: &VerifySettings) -> Result<Vec<usize>, VerifyError> {
+    let n = system.len();
+    let inputs = settings
+        .inputs
+        .clone()
+        .unwrap_or_else(|| (0..n.min(6)).collect());
+    if let Some(&index) = inputs.iter().find(|&&i| i >= n) {
+        return Err(VerifyError::Input { index, dofs: n });
+    }
+    Ok(inputs)
+}
+
+fn plan_with(
+    system: &LinearSystem,
+    settings: &VerifySettings,
+    cases: &[CaseTerms],
+) -> Result<Plan, VerifyError> {
+    let mut sim_settings = settings.sim;
+    let mut integrator = sim_settings.integrator;
+    let mut switched_to_exact = false;
+    let probe = sim::resolve_unbounded(system, &sim_settings)?;
+    if let (Some(limit), Integrator::Rk4, StepSize::PerPeriod(_)) =
+        (settings.exact_above_steps, integrator, sim_settings.step)
+        && probe.steps_f > limit as f64
+    {
+        integrator = Integrator::Exact;
+        switched_to_exact = true;
+        sim_settings.step = StepSize::PerPeriod(EXACT_SAMPLES_PER_PERIOD);
+    }
+    let base = sim::resolve_unbounded(system, &sim_settings)?;
+    let mut record = RecordChoice {
+        requested_s: base.duration_s,
+        resolving_s: None,
+        closest_pair_hz: None,
+        lengthened: false,
+        capped: false,
+    };
+    let need = cases
+        .iter()
+        .filter_map(|(expected, floors)| crate::matching::required_record_s(expected, floors))
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    if let Some((t, f1, f2)) = need {
+        record.resolving_s = Some(t);
+        record.closest_pair_hz = Some((f1, f2));
+        if t > base.duration_s {
+            if matches!(sim_settings.duration, Duration::SlowestPeriods(_)) {
+                let cap = (MAX_AUTO_RECORD_STEPS as f64 * base.step_s).max(base.duration_s);
+                record.capped = t > cap;
+                record.lengthened = cap > base.duration_s;
+                sim_settings.duration = Duration::Seconds(t.min(cap));
+            } else {
+                record.capped = true;
+            }
+        }
+    }
+    let unbounded = sim::resolve_unbounded(system, &sim_settings)?;
+    if unbounded.steps_f > MAX_CASE_STEPS as f64 {
+        return Err(VerifyError::TooLarge {
+            steps: unbounded.steps_f,
+            limit: MAX_CASE_STEPS,
+            integrator,
+            seconds: unbounded.steps_f * SECONDS_PER_STEP_ESTIMATE * (system.len() as f64 / 6.0),
+        });
+    }
+    let resolved = sim::resolve(system, &sim_settings)?;
+    let per_period = 1.0 / (resolved.step_s * resolved.highest_frequency_hz);
+    let by_count = (resolved.steps as f64 / MAX_IDENTIFY_SAMPLES as f64).ceil();
+    let by_rate = (per_period / MIN_SAMPLES_PER_PERIOD).floor();
+    let sample_every = by_count.min(by_rate).max(1.0) as usize;
+    Ok(Plan {
+        integrator,
+        switched_to_exact,
+        resolved,
+        sample_every,
+        record,
+    })
+}
+
+/// A rough cost of one step of a 6-DOF case with identification, for the refusal's estimate
+/// (s; measured on the project's machine: about 1 µs of integration and 1 µs of identification
+/// per kept step).
+pub const SECONDS_PER_STEP_ESTIMATE: f64 = 2e-6;
+
 /// Verifies any linear system (see the module doc).
 pub fn verify_system(
     system: &LinearSystem,
     settings: &VerifySettings,
+) -> Result<Verification, VerifyError> {
+    verify_system_with(system, settings, &mut |_, _| {})
+}
+
+/// [`verify_system`], reporting `(cases done, cases)` after each case to `progress`.
+pub fn verify_system_with(
+    system: &LinearSystem,
+    settings: &VerifySettings,
+    progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Verification, VerifyError> {
     for (what, value) in [
         ("impulse", settings.impulse),
@@ -440,14 +655,10 @@ pub fn verify_system(
     }
     let n = system.len();
     let modes = system.modes().map_err(SimError::from)?;
-    let resolved = sim::resolve(system, &settings.sim)?;
-    let inputs = settings
-        .inputs
-        .clone()
-        .unwrap_or_else(|| (0..n.min(6)).collect());
-    if let Some(&index) = inputs.iter().find(|&&i| i >= n) {
-        return Err(VerifyError::Input { index, dofs: n });
-    }
+    let inputs = inputs_of(system, settings)?;
+    let expected = expectations(system, &modes, settings, &inputs)?;
+    let plan = plan_with(system, settings, &expected)?;
+    let resolved = plan.resolved;
     let damped = !system.is_undamped();
     let free = modes.eigenvalues().iter().any(|&l| l == 0.0);
     let options = IdentifyOptions {
@@ -456,28 +667,32 @@ pub fn verify_system(
         ..settings.identify.clone()
     };
     let mut cases = Vec::with_capacity(inputs.len());
-    for &input in &inputs {
+    progress(0, inputs.len());
+    for (k, (&input, (expected, floors))) in inputs.iter().zip(&expected).enumerate() {
         let mut load = DVector::zeros(n);
         load[input] = settings.impulse;
-        let expected = expected_terms(system, &modes, &load)?;
         let series = sim::linear::run(
             system,
             &Excitation::Impulse { load: load.clone() },
-            settings.sim.integrator,
+            plan.integrator,
             resolved.step_s,
             resolved.steps,
-            1,
+            plan.sample_every,
         )?;
         cases.push(check_case(
-            system, settings, &options, input, &expected, series,
+            system, settings, &options, input, expected, floors, series,
         )?);
+        progress(k + 1, inputs.len());
     }
     Ok(Verification {
-        integrator: settings.sim.integrator,
+        integrator: plan.integrator,
+        switched_to_exact: plan.switched_to_exact,
         step_s: resolved.step_s,
         steps_per_period: 1.0 / (resolved.step_s * resolved.highest_frequency_hz),
         steps: resolved.steps,
+        sample_every: plan.sample_every,
         duration_s: resolved.duration_s,
+        record: plan.record,
         slowest_periods: resolved.duration_s * resolved.lowest_frequency_hz,
         highest_frequency_hz: resolved.highest_frequency_hz,
         lowest_frequency_hz: resolved.lowest_frequency_hz,
@@ -488,6 +703,7 @@ pub fn verify_system(
         amplitude_tolerance: settings.amplitude_tolerance,
         frequency_tolerance: settings.frequency_tolerance,
         decay_rate_tolerance: settings.decay_rate_tolerance,
+        min_term_ratio: settings.min_term_ratio,
         cases,
     })
 }
@@ -499,46 +715,66 @@ fn check_case(
     options: &IdentifyOptions,
     input: usize,
     expected: &[Vec<ExpectedTerm>],
+    floors: &[f64],
     series: TimeSeries,
 ) -> Result<CaseCheck, VerifyError> {
     let name = input_name(input);
-    let case_largest = expected
-        .iter()
-        .flatten()
-        .filter(|t| t.frequency_hz > 0.0)
-        .fold(0.0_f64, |a, t| a.max(t.magnitude()));
+    let weights = crate::matching::dof_weights(system.mass());
+    // The case's largest weighted oscillation (m); output i's in its unit is this over w_i.
+    let largest_w = crate::matching::case_largest(expected, &weights);
     let dt = series.sample_interval_s();
+    let record_s = series.times_s.last().copied().unwrap_or(0.0);
     let mut outputs = Vec::new();
     let mut silent = Vec::new();
     for (dof, terms) in expected.iter().enumerate() {
         let signal = &series.displacements[dof];
         let dof_name = system.dofs()[dof].clone();
-        if terms.is_empty() {
+        let floor = floors[dof];
+        let largest = largest_w / weights[dof];
+        let scale = if largest > 0.0 { largest } else { 1.0 };
+        let drifts = terms.iter().any(|t| t.frequency_hz == 0.0);
+        if !drifts && terms.iter().all(|t| t.magnitude() < floor) {
             let peak = signal.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
-            let relative_peak = if case_largest > 0.0 {
-                peak / case_largest
-            } else {
-                peak
-            };
+            let allowed: f64 = terms.iter().map(ExpectedTerm::magnitude).sum();
+            let relative_bound = allowed / scale + settings.amplitude_tolerance;
             silent.push(SilentOutput {
                 dof: dof_name,
                 peak,
-                relative_peak,
-                pass: relative_peak <= settings.amplitude_tolerance,
+                relative_peak: peak / scale,
+                relative_bound,
+                pass: peak / scale <= relative_bound,
             });
             continue;
         }
-        let id = identify(signal, dt, options).map_err(|source| VerifyError::Identify {
+        let identify_error = |source| VerifyError::Identify {
             input: name.clone(),
             dof: dof_name.clone(),
             source,
-        })?;
-        outputs.push(check_output(settings, options.damped, dof_name, terms, &id));
+        };
+        let id = identify(signal, dt, options).map_err(identify_error)?;
+        let reference = || {
+            let analytic = crate::matching::analytic_signal(terms, &series.times_s);
+            identify(&analytic, dt, options)
+                .map(|r| r.components)
+                .map_err(identify_error)
+        };
+        let matched =
+            crate::matching::match_output(terms, &id.components, floor, record_s, reference)?;
+        outputs.push(check_output(
+            settings,
+            options.damped,
+            dof_name,
+            largest,
+            matched,
+            &id,
+        ));
     }
     let pass = outputs.iter().all(|o| o.pass) && silent.iter().all(|s| s.pass);
     Ok(CaseCheck {
         input: name,
         input_index: input,
+        largest: largest_w,
+        floor: floors.first().copied().unwrap_or(0.0),
         outputs,
         silent,
         series: settings.keep_series.then_some(series),
@@ -546,27 +782,22 @@ fn check_case(
     })
 }
 
-/// Matches the identified components to the expected terms of one output; `damped` selects
-/// the damped comparison (complex amplitude, decay rate; module doc).
+/// Checks the matched targets of one output against the tolerances; `damped` selects the
+/// damped comparison (complex amplitude, decay rate; module doc), `case_largest` scales the
+/// unexpected components' bound.
 fn check_output(
     settings: &VerifySettings,
     damped: bool,
     dof: String,
-    terms: &[ExpectedTerm],
+    case_largest: f64,
+    matched: crate::matching::OutputMatch,
     id: &crate::identify::Identification,
 ) -> OutputCheck {
-    let largest = terms
-        .iter()
-        .filter(|t| t.frequency_hz > 0.0)
-        .fold(0.0_f64, |a, t| a.max(t.magnitude()));
-    let mut used = vec![false; id.components.len()];
-    let mut order: Vec<usize> = (0..terms.len()).collect();
-    order.sort_by(|&a, &b| terms[b].magnitude().total_cmp(&terms[a].magnitude()));
-    let mut checks: Vec<Option<TermCheck>> = vec![None; terms.len()];
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
-    for &i in &order {
-        let e = terms[i];
-        let check = if e.frequency_hz == 0.0 {
+    let mut terms = Vec::with_capacity(matched.terms.len());
+    for m in &matched.terms {
+        let e = m.expected;
+        let check = if m.kind == TermKind::Drift {
             let slope = id.trend.map(|t| (t.slope_per_s, t.slope_std_per_s));
             let amplitude_rel_error = slope.map(|(s, _)| rel(s, e.amplitude));
             let pass = amplitude_rel_error.is_some_and(|x| x <= settings.amplitude_tolerance);
@@ -581,32 +812,15 @@ fn check_output(
                 frequency_rel_error: None,
                 amplitude_rel_error,
                 decay_rate_rel_error: None,
+                members: 1,
                 checked: true,
                 pass,
             }
         } else {
-            let kind = if e.magnitude() == largest {
-                TermKind::Primary
-            } else {
-                TermKind::Secondary
-            };
-            let best = id
-                .components
-                .iter()
-                .enumerate()
-                .filter(|(j, c)| !used[*j] && rel(c.frequency_hz, e.frequency_hz) <= MATCH_WINDOW)
-                .min_by(|a, b| {
-                    rel(a.1.frequency_hz, e.frequency_hz)
-                        .total_cmp(&rel(b.1.frequency_hz, e.frequency_hz))
-                })
-                .map(|(j, c)| (j, *c));
-            if let Some((j, _)) = best {
-                used[j] = true;
-            }
-            let checked = e.magnitude() >= settings.min_term_ratio * largest;
-            let c = best.map(|(_, c)| c);
+            let c = m.identified;
+            let complex = damped || m.kind == TermKind::Cluster;
             let frequency_rel_error = c.map(|c| rel(c.frequency_hz, e.frequency_hz));
-            let (identified_amplitude, identified_cos_amplitude, amplitude_rel_error) = if damped {
+            let (identified_amplitude, identified_cos_amplitude, amplitude_rel_error) = if complex {
                 (
                     c.map(|c| c.sine_coefficient()),
                     c.map(|c| c.cosine_coefficient()),
@@ -624,21 +838,23 @@ fn check_output(
                 )
             };
             let decay_rate_rel_error = c.filter(|_| damped).map(|c| {
-                let scale = if e.decay_rate_per_s > 0.0 {
-                    e.decay_rate_per_s
+                let scale = if e.decay_rate_per_s.abs()
+                    > UNDAMPED_DECAY_RATIO * std::f64::consts::TAU * e.frequency_hz
+                {
+                    e.decay_rate_per_s.abs()
                 } else {
                     std::f64::consts::TAU * e.frequency_hz
                 };
                 (c.decay_rate_per_s - e.decay_rate_per_s).abs() / scale
             });
-            let pass = !checked
+            let pass = !m.checked
                 || (frequency_rel_error.is_some_and(|x| x <= settings.frequency_tolerance)
                     && amplitude_rel_error.is_some_and(|x| x <= settings.amplitude_tolerance)
                     && (!damped
                         || decay_rate_rel_error
                             .is_some_and(|x| x <= settings.decay_rate_tolerance)));
             TermCheck {
-                kind,
+                kind: m.kind,
                 expected: e,
                 identified: c,
                 identified_frequency_hz: c.map(|c| c.frequency_hz),
@@ -648,29 +864,25 @@ fn check_output(
                 frequency_rel_error,
                 amplitude_rel_error,
                 decay_rate_rel_error,
-                checked,
+                members: m.members,
+                checked: m.checked,
                 pass,
             }
         };
-        checks[i] = Some(check);
+        terms.push(check);
     }
-    let terms: Vec<TermCheck> = checks.into_iter().flatten().collect();
-    let unexpected: Vec<Component> = id
-        .components
+    let quiet = matched
+        .unexpected
         .iter()
-        .zip(&used)
-        .filter(|(_, u)| !**u)
-        .map(|(c, _)| *c)
-        .collect();
-    let quiet = unexpected
-        .iter()
-        .all(|c| c.amplitude <= settings.amplitude_tolerance * largest);
+        .all(|c| c.amplitude <= settings.amplitude_tolerance * case_largest);
     let pass = quiet && terms.iter().all(|t| t.pass);
     OutputCheck {
         dof,
         terms,
-        unexpected,
+        unexpected: matched.unexpected,
         residual_rms: id.residual_rms,
+        below_floor: matched.below_floor,
+        clusters: matched.clusters,
         pass,
     }
 }
@@ -721,6 +933,8 @@ pub fn convergence(
                 ..settings.sim
             },
             keep_series: false,
+            // The study is of the integrator asked for, at each step: never switched.
+            exact_above_steps: None,
             ..settings.clone()
         };
         let v = verify_system(system, &s)?;

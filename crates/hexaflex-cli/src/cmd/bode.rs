@@ -8,7 +8,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use hexaflex::freqresp::{FrequencyResponse, avoiding_poles, log_grid, with_modal_damping};
 use hexaflex::multibody::strut::with_leg_mass_ratio;
-use hexaflex::multibody::{Hexapod, linearize};
+use hexaflex::multibody::{Hexapod, MultibodyError, linearize};
 use hexaflex::system::LinearSystem;
 use hexaflex::validation::{DEFAULT_LEG_MASS_RATIOS, strut_mass_ratios};
 use serde::Serialize;
@@ -66,6 +66,10 @@ pub struct Report {
     pub frequencies_hz: Vec<f64>,
     /// The equivalent model's curve first, then the multibody models'.
     pub curves: Vec<Curve>,
+    /// Why curves are missing: the multibody curves of a model the multibody model cannot
+    /// carry are left out and this says why (the equivalent model's curve is always drawn).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 /// One model's frequency response on the grid.
@@ -179,26 +183,41 @@ pub fn compute(model: &hexaflex::Model, request: &Request<'_>) -> Result<Report>
     // something, then each ratio.
     let mut systems: Vec<(String, Option<f64>, LinearSystem)> =
         vec![("equivalent model".into(), None, equivalent.clone())];
-    let own = strut_mass_ratios(model);
-    if own.iter().any(|&r| r > 0.0) {
-        let hexapod = Hexapod::try_new(model).context("multibody model")?;
-        let lin = linearize(&hexapod).context("linearisation")?;
-        let mean = own.iter().sum::<f64>() / own.len() as f64;
-        systems.push((
-            "multibody (model-file struts)".into(),
-            Some(mean),
-            lin.system().clone(),
-        ));
-    }
-    for &r in request.leg_mass_ratios {
-        let massive = with_leg_mass_ratio(model, r).context("--leg-mass-ratio")?;
-        let hexapod = Hexapod::try_new(&massive).context("multibody model")?;
-        let lin = linearize(&hexapod).context("linearisation")?;
-        systems.push((
-            format!("multibody (leg mass ratio {r})"),
-            Some(r),
-            lin.system().clone(),
-        ));
+    // Each ratio is checked first, so that a bad --leg-mass-ratio is refused on any model.
+    let massive = request
+        .leg_mass_ratios
+        .iter()
+        .map(|&r| with_leg_mass_ratio(model, r).map(|m| (r, m)))
+        .collect::<Result<Vec<_>, _>>()
+        .context("--leg-mass-ratio")?;
+    let mut notes = Vec::new();
+    match Hexapod::try_new(model) {
+        // The multibody curves where the multibody model applies; the equivalent one always.
+        Err(e @ MultibodyError::Unsupported(_)) => {
+            notes.push(format!("multibody curves not drawn: {e}"));
+        }
+        Err(e) => return Err(e).context("multibody model"),
+        Ok(hexapod) => {
+            let own = strut_mass_ratios(model);
+            if own.iter().any(|&r| r > 0.0) {
+                let lin = linearize(&hexapod).context("linearisation")?;
+                let mean = own.iter().sum::<f64>() / own.len() as f64;
+                systems.push((
+                    "multibody (model-file struts)".into(),
+                    Some(mean),
+                    lin.system().clone(),
+                ));
+            }
+            for (r, massive) in &massive {
+                let hexapod = Hexapod::try_new(massive).context("multibody model")?;
+                let lin = linearize(&hexapod).context("linearisation")?;
+                systems.push((
+                    format!("multibody (leg mass ratio {r})"),
+                    Some(*r),
+                    lin.system().clone(),
+                ));
+            }
+        }
     }
     if let Some(z) = request.damping_ratio {
         for s in &mut systems {
@@ -230,6 +249,7 @@ pub fn compute(model: &hexaflex::Model, request: &Request<'_>) -> Result<Report>
         output: request.output.to_string(),
         frequencies_hz,
         curves,
+        notes,
     })
 }
 
@@ -304,6 +324,9 @@ fn text(origin: &str, model: &hexaflex::Model, r: &Report) -> Result<String> {
     )?;
     for (i, c) in r.curves.iter().enumerate() {
         writeln!(out, "  [{}] {}", i + 1, c.label)?;
+    }
+    for n in &r.notes {
+        writeln!(out, "  note: {n}")?;
     }
     if r.frequencies_hz.is_empty() {
         bail!("empty grid");

@@ -430,10 +430,18 @@ pub fn bode_figure(model: &hexaflex::Model, args: &BodeRequest<'_>) -> Result<Fi
     };
     plot::bode::figure(&plot::bode::BodePlot {
         title: format!("{}: {input} → {output} frequency response", model.name),
-        subtitle: format!(
-            "H(jω) = e_outᵀ (K − ω²M + jωC)⁻¹ e_in of the equivalent model and the linearised multibody model per strut-mass ratio; {damping}; {} log-spaced frequencies",
-            args.points
-        ),
+        subtitle: if main.notes.is_empty() {
+            format!(
+                "H(jω) = e_outᵀ (K − ω²M + jωC)⁻¹ e_in of the equivalent model and the linearised multibody model per strut-mass ratio; {damping}; {} log-spaced frequencies",
+                args.points
+            )
+        } else {
+            format!(
+                "H(jω) = e_outᵀ (K − ω²M + jωC)⁻¹ e_in of the equivalent model; {damping}; {} log-spaced frequencies; {}",
+                args.points,
+                main.notes.join("; ")
+            )
+        },
         frequencies_hz: main.frequencies_hz,
         curves: main
             .curves

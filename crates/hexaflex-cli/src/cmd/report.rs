@@ -59,11 +59,14 @@ pub fn run(args: &Args) -> Result<()> {
     } else {
         let bar = ProgressBar::new(STEPS);
         bar.set_style(
-            ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
+            ProgressStyle::with_template(
+                "{prefix} [{elapsed_precise}] [{bar:30}] {pos}/{len} {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
         );
         bar.set_prefix("report");
+        bar.enable_steady_tick(std::time::Duration::from_millis(250));
         bar
     };
     let mut progress = Bar(bar);
@@ -78,14 +81,24 @@ pub fn run(args: &Args) -> Result<()> {
         report::write_figures(&built, dir)?;
     }
     progress.0.finish_and_clear();
-    let failed = built.checks.iter().filter(|c| !c.passed()).count();
+    let failed = built.checks.iter().filter(|c| c.failed()).count();
+    let na = built
+        .checks
+        .iter()
+        .filter(|c| c.not_applicable.is_some())
+        .count();
     if !args.quiet {
         eprintln!(
-            "wrote {} ({} figures; {} of {} checks passed)",
+            "wrote {} ({} figures; {} of {} checks passed{})",
             args.out.join("index.html").display(),
             built.figures.len(),
-            built.checks.len() - failed,
-            built.checks.len()
+            built.checks.len() - na - failed,
+            built.checks.len() - na,
+            if na > 0 {
+                format!(", {na} not applicable")
+            } else {
+                String::new()
+            }
         );
     }
     Ok(())

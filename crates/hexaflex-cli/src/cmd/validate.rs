@@ -97,8 +97,14 @@ pub fn run(args: &Args) -> Result<()> {
         }),
         keep_series: false,
     };
-    let v = validate(&loaded.model, &settings)
-        .with_context(|| format!("validate {}", loaded.origin()))?;
+    let bar = crate::cmd::verify::spinner(
+        args.quiet,
+        "validate",
+        "nonlinear multibody simulations and identification",
+    );
+    let v = validate(&loaded.model, &settings);
+    bar.finish_and_clear();
+    let v = v.with_context(|| format!("validate {}", loaded.origin()))?;
     let out = if args.json {
         serde_json::to_string_pretty(&Report::new(&loaded, &v))? + "\n"
     } else {
@@ -122,7 +128,8 @@ fn checks(v: &Validation) -> (usize, usize) {
         .impulse_cases
         .iter()
         .flat_map(|c| &c.outputs)
-        .flat_map(|o| &o.terms);
+        .flat_map(|o| &o.terms)
+        .filter(|t| t.checked);
     terms.fold((0, 0), |(p, n), t| (p + usize::from(t.pass), n + 1))
 }
 
@@ -182,6 +189,20 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
         r.duration_s,
         r.steps
     );
+    let _ = writeln!(
+        out,
+        "{}",
+        crate::cmd::verify::record_text(&v.record, r.duration_s)
+    );
+    let (below, clusters) = v
+        .impulse_cases
+        .iter()
+        .fold((0, 0), |(b, k), c| (b + c.below_floor, k + c.clusters));
+    let _ = writeln!(
+        out,
+        "  checked: terms of at least {:e} of each case's largest oscillation; {below} terms below that floor not checked; {clusters} clusters of near-degenerate terms compared by their combined response",
+        hexaflex::validation::MIN_TERM_RATIO
+    );
     let l = &v.linearization;
     let _ = writeln!(
         out,
@@ -236,7 +257,13 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
                     t.expected_amplitude,
                     opt(t.identified_amplitude, |x| format!("{x:.6e}")),
                     opt(t.amplitude_rel_error, |x| format!("{x:.2e}")),
-                    if t.pass { "yes" } else { "NO" }
+                    if !t.checked {
+                        "below floor"
+                    } else if t.pass {
+                        "yes"
+                    } else {
+                        "NO"
+                    }
                 );
             }
         }

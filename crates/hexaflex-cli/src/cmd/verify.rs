@@ -22,13 +22,34 @@ use hexaflex::sim::{
     StepSize, TimeSeries,
 };
 use hexaflex::verification::{
-    CONVERGENCE_STEPS_PER_PERIOD, Convergence, DECAY_RATE_TOLERANCE, PAPER_TOLERANCE, TermCheck,
-    TermKind, Verification, VerifySettings, convergence, input_name, verify_system,
+    CONVERGENCE_STEPS_PER_PERIOD, Convergence, DECAY_RATE_TOLERANCE, EXACT_ABOVE_STEPS,
+    PAPER_TOLERANCE, RecordChoice, TermCheck, TermKind, Verification, VerifySettings, convergence,
+    input_name, verify_system_with,
 };
 use serde::Serialize;
 
 use crate::load::{Loaded, load};
 use crate::output::emit;
+
+/// A progress bar with the elapsed time on stderr (cases done of the cases), hidden with
+/// `--quiet` or when stderr is not a terminal; it appears only after a run has taken a moment.
+pub fn progress_bar(quiet: bool, prefix: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{prefix} [{elapsed_precise}] [{bar:30}] {pos}/{len} cases {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar.set_prefix(prefix.to_string());
+    bar.enable_steady_tick(std::time::Duration::from_millis(250));
+    bar
+}
 
 /// The convergence study passes when RK4's observed order is within this range of 4.
 const ORDER_RANGE: std::ops::RangeInclusive<f64> = 3.5..=4.5;
@@ -44,9 +65,10 @@ pub struct Args {
     /// Print one JSON object on stdout instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Integration method: rk4, exact (matrix exponential) or newmark (average acceleration).
-    #[arg(long, default_value = "rk4")]
-    pub integrator: Integrator,
+    /// Integration method: rk4, exact (matrix exponential) or newmark (average acceleration)
+    /// [default: rk4, or exact where RK4 would need more than 400000 steps per case].
+    #[arg(long)]
+    pub integrator: Option<Integrator>,
     /// Steps per period of the highest mode [default: 100, the paper's].
     #[arg(
         long,
@@ -112,7 +134,7 @@ impl Args {
             None => Duration::SlowestPeriods(DEFAULT_PERIODS),
         };
         Ok(SimSettings {
-            integrator: self.integrator,
+            integrator: self.integrator.unwrap_or(Integrator::Rk4),
             step,
             duration,
             output_every: 1,
@@ -121,7 +143,10 @@ impl Args {
 
     /// The options that set the step and span, for error messages.
     fn step_options(&self) -> String {
-        let mut parts = vec![format!("--integrator {}", self.integrator)];
+        let mut parts = vec![format!(
+            "--integrator {}",
+            self.integrator.unwrap_or(Integrator::Rk4)
+        )];
         if let Some(dt) = self.dt {
             parts.push(format!("--dt {dt:e}"));
         }
@@ -176,6 +201,10 @@ pub fn run(args: &Args) -> Result<()> {
         frequency_tolerance: args.frequency_tolerance,
         decay_rate_tolerance: args.decay_rate_tolerance,
         keep_series: args.csv.is_some(),
+        exact_above_steps: match args.integrator {
+            Some(_) => None,
+            None => Some(EXACT_ABOVE_STEPS),
+        },
         ..VerifySettings::default()
     };
     let context = || args.step_options();
@@ -212,7 +241,13 @@ pub fn run(args: &Args) -> Result<()> {
         }
         return Ok(());
     }
-    let v = verify_system(&system, &settings).with_context(context)?;
+    let bar = progress_bar(args.quiet, "verify");
+    let v = verify_system_with(&system, &settings, &mut |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })
+    .with_context(context)?;
+    bar.finish_and_clear();
     // Build every output before writing any, so that nothing is half-written.
     let files: Vec<(PathBuf, String)> = match &args.csv {
         Some(dir) => v
@@ -302,10 +337,16 @@ struct Report {
     step_s: f64,
     steps_per_period: f64,
     steps: u64,
+    switched_to_exact: bool,
+    sample_every: usize,
     duration_s: f64,
+    record: RecordChoice,
     slowest_periods: f64,
     impulse: f64,
     identification: &'static str,
+    min_term_ratio: f64,
+    below_floor: usize,
+    clusters: usize,
     thresholds: Thresholds,
     cases: Vec<CaseJson>,
     checks: usize,
@@ -325,6 +366,8 @@ struct Thresholds {
 #[derive(Serialize)]
 struct CaseJson {
     input: String,
+    largest: f64,
+    floor: f64,
     outputs: Vec<OutputJson>,
     silent_outputs: Vec<hexaflex::verification::SilentOutput>,
     pass: bool,
@@ -336,6 +379,8 @@ struct OutputJson {
     terms: Vec<TermJson>,
     unexpected_components: Vec<Component>,
     residual_rms: f64,
+    below_floor: usize,
+    clusters: usize,
     pass: bool,
 }
 
@@ -366,6 +411,8 @@ struct TermJson {
     /// Damped models: the identified cosine coefficient.
     #[serde(skip_serializing_if = "Option::is_none")]
     identified_cos_amplitude: Option<f64>,
+    /// The analytic terms it stands for (a cluster's count, else 1).
+    members: usize,
     /// Whether the amplitude takes part in the check (every checked term's does).
     amplitude_checked: bool,
     checked: bool,
@@ -374,7 +421,7 @@ struct TermJson {
 
 impl TermJson {
     fn new(t: &TermCheck, damped: bool) -> Self {
-        let oscillation = damped && t.kind != TermKind::Drift;
+        let oscillation = (damped || t.kind == TermKind::Cluster) && t.kind != TermKind::Drift;
         Self {
             kind: t.kind,
             expected_frequency_hz: t.expected.frequency_hz,
@@ -395,6 +442,7 @@ impl TermJson {
                 .map(|c| c.decay_rate_std_per_s),
             expected_cos_amplitude: oscillation.then_some(t.expected.cos_amplitude),
             identified_cos_amplitude: t.identified_cos_amplitude,
+            members: t.members,
             amplitude_checked: t.checked,
             checked: t.checked,
             pass: t.pass,
@@ -416,10 +464,16 @@ impl Report {
             step_s: v.step_s,
             steps_per_period: v.steps_per_period,
             steps: v.steps,
+            switched_to_exact: v.switched_to_exact,
+            sample_every: v.sample_every,
             duration_s: v.duration_s,
+            record: v.record,
             slowest_periods: v.slowest_periods,
             impulse: v.impulse,
             identification: "blind: Hann-windowed FFT seeds, variable-projection least squares",
+            min_term_ratio: v.min_term_ratio,
+            below_floor: v.below_floor_and_clusters().0,
+            clusters: v.below_floor_and_clusters().1,
             thresholds: Thresholds {
                 amplitude_rel: v.amplitude_tolerance,
                 frequency_rel: v.frequency_tolerance,
@@ -430,6 +484,8 @@ impl Report {
                 .iter()
                 .map(|c| CaseJson {
                     input: c.input.clone(),
+                    largest: c.largest,
+                    floor: c.floor,
                     outputs: c
                         .outputs
                         .iter()
@@ -438,6 +494,8 @@ impl Report {
                             terms: o.terms.iter().map(|t| TermJson::new(t, v.damped)).collect(),
                             unexpected_components: o.unexpected.clone(),
                             residual_rms: o.residual_rms,
+                            below_floor: o.below_floor,
+                            clusters: o.clusters,
                             pass: o.pass,
                         })
                         .collect(),
@@ -513,6 +571,27 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
         "  identification: blind (Hann-windowed FFT seeds, variable-projection least squares{})",
         if v.damped { ", decay rates" } else { "" }
     );
+    if v.switched_to_exact {
+        let _ = writeln!(
+            o,
+            "  integrator: exact discretisation, because RK4 at 100 steps per period would take more than {EXACT_ABOVE_STEPS} steps per case"
+        );
+    }
+    if v.sample_every > 1 {
+        let _ = writeln!(
+            o,
+            "  identification samples: every {}th step ({:.1} per period of the highest mode)",
+            v.sample_every,
+            v.steps_per_period / v.sample_every as f64
+        );
+    }
+    let _ = writeln!(o, "{}", record_text(&v.record, v.duration_s));
+    let (below, clusters) = v.below_floor_and_clusters();
+    let _ = writeln!(
+        o,
+        "  checked: terms of at least {:e} of each case's largest oscillation; {below} terms below that floor listed, not checked; {clusters} clusters of near-degenerate terms compared by their combined response",
+        v.min_term_ratio
+    );
     if v.damped {
         let _ = writeln!(
             o,
@@ -559,6 +638,7 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
                 let kind = match t.kind {
                     TermKind::Primary => "primary",
                     TermKind::Secondary => "secondary",
+                    TermKind::Cluster => "cluster",
                     TermKind::Drift => "drift",
                 };
                 let u = if t.kind == TermKind::Drift {
@@ -567,7 +647,7 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
                     u.to_string()
                 };
                 let result = if !t.checked {
-                    "not checked"
+                    "below floor"
                 } else if t.pass {
                     "pass"
                 } else {
@@ -623,8 +703,8 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
         for s in c.silent.iter().filter(|s| !s.pass) {
             let _ = writeln!(
                 o,
-                "  {:<6} {:<8} moves by {:.3e} ({:.2e} of the case's largest term), expected still: FAIL",
-                c.input, s.dof, s.peak, s.relative_peak
+                "  {:<6} {:<8} moves by {:.3e} ({:.2e} of the case's largest term, more than the {:.2e} its terms allow): FAIL",
+                c.input, s.dof, s.peak, s.relative_peak, s.relative_bound
             );
         }
     }
@@ -643,6 +723,40 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
     }
     o.push('\n');
     o
+}
+
+/// A spinner with the elapsed time on stderr for a run with no countable steps, hidden with
+/// `--quiet` or when stderr is not a terminal.
+pub fn spinner(quiet: bool, prefix: &str, message: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{prefix} [{elapsed_precise}] {spinner} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+    );
+    bar.set_prefix(prefix.to_string());
+    bar.set_message(message.to_string());
+    bar.enable_steady_tick(std::time::Duration::from_millis(250));
+    bar
+}
+
+/// How the record length was chosen, in one line (shared with `validate`).
+pub fn record_text(r: &RecordChoice, duration_s: f64) -> String {
+    match (r.resolving_s, r.closest_pair_hz) {
+        (Some(t), Some((f1, f2))) if r.capped => format!(
+            "  record: {duration_s:.6} s; the closest checked pair, {f1:.4} and {f2:.4} Hz, needs {t:.4} s to be resolved (over the automatic cap): its terms are compared as a cluster; --duration {t:.4} would resolve it"
+        ),
+        (Some(t), Some((f1, f2))) if r.lengthened => format!(
+            "  record: {duration_s:.6} s, lengthened from {:.6} s to resolve the closest checked pair, {f1:.4} and {f2:.4} Hz ({t:.4} s needed)",
+            r.requested_s
+        ),
+        _ => {
+            format!("  record: {duration_s:.6} s, which resolves every pair of checked frequencies")
+        }
+    }
 }
 
 fn convergence_text(loaded: &Loaded, c: &Convergence) -> String {

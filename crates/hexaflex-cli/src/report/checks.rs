@@ -5,10 +5,15 @@
 //!
 //! * `K` symmetric: `max |K - Kᵀ| / max |K|` (round-off level, threshold 1e-12).
 //! * `K` restrains every motion: the lowest generalised eigenvalue `λ₁ > 0`.
-//! * Mass-normalised modes: `max |Φᵀ M Φ - I|` (threshold 1e-10), recomputed from `Φ` and `M`.
-//! * Modes diagonalise `K`: `max |Φᵀ K Φ - Λ| / λ_max` (threshold 1e-10).
-//! * Effective mass complete: `max_r |Σ_j m_jr / M_rr - 1|` (threshold 1e-10; the identity
-//!   `Φ Φᵀ = M⁻¹`, see `hexaflex::modal_mass`).
+//! * Mass-normalised modes: `max |Φᵀ M Φ - I|`, recomputed from `Φ` and `M`.
+//! * Modes diagonalise `K`: `max |Φᵀ K Φ - Λ| / λ_max`.
+//! * Effective mass complete: `max_r |Σ_j m_jr / M_rr - 1|` (the identity `Φ Φᵀ = M⁻¹`, see
+//!   `hexaflex::modal_mass`).
+//!
+//!   These three are round-off, and their threshold scales with the model's conditioning:
+//!   [`modal_threshold`], `max(1e-10, 1e3 n ε κ)`, `κ = κ(M) · λ_max / λ_min` (the mass
+//!   matrix's condition number times the eigenvalue spread), `n` the DOFs: a symmetric-definite
+//!   eigensolver loses about `n ε κ(M)` in orthogonality, and the spread amplifies it in `Λ`.
 //! * Analytic response meets its initial conditions: for each Table A2 impulse `w`,
 //!   `x(0) = 0` and `M ẋ(0⁺) = w` from the sums of sines (relative to `|w|`, threshold 1e-9:
 //!   terms below 1e-12 of the largest are dropped by design).
@@ -37,6 +42,8 @@ pub struct Check {
     pub relation: Relation,
     /// The threshold.
     pub threshold: f64,
+    /// Why the check does not apply to this model (then it neither passes nor fails).
+    pub not_applicable: Option<String>,
 }
 
 /// How a check's value is compared with its threshold.
@@ -62,6 +69,7 @@ impl Check {
             value,
             relation: Relation::AtMost,
             threshold,
+            not_applicable: None,
         }
     }
 
@@ -78,11 +86,36 @@ impl Check {
             value,
             relation: Relation::Above,
             threshold,
+            not_applicable: None,
         }
     }
 
-    /// Whether it passed (a NaN value fails).
+    /// A check that does not apply to this model, and why.
+    pub fn not_applicable(
+        section: &'static str,
+        name: impl Into<String>,
+        reason: impl Into<String>,
+    ) -> Self {
+        Self {
+            section,
+            name: name.into(),
+            value: 0.0,
+            relation: Relation::AtMost,
+            threshold: 0.0,
+            not_applicable: Some(reason.into()),
+        }
+    }
+
+    /// Whether it failed: it applies and did not pass.
+    pub fn failed(&self) -> bool {
+        self.not_applicable.is_none() && !self.passed()
+    }
+
+    /// Whether it passed (a NaN value fails; a check that does not apply does not pass).
     pub fn passed(&self) -> bool {
+        if self.not_applicable.is_some() {
+            return false;
+        }
         match self.relation {
             Relation::AtMost => self.value <= self.threshold,
             Relation::Above => self.value > self.threshold,
@@ -103,6 +136,22 @@ const EQ28_ABS_1E7: [[f64; 6]; 6] = [
 /// Eq. 30's printed frequencies (Hz), sorted.
 const EQ30_HZ: [f64; 6] = [120.0, 120.0, 193.0, 352.0, 400.0, 400.0];
 
+/// The round-off threshold of the modal checks (module doc).
+pub fn modal_threshold(mass: &DMatrix<f64>, eigenvalues: &[f64]) -> f64 {
+    let m = mass.clone().symmetric_eigenvalues();
+    let (lo, hi) = m.iter().fold((f64::INFINITY, 0.0_f64), |(a, b), &v| {
+        (a.min(v.abs()), b.max(v.abs()))
+    });
+    let kappa_m = if lo > 0.0 { hi / lo } else { 1.0 };
+    let (l_lo, l_hi) = eigenvalues
+        .iter()
+        .filter(|l| **l > 0.0)
+        .fold((f64::INFINITY, 0.0_f64), |(a, b), &v| (a.min(v), b.max(v)));
+    let spread = if l_hi > 0.0 { l_hi / l_lo } else { 1.0 };
+    let n = mass.nrows() as f64;
+    (1e3 * n * f64::EPSILON * kappa_m * spread).max(1e-10)
+}
+
 fn max_abs(m: &DMatrix<f64>) -> f64 {
     m.iter().fold(0.0_f64, |a, v| a.max(v.abs()))
 }
@@ -116,6 +165,7 @@ pub fn core(analysis: &Analysis, paper_case: bool) -> Vec<Check> {
     let lambda = analysis.modes.eigenvalues();
     let lambda_max = lambda.iter().fold(0.0_f64, |a, v| a.max(*v));
     let n = lambda.len();
+    let modal = modal_threshold(&m, lambda.as_slice());
     let mut out = vec![
         Check::at_most(
             S,
@@ -133,13 +183,13 @@ pub fn core(analysis: &Analysis, paper_case: bool) -> Vec<Check> {
             S,
             "Modes mass-normalised: max |Φᵀ M Φ − I|",
             max_abs(&(phi.transpose() * &m * phi - DMatrix::identity(n, n))),
-            1e-10,
+            modal,
         ),
         Check::at_most(
             S,
             "Modes diagonalise K: max |Φᵀ K Φ − Λ| / λ_max",
             max_abs(&(phi.transpose() * &k * phi - DMatrix::from_diagonal(lambda))) / lambda_max,
-            1e-10,
+            modal,
         ),
     ];
     let mass = ModalMass::new(&analysis.modes, &m);
@@ -150,7 +200,7 @@ pub fn core(analysis: &Analysis, paper_case: bool) -> Vec<Check> {
         S,
         "Effective masses complete: max over DOFs of |Σ fractions − 1|",
         completeness,
-        1e-10,
+        modal,
     ));
     let mut ic_error = 0.0_f64;
     for response in &analysis.table_a2 {

@@ -59,10 +59,23 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     }
     progress.step("validation simulations (nonlinear multibody model)");
     let validation = super::validation::run(model, inputs.impulse, None, &DEFAULT_LEG_MASS_RATIOS);
-    match &validation {
-        Ok(v) => checks.extend(super::validation::checks(model, v, paper_case)),
-        // Likewise: a model the multibody hexapod cannot represent is not validated.
-        Err(_) => checks.push(Check::above(
+    // A model the multibody hexapod cannot represent is not validated, and the page says why;
+    // a validation that applies and fails to run is a failed check.
+    let not_applicable = validation.as_ref().err().and_then(not_applicable_reason);
+    match (&validation, &not_applicable) {
+        (Ok(v), _) => checks.extend(super::validation::checks(model, v, paper_case)),
+        (Err(_), Some(reason)) => {
+            for (section, what) in [
+                (
+                    "Validation",
+                    "Validation against the nonlinear multibody model",
+                ),
+                ("Strut mass", "Strut-mass study of the multibody model"),
+            ] {
+                checks.push(Check::not_applicable(section, what, reason.clone()));
+            }
+        }
+        (Err(_), None) => checks.push(Check::above(
             "Validation",
             "The validation simulations ran (1 = yes)",
             0.0,
@@ -182,7 +195,14 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     body.p(
         "A hexaflex report: the flexible model of a hexapod, its modes and responses (\"Derivation and Verification of a Flexible Hexapod Model for Multi-Body Space Observatories\", with the paper's errata corrected).",
     );
-    let failed = checks.iter().filter(|c| !c.passed()).count();
+    let failed = checks.iter().filter(|c| c.failed()).count();
+    let na = checks.iter().filter(|c| c.not_applicable.is_some()).count();
+    let applied = checks.len() - na;
+    let na_note = if na > 0 {
+        format!(" ({na} not applicable, said why below)")
+    } else {
+        String::new()
+    };
     // Provenance.
     body.table(
         "meta",
@@ -204,13 +224,11 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     body.h2("summary", "Summary: checks against their thresholds");
     let verdict = if failed == 0 {
         format!(
-            "<span class=\"verdict pass\">PASS: all {} checks within their thresholds</span>",
-            checks.len()
+            "<span class=\"verdict pass\">PASS: all {applied} checks within their thresholds{na_note}</span>"
         )
     } else {
         format!(
-            "<span class=\"verdict fail\">FAIL: {failed} of {} checks outside their thresholds</span>",
-            checks.len()
+            "<span class=\"verdict fail\">FAIL: {failed} of {applied} checks outside their thresholds{na_note}</span>"
         )
     };
     body.p_html(&verdict);
@@ -478,9 +496,12 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         "validation",
         "Validation: the nonlinear multibody model (Section 4.4)",
     );
-    match &validation {
-        Ok(v) => super::validation::section(&mut body, v),
-        Err(e) => body.p(&format!("The validation could not run: {e:#}.")),
+    match (&validation, &not_applicable) {
+        (Ok(v), _) => super::validation::section(&mut body, v),
+        (Err(_), Some(reason)) => body.p(&format!(
+            "Validation: not applicable, because {reason}. The equivalent model is verified above; the nonlinear multibody model does not carry this model's physics, so it cannot validate it."
+        )),
+        (Err(e), None) => body.p(&format!("The validation could not run: {e:#}.")),
     }
 
     // Time responses.
@@ -509,9 +530,12 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         "strut-mass",
         "Strut mass: frequencies and Bode diagrams (Figs. 8-9)",
     );
-    match &validation {
-        Ok(v) => super::validation::mass_study_section(&mut body, v),
-        Err(e) => body.p(&format!(
+    match (&validation, &not_applicable) {
+        (Ok(v), _) => super::validation::mass_study_section(&mut body, v),
+        (Err(_), Some(reason)) => body.p(&format!(
+            "Strut-mass study: not applicable, because {reason}. The Bode diagrams below show the equivalent model only."
+        )),
+        (Err(e), None) => body.p(&format!(
             "No strut-mass study: the validation could not run: {e:#}."
         )),
     }
@@ -600,6 +624,22 @@ const WORKSPACE_SPAN_OF_LEG: f64 = 0.03;
 /// at a few milliseconds.
 const WORKSPACE_COUNT: usize = 15;
 
+/// Why the validation does not apply to a model (the multibody model cannot carry something
+/// it holds), or `None` when the error is a real failure.
+fn not_applicable_reason(e: &anyhow::Error) -> Option<String> {
+    use hexaflex::multibody::MultibodyError;
+    use hexaflex::validation::ValidateError;
+    e.chain().find_map(|c| match c.downcast_ref::<ValidateError>() {
+        Some(ValidateError::Multibody {
+            error: MultibodyError::Unsupported(what),
+            ..
+        }) => Some(format!(
+            "the multibody model (axial spring-damper struts, no gravity) cannot represent {what}"
+        )),
+        _ => None,
+    })
+}
+
 fn fig_src(name: &str) -> String {
     format!("{FIGURES_DIR}/{name}.svg")
 }
@@ -618,6 +658,15 @@ fn summary_table(body: &mut Page, checks: &[Check]) {
     let rows: Vec<Vec<String>> = checks
         .iter()
         .map(|c| {
+            if let Some(reason) = &c.not_applicable {
+                return vec![
+                    esc(c.section),
+                    esc(&c.name),
+                    "—".into(),
+                    "—".into(),
+                    format!("<span class=\"na\">not applicable</span>: {}", esc(reason)),
+                ];
+            }
             let rel = match c.relation {
                 Relation::AtMost => "≤",
                 Relation::Above => ">",

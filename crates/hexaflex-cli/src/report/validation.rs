@@ -52,9 +52,15 @@ pub fn run(
     validate(model, &settings).context("validation")
 }
 
-/// The largest of `values`, `∞` when one is missing (a term not identified fails).
+/// The largest of the `values` present (0 with none): a missing one (a term not identified)
+/// is counted by [`missing`]'s own check, so that no value is infinite.
 fn worst(values: impl Iterator<Item = Option<f64>>) -> f64 {
-    values.fold(0.0_f64, |m, v| m.max(v.unwrap_or(f64::INFINITY)))
+    values.flatten().fold(0.0_f64, f64::max)
+}
+
+/// How many of `values` are missing.
+fn missing(values: impl Iterator<Item = Option<f64>>) -> f64 {
+    values.filter(Option::is_none).count() as f64
 }
 
 /// The validation's and the strut-mass study's checks; `paper_case` adds the validation
@@ -67,6 +73,7 @@ pub fn checks(model: &Model, v: &Validation, paper_case: bool) -> Vec<Check> {
             .iter()
             .flat_map(|c| &c.outputs)
             .flat_map(|o| &o.terms)
+            .filter(|t| t.checked)
     };
     // A damped model's expected amplitudes are the undamped ones: reported, not checked.
     let amplitudes_exact = LinearSystem::of_model(model).is_undamped();
@@ -84,6 +91,12 @@ pub fn checks(model: &Model, v: &Validation, paper_case: bool) -> Vec<Check> {
         .fold(0.0, f64::max);
     let pct = fixed(100.0 * v.tolerance, 0);
     let mut out = vec![
+        Check::at_most(
+            S,
+            "Checked terms identified in the nonlinear runs: terms not found",
+            missing(terms().map(|t| t.frequency_rel_error)),
+            0.0,
+        ),
         Check::at_most(
             S,
             "Linearised multibody K against the equivalent K: max |ΔK| / max |K|",
@@ -142,6 +155,12 @@ pub fn checks(model: &Model, v: &Validation, paper_case: bool) -> Vec<Check> {
             "Linearised frequencies against the exact small-motion mass matrix, max relative error over the ratios",
             rows.iter().map(|r| r.linearized_rel_error).fold(0.0, f64::max),
             STRUT_MASS_TOLERANCE,
+        ));
+        out.push(Check::at_most(
+            M,
+            "Strut-mass runs: modes not identified",
+            missing(rows.iter().map(|r| r.identified_rel_error)),
+            0.0,
         ));
         out.push(Check::at_most(
             M,
@@ -250,7 +269,11 @@ pub fn section(body: &mut Page, v: &Validation) {
                     sci(t.expected_amplitude, 6),
                     opt(t.identified_amplitude, |a| sci(a, 6)),
                     opt(t.amplitude_rel_error, |e| sci(e, 2)),
-                    verdict(t.pass),
+                    if t.checked {
+                        verdict(t.pass)
+                    } else {
+                        "below floor".into()
+                    },
                 ]);
             }
         }
@@ -276,13 +299,14 @@ pub fn section(body: &mut Page, v: &Validation) {
         .impulse_cases
         .iter()
         .map(|c| {
-            let n = c.outputs.iter().map(|o| o.terms.len()).sum::<usize>();
-            let passed = c
-                .outputs
-                .iter()
-                .flat_map(|o| &o.terms)
-                .filter(|t| t.pass)
-                .count();
+            let checked = || {
+                c.outputs
+                    .iter()
+                    .flat_map(|o| &o.terms)
+                    .filter(|t| t.checked)
+            };
+            let n = checked().count();
+            let passed = checked().filter(|t| t.pass).count();
             vec![
                 c.input.clone(),
                 format!("{passed} of {n}"),

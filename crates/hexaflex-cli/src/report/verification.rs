@@ -22,14 +22,19 @@ pub fn run(model: &Model, impulse: f64, input: Option<usize>) -> Result<Verifica
     verify(model, &settings).context("verification")
 }
 
-/// The verification's checks: every checked term's amplitude and frequency errors.
+/// The verification's checks: every checked term's amplitude and frequency errors (over the
+/// identified ones; a checked term that was not identified is counted by its own check, so that
+/// no value is infinite).
 pub fn checks(v: &Verification) -> Vec<Check> {
     const S: &str = "Verification";
-    let (mut amp, mut freq) = (0.0_f64, 0.0_f64);
+    let (mut amp, mut freq, mut missing) = (0.0_f64, 0.0_f64, 0usize);
     for case in &v.cases {
         for out in &case.outputs {
             for t in out.terms.iter().filter(|t| t.checked) {
-                amp = amp.max(t.amplitude_rel_error.unwrap_or(f64::INFINITY));
+                match t.amplitude_rel_error {
+                    Some(e) => amp = amp.max(e),
+                    None => missing += 1,
+                }
                 if let Some(e) = t.frequency_rel_error {
                     freq = freq.max(e);
                 }
@@ -39,9 +44,15 @@ pub fn checks(v: &Verification) -> Vec<Check> {
     let silent = v
         .cases
         .iter()
-        .flat_map(|c| c.silent.iter().map(|s| s.relative_peak))
+        .flat_map(|c| c.silent.iter().map(|s| s.relative_peak - s.relative_bound))
         .fold(0.0, f64::max);
     vec![
+        Check::at_most(
+            S,
+            "Checked terms identified: terms not found",
+            missing as f64,
+            0.0,
+        ),
         Check::at_most(
             S,
             "Identified amplitudes: max relative error",
@@ -56,9 +67,9 @@ pub fn checks(v: &Verification) -> Vec<Check> {
         ),
         Check::at_most(
             S,
-            "DOFs without an expected response stay still: max peak over the case's largest amplitude",
+            "DOFs without a checked response move no more than their terms allow: max excess over the bound, relative to the case's largest amplitude",
             silent,
-            v.amplitude_tolerance,
+            0.0,
         ),
         Check::above(
             S,
@@ -83,6 +94,17 @@ pub fn section(body: &mut Page, v: &Verification) {
         sci(v.amplitude_tolerance, 2),
         sci(v.frequency_tolerance, 2)
     ));
+    let (below, clusters) = v.below_floor_and_clusters();
+    body.p(&format!(
+        "{} Terms of at least {} of each case's largest oscillation are checked; {below} terms below that floor are listed, not checked; {clusters} clusters of near-degenerate terms are compared by their combined response (a reference identification of the sampled analytic signal).{}",
+        crate::cmd::verify::record_text(&v.record, v.duration_s).trim(),
+        v.min_term_ratio,
+        if v.switched_to_exact {
+            " The exact discretisation replaced RK4, which would have needed too many steps."
+        } else {
+            ""
+        }
+    ));
     let mut rows = Vec::new();
     for case in &v.cases {
         for out in &case.outputs {
@@ -99,7 +121,7 @@ pub fn section(body: &mut Page, v: &Verification) {
                     t.frequency_rel_error.map_or("—".into(), |e| sci(e, 2)),
                     t.amplitude_rel_error.map_or("—".into(), |e| sci(e, 2)),
                     if !t.checked {
-                        "not checked".into()
+                        "below floor".into()
                     } else if t.pass {
                         "<span class=\"pass\">pass</span>".into()
                     } else {

@@ -282,8 +282,26 @@ pub struct Resolved {
     pub lowest_frequency_hz: f64,
 }
 
-/// Turns the settings into a step and a step count, checking every bound (see the module doc).
-pub fn resolve(system: &LinearSystem, settings: &SimSettings) -> Result<Resolved, SimError> {
+/// The step and span a setting means, before the step-count bound: what a run would take.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// The step (s).
+    pub step_s: f64,
+    /// The span asked for (s).
+    pub duration_s: f64,
+    /// The steps it would take (possibly beyond [`MAX_STEPS`]).
+    pub steps_f: f64,
+    /// The highest natural frequency (Hz).
+    pub highest_frequency_hz: f64,
+    /// The lowest non-zero natural frequency (Hz).
+    pub lowest_frequency_hz: f64,
+}
+
+/// The step, span and step count of the settings (every value checked but the count's bound).
+pub fn resolve_unbounded(
+    system: &LinearSystem,
+    settings: &SimSettings,
+) -> Result<Estimate, SimError> {
     if settings.output_every == 0 {
         return Err(SimError::NotPositive {
             what: "output interval",
@@ -327,25 +345,38 @@ pub fn resolve(system: &LinearSystem, settings: &SimSettings) -> Result<Resolved
         }
     };
     let ratio = duration_s / step_s;
-    let steps = if (ratio - ratio.round()).abs() <= 1e-9 * ratio {
+    let steps_f = if (ratio - ratio.round()).abs() <= 1e-9 * ratio {
         ratio.round()
     } else {
         ratio.ceil()
     };
+    Ok(Estimate {
+        step_s,
+        duration_s,
+        steps_f,
+        highest_frequency_hz: highest,
+        lowest_frequency_hz: lowest,
+    })
+}
+
+/// Turns the settings into a step and a step count, checking every bound (see the module doc).
+pub fn resolve(system: &LinearSystem, settings: &SimSettings) -> Result<Resolved, SimError> {
+    let e = resolve_unbounded(system, settings)?;
+    let steps = e.steps_f;
     if steps.is_nan() || steps > MAX_STEPS as f64 {
         return Err(SimError::TooManySteps {
             steps,
             limit: MAX_STEPS as f64,
-            min_step_s: duration_s / MAX_STEPS as f64,
+            min_step_s: e.duration_s / MAX_STEPS as f64,
         });
     }
     let steps = (steps as u64).max(1);
     Ok(Resolved {
-        step_s,
+        step_s: e.step_s,
         steps,
-        duration_s: steps as f64 * step_s,
-        highest_frequency_hz: highest,
-        lowest_frequency_hz: lowest,
+        duration_s: steps as f64 * e.step_s,
+        highest_frequency_hz: e.highest_frequency_hz,
+        lowest_frequency_hz: e.lowest_frequency_hz,
     })
 }
 
