@@ -44,7 +44,7 @@ pub fn human(bytes: f64) -> String {
 pub fn ensure_fits(what: &str, count: f64, bytes_each: f64, hint: &str) -> Result<()> {
     let need = count * bytes_each;
     let limit = limit_bytes();
-    if !(need <= limit as f64) {
+    if need.is_nan() || need > limit as f64 {
         bail!(
             "{what} needs about {} of memory ({count:.0} × {bytes_each} bytes), more than the {} this run may use; {hint}",
             human(need),

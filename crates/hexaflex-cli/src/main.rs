@@ -67,7 +67,7 @@ enum Command {
 /// the option's own check can say what is wrong with it instead of clap's "unexpected argument".
 fn negative_numbers_are_values(cmd: clap::Command) -> clap::Command {
     cmd.mut_args(|a| {
-        if a.get_num_args().is_some_and(|n| n.takes_values()) && !a.is_positional() {
+        if a.get_action().takes_values() && !a.is_positional() {
             a.allow_negative_numbers(true)
         } else {
             a

@@ -18,7 +18,9 @@ fn assert_clean(args: &[&str]) -> (i32, String, String) {
     assert!(matches!(code, 0..=2), "{shown}");
     assert!(!stderr.contains("panicked"), "{shown}");
     if code == 0 {
-        for bad in ["NaN", "inf", "null"] {
+        // (`null` is a JSON result's "none", which NaN would also become: the command's own
+        // check refuses those.)
+        for bad in ["NaN", "inf"] {
             let found = stdout
                 .split(|c: char| !c.is_ascii_alphanumeric())
                 .any(|w| w == bad);
@@ -371,4 +373,72 @@ fn a_report_never_deletes_what_it_did_not_write() {
         b"years of work"
     );
     assert!(out.join("index.html").is_file() && out.join("figures/geometry.svg").is_file());
+}
+
+/// The six frequencies `analyze --json` gives for `text`.
+fn frequencies_of(text: &str) -> Vec<f64> {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.toml");
+    std::fs::write(&path, text).unwrap();
+    let (code, stdout, stderr) = run(&["analyze", "-q", "--json", path.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    v["frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn extreme_but_valid_models_give_their_frequencies() {
+    let text = std::fs::read_to_string(gough66()).unwrap();
+    let nominal = frequencies_of(&text);
+    let close = |a: &[f64], b: &[f64], rel: f64| {
+        a.iter()
+            .zip(b)
+            .all(|(x, y)| (x - y).abs() <= rel * x.abs().max(y.abs()))
+    };
+    // A platform a billion times lighter or heavier (mass and inertia): f scales as 1/√c.
+    let inertia = "inertia = [[0.9, 0, 0], [0, 0.9, 0], [0, 0, 1.2]]";
+    assert!(text.contains(inertia) && text.contains("mass = 25.0 "));
+    for c in [1e-9, 1e9] {
+        let scaled = text
+            .replace("mass = 25.0 ", &format!("mass = {} ", 25.0 * c))
+            .replace(
+                inertia,
+                &format!(
+                    "inertia = [[{}, 0, 0], [0, {}, 0], [0, 0, {}]]",
+                    0.9 * c,
+                    0.9 * c,
+                    1.2 * c
+                ),
+            );
+        let expected: Vec<f64> = nominal.iter().map(|f| f / c.sqrt()).collect();
+        let got = frequencies_of(&scaled);
+        assert!(close(&got, &expected, 1e-9), "{got:?} {expected:?}");
+    }
+    // The reference point 1 km away: the same mechanism, the same frequencies (it was refused as
+    // a "singular stiffness").
+    let far = text.replace("point = [0.0, 0.0, 0.0]", "point = [1000.0, 0.0, 0.0]");
+    assert_ne!(far, text);
+    let got = frequencies_of(&far);
+    assert!(close(&got, &nominal, 1e-6), "{got:?} {nominal:?}");
+    // The centre of mass 1 km away spans frequencies beyond what the solution resolves: a
+    // refusal that says so, never a 0 Hz mode.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("far.toml");
+    std::fs::write(
+        &path,
+        text.replace(
+            "center_of_mass = [0.0, 0.0, 0.06]",
+            "center_of_mass = [1000.0, 0.0, 0.06]",
+        ),
+    )
+    .unwrap();
+    assert_refused(
+        &["analyze", "-q", path.to_str().unwrap()],
+        &["span more than can be resolved"],
+    );
 }

@@ -133,7 +133,7 @@ impl Modes {
         let mu = largest(m);
         let m_sym = (m + m.transpose()) * 0.5;
         let m_scaled = &m_sym / mu;
-        if mu == 0.0 || (0..n).any(|i| !(m_scaled[(i, i)] > 0.0)) {
+        if mu == 0.0 || (0..n).any(|i| m_scaled[(i, i)] <= 0.0) {
             return Err(ModesError::MassNotPositiveDefinite);
         }
         let d = DVector::from_iterator(n, (0..n).map(|i| m_scaled[(i, i)].sqrt().recip()));
@@ -145,7 +145,10 @@ impl Modes {
         let k_t = equilibrate(&(k / kappa));
         // ω² = (κ / μ) λ̃: beyond the floating-point range, no answer is right.
         let ratio = kappa / mu;
-        if !ratio.is_finite() || ratio == 0.0 {
+        if !ratio.is_finite()
+            || ratio == 0.0
+            || k_t.iter().chain(m_t.iter()).any(|v| !v.is_finite())
+        {
             return Err(ModesError::OutOfRange {
                 largest_stiffness: kappa,
                 largest_mass: mu,
@@ -285,7 +288,7 @@ impl Modes {
 /// (scale-free: it does not depend on the units of each coordinate).
 fn is_definite(k: &DMatrix<f64>) -> bool {
     let n = k.nrows();
-    if (0..n).any(|i| !(k[(i, i)] > 0.0)) {
+    if (0..n).any(|i| k[(i, i)] <= 0.0) {
         return false;
     }
     let e: Vec<f64> = (0..n).map(|i| k[(i, i)].sqrt().recip()).collect();

@@ -201,7 +201,7 @@ fn exercise(text: &str) -> Result<&'static str, String> {
         .flat_map(|i| (0..6).map(move |j| (i, j)))
         .map(|(i, j)| (gram[(i, j)] - f64::from(u8::from(i == j))).abs())
         .fold(0.0_f64, f64::max);
-    if !(worst < 1e-6) {
+    if worst.is_nan() || worst >= 1e-6 {
         return Err(format!("Φᵀ M Φ differs from I by {worst:e}"));
     }
     Ok("analysed")
