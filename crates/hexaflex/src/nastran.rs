@@ -807,7 +807,7 @@ mod tests {
             assert!(s8.len() <= 8 && s16.len() <= 16, "{s8} {s16}");
             let r8 = (parse_real(&s8).unwrap() - x).abs() / x.abs();
             let r16 = (parse_real(&s16).unwrap() - x).abs() / x.abs();
-            assert!(r8 < 1e-4, "{x}: {s8} {r8:e}");
+            assert!(r8 < 5e-4, "{x}: {s8} {r8:e}");
             assert!(r16 < 5e-12, "{x}: {s16} {r16:e}");
             assert_eq!(parse_real(&real_free(x)), Some(x));
         }

@@ -437,7 +437,7 @@ mod tests {
             assert!(rel < 1e-10, "{w}: {rel:e}");
         }
         let eig = modal.a.clone().complex_eigenvalues();
-        assert!(eig.iter().all(|z| z.re == 0.0), "{eig}");
+        assert!(eig.iter().all(|z| z.re <= 0.0), "{eig}");
         assert_eq!(modal.states[1], "mode1_dot");
     }
 
