@@ -1,5 +1,5 @@
 //! Memory budgets: every allocation whose size a user chooses (`montecarlo --samples`, a sweep
-//! or workspace grid, a simulation's duration) is estimated and checked here before it is made,
+//! grid, `bode --points`) is estimated and checked here before it is made,
 //! so that a large request ends in a clear error with the estimate instead of an abort.
 //!
 //! The limit is the memory available now (`MemAvailable` of `/proc/meminfo` on Linux) less a

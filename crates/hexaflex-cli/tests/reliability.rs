@@ -324,7 +324,7 @@ fn interrupted(signal: &str, expected: i32) {
     let temporary = |d: &Path| {
         std::fs::read_dir(d)
             .unwrap()
-            .filter_map(|e| e.ok())
+            .flatten()
             .any(|e| e.file_name().to_string_lossy().starts_with(".hexaflex-"))
     };
     let started = std::time::Instant::now();

@@ -80,8 +80,12 @@ pub fn run(args: &Args) -> Result<()> {
         &options,
     ) {
         Ok(s) => s,
-        Err(e @ (KinematicsError::NotConverged { .. } | KinematicsError::Singular { .. })) => {
-            // Newton's method failed: say whether the lengths are reachable at all.
+        Err(
+            e @ (KinematicsError::NotConverged { stalled: true, .. }
+            | KinematicsError::Singular { .. }),
+        ) => {
+            // Newton's method stalled: say whether the lengths are reachable at all (a run
+            // stopped by --max-iterations is reported as it is).
             let closest = closest_pose(
                 &model.geometry,
                 &model.reference_m,

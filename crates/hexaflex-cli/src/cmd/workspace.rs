@@ -74,14 +74,6 @@ impl PoseGrid {
                 count: s.count,
             }
         });
-        // Each pose keeps its coordinates, frequencies and a line of output.
-        let poses: f64 = axes.iter().map(|a: &Axis| a.count as f64).product();
-        crate::budget::ensure_fits(
-            &format!("a grid of {poses} poses"),
-            poses,
-            512.0,
-            "use fewer points per axis",
-        )?;
         Ok(Grid::try_new(axes)?)
     }
 }
