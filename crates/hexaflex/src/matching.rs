@@ -25,7 +25,9 @@
 //! the cluster becomes one target ([`TermKind::Cluster`]) compared with the simulated signal's
 //! component by its complex amplitude `a + ib` (sine and cosine coefficients), frequency and
 //! decay rate. Identification bias on an unresolved pair is the same for both signals, so what
-//! remains is the simulation's error. [`required_record_s`] gives the record length that would
+//! remains is the simulation's error. A reference component nearest to a cluster, within three
+//! cluster widths `3 · RESOLUTION_FACTOR / T` of its span, is one of its targets: an unresolved
+//! beat is fitted with sidebands as far out, in both signals alike. [`required_record_s`] gives the record length that would
 //! resolve every checked pair instead (the caller caps it and says so).
 //!
 //! # Matching
@@ -297,7 +299,7 @@ pub fn match_output<E>(
                 .min_by(|a, b| a.1.total_cmp(&b.1));
             if let Some((g, d)) = nearest
                 && g.len() > 1
-                && d <= 1.0 / record_s + MATCH_WINDOW * span(g).1
+                && d <= 3.0 * RESOLUTION_FACTOR / record_s + MATCH_WINDOW * span(g).1
             {
                 targets.push((TermKind::Cluster, ExpectedTerm::of_component(c), g.len()));
             }

@@ -106,7 +106,7 @@ pub const MAX_CASE_STEPS: u64 = 4_000_000;
 /// fewer than [`MIN_SAMPLES_PER_PERIOD`] per period of the highest mode): the least-squares
 /// identification costs `O(samples)` per iteration, and more samples of a noise-free signal do
 /// not make it more accurate.
-pub const MAX_IDENTIFY_SAMPLES: u64 = 20_000;
+pub const MAX_IDENTIFY_SAMPLES: u64 = 8_000;
 
 /// The fewest samples per period of the highest mode that decimation keeps (Nyquist is 2).
 pub const MIN_SAMPLES_PER_PERIOD: f64 = 10.0;
@@ -114,7 +114,7 @@ pub const MIN_SAMPLES_PER_PERIOD: f64 = 10.0;
 /// The longest record chosen automatically to resolve a close pair, in steps of the run: a
 /// longer record is capped here and the output says which `--duration` would resolve the pair
 /// (the cluster check compares the pair's combined response meanwhile).
-pub const MAX_AUTO_RECORD_STEPS: u64 = 400_000;
+pub const MAX_AUTO_RECORD_STEPS: u64 = 150_000;
 
 /// What to verify and how.
 #[derive(Debug, Clone, PartialEq)]
