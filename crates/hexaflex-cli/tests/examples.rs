@@ -16,6 +16,11 @@ fn examples() -> Vec<PathBuf> {
         .expect("examples/ exists")
         .map(|e| e.expect("a directory entry").path())
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        // A model has a geometry; the other TOML files are tables a model refers to (a leg's
+        // modal summary).
+        .filter(|p| {
+            std::fs::read_to_string(p).is_ok_and(|t| t.lines().any(|l| l.trim() == "[geometry]"))
+        })
         .collect();
     out.sort();
     out
