@@ -29,6 +29,19 @@ impl Loaded {
     }
 }
 
+/// Reads the files a model at `path` refers to (a leg's modal summary): relative to the model's
+/// directory.
+pub fn resolver(path: Option<&Path>) -> impl Fn(&str) -> Result<String, String> + Sync + use<> {
+    let directory = path.and_then(Path::parent).map(Path::to_path_buf);
+    move |referenced: &str| -> Result<String, String> {
+        let full = match &directory {
+            Some(d) => d.join(referenced),
+            None => PathBuf::from(referenced),
+        };
+        std::fs::read_to_string(&full).map_err(|e| format!("cannot read {}: {e}", full.display()))
+    }
+}
+
 /// Reads and validates the model at `path`, or the built-in case. Prints warnings on stderr
 /// unless `quiet`.
 pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
@@ -40,15 +53,7 @@ pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
         ),
         None => (ATHENA_TOML.to_string(), "built-in model".to_string()),
     };
-    // Files the model refers to (a leg's modal summary) are relative to the model's directory.
-    let directory = path.and_then(Path::parent).map(Path::to_path_buf);
-    let resolve = |referenced: &str| -> Result<String, String> {
-        let full = match &directory {
-            Some(d) => d.join(referenced),
-            None => PathBuf::from(referenced),
-        };
-        std::fs::read_to_string(&full).map_err(|e| format!("cannot read {}: {e}", full.display()))
-    };
+    let resolve = resolver(path);
     let (model, warnings) =
         Model::from_toml_str_with(&source_text, &resolve).map_err(|e| anyhow!("{label}: {e}"))?;
     let file = ModelFile::from_toml_str(&source_text).map_err(|e| anyhow!("{label}: {e}"))?;

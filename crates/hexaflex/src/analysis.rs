@@ -2,11 +2,8 @@
 //! joints, geometric), `C`, `M`, the undamped and damped modes and the Table A2 impulse
 //! responses, all at the model's reference point in the platform frame.
 
-use nalgebra::DMatrix;
-
 use crate::damping::{DampedMode, DampedSystem};
 use crate::geometry::LEG_COUNT;
-use crate::leg::stiffness_at;
 use crate::math::Mat6;
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};
@@ -27,31 +24,27 @@ impl Model {
     /// without the geometric stiffness. For axial-only legs this is the core model's
     /// [`crate::stiffness::hexapod_stiffness`], bit for bit.
     pub fn elastic_stiffness(&self) -> Mat6 {
-        self.geometry
-            .legs()
-            .iter()
-            .zip(&self.legs)
-            .map(|(leg, props)| stiffness_at(leg, props, &self.reference_m))
-            .sum()
+        self.assembled().elastic
     }
 
     /// The hexapod stiffness `K` at the reference point: the legs' elastic stiffness plus the
-    /// geometric stiffness of their preloads and the platform's weight ([`crate::preload`]).
+    /// geometric stiffness of their preloads and the platform's weight ([`crate::assembled`]).
     pub fn stiffness(&self) -> Stiffness {
-        let elastic = self.elastic_stiffness();
-        let matrix = if self.is_loaded() {
-            elastic + self.geometric_stiffness()
-        } else {
-            elastic
-        };
         Stiffness {
-            matrix,
+            matrix: self.assembled().stiffness,
             reference_m: self.reference_m,
         }
     }
 
-    /// The platform's mass matrix `M` at the reference point.
+    /// The mass matrix `M` at the reference point: the platform's plus the struts'
+    /// small-motion mass matrices ([`crate::assembled`]; the platform's alone for massless
+    /// struts).
     pub fn mass_matrix(&self) -> Mat6 {
+        self.assembled().mass
+    }
+
+    /// The platform's own mass matrix at the reference point (no strut mass).
+    pub fn platform_mass_matrix(&self) -> Mat6 {
         self.platform.mass_matrix_at(&self.reference_m)
     }
 }
@@ -77,8 +70,12 @@ pub struct Analysis {
 impl Analysis {
     /// Runs the pipeline with the given Table A2 impulse (N s, N m s).
     pub fn try_new(model: &Model, impulse: f64) -> Result<Self, ModesError> {
-        let stiffness = model.stiffness();
-        let mass_matrix = model.mass_matrix();
+        let assembled = model.assembled();
+        let stiffness = Stiffness {
+            matrix: assembled.stiffness,
+            reference_m: model.reference_m,
+        };
+        let mass_matrix = assembled.mass;
         let modes = Modes::try_new(&to_dynamic(&stiffness.matrix), &to_dynamic(&mass_matrix))?;
         let damping_matrix = model.damping_matrix();
         let (damped_modes, table_a2) = if damping_matrix == Mat6::zeros() {
@@ -101,7 +98,4 @@ impl Analysis {
     }
 }
 
-/// A 6x6 matrix as a dynamically sized one.
-pub fn to_dynamic(m: &Mat6) -> DMatrix<f64> {
-    DMatrix::from_fn(6, 6, |i, j| m[(i, j)])
-}
+pub use crate::math::to_dynamic;

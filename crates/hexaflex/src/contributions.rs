@@ -24,48 +24,16 @@
 use nalgebra::DVector;
 
 use crate::analysis::to_dynamic;
-use crate::leg::leg_frame_to_platform;
 use crate::math::Mat6;
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};
 
-/// The hexapod's stiffness at the reference point, split by origin (they sum to `K`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StiffnessParts {
-    /// The legs' axial terms `Σ kᵢ Jᵢᵀ Jᵢ`.
-    pub axial: Mat6,
-    /// What the struts' bending, shear and torsion add (beams; the non-axial part of a given
-    /// leg matrix).
-    pub bending: Mat6,
-    /// What the flexure joints add.
-    pub joints: Mat6,
-    /// The geometric stiffness of the preloads and the weight.
-    pub preload: Mat6,
-}
+pub use crate::assembled::StiffnessParts;
 
 impl Model {
     /// `K` split into its parts (module doc).
     pub fn stiffness_parts(&self) -> StiffnessParts {
-        let mut parts = [Mat6::zeros(); 3];
-        for (leg, props) in self.geometry.legs().iter().zip(&self.legs) {
-            let leg_parts = props.leg_frame_parts(leg.length_m);
-            for (sum, part) in parts.iter_mut().zip(leg_parts) {
-                if part != Mat6::zeros() {
-                    *sum += leg_frame_to_platform(
-                        &part,
-                        &leg.frame(),
-                        &leg.platform_point_m,
-                        &self.reference_m,
-                    );
-                }
-            }
-        }
-        StiffnessParts {
-            axial: parts[0],
-            bending: parts[1],
-            joints: parts[2],
-            preload: self.geometric_stiffness(),
-        }
+        self.assembled().parts
     }
 }
 
@@ -103,17 +71,18 @@ impl FrequencyContributions {
 
 /// The frequency contributions of a model (module doc).
 pub fn frequency_contributions(model: &Model) -> Result<FrequencyContributions, ModesError> {
-    let m = to_dynamic(&model.mass_matrix());
+    let assembled = model.assembled();
+    let m = to_dynamic(&assembled.mass);
     let frequencies = |k: &Mat6| -> Result<DVector<f64>, ModesError> {
         Ok(Modes::try_new(&to_dynamic(k), &m)?.frequencies_hz())
     };
-    let parts = model.stiffness_parts();
+    let parts = assembled.parts;
     // From the model's own K down, so that the total is the model's frequencies exactly and a
     // part that is exactly zero adds exactly nothing.
-    let elastic_k = model.elastic_stiffness();
+    let elastic_k = assembled.elastic;
     let elastic = frequencies(&elastic_k)?;
     let total = if model.is_loaded() {
-        frequencies(&model.stiffness().matrix)?
+        frequencies(&assembled.stiffness)?
     } else {
         elastic.clone()
     };

@@ -39,6 +39,7 @@
 //! ```
 
 pub mod analysis;
+pub mod assembled;
 pub mod contributions;
 pub mod damping;
 pub mod fast;

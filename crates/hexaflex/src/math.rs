@@ -121,3 +121,8 @@ mod tests {
         );
     }
 }
+
+/// A 6x6 matrix as a dynamically sized one.
+pub fn to_dynamic(m: &Mat6) -> nalgebra::DMatrix<f64> {
+    nalgebra::DMatrix::from_fn(6, 6, |i, j| m[(i, j)])
+}

@@ -4,25 +4,28 @@
 //!
 //! The hexapod is *commanded* to the pose: each actuated leg is set to the length the pose
 //! needs (inverse kinematics, [`crate::kinematics`]), so the legs' free lengths are the
-//! commanded lengths and the pose is an unstressed equilibrium. Its stiffness is then the core
-//! model's, evaluated on the posed geometry:
+//! commanded lengths and the pose is an equilibrium in which every leg carries its preload and
+//! its share of the platform's weight, as at home. The model at the pose is the whole model on
+//! the posed geometry ([`posed_model`]), assembled like the home one ([`crate::assembled`]):
 //!
 //! ```text
-//! K(q) = Σᵢ kᵢ(lᵢ) Jᵢ(q)ᵀ Jᵢ(q),     kᵢ(l) = E A / l (beam legs) or k (axial legs)
+//! K(q) = Σᵢ T(rᵢ)ᵀ R₆ᵢ(q) K_L,i(lᵢ) R₆ᵢ(q)ᵀ T(rᵢ) + K_G(q),     M(q) = M_P + Σᵢ M_strut,i(q)
 //! ```
 //!
-//! with `Jᵢ(q)` the Jacobian rows at the displaced reference point in the displaced platform
-//! frame's axes `{P'}` (see [`crate::kinematics`]). This is the Hessian of the legs' strain
-//! energy `U = Σᵢ ½ kᵢ (lᵢ - lᵢ*)²` (free lengths `lᵢ*` = commanded lengths) at the pose: the
-//! tension terms `kᵢ (lᵢ - lᵢ*) ∇²lᵢ` vanish because every leg is at its free length. (A
-//! passive hexapod pushed away from home, its legs keeping the home free lengths, would be
-//! stressed and add those terms; that is not what a commanded pose is.) The model's preload, as
-//! in the core `K`, adds no geometric stiffness here.
+//! with the posed legs in the displaced platform frame `{P'}` at the displaced reference point:
+//! each leg's whole leg-frame stiffness `K_L` (axial `E A / l` at the commanded length, bending
+//! and flexure joints at that length) turns with the leg's frame `{L_i}(q)` (the leg frame of
+//! [`crate::geometry`] built on the posed leg direction); the geometric stiffness `K_G(q)` is
+//! that of the preloads and of the weight's leg tensions at the pose (gravity expressed in
+//! `{P'}` axes, `g' = Rᵀ g`); each strut's small-motion mass matrix is the posed strut's. The
+//! elastic terms are the Hessian of the legs' strain energy at the pose; the tension terms
+//! `kᵢ (lᵢ - lᵢ*) ∇²lᵢ` of a passive hexapod pushed off home do not arise, because every leg is
+//! at its commanded free length.
 //!
-//! The mass matrix in `{P'}` axes at the displaced reference point is the home one (the
-//! platform carries its own frame), so the modes at a pose solve `K(q) v = λ M v`.
+//! The platform carries its own frame, so its mass matrix in `{P'}` axes at the displaced
+//! reference point is the home one, and the modes at a pose solve `K(q) v = λ M(q) v`.
 //!
-//! At the home pose the posed geometry is the model's, bit for bit, and so is `K`.
+//! At the home pose the posed geometry is the model's, bit for bit, and so are `K` and `M`.
 
 use nalgebra::DMatrix;
 
@@ -33,7 +36,7 @@ use crate::limits::{JointAngles, LimitViolation, check_limits, joint_angles};
 use crate::math::{Mat6, Vec3};
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};
-use crate::stiffness::{Stiffness, StiffnessError, check_restrains_all_motions, hexapod_stiffness};
+use crate::stiffness::{Stiffness, StiffnessError, check_restrains_all_motions};
 
 /// Why a pose cannot be analysed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -69,6 +72,17 @@ impl From<StiffnessError> for PoseError {
     }
 }
 
+/// The whole model commanded to `pose`, in the displaced platform frame `{P'}` (module doc):
+/// the posed legs, gravity in `{P'}` axes, everything else the model's.
+pub fn posed_model(model: &Model, pose: &Pose) -> Result<Model, KinematicsError> {
+    let mut posed = model.clone();
+    posed.geometry = posed_geometry(&model.geometry, &model.reference_m, pose)?;
+    if model.gravity_m_per_s2 != Vec3::zeros() {
+        posed.gravity_m_per_s2 = pose.rotation_matrix().transpose() * model.gravity_m_per_s2;
+    }
+    Ok(posed)
+}
+
 /// A hexapod at a commanded pose: legs, stiffness and modes (see the module doc).
 #[derive(Debug, Clone)]
 pub struct PoseAnalysis {
@@ -86,7 +100,8 @@ pub struct PoseAnalysis {
     pub joint_angles: JointAngles,
     /// The leg Jacobian (rows `Jᵢ`) at the displaced reference point, `{P'}` axes.
     pub jacobian: Mat6,
-    /// `K(q)` at the displaced reference point in `{P'}` axes; its `reference_m` is the
+    /// `K(q)` (every term, module doc) at the displaced reference point in `{P'}` axes; its
+    /// `reference_m` is the
     /// reference point's coordinates in `{P'}` (the same numbers as at home).
     pub stiffness: Stiffness,
     /// The modes of `(K(q), M)`.
@@ -102,21 +117,22 @@ impl PoseAnalysis {
             return Err(PoseError::NotFinite);
         }
         let reference = model.reference_m;
-        let geometry = posed_geometry(&model.geometry, &reference, pose)?;
+        let posed = posed_model(model, pose)?;
+        let geometry = posed.geometry.clone();
         let angles = joint_angles(&model.geometry, &geometry, &pose.rotation_matrix());
         check_limits(&model.limits, &model.geometry, &geometry, &angles)?;
         let legs = geometry.legs();
         let leg_lengths_m = legs.map(|l| l.length_m);
         let home = model.geometry.legs();
         let leg_length_changes_m = std::array::from_fn(|i| leg_lengths_m[i] - home[i].length_m);
-        let axial_stiffness_n_per_m =
-            std::array::from_fn(|i| model.legs[i].axial.stiffness_n_per_m(leg_lengths_m[i]));
-        let stiffness = hexapod_stiffness(&geometry, &axial_stiffness_n_per_m, &reference);
+        let axial_stiffness_n_per_m = posed.axial_stiffnesses_n_per_m();
+        let assembled = posed.assembled();
+        let stiffness = Stiffness {
+            matrix: assembled.stiffness,
+            reference_m: reference,
+        };
         check_restrains_all_motions(&stiffness.matrix, geometry.length_scale_m(&reference))?;
-        let modes = Modes::try_new(
-            &to_dynamic(&stiffness.matrix),
-            &to_dynamic(&model.mass_matrix()),
-        )?;
+        let modes = Modes::try_new(&to_dynamic(&stiffness.matrix), &to_dynamic(&assembled.mass))?;
         Ok(Self {
             pose: *pose,
             jacobian: jacobian(&geometry, &reference),

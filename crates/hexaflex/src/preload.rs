@@ -40,21 +40,36 @@
 //! (the relative size of the legs' transverse to axial stiffness). In orbit (0 g) only the
 //! preloads remain; [`GravityEffect`] compares the two.
 //!
-//! # Limits
+//! # Beam legs: the beam-column terms
 //!
-//! The geometric stiffness treats each leg as the straight line between its attachment points;
-//! the beam-column effect of the axial force on a beam leg's own bending (the `6T/5l` of a
-//! clamped beam instead of `T/l`) is left out. It matters only near buckling, which is checked:
-//! a beam leg's compression must stay below its Euler load `π² E I_min / (K l)²`
-//! ([`crate::leg::beam`]; a flexure end counts as pinned, which is conservative).
+//! The string term `(T / l)(I - u uᵀ)` is the geometric stiffness of a leg that stays straight
+//! (a rigid strut between joints). A beam strut bends, and its axial force does work on the
+//! bending too: the leg's own term is then the consistent geometric stiffness of the beam in its
+//! chain ([`crate::leg::LegChain::geometric_stiffness_at_platform_point`]: `6T/5l` laterally,
+//! `-T/10` coupling and `2Tl/15` in rotation for a clamped-clamped beam instead of `T/l`), which
+//! replaces the string term in the first line above; the other two lines are unchanged. It is
+//! the exact first-order term in `T` of the Euler-Bernoulli beam-column. A given leg matrix or
+//! modal summary keeps the string term (its internal shape is not known). Near buckling the
+//! first-order term is not enough, so a beam leg's compression must stay below its Euler load
+//! `π² E I_min / (K l)²` ([`crate::leg::beam`]; a flexure end counts as pinned, which is
+//! conservative).
+//!
+//! # External preload wrenches
+//!
+//! A hexapod is statically determinate, so any non-zero preload `Tᵢ,pre` needs an external
+//! wrench `Σ Tᵢ,pre Jᵢᵀ` at the reference point to hold the platform. hexaflex's convention: that
+//! wrench is a dead load at the reference point, its potential linear in the platform's twist
+//! there (no stiffness of its own), and the model warns. Its moment then turns with the platform
+//! about the reference point, so with preloads the frequencies depend on where the reference
+//! point is (the weight, applied at the centre of mass, does not make them depend on it).
 
 use nalgebra::{DVector, Matrix6};
 
 use crate::analysis::to_dynamic;
-use crate::geometry::LEG_COUNT;
+use crate::geometry::{Geometry, LEG_COUNT};
 use crate::leg::beam::ColumnEnds;
 use crate::leg::joint::Rotational;
-use crate::leg::{LegElastic, Strut, jacobian_row, leg_frame_to_platform};
+use crate::leg::{LegElastic, LegProperties, Strut, jacobian_row, leg_frame_to_platform};
 use crate::math::{Mat3, Mat6, Vec3, Vec6};
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};
@@ -82,14 +97,82 @@ fn rotation_block(b: &Mat3) -> Mat6 {
 }
 
 /// The leg Jacobian `J` at `reference_m`: row `i` is `J_i = [u_iᵀ, (r_i × u_i)ᵀ]`.
-fn jacobian(model: &Model, reference_m: &Vec3) -> Matrix6<f64> {
-    let rows: Vec<Vec6> = model
-        .geometry
+fn jacobian(geometry: &Geometry, reference_m: &Vec3) -> Matrix6<f64> {
+    let rows: Vec<Vec6> = geometry
         .legs()
         .iter()
         .map(|leg| jacobian_row(leg, reference_m))
         .collect();
     Matrix6::from_fn(|i, j| rows[i][j])
+}
+
+/// The leg tensions (N, tension positive) that carry the weight `weight_n` acting at
+/// `center_of_mass_m`: the solution of `Σ Tᵢ Jᵢᵀ = [W; r_c × W]` (module doc). Zero without
+/// weight.
+pub fn weight_tensions_n(
+    geometry: &Geometry,
+    weight_n: &Vec3,
+    center_of_mass_m: &Vec3,
+    reference_m: &Vec3,
+) -> Result<[f64; LEG_COUNT], PreloadError> {
+    let w = *weight_n;
+    if w == Vec3::zeros() {
+        return Ok([0.0; LEG_COUNT]);
+    }
+    let moment = (center_of_mass_m - reference_m).cross(&w);
+    let wrench = Vec6::new(w.x, w.y, w.z, moment.x, moment.y, moment.z);
+    let jt = jacobian(geometry, reference_m).transpose();
+    let t = jt
+        .lu()
+        .solve(&wrench)
+        .ok_or(PreloadError::SingularJacobian)?;
+    // A nearly singular Jacobian gives tensions that do not balance the weight.
+    if (jt * t - wrench).norm() > 1e-9 * wrench.norm() {
+        return Err(PreloadError::SingularJacobian);
+    }
+    Ok(std::array::from_fn(|i| t[i]))
+}
+
+/// One leg's geometric stiffness at its platform point in its leg frame: the string term
+/// `(T / l) diag(1, 1, 0, 0, 0, 0)` of a straight leg, or, for a beam strut, the consistent
+/// beam-column matrix of its chain ([`crate::leg::LegChain::geometric_stiffness_at_platform_point`]).
+pub fn leg_geometric_stiffness(props: &LegProperties, length_m: f64, tension_n: f64) -> Mat6 {
+    if let LegElastic::Chain(chain) = &props.elastic
+        && let Strut::Beam(_) = chain.strut()
+    {
+        return chain.geometric_stiffness_at_platform_point(
+            props.axial.stiffness_n_per_m(length_m),
+            length_m,
+            tension_n,
+        );
+    }
+    let t = tension_n / length_m;
+    Mat6::from_diagonal(&Vec6::new(t, t, 0.0, 0.0, 0.0, 0.0))
+}
+
+/// The geometric stiffness `K_G` at `reference_m` (module doc) of legs with axial forces
+/// `tensions_n` and of the weight `weight_n` acting at `center_of_mass_m`.
+pub fn geometric_stiffness(
+    geometry: &Geometry,
+    legs: &[LegProperties; LEG_COUNT],
+    tensions_n: &[f64; LEG_COUNT],
+    weight_n: &Vec3,
+    center_of_mass_m: &Vec3,
+    reference_m: &Vec3,
+) -> Mat6 {
+    let o = *reference_m;
+    let mut k = Mat6::zeros();
+    for ((leg, &t), props) in geometry.legs().iter().zip(tensions_n).zip(legs) {
+        let own = leg_geometric_stiffness(props, leg.length_m, t);
+        k += leg_frame_to_platform(&own, &leg.frame(), &leg.platform_point_m, &o);
+        let r = leg.platform_point_m - o;
+        let u = leg.unit;
+        k += rotation_block(&((sym(&(u * r.transpose())) - Mat3::identity() * u.dot(&r)) * t));
+    }
+    let w = *weight_n;
+    let rc = center_of_mass_m - o;
+    k += rotation_block(&(Mat3::identity() * w.dot(&rc) - sym(&(w * rc.transpose()))));
+    (k + k.transpose()) * 0.5
 }
 
 impl Model {
@@ -101,23 +184,12 @@ impl Model {
     /// The leg tensions (N, tension positive) that carry the platform's weight: the solution of
     /// `Σ Tᵢ Jᵢᵀ = [W; r_c × W]` (module doc). Zero without gravity.
     pub fn try_weight_tensions_n(&self) -> Result<[f64; LEG_COUNT], PreloadError> {
-        let w = self.weight_n();
-        if w == Vec3::zeros() {
-            return Ok([0.0; LEG_COUNT]);
-        }
-        let o = self.reference_m;
-        let moment = (self.platform.center_of_mass_m - o).cross(&w);
-        let wrench = Vec6::new(w.x, w.y, w.z, moment.x, moment.y, moment.z);
-        let jt = jacobian(self, &o).transpose();
-        let t = jt
-            .lu()
-            .solve(&wrench)
-            .ok_or(PreloadError::SingularJacobian)?;
-        // A nearly singular Jacobian gives tensions that do not balance the weight.
-        if (jt * t - wrench).norm() > 1e-9 * wrench.norm() {
-            return Err(PreloadError::SingularJacobian);
-        }
-        Ok(std::array::from_fn(|i| t[i]))
+        weight_tensions_n(
+            &self.geometry,
+            &self.weight_n(),
+            &self.platform.center_of_mass_m,
+            &self.reference_m,
+        )
     }
 
     /// Each leg's axial force at equilibrium (N, tension positive): its preload plus its share
@@ -149,30 +221,7 @@ impl Model {
     /// The geometric stiffness `K_G` at the reference point (module doc): zero, exactly, for an
     /// unloaded model.
     pub fn geometric_stiffness(&self) -> Mat6 {
-        if !self.is_loaded() {
-            return Mat6::zeros();
-        }
-        let o = self.reference_m;
-        let tensions = self.leg_tensions_n();
-        let mut k = Mat6::zeros();
-        for (leg, &t) in self.geometry.legs().iter().zip(&tensions) {
-            let string = Mat6::from_diagonal(&Vec6::new(
-                t / leg.length_m,
-                t / leg.length_m,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-            ));
-            k += leg_frame_to_platform(&string, &leg.frame(), &leg.platform_point_m, &o);
-            let r = leg.platform_point_m - o;
-            let u = leg.unit;
-            k += rotation_block(&((sym(&(u * r.transpose())) - Mat3::identity() * u.dot(&r)) * t));
-        }
-        let w = self.weight_n();
-        let rc = self.platform.center_of_mass_m - o;
-        k += rotation_block(&(Mat3::identity() * w.dot(&rc) - sym(&(w * rc.transpose()))));
-        (k + k.transpose()) * 0.5
+        self.assembled().parts.preload
     }
 }
 
@@ -200,6 +249,17 @@ pub fn buckling_load_n(model: &Model, leg: usize) -> Option<(f64, ColumnEnds)> {
 }
 
 /// The frequencies of a hexapod in its 1 g ground test and in 0 g flight.
+///
+/// The model's geometry is the ground test's: the platform's weight loads the legs there. In
+/// orbit the weight is gone, the legs relax and the platform springs back by
+///
+/// ```text
+/// x_s = K⁻¹ (-[W; r_c × W])        (translation m, rotation vector rad, at the reference point)
+/// ```
+///
+/// (`K` the ground stiffness: the first-order solution of the 0 g equilibrium, its error of order
+/// `|x_s|² / l`). The flight frequencies are those of the whole model commanded to that relaxed
+/// pose ([`crate::pose::posed_model`]) with the legs carrying their preloads alone.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GravityEffect {
     /// Gravity in the ground test (m/s², platform frame).
@@ -208,8 +268,15 @@ pub struct GravityEffect {
     pub ground_tensions_n: [f64; LEG_COUNT],
     /// The natural frequencies on the ground (Hz, ascending).
     pub ground_hz: DVector<f64>,
-    /// The natural frequencies in flight, with the preloads alone (Hz, ascending).
+    /// The springback to the 0 g equilibrium: translation (m) and rotation vector (rad) of the
+    /// reference point, platform frame.
+    pub springback: Vec6,
+    /// The natural frequencies in flight at the relaxed pose, with the preloads alone (Hz,
+    /// ascending).
     pub flight_hz: DVector<f64>,
+    /// The flight frequencies had the platform stayed at the 1 g pose (Hz, ascending): the
+    /// springback's effect is `flight_hz - flight_at_ground_pose_hz`.
+    pub flight_at_ground_pose_hz: DVector<f64>,
 }
 
 impl GravityEffect {
@@ -219,21 +286,55 @@ impl GravityEffect {
     }
 }
 
+/// Why the ground-versus-flight comparison failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GravityEffectError {
+    /// An eigenproblem failed.
+    #[error(transparent)]
+    Modes(#[from] ModesError),
+    /// The ground stiffness is singular: no springback.
+    #[error("the ground-test stiffness is singular: the 0 g springback has no solution")]
+    Singular,
+    /// The relaxed pose cannot be built.
+    #[error("the relaxed 0 g pose: {0}")]
+    Pose(#[from] crate::kinematics::KinematicsError),
+}
+
 /// The 1 g versus 0 g comparison, or `None` for a model without gravity.
-pub fn gravity_effect(model: &Model) -> Result<Option<GravityEffect>, ModesError> {
+pub fn gravity_effect(model: &Model) -> Result<Option<GravityEffect>, GravityEffectError> {
     if model.gravity_m_per_s2 == Vec3::zeros() {
         return Ok(None);
     }
-    let m = to_dynamic(&model.mass_matrix());
-    let ground = Modes::try_new(&to_dynamic(&model.stiffness().matrix), &m)?;
-    let mut flight = model.clone();
-    flight.gravity_m_per_s2 = Vec3::zeros();
-    let flight_modes = Modes::try_new(&to_dynamic(&flight.stiffness().matrix), &m)?;
+    let ground = model.assembled();
+    let ground_modes = Modes::try_new(&to_dynamic(&ground.stiffness), &to_dynamic(&ground.mass))?;
+    let w = model.weight_n();
+    let moment = (model.platform.center_of_mass_m - model.reference_m).cross(&w);
+    let load = -Vec6::new(w.x, w.y, w.z, moment.x, moment.y, moment.z);
+    let springback = ground
+        .stiffness
+        .lu()
+        .solve(&load)
+        .ok_or(GravityEffectError::Singular)?;
+    let mut orbit = model.clone();
+    orbit.gravity_m_per_s2 = Vec3::zeros();
+    let at_ground_pose = orbit.assembled();
+    let at_ground_pose = Modes::try_new(
+        &to_dynamic(&at_ground_pose.stiffness),
+        &to_dynamic(&at_ground_pose.mass),
+    )?;
+    let pose = crate::kinematics::Pose::new(
+        springback.fixed_rows::<3>(0).into_owned(),
+        springback.fixed_rows::<3>(3).into_owned(),
+    );
+    let relaxed = crate::pose::posed_model(&orbit, &pose)?.assembled();
+    let flight = Modes::try_new(&to_dynamic(&relaxed.stiffness), &to_dynamic(&relaxed.mass))?;
     Ok(Some(GravityEffect {
         gravity_m_per_s2: model.gravity_m_per_s2,
-        ground_tensions_n: model.leg_tensions_n(),
-        ground_hz: ground.frequencies_hz(),
-        flight_hz: flight_modes.frequencies_hz(),
+        ground_tensions_n: ground.tensions_n,
+        ground_hz: ground_modes.frequencies_hz(),
+        springback,
+        flight_hz: flight.frequencies_hz(),
+        flight_at_ground_pose_hz: at_ground_pose.frequencies_hz(),
     }))
 }
 

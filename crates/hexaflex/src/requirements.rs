@@ -27,6 +27,18 @@
 //! ```text
 //! T = J⁻ᵀ w,        Δlᵢ = Tᵢ / kᵢ   (elastic length change: a tension stretches the leg)
 //! ```
+//!
+//! for axial legs. With the whole model (legs that also bend, flexure joints, geometric
+//! stiffness; [`crate::assembled`]) the legs share the load by their full stiffness: the platform
+//! moves by `x = K⁻¹ w`, leg `i` carries the wrench `Kᵢ x` (its 6x6 at `o`), whose component
+//! along the leg is its axial force, and its length changes by `Δlᵢ = Jᵢ x`:
+//!
+//! ```text
+//! Tᵢ = [uᵢ; 0] · (Kᵢ x),        Δlᵢ = Jᵢ x
+//! ```
+//!
+//! which for axial legs is the statics above. `M` includes the struts' mass
+//! ([`crate::assembled`]).
 
 use crate::leg::jacobian_row;
 use crate::math::{Mat6, Vec3, Vec6};
@@ -108,20 +120,38 @@ impl QuasiStaticLoad {
             0.0,
         );
         let wrench = external_wrench - model.mass_matrix() * a6;
-        let mut j = Mat6::zeros();
-        for (i, leg) in model.geometry.legs().iter().enumerate() {
-            j.set_row(i, &jacobian_row(leg, &model.reference_m).transpose());
+        if model.is_axial_only() {
+            let mut j = Mat6::zeros();
+            for (i, leg) in model.geometry.legs().iter().enumerate() {
+                j.set_row(i, &jacobian_row(leg, &model.reference_m).transpose());
+            }
+            let t = j
+                .transpose()
+                .lu()
+                .solve(&wrench)
+                .ok_or(RequirementsError::SingularJacobian)?;
+            let k = model.axial_stiffnesses_n_per_m();
+            return Ok(Self {
+                wrench,
+                leg_forces_n: std::array::from_fn(|i| t[i]),
+                leg_deflections_m: std::array::from_fn(|i| t[i] / k[i]),
+            });
         }
-        let t = j
-            .transpose()
+        let x = model
+            .stiffness()
+            .matrix
             .lu()
             .solve(&wrench)
             .ok_or(RequirementsError::SingularJacobian)?;
-        let k = model.axial_stiffnesses_n_per_m();
+        let o = model.reference_m;
+        let legs = model.geometry.legs();
         Ok(Self {
             wrench,
-            leg_forces_n: std::array::from_fn(|i| t[i]),
-            leg_deflections_m: std::array::from_fn(|i| t[i] / k[i]),
+            leg_forces_n: std::array::from_fn(|i| {
+                let w = crate::leg::stiffness_at(&legs[i], &model.legs[i], &o) * x;
+                legs[i].unit.dot(&Vec3::new(w[0], w[1], w[2]))
+            }),
+            leg_deflections_m: std::array::from_fn(|i| jacobian_row(&legs[i], &o).dot(&x)),
         })
     }
 }

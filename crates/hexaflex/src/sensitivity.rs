@@ -38,11 +38,22 @@
 //! `legs.cross_section` or a `legs.per_leg[i]` one) scales the stiffness of the legs that take
 //! their value from it: `dkᵢ/dp = kᵢ / p`.
 //!
+//! # The whole model
+//!
+//! The closed forms above are the paper's axial, unloaded legs with massless struts. For any
+//! other model (leg bending, flexure joints, a leg matrix or modal summary, preload, gravity,
+//! strut masses) the eigenvalue derivatives are the same formula, with `dK/dp` and `dM/dp` the
+//! central differences of the whole assembled model's matrices ([`crate::assembled`]) at
+//! `p ± h`, each model re-validated from its file (`h` as in [`step_for`]): a semi-analytic
+//! sensitivity, exact for every term of `K` and `M` that is at most quadratic in `p` and
+//! accurate to `O(h²)` (about 1e-8 relative) otherwise. Keys that change neither matrix (dampers,
+//! stroke and angle limits, requirements) are not listed.
+//!
 //! # Keys
 //!
 //! Every numeric key of the file ([`crate::model::keys`]) except those that do not change the
-//! fixed-base frequencies (`damping`, `preload`) or describe a free base (`base.*`, not
-//! supported here). `platform.inertia[i][j]`, `i < j`, moves both symmetric entries; `[j][i]`
+//! fixed-base frequencies (`damping`, `preload` of an unloaded axial model) or describe a free
+//! base (`base.*`, refused: the sensitivities are of the fixed-base frequencies). `platform.inertia[i][j]`, `i < j`, moves both symmetric entries; `[j][i]`
 //! is not listed again. The reference point's keys have zero sensitivity (the frequencies do
 //! not depend on where `K` and `M` are expressed), which the tests check.
 //!
@@ -57,7 +68,7 @@ use crate::leg::{AxialStiffness, jacobian_row};
 use crate::math::{Mat3, Mat6, Vec3, Vec6, transport};
 use crate::model::file::ModelFile;
 use crate::model::keys::{self, KeyError};
-use crate::model::{Base, Model, ModelError};
+use crate::model::{Base, Model, ModelError, Resolver};
 use crate::modes::{Modes, ModesError, repeated};
 
 /// Relative step of the central differences: small enough for a truncation error of order
@@ -361,16 +372,67 @@ fn modes_of(model: &Model) -> Result<Modes, SensitivityError> {
     if let Base::Free(_) = model.base {
         return Err(SensitivityError::FreeBase);
     }
+    let a = model.assembled();
     Ok(Modes::try_new(
-        &to_dynamic(&model.stiffness().matrix),
-        &to_dynamic(&model.mass_matrix()),
+        &to_dynamic(&a.stiffness),
+        &to_dynamic(&a.mass),
     )?)
 }
 
+/// The model of a file, its referred files read by `resolve`.
+fn model_of(file: &ModelFile, resolve: &Resolver<'_>) -> Result<Model, SensitivityError> {
+    Ok(Model::try_from_file_with(file, resolve)?.0)
+}
+
+/// Sections and keys that change neither `K` nor `M`.
+fn outside_k_and_m(key: &str) -> bool {
+    [
+        "requirements",
+        "appendages",
+        "base",
+        "damping",
+        "tolerances",
+    ]
+    .iter()
+    .any(|s| key.split('.').next() == Some(*s))
+        || ["damping", "loss_factor", "stroke", "joint_angle_deg"]
+            .iter()
+            .any(|s| key.split('[').next().is_some_and(|k| k.ends_with(s)))
+        || key.contains(".stroke[")
+}
+
+/// `(dK, dM)` of the whole model by central differences of its matrices (module doc).
+fn matrix_derivatives(
+    file: &ModelFile,
+    key: &str,
+    resolve: &Resolver<'_>,
+) -> Result<(Mat6, Mat6), SensitivityError> {
+    let value = keys::get(file, key)?;
+    let h = step_for_with(file, key, resolve)?;
+    let at = |p: f64| -> Result<(Mat6, Mat6), SensitivityError> {
+        let a = model_of(&keys::set(file, key, p)?, resolve)?.assembled();
+        Ok((a.stiffness, a.mass))
+    };
+    let (kp, mp) = at(value + h)?;
+    let (km, mm) = at(value - h)?;
+    Ok(((kp - km) / (2.0 * h), (mp - mm) / (2.0 * h)))
+}
+
 impl Sensitivities {
-    /// The sensitivities of a model file's fixed-base frequencies to each of its keys.
+    /// The sensitivities of a model file's fixed-base frequencies to each of its keys (a model
+    /// that refers to no file).
     pub fn try_new(file: &ModelFile) -> Result<Self, SensitivityError> {
-        let (model, _) = Model::try_from_file(file)?;
+        Self::try_new_with(file, &crate::model::no_files)
+    }
+
+    /// The sensitivities of a model file's fixed-base frequencies to each of its keys, the
+    /// files it refers to read by `resolve` (paths as written in the file).
+    pub fn try_new_with(
+        file: &ModelFile,
+        resolve: &Resolver<'_>,
+    ) -> Result<Self, SensitivityError> {
+        let model = model_of(file, resolve)?;
+        let closed_form = model.is_axial_only();
         let modes = modes_of(&model)?;
         let lambda: Vec<f64> = modes.eigenvalues().iter().copied().collect();
         let phi = modes.shapes();
@@ -378,11 +440,22 @@ impl Sensitivities {
         let groups = groups(&lambda);
         let mut parameters = Vec::new();
         for key in keys::numeric_keys(file) {
-            let Some(kind) = kind_of(file, &model, &key) else {
-                continue;
-            };
             let value = keys::get(file, &key)?;
-            let (dk, dm) = derivatives(&model, kind, value);
+            let (dk, dm) = if closed_form {
+                let Some(kind) = kind_of(file, &model, &key) else {
+                    continue;
+                };
+                derivatives(&model, kind, value)
+            } else {
+                if outside_k_and_m(&key) {
+                    continue;
+                }
+                let (dk, dm) = matrix_derivatives(file, &key, resolve)?;
+                if dk == Mat6::zeros() && dm == Mat6::zeros() && !key.starts_with("reference.") {
+                    continue;
+                }
+                (dk, dm)
+            };
             let (dk, dm) = (to_dynamic(&dk), to_dynamic(&dm));
             let mut dl = [0.0; 6];
             for &(start, end) in &groups {
@@ -426,11 +499,20 @@ impl Sensitivities {
 /// or, for a key whose value is zero, times the model's length scale (positions) or the mean
 /// principal moment (inertia entries).
 pub fn step_for(file: &ModelFile, key: &str) -> Result<f64, SensitivityError> {
+    step_for_with(file, key, &crate::model::no_files)
+}
+
+/// [`step_for`] for a model that refers to files, read by `resolve`.
+pub fn step_for_with(
+    file: &ModelFile,
+    key: &str,
+    resolve: &Resolver<'_>,
+) -> Result<f64, SensitivityError> {
     let value = keys::get(file, key)?;
     if value != 0.0 {
         return Ok(FINITE_DIFFERENCE_STEP * value.abs());
     }
-    let (model, _) = Model::try_from_file(file)?;
+    let model = model_of(file, resolve)?;
     let scale = if key.starts_with("platform.inertia") {
         model.platform.inertia_kg_m2.trace() / 3.0
     } else if key.starts_with("geometry")
@@ -459,14 +541,24 @@ pub fn finite_differences(
     key: &str,
     h: f64,
 ) -> Result<[f64; 6], SensitivityError> {
-    let (model, _) = Model::try_from_file(file)?;
-    if kind_of(file, &model, key).is_none() {
+    finite_differences_with(file, key, h, &crate::model::no_files)
+}
+
+/// [`finite_differences`] for a model that refers to files, read by `resolve`.
+pub fn finite_differences_with(
+    file: &ModelFile,
+    key: &str,
+    h: f64,
+    resolve: &Resolver<'_>,
+) -> Result<[f64; 6], SensitivityError> {
+    let model = model_of(file, resolve)?;
+    if model.is_axial_only() && kind_of(file, &model, key).is_none() {
         return Err(SensitivityError::NotAParameter(key.to_string()));
     }
     let value = keys::get(file, key)?;
     let nominal: Vec<f64> = modes_of(&model)?.eigenvalues().iter().copied().collect();
     let at = |p: f64| -> Result<Vec<f64>, SensitivityError> {
-        let (m, _) = Model::try_from_file(&keys::set(file, key, p)?)?;
+        let m = model_of(&keys::set(file, key, p)?, resolve)?;
         Ok(modes_of(&m)?.eigenvalues().iter().copied().collect())
     };
     let (plus, minus) = (at(value + h)?, at(value - h)?);

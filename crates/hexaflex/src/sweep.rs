@@ -138,8 +138,21 @@ pub struct Point {
     pub result: Result<PointResult, String>,
 }
 
+/// A resolver that threads may share: reads a file the model refers to.
+pub type SharedResolver<'a> = dyn Fn(&str) -> Result<String, String> + Sync + 'a;
+
 /// Runs a sweep of `file` over one or two axes, in parallel; points in grid order.
 pub fn run(file: &ModelFile, axes: &[Axis]) -> Result<Vec<Point>, SweepError> {
+    run_with(file, axes, &crate::model::no_files)
+}
+
+/// [`run`] for a model that refers to files (a modal summary), read by `resolve` (paths as
+/// written in the file).
+pub fn run_with(
+    file: &ModelFile,
+    axes: &[Axis],
+    resolve: &SharedResolver<'_>,
+) -> Result<Vec<Point>, SweepError> {
     match axes {
         [_] => {}
         [a, b] if a.key != b.key => {}
@@ -165,7 +178,7 @@ pub fn run(file: &ModelFile, axes: &[Axis]) -> Result<Vec<Point>, SweepError> {
     Ok(grid
         .into_par_iter()
         .map(|point| {
-            let result = evaluate(file, axes, &point);
+            let result = evaluate(file, axes, &point, resolve);
             Point {
                 values: point,
                 result,
@@ -175,12 +188,17 @@ pub fn run(file: &ModelFile, axes: &[Axis]) -> Result<Vec<Point>, SweepError> {
 }
 
 /// The model at one grid point.
-fn evaluate(file: &ModelFile, axes: &[Axis], values: &[f64]) -> Result<PointResult, String> {
+fn evaluate(
+    file: &ModelFile,
+    axes: &[Axis],
+    values: &[f64],
+    resolve: &SharedResolver<'_>,
+) -> Result<PointResult, String> {
     let mut edited = file.clone();
     for (a, &v) in axes.iter().zip(values) {
         edited = keys::set(&edited, &a.key, v).map_err(|e| e.to_string())?;
     }
-    let (model, _) = Model::try_from_file(&edited).map_err(|e| e.to_string())?;
+    let (model, _) = Model::try_from_file_with(&edited, resolve).map_err(|e| e.to_string())?;
     let modes = LinearSystem::of_model(&model)
         .modes()
         .map_err(|e| e.to_string())?;

@@ -15,7 +15,9 @@
 //!         [ -K   K ]            [ -C   C ]            [  0   M_B ]
 //!   ```
 //!
-//!   with `M_B` the base body's mass matrix at `o`. The system has six rigid-body modes.
+//!   with `M_B` the base body's mass matrix at `o`, plus the struts' small-motion mass matrix
+//!   in `[x_P; x_B]` (its off-diagonal blocks couple the two bodies; [`crate::assembled`]).
+//!   The system has six rigid-body modes.
 //!
 //! * Free base with flexible appendages (`[[appendages]]`): the modal coordinates of each
 //!   appendage follow, named `<name>_q<j>`, coupled to the base in hybrid coordinates (see
@@ -93,8 +95,14 @@ impl LinearSystem {
             },
             Base::Free(body) => {
                 let m_b = to_dynamic(&body.mass_matrix_at(&model.reference_m));
+                let struts = crate::assembled::strut_mass_matrix_two_body(
+                    &model.geometry,
+                    &model.legs,
+                    &model.reference_m,
+                );
+                let platform = to_dynamic(&model.platform_mass_matrix());
                 let two_body = Self {
-                    mass: block_diagonal(&m_p, &m_b),
+                    mass: block_diagonal(&platform, &m_b) + struts,
                     damping: link(&c),
                     stiffness: link(&k),
                     dofs: names

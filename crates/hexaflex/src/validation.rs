@@ -300,7 +300,7 @@ pub fn run_impulse(
 /// The exact small-motion model of `model`'s strut bodies: the equivalent `K` with
 /// `M + Σ M_strut` (each strut's from its kinetic energy).
 pub fn exact_small_motion_system(model: &Model, hexapod: &Hexapod) -> LinearSystem {
-    let equivalent = LinearSystem::of_model(model);
+    let equivalent = LinearSystem::of_model(&model.with_massless_legs());
     let n = equivalent.len();
     let struts: MassMatrix = hexapod
         .struts()
@@ -362,7 +362,7 @@ pub fn mass_study_linear(
         &context,
     )?);
     let f0 = flexible_frequencies_hz(&modes_of(
-        &LinearSystem::of_model(model),
+        &LinearSystem::of_model(&model.with_massless_legs()),
         "equivalent model",
     )?);
     let relative_shift = f.iter().zip(&f0).map(|(a, b)| (a - b) / b).collect();

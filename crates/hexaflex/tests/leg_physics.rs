@@ -321,13 +321,13 @@ fn the_ground_test_lowers_the_vertical_mode_by_the_string_stiffness() {
     let t = -98.1 / (6.0 * gamma.cos());
     let dk = 6.0 * t / 0.685 * gamma.sin().powi(2);
     let kzz = Model::athena().stiffness().matrix[(2, 2)];
-    let f = effect.flight_hz[3];
+    // At the 1 g pose, so that the string stiffness alone makes the difference (the relaxed
+    // pose's springback adds its own change, checked elsewhere).
+    let f = effect.flight_at_ground_pose_hz[3];
+    let difference = &effect.flight_at_ground_pose_hz - &effect.ground_hz;
     let expected = -0.5 * dk / kzz * f;
-    assert_relative_eq!(effect.difference_hz()[3], expected, max_relative = 1e-4);
-    assert!(
-        effect.difference_hz().iter().all(|&d| d > 0.0),
-        "compression softens"
-    );
+    assert_relative_eq!(difference[3], expected, max_relative = 1e-4);
+    assert!(difference.iter().all(|&d| d > 0.0), "compression softens");
 }
 
 #[test]

@@ -18,6 +18,7 @@ use hexaflex::{Analysis, Model};
 use serde::Serialize;
 
 use crate::load::{Loaded, load};
+
 use crate::output::emit;
 use crate::table::{matrix6, sci};
 
@@ -35,6 +36,23 @@ pub struct Args {
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Take the struts massless (the paper's pure equivalent model) even when the model gives
+    /// `[legs.strut]` masses.
+    #[arg(long)]
+    pub massless_legs: bool,
+}
+
+/// The model a command analyses: the loaded one, or with massless struts under
+/// `--massless-legs`.
+pub fn analysed_model(loaded: &mut Loaded, massless_legs: bool) {
+    if massless_legs {
+        loaded.model = loaded.model.with_massless_legs();
+    }
+}
+
+/// The physics names of a model, for every command's JSON (`"physics"`).
+pub fn physics_names(model: &Model) -> Vec<&'static str> {
+    model.physics().iter().map(|p| p.name()).collect()
 }
 
 /// A clap value parser for a positive, finite number.
@@ -49,7 +67,8 @@ pub fn positive_f64(s: &str) -> Result<f64, String> {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
-    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let mut loaded = load(args.model.as_deref(), args.quiet)?;
+    analysed_model(&mut loaded, args.massless_legs);
     let analysis = Analysis::try_new(&loaded.model, args.impulse).context("modal analysis")?;
     let report = Report::try_new(&loaded, &analysis, args.impulse)?;
     // Through the one stdout writer: a closed pipe (`| head`) ends the command quietly.
@@ -65,6 +84,8 @@ pub fn run(args: &Args) -> Result<()> {
 pub struct Report {
     name: String,
     source: String,
+    /// What the linear model includes.
+    physics: Vec<&'static str>,
     units: Units,
     reference_point: [f64; 3],
     geometry: GeometryReport,
@@ -72,6 +93,10 @@ pub struct Report {
     stiffness: [[f64; 6]; 6],
     mass_matrix: [[f64; 6]; 6],
     frequencies_hz: Vec<f64>,
+    /// The frequencies with massless struts (the paper's equivalent model), when the struts
+    /// have mass.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    massless_leg_frequencies_hz: Option<Vec<f64>>,
     mode_shapes: Vec<Vec<f64>>,
     impulse_responses: Vec<ImpulseReport>,
     /// Each leg's model beyond the axial term, its axial force, damper and loss factor.
@@ -107,8 +132,15 @@ struct GravityReport {
     gravity_m_per_s2: [f64; 3],
     ground_leg_tensions_n: [f64; 6],
     ground_frequencies_hz: Vec<f64>,
+    /// The springback to the relaxed 0 g pose: translation (m) of the reference point.
+    flight_springback_translation_m: [f64; 3],
+    /// ... and rotation vector (rad).
+    flight_springback_rotation_rad: [f64; 3],
+    /// At the relaxed 0 g pose.
     flight_frequencies_hz: Vec<f64>,
     flight_minus_ground_hz: Vec<f64>,
+    /// Had the platform stayed at the 1 g pose.
+    flight_at_ground_pose_frequencies_hz: Vec<f64>,
 }
 
 #[derive(Serialize)]
@@ -300,12 +332,37 @@ impl Report {
                 gravity_m_per_s2: e.gravity_m_per_s2.into(),
                 ground_leg_tensions_n: e.ground_tensions_n,
                 ground_frequencies_hz: e.ground_hz.iter().copied().collect(),
+                flight_springback_translation_m: [
+                    e.springback[0],
+                    e.springback[1],
+                    e.springback[2],
+                ],
+                flight_springback_rotation_rad: [e.springback[3], e.springback[4], e.springback[5]],
                 flight_frequencies_hz: e.flight_hz.iter().copied().collect(),
                 flight_minus_ground_hz: e.difference_hz().iter().copied().collect(),
+                flight_at_ground_pose_frequencies_hz: e
+                    .flight_at_ground_pose_hz
+                    .iter()
+                    .copied()
+                    .collect(),
             });
+        let massless_leg_frequencies_hz = if model.has_strut_mass() {
+            let m = model.with_massless_legs();
+            let a = m.assembled();
+            let modes = hexaflex::modes::Modes::try_new(
+                &hexaflex::math::to_dynamic(&a.stiffness),
+                &hexaflex::math::to_dynamic(&a.mass),
+            )
+            .context("massless-leg modes")?;
+            Some(modes.frequencies_hz().iter().copied().collect())
+        } else {
+            None
+        };
         Ok(Self {
             name: model.name.clone(),
             source: loaded.origin(),
+            physics: physics_names(model),
+            massless_leg_frequencies_hz,
             units: UNITS,
             reference_point: model.reference_m.into(),
             geometry: GeometryReport {
@@ -475,6 +532,7 @@ fn text(loaded: &Loaded, r: &Report) -> String {
         }
         o.push('\n');
     }
+    strut_mass_text(&mut o, r);
     contributions_text(&mut o, r);
     gravity_text(&mut o, r);
     damping_text(&mut o, r);
@@ -579,14 +637,49 @@ fn leg_physics_text(o: &mut String, loaded: &Loaded, r: &Report) {
     }
 }
 
+/// The massless-leg (paper's) against the with-strut frequencies, when the struts have mass.
+fn strut_mass_text(o: &mut String, r: &Report) {
+    let Some(f0) = &r.massless_leg_frequencies_hz else {
+        return;
+    };
+    let _ = writeln!(
+        o,
+        "\nStrut mass: massless legs (the paper's equivalent model) against with struts (--massless-legs drops them)"
+    );
+    let _ = writeln!(
+        o,
+        "  mode  {:>16} {:>16} {:>12}",
+        "massless Hz", "with struts Hz", "change"
+    );
+    for (j, (a, b)) in f0.iter().zip(&r.frequencies_hz).enumerate() {
+        let _ = writeln!(
+            o,
+            "  {:>4}  {:>16.4} {:>16.4} {:>+11.4}%",
+            j + 1,
+            a,
+            b,
+            100.0 * (b - a) / a
+        );
+    }
+}
+
 /// The 1 g ground test against 0 g flight, when the model has gravity.
 fn gravity_text(o: &mut String, r: &Report) {
     if let Some(g) = &r.gravity {
         let v = g.gravity_m_per_s2;
         let _ = writeln!(
             o,
-            "\nGround test (gravity [{}, {}, {}] m/s^2) against flight (0 g)",
+            "\nGround test (gravity [{}, {}, {}] m/s^2) against flight (0 g, at the relaxed pose)",
             v[0], v[1], v[2]
+        );
+        let (t, r) = (
+            g.flight_springback_translation_m,
+            g.flight_springback_rotation_rad,
+        );
+        let _ = writeln!(
+            o,
+            "  springback to 0 g: translation [{:.4e}, {:.4e}, {:.4e}] m, rotation [{:.4e}, {:.4e}, {:.4e}] rad",
+            t[0], t[1], t[2], r[0], r[1], r[2]
         );
         let _ = writeln!(
             o,

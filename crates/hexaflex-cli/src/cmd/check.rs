@@ -23,6 +23,9 @@ pub struct Args {
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Take the struts massless (the paper's equivalent model).
+    #[arg(long)]
+    pub massless_legs: bool,
 }
 
 #[derive(Serialize)]
@@ -48,6 +51,7 @@ struct LoadReport {
 #[derive(Serialize)]
 struct Report {
     name: String,
+    physics: Vec<&'static str>,
     passed: bool,
     requirements: Vec<OutcomeReport>,
     quasi_static_load: Option<LoadReport>,
@@ -55,9 +59,11 @@ struct Report {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
-    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let mut loaded = load(args.model.as_deref(), args.quiet)?;
+    crate::cmd::analyze::analysed_model(&mut loaded, args.massless_legs);
     let r = RequirementsReport::try_new(&loaded.model)?;
     let report = Report {
+        physics: crate::cmd::analyze::physics_names(&loaded.model),
         name: loaded.model.name.clone(),
         passed: r.failed().next().is_none(),
         requirements: r

@@ -28,6 +28,7 @@ use crate::load::load;
 use crate::plot::histogram::{self, Panel};
 use crate::plot::{Figure, Format};
 use crate::samples_file::SamplesFile;
+use hexaflex::assembled::Physics;
 
 /// Default sample count: a few tenths of a second, enough for percentiles to two digits.
 const DEFAULT_SAMPLES: &str = "1000000";
@@ -83,9 +84,24 @@ pub struct Args {
     /// Override tolerances.center_of_mass_m (m, each coordinate).
     #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
     pub center_of_mass_m: Option<f64>,
+    /// Override tolerances.bending_stiffness_rel (relative, each leg's bending term).
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    pub bending_stiffness_rel: Option<f64>,
+    /// Override tolerances.joint_stiffness_rel (relative, each leg's flexure-joint term).
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    pub joint_stiffness_rel: Option<f64>,
+    /// Override tolerances.strut_mass_rel (relative, each strut's mass).
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    pub strut_mass_rel: Option<f64>,
+    /// Override tolerances.preload_n (N, each leg's preload).
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    pub preload_n: Option<f64>,
     /// Override tolerances.distribution.
     #[arg(long, value_enum)]
     pub distribution: Option<DistributionArg>,
+    /// Take the struts massless (the paper's equivalent model).
+    #[arg(long)]
+    pub massless_legs: bool,
 }
 
 /// `--distribution`.
@@ -133,7 +149,11 @@ fn percent(s: &str) -> Result<f64, String> {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
-    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let mut loaded = load(args.model.as_deref(), args.quiet)?;
+    crate::cmd::analyze::analysed_model(&mut loaded, args.massless_legs);
+    loaded
+        .model
+        .refuse("montecarlo", &[Physics::FreeBase, Physics::Appendages])?;
     let mut tolerances = Tolerances::try_from_file(&loaded.file).map_err(|e| anyhow!("{e}"))?;
     let overrides = [
         args.leg_stiffness_rel,
@@ -154,7 +174,19 @@ pub fn run(args: &Args) -> Result<()> {
         Some(DistributionArg::Uniform) => Distribution::Uniform,
         None => tolerances.distribution,
     };
-    tolerances = Tolerances::from_values(values, distribution);
+    let mut leg_terms = tolerances.leg_term_values();
+    let leg_overrides = [
+        args.bending_stiffness_rel,
+        args.joint_stiffness_rel,
+        args.strut_mass_rel,
+        args.preload_n,
+    ];
+    for (v, o) in leg_terms.iter_mut().zip(leg_overrides) {
+        if let Some(o) = o {
+            *v = o;
+        }
+    }
+    tolerances = Tolerances::from_values(values, distribution).with_leg_terms(leg_terms);
     if tolerances.is_zero() && !args.quiet {
         eprintln!(
             "warning: every tolerance is zero: each sample is the nominal model (set [tolerances] or --leg-stiffness-rel, ...)"
@@ -208,7 +240,10 @@ pub fn run(args: &Args) -> Result<()> {
             .context("--histogram")?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&json_report(&summary))?);
+        let mut report = json_report(&summary);
+        report["physics"] = json!(crate::cmd::analyze::physics_names(&loaded.model));
+        report["path"] = json!(if mc.is_general() { "general" } else { "fast" });
+        println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print!("{}", text(&loaded.origin(), &loaded.model.name, &summary));
     }

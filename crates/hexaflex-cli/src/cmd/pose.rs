@@ -36,6 +36,9 @@ pub struct Args {
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Take the struts massless (the paper's equivalent model).
+    #[arg(long)]
+    pub massless_legs: bool,
 }
 
 /// The pose given on the command line.
@@ -48,7 +51,8 @@ pub fn pose_of(translation: &[f64; 3], rotation_deg: &[f64; 3]) -> Pose {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
-    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let mut loaded = load(args.model.as_deref(), args.quiet)?;
+    crate::cmd::analyze::analysed_model(&mut loaded, args.massless_legs);
     let pose = pose_of(&args.translation, &args.rotation_deg);
     let analysis = PoseAnalysis::try_new(&loaded.model, &pose)?;
     let report = Report::new(&loaded, &analysis);
@@ -78,6 +82,7 @@ struct Units {
 struct Report {
     name: String,
     source: String,
+    physics: Vec<&'static str>,
     units: Units,
     translation: [f64; 3],
     rotation_deg: [f64; 3],
@@ -111,6 +116,7 @@ impl Report {
         Self {
             name: model.name.clone(),
             source: loaded.origin(),
+            physics: crate::cmd::analyze::physics_names(model),
             units: UNITS,
             translation: a.pose.translation_m.into(),
             rotation_deg: a.pose.rotation_vector_rad().map(f64::to_degrees).into(),

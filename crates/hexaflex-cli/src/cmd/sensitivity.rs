@@ -9,7 +9,10 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
-use hexaflex::sensitivity::{Sensitivities, finite_differences, relative_deviation, step_for};
+use hexaflex::assembled::Physics;
+use hexaflex::sensitivity::{
+    Sensitivities, finite_differences_with, relative_deviation, step_for_with,
+};
 use serde_json::json;
 
 use crate::load::load;
@@ -22,9 +25,13 @@ pub struct Args {
     /// Print one JSON object on stdout instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Also compute every derivative by finite differences and report the largest deviation.
+    /// Also compute every derivative by central differences of the re-solved model and state
+    /// a verdict: exit 1 when any key deviates by more than `--tolerance`.
     #[arg(long)]
     pub check: bool,
+    /// The largest relative deviation `--check` accepts.
+    #[arg(long, default_value_t = 1e-6, value_parser = crate::cmd::analyze::positive_f64)]
+    pub tolerance: f64,
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
@@ -33,13 +40,17 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
     let loaded = load(args.model.as_deref(), args.quiet)?;
-    let s = Sensitivities::try_new(&loaded.file).context("sensitivity")?;
+    loaded
+        .model
+        .refuse("sensitivity", &[Physics::FreeBase, Physics::Appendages])?;
+    let resolve = crate::load::resolver(args.model.as_deref());
+    let s = Sensitivities::try_new_with(&loaded.file, &resolve).context("sensitivity")?;
     // Relative deviation of each key's analytic derivatives from finite differences.
     let deviations = if args.check {
         let mut out = Vec::new();
         for p in &s.parameters {
-            let h = step_for(&loaded.file, &p.key)?;
-            let fd = finite_differences(&loaded.file, &p.key, h)
+            let h = step_for_with(&loaded.file, &p.key, &resolve)?;
+            let fd = finite_differences_with(&loaded.file, &p.key, h, &resolve)
                 .with_context(|| format!("finite differences of {}", p.key))?;
             out.push(relative_deviation(
                 &s.frequencies_hz,
@@ -55,6 +66,7 @@ pub fn run(args: &Args) -> Result<()> {
     if args.json {
         let mut v = serde_json::to_value(&s)?;
         v["model"] = json!(loaded.model.name);
+        v["physics"] = json!(crate::cmd::analyze::physics_names(&loaded.model));
         v["units"] = json!({
             "eigenvalue_derivatives": "(rad/s)^2 per unit of the key",
             "frequency_derivatives_hz": "Hz per unit of the key",
@@ -62,9 +74,14 @@ pub fn run(args: &Args) -> Result<()> {
         });
         if let Some(d) = &deviations {
             v["finite_difference_relative_deviation"] = json!(d);
+            v["check"] = json!({
+                "tolerance": args.tolerance,
+                "largest_deviation": largest(d),
+                "passed": largest(d) <= args.tolerance,
+            });
         }
         println!("{}", serde_json::to_string_pretty(&v)?);
-        return Ok(());
+        return verdict(deviations.as_deref(), args.tolerance);
     }
     let mut out = String::new();
     let _ = writeln!(out, "Frequency sensitivities: {}", loaded.model.name);
@@ -108,16 +125,44 @@ pub fn run(args: &Args) -> Result<()> {
         out,
         "\nRepeated frequencies: the pair's two derivatives, ascending (the lower mode gets the smaller)."
     );
-    if let Some(d) = deviations {
-        let worst = d.iter().fold(0.0_f64, |a, v| a.max(*v));
+    if let Some(d) = &deviations {
+        let worst = largest(d);
         let _ = writeln!(
             out,
-            "Finite-difference check: largest relative deviation {worst:.2e} over {} keys",
-            d.len()
+            "Finite-difference check: largest relative deviation {worst:.2e} over {} keys, tolerance {:.1e}: {}",
+            d.len(),
+            args.tolerance,
+            if worst <= args.tolerance {
+                "PASS"
+            } else {
+                "FAIL"
+            }
         );
     }
     print!("{out}");
-    Ok(())
+    verdict(deviations.as_deref(), args.tolerance)
+}
+
+/// The largest deviation (NaN counts as failing).
+fn largest(d: &[f64]) -> f64 {
+    d.iter().fold(0.0_f64, |a, &v| {
+        if a.is_nan() || v.is_nan() {
+            f64::NAN
+        } else {
+            a.max(v)
+        }
+    })
+}
+
+/// `Err` (exit 1) when the check ran and failed.
+fn verdict(deviations: Option<&[f64]>, tolerance: f64) -> Result<()> {
+    match deviations {
+        Some(d) if !(largest(d) <= tolerance) => anyhow::bail!(
+            "sensitivity --check failed: largest relative deviation {:.2e} from central differences exceeds the tolerance {tolerance:.1e}",
+            largest(d)
+        ),
+        _ => Ok(()),
+    }
 }
 
 /// Rounds away the round-off of a derivative that is zero by symmetry (below 1e-12 of one).

@@ -25,6 +25,9 @@ pub struct Args {
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Take the struts massless (the paper's equivalent model).
+    #[arg(long)]
+    pub massless_legs: bool,
 }
 
 #[derive(Serialize)]
@@ -49,6 +52,7 @@ struct ClosestReport {
 #[derive(Serialize)]
 struct Report {
     name: String,
+    physics: Vec<&'static str>,
     dofs: Vec<String>,
     fixed_base_hz: Vec<f64>,
     cantilevered_hz: Vec<(String, Vec<f64>)>,
@@ -59,13 +63,15 @@ struct Report {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
-    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let mut loaded = load(args.model.as_deref(), args.quiet)?;
+    crate::cmd::analyze::analysed_model(&mut loaded, args.massless_legs);
     let model = &loaded.model;
     let c = CouplingReport::try_new(model)?;
     let parts: Vec<String> = std::iter::once("hexapod".to_string())
         .chain(model.appendages.iter().map(|a| a.name.clone()))
         .collect();
     let report = Report {
+        physics: crate::cmd::analyze::physics_names(&loaded.model),
         name: model.name.clone(),
         dofs: hexaflex::LinearSystem::of_model(model).dofs().to_vec(),
         fixed_base_hz: c.fixed_base_hz.clone(),

@@ -61,7 +61,8 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(path) = &args.plot {
         Format::of_path(path).context("--plot")?;
     }
-    let points = sweep::run(&loaded.file, &axes)?;
+    let resolve = crate::load::resolver(args.model.as_deref());
+    let points = sweep::run_with(&loaded.file, &axes, &resolve)?;
     if let Some(path) = &args.plot {
         let figure = figure(
             &loaded.model.name,
@@ -75,6 +76,7 @@ pub fn run(args: &Args) -> Result<()> {
         let report = json!({
             "model": loaded.model.name,
             "source": loaded.origin(),
+            "physics": crate::cmd::analyze::physics_names(&loaded.model),
             "axes": axes.iter().map(|a| json!({
                 "key": a.key, "start": a.start, "stop": a.stop, "count": a.count,
             })).collect::<Vec<_>>(),

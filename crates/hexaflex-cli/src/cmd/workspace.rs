@@ -102,11 +102,15 @@ pub struct Args {
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Take the struts massless (the paper's equivalent model).
+    #[arg(long)]
+    pub massless_legs: bool,
 }
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
-    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let mut loaded = load(args.model.as_deref(), args.quiet)?;
+    crate::cmd::analyze::analysed_model(&mut loaded, args.massless_legs);
     let grid = args.poses.grid()?;
     let search = NelderMead {
         max_iterations: args.max_iterations,
@@ -117,7 +121,10 @@ pub fn run(args: &Args) -> Result<()> {
         Format::Text => text(&loaded.model.name, &map),
         Format::Csv => csv(&map),
         Format::Json => {
-            serde_json::to_string_pretty(&Report::new(&loaded.model.name, &map))? + "\n"
+            let mut report = serde_json::to_value(Report::new(&loaded.model.name, &map))?;
+            report["physics"] =
+                serde_json::json!(crate::cmd::analyze::physics_names(&loaded.model));
+            serde_json::to_string_pretty(&report)? + "\n"
         }
     };
     emit(args.out.as_deref(), &out)

@@ -57,6 +57,14 @@ pub struct SampleParameters {
     pub inertia_kg_m2: [f64; 6],
     /// Centre of mass.
     pub center_of_mass_m: [f64; 3],
+    /// Factor on each leg's bending term (1 nominal; general path only).
+    pub bending_scale: [f64; LEG_COUNT],
+    /// Factor on each leg's flexure-joint term (1 nominal; general path only).
+    pub joint_scale: [f64; LEG_COUNT],
+    /// Factor on each strut's mass and inertia (1 nominal; general path only).
+    pub strut_mass_scale: [f64; LEG_COUNT],
+    /// Each leg's preload (N; general path only).
+    pub preload_n: [f64; LEG_COUNT],
 }
 
 /// Why the fast path could not solve a sample.
@@ -140,6 +148,10 @@ impl FastModel {
                 i[(1, 2)],
             ],
             center_of_mass_m: body.center_of_mass_m.into(),
+            bending_scale: [1.0; LEG_COUNT],
+            joint_scale: [1.0; LEG_COUNT],
+            strut_mass_scale: [1.0; LEG_COUNT],
+            preload_n: model.legs.map(|l| l.preload_n),
         };
         let j0 = Mat6::from_fn(|r, c| jacobian_row(&legs[r], &Vec3::zeros())[c]);
         let j0_inv = j0
@@ -242,6 +254,39 @@ impl FastModel {
         let mut result = SoaOutput::default();
         solve_dispatch(self.backend, self, &soa, &mut result);
         Batch(result)
+    }
+
+    /// Assembles up to [`LANES`] samples (`None`: an idle lane, the nominal parts): each
+    /// lane's leg vectors `p_i - b_i` at its assembled pose (m, `{P}`), or why it does not
+    /// assemble. The general path ([`crate::uncertainty`]) builds its as-built model on them.
+    pub fn assemble_lanes(
+        &self,
+        samples: [Option<&SampleParameters>; LANES],
+    ) -> [Result<[[f64; 3]; LEG_COUNT], SolveFailure>; LANES] {
+        let mut soa = SoaInput::default();
+        for (l, s) in samples.iter().enumerate() {
+            soa.set_lane(l, s.unwrap_or(&self.nominal));
+        }
+        let fk = assemble::<false>(
+            KinematicsInput {
+                platform_points: &soa.platform,
+                base_points: &soa.base,
+                lengths: &soa.lengths,
+            },
+            &self.j0_inv,
+            self.assembly_tolerance_m,
+        );
+        std::array::from_fn(|l| {
+            if fk.converged[l] {
+                Ok(std::array::from_fn(|i| {
+                    std::array::from_fn(|k| fk.legs[i][k][l])
+                }))
+            } else {
+                Err(SolveFailure::Unassembled {
+                    residual_m: fk.residual_m[l],
+                })
+            }
+        })
     }
 
     /// Solves one sample (a batch with seven idle lanes: use [`Self::solve_batch`] for speed).

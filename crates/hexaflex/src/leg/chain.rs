@@ -170,6 +170,117 @@ impl LegChain {
         (k + k.transpose()) * 0.5
     }
 
+    /// The consistent geometric stiffness of the leg under the axial force `tension_n` (N,
+    /// tension positive), at the platform point in the leg frame (module doc of
+    /// [`crate::preload`]): `G = T Σ_planes Aᵀ Q A`, the Hessian of `½ T ∫ |w'(s)|² ds` with
+    /// `w(s)` the strut's lateral deflection for a twist of the platform end.
+    ///
+    /// For a twist `x` of the platform end the chain carries the wrench `W = K_L x`; the base
+    /// joint rotates by `θ_A` (its spring's `gᵀ W / k`, or, for a free rotation, the
+    /// mechanism's share of `x - C W`), and the beam deforms by `d = C_b W` relative to its
+    /// rotated base tangent. In each bending plane the strut's deflection is then
+    /// `w(s) = a s + δ N₃(s) + φ N₄(s)` (`a` the base rotation, `δ`, `φ` the beam's tip deflection
+    /// and slope, `N₃ = 3ξ² - 2ξ³`, `N₄ = l (ξ³ - ξ²)`, `ξ = s / l`: the exact Euler-Bernoulli
+    /// shape under end loads), whose `∫ w'² ds` is the quadratic form
+    ///
+    /// ```text
+    /// Q = [ l     1        0     ]
+    ///     [ 1     6/(5l)  -1/10  ]      in (a, δ, φ)
+    ///     [ 0    -1/10     2l/15 ]
+    /// ```
+    ///
+    /// A rigid strut gives the string stiffness `T/l` on the lateral translations exactly; a
+    /// clamped-clamped beam the beam-column terms `6T/5l`, `-T/10`, `2Tl/15` (consistent
+    /// geometric stiffness). The platform joint's rotation does not bend the strut. A
+    /// Timoshenko beam's shear deformation is counted in `δ` with the same shape (an
+    /// approximation of order its shear to bending compliance ratio).
+    pub fn geometric_stiffness_at_platform_point(
+        &self,
+        k_axial_n_per_m: f64,
+        length_m: f64,
+        tension_n: f64,
+    ) -> Mat6 {
+        let l = length_m;
+        let k_l = self.stiffness_at_platform_point(k_axial_n_per_m, l);
+        let cb = match &self.strut {
+            Strut::Beam(beam) => beam.cantilever_compliance(l),
+            Strut::Rigid => Mat6::zeros(),
+        };
+        let base_x = Vec6::new(0.0, -l, 0.0, 1.0, 0.0, 0.0);
+        let base_y = Vec6::new(l, 0.0, 0.0, 0.0, 1.0, 0.0);
+        let e = |i: usize| Vec6::from_fn(|r, _| if r == i { 1.0 } else { 0.0 });
+        // (direction, stiffness, which base rotation: 0 x, 1 y, none).
+        let elements = [
+            (base_x, self.base.bending, Some(0)),
+            (base_y, self.base.bending, Some(1)),
+            (e(5), self.base.torsion, None),
+            (e(3), self.platform.bending, None),
+            (e(4), self.platform.bending, None),
+            (e(5), self.platform.torsion, None),
+        ];
+        let free: Vec<usize> = (0..elements.len())
+            .filter(|&n| matches!(elements[n].1, Rotational::Spring { n_m_per_rad } if n_m_per_rad == 0.0))
+            .collect();
+        let f = DMatrix::from_fn(6, free.len(), |r, c| elements[free[c]].0[r]);
+        let ftf = f.transpose() * &f;
+        let ftf_inv = if free.is_empty() {
+            ftf
+        } else {
+            let tolerance = 1e-12 * ftf.norm();
+            ftf.clone().pseudo_inverse(tolerance).unwrap_or(ftf)
+        };
+        // Rows: plane x (a, δ, φ), plane y (a, δ, φ); columns: unit twists.
+        let mut a = nalgebra::SMatrix::<f64, 6, 6>::zeros();
+        for j in 0..6 {
+            let x = e(j);
+            let w = k_l * x;
+            let d = cb * w;
+            let mut theta = [0.0; 2];
+            let mut cw = d;
+            for (g, r, which) in &elements {
+                if let Rotational::Spring { n_m_per_rad } = r
+                    && *n_m_per_rad > 0.0
+                {
+                    let rot = g.dot(&w) / n_m_per_rad;
+                    cw += g * rot;
+                    if let Some(k) = which {
+                        theta[*k] += rot;
+                    }
+                }
+            }
+            if !free.is_empty() {
+                let rest = DMatrix::from_fn(6, 1, |r, _| (x - cw)[r]);
+                let alpha = &ftf_inv * (f.transpose() * rest);
+                for (c, &n) in free.iter().enumerate() {
+                    if let Some(k) = elements[n].2 {
+                        theta[k] += alpha[(c, 0)];
+                    }
+                }
+            }
+            // Plane x: w_x = θ_Ay s + ..., slope φ_y; plane y: w_y = -θ_Ax s + ..., slope -φ_x.
+            let column = [theta[1], d[0], d[4], -theta[0], d[1], -d[3]];
+            for (r, v) in column.iter().enumerate() {
+                a[(r, j)] = *v;
+            }
+        }
+        let q = nalgebra::Matrix3::new(
+            l,
+            1.0,
+            0.0,
+            1.0,
+            6.0 / (5.0 * l),
+            -0.1,
+            0.0,
+            -0.1,
+            2.0 * l / 15.0,
+        );
+        let mut q6 = nalgebra::SMatrix::<f64, 6, 6>::zeros();
+        q6.fixed_view_mut::<3, 3>(0, 0).copy_from(&q);
+        q6.fixed_view_mut::<3, 3>(3, 3).copy_from(&q);
+        let g = a.transpose() * q6 * a * tension_n;
+        (g + g.transpose()) * 0.5
+    }
+
     /// The scaled compliance `Ĉ = S C S` and the scaled free directions `S g`. With `unit`,
     /// every compliant element gets unit compliance (the structure alone).
     fn scaled_parts(

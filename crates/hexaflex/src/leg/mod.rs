@@ -100,8 +100,9 @@ pub struct LegProperties {
     /// The leg's hysteretic loss factor `η` (0 for none), turned into modal damping by the
     /// modal strain energy method ([`crate::damping`]).
     pub loss_factor: f64,
-    /// The strut's mass, used by the multibody validation model only (the equivalent-stiffness
-    /// model of the paper takes the legs massless).
+    /// The strut's mass: its small-motion mass matrix joins the platform's in `M`
+    /// ([`crate::assembled`]); the paper's equivalent model takes the legs massless
+    /// (`--massless-legs`).
     pub strut: StrutMass,
 }
 
@@ -137,6 +138,28 @@ impl StrutMass {
             Self::Massless => 0.0,
             Self::SlenderRods { mass_kg } => *mass_kg,
             Self::Bodies { lower, upper } => lower.mass_kg + upper.mass_kg,
+        }
+    }
+
+    /// The same distribution with every mass and inertia multiplied by `factor`.
+    pub fn scaled(&self, factor: f64) -> Self {
+        if factor == 1.0 {
+            return *self;
+        }
+        let body = |b: &StrutBody| StrutBody {
+            mass_kg: b.mass_kg * factor,
+            inertia_kg_m2: b.inertia_kg_m2 * factor,
+            center_of_mass_m: b.center_of_mass_m,
+        };
+        match self {
+            Self::Massless => Self::Massless,
+            Self::SlenderRods { mass_kg } => Self::SlenderRods {
+                mass_kg: mass_kg * factor,
+            },
+            Self::Bodies { lower, upper } => Self::Bodies {
+                lower: body(lower),
+                upper: body(upper),
+            },
         }
     }
 }

@@ -145,7 +145,7 @@ pub struct LegTable {
     pub damping: Option<f64>,
     /// Axial preload `T` at equilibrium (N, tension positive). Default 0.
     pub preload: Option<f64>,
-    /// The strut's mass for the multibody validation model (`[legs.strut]`). Default: massless.
+    /// The strut's mass (`[legs.strut]`): its small-motion mass matrix joins `M` (`--massless-legs` drops it). Default: massless.
     pub strut: Option<StrutTable>,
     /// `[min, max]` change of the leg's length from its home length (m; shortening negative).
     /// Default: no stroke limit.
@@ -292,6 +292,15 @@ pub struct TolerancesTable {
     pub inertia_rel: Option<f64>,
     /// Error of each coordinate of the platform's centre of mass (m).
     pub center_of_mass_m: Option<f64>,
+    /// Relative error of each leg's bending term (beam bending, shear and torsion; the
+    /// non-axial part of a leg matrix).
+    pub bending_stiffness_rel: Option<f64>,
+    /// Relative error of each leg's flexure-joint term.
+    pub joint_stiffness_rel: Option<f64>,
+    /// Relative error of each strut's mass and inertia.
+    pub strut_mass_rel: Option<f64>,
+    /// Error of each leg's preload (N).
+    pub preload_n: Option<f64>,
     /// `"normal"` (default) or `"uniform"`.
     pub distribution: Option<Distribution>,
 }

@@ -203,7 +203,7 @@ impl std::error::Error for ModelError {}
 pub type Resolver<'a> = dyn Fn(&str) -> Result<String, String> + 'a;
 
 /// The resolver of a model given as text alone: it refers to no file.
-fn no_files(path: &str) -> Result<String, String> {
+pub fn no_files(path: &str) -> Result<String, String> {
     Err(format!(
         "cannot read `{path}`: this model was given as text alone; load it with Model::from_toml_str_with and a resolver (the hexaflex command reads it relative to the model file)"
     ))

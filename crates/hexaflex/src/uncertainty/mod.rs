@@ -9,8 +9,11 @@
 //!          ──statistics──▶ per-mode mean, std, min, max, percentiles; the worst sample
 //! ```
 //!
-//! Each sample solves the full model ([`crate::fast`]): no quantity is linearised about the
-//! nominal design.
+//! Each sample solves the full model: no quantity is linearised about the nominal design. A
+//! model of axial legs, unloaded, with massless struts (the paper's) runs on the fast path
+//! ([`crate::fast`]); any other runs every sample on the general path ([`general`]), which
+//! assembles the whole as-built model ([`crate::assembled`]). A free base is refused (the fast
+//! path's kinematics hold the base; the coupled spacecraft is `hexaflex spacecraft`'s).
 //!
 //! # Determinism
 //!
@@ -31,6 +34,7 @@
 //! The valid sample with the lowest first natural frequency (the lowest index among ties):
 //! the design driver for a stiffness requirement.
 
+pub mod general;
 pub mod sampler;
 pub mod statistics;
 pub mod tolerances;
@@ -170,6 +174,7 @@ pub struct Summary {
 pub struct MonteCarlo {
     fast: FastModel,
     sampler: Sampler,
+    general: Option<general::GeneralPath>,
 }
 
 /// What one block of samples yields (its frequencies go straight into the run's table).
@@ -190,12 +195,43 @@ impl MonteCarlo {
     ) -> Result<Self, UncertaintyError> {
         let fast = FastModel::try_new(model)?;
         let sampler = Sampler::new(model, fast.nominal(), tolerances, seed);
-        Ok(Self { fast, sampler })
+        let general = (!model.is_axial_only()).then(|| general::GeneralPath::new(model));
+        Ok(Self {
+            fast,
+            sampler,
+            general,
+        })
     }
 
     /// The fast model (nominal parameters, backend).
     pub fn fast_model(&self) -> &FastModel {
         &self.fast
+    }
+
+    /// Whether the samples run on the general path (module doc).
+    pub fn is_general(&self) -> bool {
+        self.general.is_some()
+    }
+
+    /// Solves up to [`LANES`] samples on the model's path (`None`: an idle lane).
+    fn solve_lanes(&self, lanes: [Option<&SampleParameters>; LANES]) -> LaneResults {
+        match &self.general {
+            Some(g) => LaneResults::General(g.solve_lanes(&self.fast, lanes)),
+            None => LaneResults::Fast(self.fast.solve_lanes(lanes)),
+        }
+    }
+
+    /// One sample on the model's path.
+    fn solve(&self, parameters: &SampleParameters) -> SampleSolution {
+        match &self.general {
+            Some(g) => {
+                let mut lanes = [None; LANES];
+                lanes[0] = Some(parameters);
+                let [first, ..] = g.solve_lanes(&self.fast, lanes);
+                first
+            }
+            None => self.fast.solve(parameters),
+        }
     }
 
     /// The sampler (tolerances, seed, streams).
@@ -207,7 +243,7 @@ impl MonteCarlo {
     pub fn sample(&self, index: u64) -> (SampleParameters, Result<SampleSolution, SampleFailure>) {
         let (parameters, check) = self.sampler.draw(index);
         let result = check.and_then(|()| {
-            let solution = self.fast.solve(&parameters);
+            let solution = self.solve(&parameters);
             solution.status.map(|()| solution).map_err(failure_of)
         });
         (parameters, result)
@@ -256,7 +292,7 @@ impl MonteCarlo {
     ) -> Result<Summary, UncertaintyError> {
         let n = options.samples;
         let len = usize::try_from(n).map_err(|_| UncertaintyError::NoSamples)?;
-        let nominal = self.fast.solve(self.fast.nominal()).frequencies_hz;
+        let nominal = self.solve(self.fast.nominal()).frequencies_hz;
         // Every sample's frequencies, one column per mode, NaN for failed samples: the
         // percentiles need them all.
         let mut columns: [Vec<f64>; 6] = std::array::from_fn(|_| vec![f64::NAN; len]);
@@ -393,7 +429,7 @@ impl MonteCarlo {
             // the batch down.
             let lanes: [Option<&SampleParameters>; LANES] =
                 std::array::from_fn(|l| (l < width && checks[l].is_ok()).then_some(&parts[l]));
-            let batch = self.fast.solve_lanes(lanes);
+            let batch = self.solve_lanes(lanes);
             for l in 0..width {
                 let index = first + l as u64;
                 let outcome = match &checks[l] {
@@ -429,6 +465,28 @@ impl MonteCarlo {
             offset += width;
         }
         block
+    }
+}
+
+/// One batch's results from either path.
+enum LaneResults {
+    Fast(crate::fast::Batch),
+    General([SampleSolution; LANES]),
+}
+
+impl LaneResults {
+    fn status(&self, l: usize) -> Result<(), SolveFailure> {
+        match self {
+            Self::Fast(b) => b.status(l),
+            Self::General(s) => s[l].status,
+        }
+    }
+
+    fn frequencies_hz(&self, l: usize) -> [f64; 6] {
+        match self {
+            Self::Fast(b) => b.frequencies_hz(l),
+            Self::General(s) => s[l].frequencies_hz,
+        }
     }
 }
 

@@ -26,6 +26,13 @@
 //! 6..24   base points, leg-major, x y z    42..48  leg lengths, legs 1-6
 //! 48      mass      49..55  inertia xx yy zz xy xz yz      55..58  centre of mass x y z
 //! ```
+//!
+//! When a leg-term tolerance (bending, joints, strut mass, preload) is set, the same stream goes
+//! on with [`LEG_TERM_DRAWS`] more, which leaves the first [`DRAWS`] unchanged:
+//!
+//! ```text
+//! 58..64  bending factors   64..70  joint factors   70..76  strut mass factors   76..82  preloads
+//! ```
 
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution as _, StandardNormal};
@@ -42,6 +49,9 @@ use crate::model::file::Distribution;
 
 /// Unit deviates drawn per sample.
 pub const DRAWS: usize = 58;
+
+/// Unit deviates drawn after [`DRAWS`] when a leg-term tolerance is set.
+pub const LEG_TERM_DRAWS: usize = 24;
 
 /// SplitMix64's increment, the golden ratio in 64-bit fixed point.
 const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
@@ -104,10 +114,20 @@ pub enum SampleFailure {
     /// The eigen-solver hit its sweep limit.
     #[error("the eigen-solver did not converge")]
     NotConverged,
+    /// A leg's bending, joint or strut-mass factor `1 + σ z` is negative.
+    #[error("leg {leg}: {term} factor {factor:.6e} is negative")]
+    NegativeLegTerm {
+        /// The leg, from 1.
+        leg: usize,
+        /// Which term.
+        term: &'static str,
+        /// The factor drawn.
+        factor: f64,
+    },
 }
 
 /// The kinds of [`SampleFailure`], for counting.
-pub const FAILURE_KINDS: [&str; 7] = [
+pub const FAILURE_KINDS: [&str; 8] = [
     "leg_too_short",
     "non_positive_stiffness",
     "non_positive_mass",
@@ -115,6 +135,7 @@ pub const FAILURE_KINDS: [&str; 7] = [
     "unassembled",
     "singular_stiffness",
     "not_converged",
+    "negative_leg_term",
 ];
 
 impl SampleFailure {
@@ -128,6 +149,7 @@ impl SampleFailure {
             Self::Unassembled { .. } => 4,
             Self::SingularStiffness { .. } => 5,
             Self::NotConverged => 6,
+            Self::NegativeLegTerm { .. } => 7,
         }
     }
 }
@@ -203,26 +225,43 @@ impl Sampler {
     pub fn deviates(&self, index: u64) -> [f64; DRAWS] {
         let mut rng = sample_stream(self.seed, index);
         let mut z = [0.0; DRAWS];
+        self.fill(&mut rng, &mut z);
+        z
+    }
+
+    /// The [`DRAWS`] unit deviates of sample `index` and the [`LEG_TERM_DRAWS`] after them
+    /// (zero when no leg-term tolerance is set).
+    pub fn all_deviates(&self, index: u64) -> ([f64; DRAWS], [f64; LEG_TERM_DRAWS]) {
+        let mut rng = sample_stream(self.seed, index);
+        let mut z = [0.0; DRAWS];
+        self.fill(&mut rng, &mut z);
+        let mut more = [0.0; LEG_TERM_DRAWS];
+        if self.tolerances.leg_term_values().iter().any(|&t| t != 0.0) {
+            self.fill(&mut rng, &mut more);
+        }
+        (z, more)
+    }
+
+    fn fill(&self, rng: &mut Xoshiro256PlusPlus, z: &mut [f64]) {
         match self.tolerances.distribution {
             Distribution::Normal => {
-                for v in &mut z {
-                    *v = StandardNormal.sample(&mut rng);
+                for v in z.iter_mut() {
+                    *v = StandardNormal.sample(rng);
                 }
             }
             Distribution::Uniform => {
                 let scale = 3f64.sqrt();
-                for v in &mut z {
+                for v in z.iter_mut() {
                     let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
                     *v = scale * (2.0 * u - 1.0);
                 }
             }
         }
-        z
     }
 
     /// Sample `index`'s as-built parts, and the first reason they are impossible, if any.
     pub fn draw(&self, index: u64) -> (SampleParameters, Result<(), SampleFailure>) {
-        let z = self.deviates(index);
+        let (z, more) = self.all_deviates(index);
         let t = &self.tolerances;
         let mut s = self.nominal;
         for e in 0..2 * LEG_COUNT {
@@ -272,6 +311,26 @@ impl Sampler {
         for k in 0..3 {
             s.center_of_mass_m[k] =
                 self.nominal.center_of_mass_m[k] + t.center_of_mass_m * z[55 + k];
+        }
+        for i in 0..LEG_COUNT {
+            s.bending_scale[i] = 1.0 + t.bending_stiffness_rel * more[i];
+            s.joint_scale[i] = 1.0 + t.joint_stiffness_rel * more[6 + i];
+            s.strut_mass_scale[i] = 1.0 + t.strut_mass_rel * more[12 + i];
+            s.preload_n[i] = self.nominal.preload_n[i] + t.preload_n * more[18 + i];
+            let factors = [
+                ("bending", s.bending_scale[i]),
+                ("joint", s.joint_scale[i]),
+                ("strut mass", s.strut_mass_scale[i]),
+            ];
+            if failure.is_none()
+                && let Some(&(term, factor)) = factors.iter().find(|(_, f)| !(*f >= 0.0))
+            {
+                failure = Some(SampleFailure::NegativeLegTerm {
+                    leg: i + 1,
+                    term,
+                    factor,
+                });
+            }
         }
         if failure.is_none() && !is_positive(s.mass_kg) {
             failure = Some(SampleFailure::NonPositiveMass { mass_kg: s.mass_kg });

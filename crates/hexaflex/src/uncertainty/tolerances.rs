@@ -11,6 +11,14 @@
 //! | `mass_rel` | relative | `m (1 + σ z)` |
 //! | `inertia_rel` | relative, per entry of the inertia tensor | `I_jk (1 + σ z_jk)`, six independent entries (`xx, yy, zz, xy, xz, yz`), kept symmetric; zero products of inertia stay zero |
 //! | `center_of_mass_m` | m, per coordinate | `c += σ z` |
+//! | `bending_stiffness_rel` | relative, per leg | the leg's bending term (beam bending, shear and torsion, the non-axial part of a leg matrix) `× (1 + σ z)` |
+//! | `joint_stiffness_rel` | relative, per leg | the leg's flexure-joint term `× (1 + σ z)` |
+//! | `strut_mass_rel` | relative, per leg | the strut's mass and inertia `× (1 + σ z)` |
+//! | `preload_n` | N, per leg | `T_i += σ z` |
+//!
+//! The last four apply to the whole model's terms ([`crate::assembled`]); a model that has any
+//! of those terms (or gravity, or a preload) runs every sample through the general path
+//! ([`crate::uncertainty`]).
 //!
 //! The hexapod is then assembled from its as-built parts: the platform settles where every
 //! as-built leg spans its as-built points (see [`crate::fast::kinematics`]), so point and
@@ -39,9 +47,26 @@ pub struct Tolerances {
     pub inertia_rel: f64,
     /// Error of each coordinate of the centre of mass (m).
     pub center_of_mass_m: f64,
+    /// Relative error of each leg's bending term.
+    pub bending_stiffness_rel: f64,
+    /// Relative error of each leg's flexure-joint term.
+    pub joint_stiffness_rel: f64,
+    /// Relative error of each strut's mass and inertia.
+    pub strut_mass_rel: f64,
+    /// Error of each leg's preload (N).
+    pub preload_n: f64,
     /// How the errors are distributed.
     pub distribution: Distribution,
 }
+
+/// The tolerance keys of the whole model's terms, in the order of
+/// [`Tolerances::leg_term_values`].
+pub const LEG_TERM_TOLERANCE_KEYS: [&str; 4] = [
+    "bending_stiffness_rel",
+    "joint_stiffness_rel",
+    "strut_mass_rel",
+    "preload_n",
+];
 
 /// The tolerance keys, in the order of [`Tolerances::values`].
 pub const TOLERANCE_KEYS: [&str; 6] = [
@@ -82,7 +107,43 @@ impl Tolerances {
                 ));
             }
         }
-        Ok(Self::from_values(out, t.distribution.unwrap_or_default()))
+        let extra = [
+            t.bending_stiffness_rel,
+            t.joint_stiffness_rel,
+            t.strut_mass_rel,
+            t.preload_n,
+        ];
+        let mut more = [0.0; 4];
+        for (i, v) in extra.iter().enumerate() {
+            more[i] = v.unwrap_or(0.0);
+            if more[i] < 0.0 {
+                return Err(ModelError::new(
+                    format!("tolerances.{}", LEG_TERM_TOLERANCE_KEYS[i]),
+                    Problem::Negative(more[i]),
+                ));
+            }
+        }
+        Ok(Self::from_values(out, t.distribution.unwrap_or_default()).with_leg_terms(more))
+    }
+
+    /// The same tolerances with the leg-term ones set, in the order of
+    /// [`LEG_TERM_TOLERANCE_KEYS`].
+    pub fn with_leg_terms(mut self, v: [f64; 4]) -> Self {
+        self.bending_stiffness_rel = v[0];
+        self.joint_stiffness_rel = v[1];
+        self.strut_mass_rel = v[2];
+        self.preload_n = v[3];
+        self
+    }
+
+    /// The leg-term tolerances in the order of [`LEG_TERM_TOLERANCE_KEYS`].
+    pub fn leg_term_values(&self) -> [f64; 4] {
+        [
+            self.bending_stiffness_rel,
+            self.joint_stiffness_rel,
+            self.strut_mass_rel,
+            self.preload_n,
+        ]
     }
 
     /// Tolerances from their values in the order of [`TOLERANCE_KEYS`].
@@ -95,6 +156,7 @@ impl Tolerances {
             inertia_rel: v[4],
             center_of_mass_m: v[5],
             distribution,
+            ..Default::default()
         }
     }
 
@@ -112,7 +174,10 @@ impl Tolerances {
 
     /// Whether every tolerance is zero (every sample is then the nominal model).
     pub fn is_zero(&self) -> bool {
-        self.values().iter().all(|&v| v == 0.0)
+        self.values()
+            .iter()
+            .chain(&self.leg_term_values())
+            .all(|&v| v == 0.0)
     }
 }
 
