@@ -65,6 +65,19 @@ pub fn read_text(path: &Path, what: &str) -> Result<String> {
     })
 }
 
+/// Reads the files a model at `path` refers to (a leg's modal summary): relative to the model's
+/// directory.
+pub fn resolver(path: Option<&Path>) -> impl Fn(&str) -> Result<String, String> + Sync + use<> {
+    let directory = path.and_then(Path::parent).map(Path::to_path_buf);
+    move |referenced: &str| -> Result<String, String> {
+        let full = match &directory {
+            Some(d) => d.join(referenced),
+            None => PathBuf::from(referenced),
+        };
+        read_text(&full, "file").map_err(|e| format!("{e:#}"))
+    }
+}
+
 /// Reads and validates the model at `path`, or the built-in case. Prints warnings on stderr
 /// unless `quiet`.
 pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
@@ -72,15 +85,7 @@ pub fn load(path: Option<&Path>, quiet: bool) -> Result<Loaded> {
         Some(p) => (read_text(p, "model file")?, p.display().to_string()),
         None => (ATHENA_TOML.to_string(), "built-in model".to_string()),
     };
-    // Files the model refers to (a leg's modal summary) are relative to the model's directory.
-    let directory = path.and_then(Path::parent).map(Path::to_path_buf);
-    let resolve = |referenced: &str| -> Result<String, String> {
-        let full = match &directory {
-            Some(d) => d.join(referenced),
-            None => PathBuf::from(referenced),
-        };
-        read_text(&full, "file").map_err(|e| format!("{e:#}"))
-    };
+    let resolve = resolver(path);
     let (model, warnings) =
         Model::from_toml_str_with(&source_text, &resolve).map_err(|e| anyhow!("{label}: {e}"))?;
     let file = ModelFile::from_toml_str(&source_text).map_err(|e| anyhow!("{label}: {e}"))?;

@@ -114,7 +114,8 @@ pub fn run(args: &Args) -> Result<()> {
     if estimate > ANNOUNCE_S && !args.quiet {
         eprintln!("sweep: {count} points, about {estimate:.0} s");
     }
-    let points = sweep::run(&loaded.file, &axes)?;
+    let resolve = crate::load::resolver(args.model.as_deref());
+    let points = sweep::run_with(&loaded.file, &axes, &resolve)?;
     // No NaN or infinity reaches the output (a failed point is reported as failed).
     for (i, p) in points.iter().enumerate() {
         if let Ok(r) = &p.result {
@@ -135,6 +136,7 @@ pub fn run(args: &Args) -> Result<()> {
         let report = json!({
             "model": loaded.model.name,
             "source": loaded.origin(),
+            "physics": crate::cmd::analyze::physics_names(&loaded.model),
             "axes": axes.iter().map(|a| json!({
                 "key": a.key, "start": a.start, "stop": a.stop, "count": a.count,
             })).collect::<Vec<_>>(),

@@ -102,11 +102,15 @@ pub struct Args {
     /// Print no warnings.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Take the struts massless (the paper's equivalent model).
+    #[arg(long)]
+    pub massless_legs: bool,
 }
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
-    let loaded = load(args.model.as_deref(), args.quiet)?;
+    let mut loaded = load(args.model.as_deref(), args.quiet)?;
+    crate::cmd::analyze::analysed_model(&mut loaded, args.massless_legs);
     let grid = args.poses.grid()?;
     let search = NelderMead {
         max_iterations: args.max_iterations,
@@ -118,7 +122,12 @@ pub fn run(args: &Args) -> Result<()> {
     let out = match args.format {
         Format::Text => text(&loaded.model.name, &map),
         Format::Csv => csv(&map),
-        Format::Json => crate::output::json(&report)?,
+        Format::Json => {
+            let mut report = serde_json::to_value(Report::new(&loaded.model.name, &map))?;
+            report["physics"] =
+                serde_json::json!(crate::cmd::analyze::physics_names(&loaded.model));
+            crate::output::json(&report)?
+        }
     };
     emit(args.out.as_deref(), &out)
 }
