@@ -16,7 +16,7 @@
 //!    near-degenerate terms are compared as a cluster); a checked term passes when its frequency
 //!    and amplitude are within the tolerance (default the paper's 10% criterion,
 //!    [`PAPER_CRITERION`]). With the default span, the record is lengthened to resolve the
-//!    closest pair of checked terms, up to [`MAX_AUTO_RECORD_STEPS`] steps
+//!    closest pair of checked terms when that takes at most [`MAX_AUTO_RECORD_STEPS`] steps
 //!    ([`Validation::record`]). Each case reports its energy balance
 //!    ([`crate::multibody::simulation`]). With a free base the outputs are the platform's
 //!    motion relative to the base, in base axes, which carries no rigid-body drift; the expected
@@ -585,8 +585,8 @@ pub use crate::matching::MATCH_WINDOW;
 /// verification's default ([`crate::verification::VerifySettings::min_term_ratio`]).
 pub const MIN_TERM_RATIO: f64 = 1e-4;
 
-/// The longest record chosen automatically to resolve a close pair, in steps: a longer one is
-/// capped here (the pair is then compared as a cluster) and the output says which `--duration`
+/// The longest record chosen automatically to resolve a close pair, in steps: a pair that needs
+/// more is compared as a cluster over the default span, and the output says which `--duration`
 /// would resolve it.
 pub const MAX_AUTO_RECORD_STEPS: usize = 300_000;
 
@@ -810,8 +810,8 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
     })
 }
 
-/// Lengthens the default span to resolve the closest pair of checked terms (capped at
-/// [`MAX_AUTO_RECORD_STEPS`]); says what was chosen.
+/// Lengthens the default span to resolve the closest pair of checked terms when that takes at
+/// most [`MAX_AUTO_RECORD_STEPS`] steps; says what was chosen.
 fn choose_record(
     settings: &ValidateSettings,
     run: &mut RunParameters,
@@ -833,12 +833,16 @@ fn choose_record(
         record.closest_pair_hz = Some((f1, f2));
         if t > run.duration_s {
             if settings.duration_s.is_none() {
+                // A record that cannot resolve the pair anyway is not lengthened: the pair is
+                // compared as a cluster over the default span.
                 let cap = (MAX_AUTO_RECORD_STEPS as f64 * run.step_s).max(run.duration_s);
                 record.capped = t > cap;
-                record.lengthened = cap > run.duration_s;
-                run.duration_s = t.min(cap);
-                run.steps =
-                    step_count(run.step_s, run.duration_s).map_err(multibody("settings"))?;
+                if !record.capped {
+                    record.lengthened = true;
+                    run.duration_s = t;
+                    run.steps =
+                        step_count(run.step_s, run.duration_s).map_err(multibody("settings"))?;
+                }
             } else {
                 record.capped = true;
             }

@@ -27,9 +27,9 @@
 //!   compared by the combined response that a reference identification of the sampled analytic
 //!   signal finds (its complex amplitude, frequency and decay rate).
 //! * **Record and cost** ([`plan`]): with the default span (20 periods of the slowest mode) the
-//!   record is lengthened to resolve the closest pair of checked terms, up to
+//!   record is lengthened to resolve the closest pair of checked terms when that takes at most
 //!   [`MAX_AUTO_RECORD_STEPS`] steps ([`RecordChoice`] says what was chosen, and the span that
-//!   would resolve the pair when capped). Where RK4 would need more than
+//!   would resolve the pair when it takes more). Where RK4 would need more than
 //!   [`EXACT_ABOVE_STEPS`] steps and the integrator was not chosen by the user, the exact
 //!   discretisation runs at [`EXACT_SAMPLES_PER_PERIOD`] steps per period of the highest mode.
 //!   Records are decimated to about [`MAX_IDENTIFY_SAMPLES`] samples for the identification
@@ -112,8 +112,9 @@ pub const MAX_IDENTIFY_SAMPLES: u64 = 8_000;
 pub const MIN_SAMPLES_PER_PERIOD: f64 = 10.0;
 
 /// The longest record chosen automatically to resolve a close pair, in steps of the run: a
-/// longer record is capped here and the output says which `--duration` would resolve the pair
-/// (the cluster check compares the pair's combined response meanwhile).
+/// pair that needs more is not lengthened for (a record that cannot resolve it would only cost
+/// time); the cluster check compares its combined response over the default span, and the
+/// output says which `--duration` would resolve it.
 pub const MAX_AUTO_RECORD_STEPS: u64 = 150_000;
 
 /// What to verify and how.
@@ -591,10 +592,14 @@ fn plan_with(
         record.closest_pair_hz = Some((f1, f2));
         if t > base.duration_s {
             if matches!(sim_settings.duration, Duration::SlowestPeriods(_)) {
+                // A record that cannot resolve the pair anyway is not lengthened: the pair is
+                // compared as a cluster over the default span.
                 let cap = (MAX_AUTO_RECORD_STEPS as f64 * base.step_s).max(base.duration_s);
                 record.capped = t > cap;
-                record.lengthened = cap > base.duration_s;
-                sim_settings.duration = Duration::Seconds(t.min(cap));
+                if !record.capped {
+                    record.lengthened = true;
+                    sim_settings.duration = Duration::Seconds(t);
+                }
             } else {
                 record.capped = true;
             }

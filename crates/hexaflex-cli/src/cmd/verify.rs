@@ -747,7 +747,7 @@ pub fn spinner(quiet: bool, prefix: &str, message: &str) -> indicatif::ProgressB
 pub fn record_text(r: &RecordChoice, duration_s: f64) -> String {
     match (r.resolving_s, r.closest_pair_hz) {
         (Some(t), Some((f1, f2))) if r.capped => format!(
-            "  record: {duration_s:.6} s; the closest checked pair, {f1:.4} and {f2:.4} Hz, needs {t:.4} s to be resolved (over the automatic cap): its terms are compared as a cluster; --duration {t:.4} would resolve it"
+            "  record: {duration_s:.6} s; the closest checked pair, {f1:.4} and {f2:.4} Hz, needs {t:.4} s to be resolved (over the automatic limit): close pairs are compared as clusters; --duration {t:.4} would resolve them"
         ),
         (Some(t), Some((f1, f2))) if r.lengthened => format!(
             "  record: {duration_s:.6} s, lengthened from {:.6} s to resolve the closest checked pair, {f1:.4} and {f2:.4} Hz ({t:.4} s needed)",
