@@ -403,7 +403,7 @@ fn extreme_but_valid_models_give_their_frequencies() {
     // A platform a billion times lighter or heavier (mass and inertia): f scales as 1/√c.
     let inertia = "inertia = [[0.9, 0, 0], [0, 0.9, 0], [0, 0, 1.2]]";
     assert!(text.contains(inertia) && text.contains("mass = 25.0 "));
-    for c in [1e-9, 1e9] {
+    for c in [1e-9_f64, 1e9] {
         let scaled = text
             .replace("mass = 25.0 ", &format!("mass = {} ", 25.0 * c))
             .replace(
