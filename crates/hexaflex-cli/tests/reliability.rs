@@ -17,7 +17,9 @@ fn assert_clean(args: &[&str]) -> (i32, String, String) {
     let shown = format!("hexaflex {}: exit {code}\nstderr: {stderr}", args.join(" "));
     assert!(matches!(code, 0..=2), "{shown}");
     assert!(!stderr.contains("panicked"), "{shown}");
-    if code == 0 {
+    // JSON cannot hold NaN (the command's check refuses it before serde_json would write
+    // `null`); its strings may name one in a failure's reason. Text is scanned for words.
+    if code == 0 && serde_json::from_str::<serde_json::Value>(&stdout).is_err() {
         // (`null` is a JSON result's "none", which NaN would also become: the command's own
         // check refuses those.)
         for bad in ["NaN", "inf"] {
