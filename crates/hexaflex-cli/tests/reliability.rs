@@ -19,9 +19,10 @@ fn assert_clean(args: &[&str]) -> (i32, String, String) {
     assert!(!stderr.contains("panicked"), "{shown}");
     // JSON cannot hold NaN (the command's check refuses it before serde_json would write
     // `null`); its strings may name one in a failure's reason. Text is scanned for words.
-    if code == 0 && serde_json::from_str::<serde_json::Value>(&stdout).is_err() {
-        // (`null` is a JSON result's "none", which NaN would also become: the command's own
-        // check refuses those.)
+    if code == 0 {
+        if serde_json::from_str::<serde_json::Value>(&stdout).is_ok() {
+            return (code, stdout, stderr);
+        }
         for bad in ["NaN", "inf"] {
             let found = stdout
                 .split(|c: char| !c.is_ascii_alphanumeric())
