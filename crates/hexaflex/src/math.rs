@@ -83,6 +83,11 @@ pub fn relative_asymmetry(a: &nalgebra::DMatrix<f64>) -> f64 {
     max_abs(&(a - a.transpose())) / scale
 }
 
+/// A 6x6 matrix as a dynamically sized one.
+pub fn to_dynamic(m: &Mat6) -> nalgebra::DMatrix<f64> {
+    nalgebra::DMatrix::from_fn(6, 6, |i, j| m[(i, j)])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -120,9 +125,4 @@ mod tests {
             epsilon = 1e-15
         );
     }
-}
-
-/// A 6x6 matrix as a dynamically sized one.
-pub fn to_dynamic(m: &Mat6) -> nalgebra::DMatrix<f64> {
-    nalgebra::DMatrix::from_fn(6, 6, |i, j| m[(i, j)])
 }

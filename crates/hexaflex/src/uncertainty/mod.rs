@@ -468,7 +468,9 @@ impl MonteCarlo {
     }
 }
 
-/// One batch's results from either path.
+/// One batch's results from either path. It lives on the stack for one batch; boxing the large
+/// variant would put an allocation in the hot loop.
+#[allow(clippy::large_enum_variant)]
 enum LaneResults {
     Fast(crate::fast::Batch),
     General([SampleSolution; LANES]),

@@ -323,7 +323,7 @@ impl Sampler {
                 ("strut mass", s.strut_mass_scale[i]),
             ];
             if failure.is_none()
-                && let Some(&(term, factor)) = factors.iter().find(|(_, f)| !(*f >= 0.0))
+                && let Some(&(term, factor)) = factors.iter().find(|(_, f)| f.is_nan() || *f < 0.0)
             {
                 failure = Some(SampleFailure::NegativeLegTerm {
                     leg: i + 1,
