@@ -158,7 +158,7 @@ fn largest(d: &[f64]) -> f64 {
 /// `Err` (exit 1) when the check ran and failed.
 fn verdict(deviations: Option<&[f64]>, tolerance: f64) -> Result<()> {
     match deviations {
-        Some(d) if !(largest(d) <= tolerance) => anyhow::bail!(
+        Some(d) if largest(d).is_nan() || largest(d) > tolerance => anyhow::bail!(
             "sensitivity --check failed: largest relative deviation {:.2e} from central differences exceeds the tolerance {tolerance:.1e}",
             largest(d)
         ),
