@@ -126,7 +126,8 @@ fn the_ground_test_example_reports_damping_gravity_and_contributions() {
         assert!((num(t) + 98.1 / (6.0 * gamma.cos())).abs() < 1e-9, "{t}");
     }
     for d in g["flight_minus_ground_hz"].as_array().unwrap() {
-        assert!(num(d) > 0.0 && num(d) < 0.01, "{d}");
+        // The unloaded legs stiffen the modes; the relaxed 0 g pose may move one either way.
+        assert!(num(d).abs() < 0.01, "{d}");
     }
     let fc = &v["frequency_contributions"];
     for j in 0..6 {

@@ -332,7 +332,14 @@ fn what_the_multibody_model_cannot_carry_is_refused() {
         &["validate", "-q"],
         &["cannot represent gravity"],
     );
-    assert_fails(Some(&text), &["bode", "-q"], &["cannot represent gravity"]);
+    // bode draws the equivalent model's curve and says why the multibody curves are left out.
+    let (code, stdout, stderr) = run(Some(&text), &["bode", "-q", "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("multibody curves not drawn")
+            && stdout.contains("cannot represent gravity"),
+        "{stdout}"
+    );
 }
 
 #[test]

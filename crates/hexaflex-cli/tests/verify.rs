@@ -375,7 +375,7 @@ fn bad_options_fail_cleanly() {
         &["verify", "-q", "--dt", "1e-12"],
         &[
             "--dt 1e-12",
-            "steps exceed the limit of 1e8",
+            "exceed the limit of 4000000",
             "use a step of at least 1.663e-9 s",
         ],
     );

@@ -85,10 +85,26 @@ pub(super) fn validate(
         model.geometry.length_scale_m(&centroid),
     )
     .map_err(|e| ModelError::new("geometry", e))?;
+    // K and M at a point r from the hexapod carry terms of order (r / size)^2 times those at
+    // the hexapod: beyond 1e5 sizes (a ratio of 1e10) their eigenproblem is no longer solved
+    // to a meaningful accuracy in double precision, so such a point is refused, not solved.
+    let size = model.geometry.length_scale_m(&centroid);
+    let distance = (reference_m - centroid).norm();
+    if distance > MAX_REFERENCE_DISTANCE * size {
+        return Err(ModelError::new(
+            "reference.point",
+            Problem::Invalid(format!(
+                "{distance:.3e} m from the attachment points, more than {MAX_REFERENCE_DISTANCE:.0e} times the hexapod's size ({size:.3e} m): K and M there are too ill-conditioned to solve; express them at a point near the hexapod"
+            )),
+        ));
+    }
     leg_physics::check_loads(&model, &file.legs, &mut warnings)?;
     leg_physics::check_damping(&model, file)?;
     Ok((model, warnings))
 }
+
+/// The farthest reference point, in multiples of the hexapod's size (see `validate`).
+const MAX_REFERENCE_DISTANCE: f64 = 1e5;
 
 /// A required positive number.
 pub(super) fn positive(key: &str, value: Option<f64>, why: &str) -> Result<f64, ModelError> {
