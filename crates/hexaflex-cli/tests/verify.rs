@@ -376,7 +376,7 @@ fn bad_options_fail_cleanly() {
         &[
             "--dt 1e-12",
             "exceed the limit of 4000000",
-            "use a step of at least 1.663e-9 s",
+            "shorten --duration or use a larger step",
         ],
     );
     assert_fails(
