@@ -159,6 +159,17 @@ fn the_report_renders_in_chromium_without_network_requests() {
         );
     }
     assert!(html.select(&Selector::parse("img").unwrap()).count() >= 8);
+    // The 3D mode view is there, and its script ran (it writes the caption).
+    assert_eq!(
+        html.select(&Selector::parse(".hexaflex-mode-view canvas").unwrap())
+            .count(),
+        1
+    );
+    let caption: String = html
+        .select(&Selector::parse(".mv-caption").unwrap())
+        .flat_map(|c| c.text())
+        .collect();
+    assert!(caption.starts_with("Mode 1 at 120.28 Hz"), "{caption:?}");
     let requests = page_requests(&net_log);
     assert!(
         requests.is_empty(),
@@ -265,4 +276,119 @@ fn chromium_draws_figure_text_with_the_embedded_font() {
         differ(&shots[0], &shots[2]) > 1000,
         "the control did not change the text"
     );
+}
+
+/// The console messages a page logged (Chromium's `--enable-logging=stderr` lines
+/// `INFO:CONSOLE... "message", source: URL (line)`), for pages under `dir`.
+fn console_messages(stderr: &str) -> Vec<String> {
+    stderr
+        .lines()
+        .filter(|l| l.contains(":CONSOLE") && l.contains("source: file://"))
+        .map(str::to_string)
+        .collect()
+}
+
+/// Runs Chromium like [`run_chromium`], returning stderr too.
+fn run_chromium_logged(
+    chromium: &Path,
+    dir: &Path,
+    tag: &str,
+    url: &str,
+    extra: &[&str],
+) -> (String, String) {
+    let profile = dir.join(format!("profile-{tag}"));
+    let out = Command::new("timeout")
+        .arg(TIMEOUT_S)
+        .arg(chromium)
+        .args(FLAGS)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(["--enable-logging=stderr", "--v=0"])
+        .args(extra)
+        .arg(url)
+        .output()
+        .expect("chromium runs");
+    assert!(out.status.success(), "chromium failed ({:?})", out.status);
+    (
+        String::from_utf8_lossy(&out.stdout).to_string(),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    )
+}
+
+#[test]
+fn the_3d_mode_view_renders_and_animates_without_console_errors() {
+    let Some(chromium) = chromium() else {
+        say("SKIPPED browser 3D view test: no Chromium (/usr/bin/chromium)");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let page = dir.path().join("modes.html");
+    hexaflex()
+        .args(["plot", "modes", "--quiet", "--out"])
+        .arg(&page)
+        .assert()
+        .success();
+    let url = file_url(&page);
+    // The DOM after the script ran: the caption names mode 1 and its effective masses, and
+    // nothing was logged to the console.
+    let (dom, stderr) = run_chromium_logged(&chromium, dir.path(), "dom", &url, &["--dump-dom"]);
+    let html = Html::parse_document(&dom);
+    let caption: String = html
+        .select(&Selector::parse(".mv-caption").unwrap())
+        .flat_map(|c| c.text())
+        .collect();
+    assert!(
+        caption.starts_with("Mode 1 at 120.28 Hz. Effective mass: "),
+        "{caption:?}"
+    );
+    assert!(caption.contains(" kg ("), "{caption:?}");
+    let messages = console_messages(&stderr);
+    assert!(messages.is_empty(), "console: {messages:?}");
+    // Two screenshots 1.1 s apart (after the page has loaded even on a busy machine): the
+    // canvas is drawn (not blank, in colour) and the platform has moved between them (its
+    // period is 2 s, so 1.1 s apart is another phase).
+    let mut shots = Vec::new();
+    for (tag, ms) in [("early", "1500"), ("late", "2600")] {
+        let shot = dir.path().join(format!("{tag}.png"));
+        run_chromium_logged(
+            &chromium,
+            dir.path(),
+            tag,
+            &url,
+            &[
+                &format!("--timeout={ms}"),
+                &format!("--screenshot={}", shot.display()),
+                "--window-size=900,760",
+            ],
+        );
+        let (fraction, colours) = ink(&shot);
+        assert!(
+            fraction > 0.005,
+            "{tag}: the view is nearly blank ({fraction:.4})"
+        );
+        assert!(colours > 20, "{tag}: only {colours} colours");
+        shots.push(resvg::tiny_skia::Pixmap::load_png(&shot).unwrap());
+    }
+    let moved = shots[0]
+        .pixels()
+        .iter()
+        .zip(shots[1].pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(moved > 200, "the two frames differ in {moved} pixels only");
+
+    // The control: the same check catches a page whose script fails.
+    let broken = dir.path().join("broken.html");
+    std::fs::write(
+        &broken,
+        "<!DOCTYPE html><html><body><script>undefinedFunction();</script></body></html>",
+    )
+    .unwrap();
+    let (_, stderr) = run_chromium_logged(
+        &chromium,
+        dir.path(),
+        "broken",
+        &file_url(&broken),
+        &["--dump-dom"],
+    );
+    assert_eq!(console_messages(&stderr).len(), 1, "{stderr}");
 }

@@ -282,8 +282,8 @@ fn bad_requests_fail_with_one_clear_line_and_write_nothing() {
     let file = |name: &str| dir.path().join(name).to_string_lossy().to_string();
     let e = plot_fails(&["spectrum", "--out", &file("a.svg")], dir.path());
     assert!(e.contains("invalid value 'spectrum'"), "{e}");
-    let e = plot_fails(&["modes", "--out", &file("a.pdf")], dir.path());
-    assert!(e.contains("unknown figure format `.pdf`"), "{e}");
+    let e = plot_fails(&["modes", "--out", &file("a.gif")], dir.path());
+    assert!(e.contains("unknown figure format `.gif`"), "{e}");
     let e = plot_fails(
         &["response", "--output", "q", "--out", &file("a.svg")],
         dir.path(),
@@ -528,4 +528,552 @@ fn the_bode_diagram_draws_the_curves_of_hexaflex_bode_with_a_zoom() {
         dir.path(),
     );
     assert!(e.contains("apply to `plot bode` only"), "{e}");
+}
+
+/// The numbers of every `d` attribute of the data paths (those with a `data-series`).
+fn data_path_numbers(svg: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for element in svg.split("<path ").skip(1) {
+        let element = element.split("/>").next().unwrap();
+        if !element.contains("data-series=") {
+            continue;
+        }
+        let d = element
+            .split("d=\"")
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap();
+        out.extend(
+            d.split(['M', 'L', 'Z', ' '])
+                .filter(|s| !s.is_empty())
+                .map(str::to_string),
+        );
+    }
+    out
+}
+
+#[test]
+fn curves_are_drawn_to_a_hundredth_of_a_pixel_and_the_png_is_the_svg_rendered() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, name) in [
+        (&["bode", "--input", "fx", "--output", "ry"][..], "bode"),
+        (&["response", "--analytic-only"][..], "response"),
+        (&["geometry", "--mode", "2"][..], "geometry"),
+    ] {
+        let svg_path = dir.path().join(format!("{name}.svg"));
+        let png_path = dir.path().join(format!("{name}.png"));
+        for out in [&svg_path, &png_path] {
+            hexaflex()
+                .arg("plot")
+                .args(args)
+                .args(["--quiet", "--out"])
+                .arg(out)
+                .assert()
+                .success();
+        }
+        let svg = std::fs::read_to_string(&svg_path).unwrap();
+        // plotters' integer polylines (its axis lines) carry no data.
+        assert!(
+            svg.split("<polyline").skip(1).all(|e| !e
+                .split("/>")
+                .next()
+                .unwrap()
+                .contains("data-series")),
+            "{name}: a data series as an integer polyline"
+        );
+        let numbers = data_path_numbers(&svg);
+        assert!(numbers.len() > 20, "{name}: {} numbers", numbers.len());
+        assert!(
+            numbers
+                .iter()
+                .all(|n| n.split_once('.').is_some_and(|(_, f)| f.len() == 2)),
+            "{name}: not every coordinate has two decimals"
+        );
+        let fractional = numbers.iter().filter(|n| !n.ends_with(".00")).count();
+        assert!(
+            fractional * 10 > numbers.len() * 8,
+            "{name}: only {fractional} of {} coordinates are off the pixel grid",
+            numbers.len()
+        );
+        // The PNG is the SVG rendered by resvg with the embedded font, at twice its size.
+        let mut db = resvg::usvg::fontdb::Database::new();
+        db.load_font_data(
+            std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("fonts/DejaVuSans.ttf"))
+                .unwrap(),
+        );
+        db.set_sans_serif_family("DejaVu Sans");
+        let options = resvg::usvg::Options {
+            fontdb: std::sync::Arc::new(db),
+            font_family: "DejaVu Sans".into(),
+            ..Default::default()
+        };
+        let tree = resvg::usvg::Tree::from_str(&svg, &options).unwrap();
+        let size = tree.size().to_int_size();
+        let mut pixmap =
+            resvg::tiny_skia::Pixmap::new(2 * size.width(), 2 * size.height()).unwrap();
+        pixmap.fill(resvg::tiny_skia::Color::WHITE);
+        resvg::render(
+            &tree,
+            resvg::tiny_skia::Transform::from_scale(2.0, 2.0),
+            &mut pixmap.as_mut(),
+        );
+        let png = resvg::tiny_skia::Pixmap::load_png(&png_path).unwrap();
+        assert_eq!(
+            (png.width(), png.height()),
+            (pixmap.width(), pixmap.height())
+        );
+        let differ = png
+            .pixels()
+            .iter()
+            .zip(pixmap.pixels())
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(differ, 0, "{name}: the PNG is not the SVG rendered");
+    }
+}
+
+#[test]
+fn a_pdf_is_a_valid_document_of_the_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let pdf = dir.path().join("modes.pdf");
+    hexaflex()
+        .args(["plot", "modes", "--quiet", "--out"])
+        .arg(&pdf)
+        .assert()
+        .success();
+    let bytes = std::fs::read(&pdf).unwrap();
+    assert!(bytes.starts_with(b"%PDF-"), "not a PDF header");
+    let tail = String::from_utf8_lossy(&bytes[bytes.len().saturating_sub(64)..]).to_string();
+    assert!(tail.trim_end().ends_with("%%EOF"), "{tail:?}");
+    // The cross-reference table's offset points at the table.
+    let at = bytes
+        .windows(9)
+        .rposition(|w| w == b"startxref")
+        .expect("a startxref");
+    let offset: usize = String::from_utf8_lossy(&bytes[at + 9..])
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        bytes[offset..].starts_with(b"xref"),
+        "startxref {offset} is not the table"
+    );
+    // --format overrides the extension.
+    let other = dir.path().join("modes.bin");
+    hexaflex()
+        .args(["plot", "modes", "--quiet", "--format", "pdf", "--out"])
+        .arg(&other)
+        .assert()
+        .success();
+    assert!(std::fs::read(&other).unwrap().starts_with(b"%PDF-"));
+    // Poppler renders it to the figure's size (1200 x 600 px at 96 dpi: 900 x 450 pt), when
+    // installed.
+    let ppm = dir.path().join("page");
+    match std::process::Command::new("pdftoppm")
+        .args(["-r", "96", "-png", "-singlefile"])
+        .arg(&pdf)
+        .arg(&ppm)
+        .output()
+    {
+        Ok(out) if out.status.success() => {
+            let png = resvg::tiny_skia::Pixmap::load_png(ppm.with_extension("png")).unwrap();
+            assert_eq!((png.width(), png.height()), (1200, 600));
+            let ink = png
+                .pixels()
+                .iter()
+                .filter(|p| p.red() < 200 || p.green() < 200 || p.blue() < 200)
+                .count();
+            assert!(ink * 50 > png.pixels().len(), "the rendered page is blank");
+        }
+        _ => eprintln!("pdftoppm not available: the PDF is checked by its structure only"),
+    }
+}
+
+#[test]
+fn plot_modes_writes_the_3d_view_as_a_self_contained_page() {
+    let dir = tempfile::tempdir().unwrap();
+    for model in [None, Some(gough66())] {
+        let out = dir.path().join("modes.html");
+        let mut cmd = hexaflex();
+        cmd.args(["plot", "modes", "--quiet", "--out"]).arg(&out);
+        if let Some(m) = &model {
+            cmd.arg(m);
+        }
+        cmd.assert().success();
+        let html = std::fs::read_to_string(&out).unwrap();
+        let doc = scraper::Html::parse_document(&html);
+        assert!(doc.errors.is_empty(), "{:?}", doc.errors);
+        let sel = |s: &str| scraper::Selector::parse(s).unwrap();
+        assert_eq!(doc.select(&sel("canvas")).count(), 1);
+        assert_eq!(doc.select(&sel("button[data-mode]")).count(), 6);
+        assert!(doc.select(&sel("script[src]")).next().is_none());
+        assert!(!html.contains("http://") && !html.contains("https://"));
+        // The data: six modes with their frequencies (those of `analyze`).
+        let data: serde_json::Value = serde_json::from_str(
+            &doc.select(&sel("script[type='application/json']"))
+                .next()
+                .unwrap()
+                .text()
+                .collect::<String>(),
+        )
+        .unwrap();
+        for n in 1..=6 {
+            let f = data["modes"][n - 1]["frequency_hz"].as_f64().unwrap();
+            assert!((f / frequency_hz(model.as_deref(), n) - 1.0).abs() < 1e-12);
+        }
+    }
+    let empty = tempfile::tempdir().unwrap();
+    let html = empty.path().join("g.html").to_string_lossy().to_string();
+    let e = plot_fails(&["geometry", "--out", &html], empty.path());
+    assert!(e.contains("HTML is the interactive 3D view"), "{e}");
+}
+
+/// One `<text>` of an SVG: its content and the attributes that place it.
+#[derive(Debug, Clone)]
+struct TextItem {
+    text: String,
+    attrs: std::collections::BTreeMap<String, String>,
+}
+
+/// Every `<text>` of `svg`.
+fn text_items(svg: &str) -> Vec<TextItem> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(svg);
+    let mut out = Vec::new();
+    let mut current: Option<TextItem> = None;
+    loop {
+        match reader.read_event().unwrap() {
+            Event::Start(e) if e.name().as_ref() == b"text" => {
+                let attrs = e
+                    .attributes()
+                    .map(|a| {
+                        let a = a.unwrap();
+                        (
+                            String::from_utf8_lossy(a.key.as_ref()).to_string(),
+                            a.normalized_value(quick_xml::XmlVersion::Implicit1_0)
+                                .unwrap()
+                                .to_string(),
+                        )
+                    })
+                    .collect();
+                current = Some(TextItem {
+                    text: String::new(),
+                    attrs,
+                });
+            }
+            Event::Text(t) => {
+                if let Some(c) = &mut current {
+                    c.text.push_str(&t.decode().unwrap());
+                }
+            }
+            Event::GeneralRef(r) => {
+                if let Some(c) = &mut current {
+                    c.text.push(match r.decode().unwrap().as_ref() {
+                        "amp" => '&',
+                        "lt" => '<',
+                        "gt" => '>',
+                        "quot" => '"',
+                        _ => '\'',
+                    });
+                }
+            }
+            Event::End(e) if e.name().as_ref() == b"text" => {
+                if let Some(mut c) = current.take() {
+                    c.text = c.text.trim().to_string();
+                    out.push(c);
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The box `(x0, y0, x1, y1)` a text covers on the page, from DejaVu Sans' own tables: the
+/// advance widths of its characters, the cap height above the baseline and the descender
+/// below it; `text-anchor`, `dy` (em, ex: the x-height) and `rotate(a, cx, cy)` as SVG defines
+/// them.
+fn text_box(item: &TextItem, face: &ttf_parser::Face<'_>) -> (f64, f64, f64, f64) {
+    let num = |k: &str| item.attrs.get(k).map_or(0.0, |v| v.parse::<f64>().unwrap());
+    let size = num("font-size");
+    let upm = f64::from(face.units_per_em());
+    let em = |units: f64| units / upm * size;
+    let width: f64 = item
+        .text
+        .chars()
+        .map(|c| {
+            em(face
+                .glyph_index(c)
+                .and_then(|g| face.glyph_hor_advance(g))
+                .map_or(0.6 * upm, f64::from))
+        })
+        .sum();
+    // The x-height (OS/2 sxHeight, or the height of the glyph "x" where the table has none).
+    let x_height = em(f64::from(face.x_height().unwrap_or_else(|| {
+        face.glyph_bounding_box(face.glyph_index('x').unwrap())
+            .unwrap()
+            .y_max
+    })));
+    // The cap height (OS/2 sCapHeight, or the height of the glyph "H").
+    let cap = em(f64::from(face.capital_height().unwrap_or_else(|| {
+        face.glyph_bounding_box(face.glyph_index('H').unwrap())
+            .unwrap()
+            .y_max
+    })));
+    let descender = em(-f64::from(face.descender()));
+    let (x, y) = (num("x"), num("y"));
+    let dy = match item.attrs.get("dy").map(String::as_str) {
+        Some(v) if v.ends_with("em") => v.trim_end_matches("em").parse::<f64>().unwrap() * size,
+        Some(v) if v.ends_with("ex") => v.trim_end_matches("ex").parse::<f64>().unwrap() * x_height,
+        Some(v) => v.parse::<f64>().unwrap(),
+        None => 0.0,
+    };
+    let x0 = match item.attrs.get("text-anchor").map(String::as_str) {
+        Some("middle") => x - width / 2.0,
+        Some("end") => x - width,
+        _ => x,
+    };
+    let baseline = y + dy;
+    let corners = [
+        (x0, baseline - cap),
+        (x0 + width, baseline - cap),
+        (x0, baseline + descender),
+        (x0 + width, baseline + descender),
+    ];
+    let rotated: Vec<(f64, f64)> = match item.attrs.get("transform") {
+        Some(t) if t.starts_with("rotate(") => {
+            let v: Vec<f64> = t
+                .trim_start_matches("rotate(")
+                .trim_end_matches(')')
+                .split(',')
+                .map(|s| s.trim().parse().unwrap())
+                .collect();
+            let (a, cx, cy) = (v[0].to_radians(), v[1], v[2]);
+            corners
+                .iter()
+                .map(|&(px, py)| {
+                    (
+                        cx + (px - cx) * a.cos() - (py - cy) * a.sin(),
+                        cy + (px - cx) * a.sin() + (py - cy) * a.cos(),
+                    )
+                })
+                .collect()
+        }
+        Some(t) => panic!("unexpected transform {t}"),
+        None => corners.to_vec(),
+    };
+    rotated.iter().fold(
+        (f64::MAX, f64::MAX, f64::MIN, f64::MIN),
+        |(a, b, c, d), &(x, y)| (a.min(x), b.min(y), c.max(x), d.max(y)),
+    )
+}
+
+/// Pairs of texts of `svg` whose boxes overlap by more than half a pixel each way.
+fn overlapping_texts(svg: &str, face: &ttf_parser::Face<'_>) -> Vec<String> {
+    let items: Vec<(TextItem, (f64, f64, f64, f64))> = text_items(svg)
+        .into_iter()
+        .filter(|t| !t.text.is_empty())
+        .map(|t| {
+            let b = text_box(&t, face);
+            (t, b)
+        })
+        .collect();
+    let mut out = Vec::new();
+    for i in 0..items.len() {
+        for j in i + 1..items.len() {
+            let (a, b) = (items[i].1, items[j].1);
+            let w = a.2.min(b.2) - a.0.max(b.0);
+            let h = a.3.min(b.3) - a.1.max(b.1);
+            if w > 0.5 && h > 0.5 {
+                out.push(format!(
+                    "{:?} and {:?} ({w:.1} x {h:.1} px)",
+                    items[i].0.text, items[j].0.text
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// Every figure the command draws for `model`: the report's (geometry, modes, every mode
+/// shape, the workspace map, time responses, Bode diagrams), a one- and a two-parameter sweep,
+/// the Monte Carlo histogram; as (name, SVG).
+fn every_figure(model: &Path, dir: &Path) -> Vec<(String, String)> {
+    let figures = dir.join("figures");
+    std::fs::create_dir_all(&figures).unwrap();
+    let report = hexaflex()
+        .args(["report", "--quiet", "--out"])
+        .arg(dir.join("report"))
+        .arg("--figures")
+        .arg(&figures)
+        .arg(model)
+        .output()
+        .unwrap();
+    if !report.status.success() {
+        // A model the report refuses (one the multibody model cannot represent): its figures
+        // one by one.
+        for (k, args) in [
+            &["geometry"][..],
+            &["modes"],
+            &["bode", "--input", "fx", "--output", "ry"],
+            &["response", "--analytic-only"],
+            &["workspace", "--x", "-0.01:0.01:5", "--y", "-0.01:0.01:5"],
+        ]
+        .iter()
+        .enumerate()
+        {
+            let run = hexaflex()
+                .arg("plot")
+                .args(*args)
+                .arg("--quiet")
+                .arg("--out")
+                .arg(figures.join(format!("plot-{k}.svg")))
+                .arg(model)
+                .output()
+                .unwrap();
+            // The Bode diagram's multibody curves need what the report needed.
+            let stderr = String::from_utf8_lossy(&run.stderr);
+            assert!(
+                run.status.success() || stderr.contains("cannot represent"),
+                "{}: {args:?}: {stderr}",
+                model.display()
+            );
+        }
+        for m in 1..=6 {
+            hexaflex()
+                .args([
+                    "plot",
+                    "geometry",
+                    "--quiet",
+                    "--mode",
+                    &m.to_string(),
+                    "--out",
+                ])
+                .arg(figures.join(format!("mode-shape-{m}.svg")))
+                .arg(model)
+                .assert()
+                .success();
+        }
+    }
+    let runs: [&[&str]; 3] = [
+        &["sweep", "--param", "platform.mass=5:40:15", "--plot"],
+        &[
+            "sweep",
+            "--param",
+            "platform.mass=5:40:6",
+            "--param",
+            "legs.youngs_modulus=5e10:2e11:5",
+            "--plot",
+        ],
+        &[
+            "montecarlo",
+            "--samples",
+            "400",
+            "--seed",
+            "3",
+            "--leg-stiffness-rel",
+            "0.02",
+            "--histogram",
+        ],
+    ];
+    for (k, args) in runs.iter().enumerate() {
+        let out = figures.join(format!("extra-{k}.svg"));
+        let run = hexaflex()
+            .args(*args)
+            .arg(&out)
+            .arg(model)
+            .arg("--quiet")
+            .output()
+            .unwrap();
+        // A model without the swept key (a 6-6 by points has no Young's modulus to sweep,
+        // say) draws no figure; every other request must draw.
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(
+            run.status.success()
+                || stderr.contains("unknown parameter")
+                || stderr.contains("failed at every point"),
+            "{}: {args:?}: {stderr}",
+            model.display()
+        );
+    }
+    let mut out: Vec<(String, String)> = std::fs::read_dir(&figures)
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            (
+                p.file_name().unwrap().to_string_lossy().to_string(),
+                std::fs::read_to_string(&p).unwrap(),
+            )
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn no_text_overlaps_another_in_any_figure_of_any_example() {
+    let font =
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("fonts/DejaVuSans.ttf")).unwrap();
+    let face = ttf_parser::Face::parse(&font, 0).unwrap();
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let mut models: Vec<_> = std::fs::read_dir(&examples)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    models.sort();
+    assert!(models.len() >= 8, "{models:?}");
+    let mut problems = Vec::new();
+    let mut figures = 0;
+    for model in &models {
+        // Example files that are not whole models (a leg's modal data) are not drawn.
+        let analyze = hexaflex()
+            .args(["analyze", "--quiet"])
+            .arg(model)
+            .output()
+            .unwrap();
+        if !analyze.status.success() {
+            continue;
+        }
+        let dir = tempfile::tempdir().unwrap();
+        for (name, svg) in every_figure(model, dir.path()) {
+            figures += 1;
+            let stem = model.file_stem().unwrap().to_string_lossy();
+            for o in overlapping_texts(&svg, &face) {
+                problems.push(format!("{stem}/{name}: {o}"));
+            }
+            // Tick labels are nice numbers: never a needless ".0".
+            for t in text_items(&svg) {
+                let numeric = t
+                    .text
+                    .chars()
+                    .all(|c| c.is_ascii_digit() || ".−-kM".contains(c));
+                if numeric && t.text.ends_with(".0") {
+                    problems.push(format!("{stem}/{name}: tick {:?}", t.text));
+                }
+            }
+        }
+    }
+    assert!(figures > 6 * 12, "only {figures} figures");
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+#[test]
+fn the_overlap_check_sees_an_overprint() {
+    // The check itself can fail: two labels at one place overlap, two far apart do not.
+    let font =
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("fonts/DejaVuSans.ttf")).unwrap();
+    let face = ttf_parser::Face::parse(&font, 0).unwrap();
+    let svg = |x2: i32| {
+        format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\"><text x=\"100\" y=\"50\" dy=\"0.5ex\" text-anchor=\"middle\" font-size=\"11.29\">2</text><text x=\"{x2}\" y=\"52\" dy=\"0.5ex\" text-anchor=\"middle\" font-size=\"11.29\">5</text><text x=\"10\" y=\"200\" transform=\"rotate(270, 10, 200)\" font-size=\"13.7\">Frequency (Hz)</text></svg>"
+        )
+    };
+    assert_eq!(overlapping_texts(&svg(104), &face).len(), 1);
+    assert!(overlapping_texts(&svg(115), &face).is_empty());
 }

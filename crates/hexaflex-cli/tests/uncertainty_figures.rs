@@ -44,6 +44,16 @@ fn the_histogram_has_one_panel_per_mode_with_the_run_s_mean_and_deviation() {
         ];
         let (facts, stdout) = with_figure(&args, "--histogram", model.as_deref());
         let summary: Value = serde_json::from_str(&stdout).unwrap();
+        for entry in [
+            "samples per bin",
+            "mean of the samples",
+            "mean ± 1σ (sample standard deviation)",
+        ] {
+            assert!(
+                facts.texts.iter().any(|t| t == entry),
+                "legend lacks {entry}"
+            );
+        }
         assert_eq!(
             facts.series,
             ["mean", "mean ± 1σ", "samples per bin"]
@@ -87,9 +97,21 @@ fn a_one_axis_sweep_draws_every_mode_and_a_two_axis_sweep_a_heat_map() {
         "--plot",
         None,
     );
-    assert_eq!(facts.series, modes(6).into_iter().collect());
-    assert!(facts.texts.iter().any(|t| t == "geometry.base_angle_deg"));
-    assert!(facts.texts.iter().any(|t| t == "Frequency (Hz)"));
+    // Every mode, and (the grid is coarse: 5° steps) the shading of ambiguous intervals.
+    let mut expected: std::collections::BTreeSet<String> = modes(6).into_iter().collect();
+    expected.insert("mode tracking ambiguous (MAC < 0.8 or a rival > 0.5)".into());
+    assert!(
+        facts.series.is_subset(&expected) && facts.series.len() >= 6,
+        "{:?}",
+        facts.series
+    );
+    assert!(
+        facts
+            .texts
+            .iter()
+            .any(|t| t == "geometry.base_angle_deg (deg)")
+    );
+    assert!(facts.texts.iter().any(|t| t == "Natural frequency (Hz)"));
 
     // Descending axes are drawn ascending.
     let (facts, _) = with_figure(
@@ -106,14 +128,21 @@ fn a_one_axis_sweep_draws_every_mode_and_a_two_axis_sweep_a_heat_map() {
         None,
     );
     assert!(facts.series.contains("f3 (Hz)"), "{:?}", facts.series);
-    assert!(facts.texts.iter().any(|t| t == "geometry.leg_length"));
+    assert!(facts.texts.iter().any(|t| t == "geometry.leg_length (m)"));
+    assert!(
+        facts
+            .texts
+            .iter()
+            .any(|t| t == "geometry.base_angle_deg (deg)")
+    );
 
     let (facts, _) = with_figure(
         &["sweep", "--param", "platform.mass=5:20:4"],
         "--plot",
         Some(&gough66()),
     );
-    assert_eq!(facts.series, modes(6).into_iter().collect());
+    assert!(modes(6).iter().all(|m| facts.series.contains(m)));
+    assert!(facts.texts.iter().any(|t| t == "platform.mass (kg)"));
 }
 
 /// Asserts a failure with one `error:` line holding every needle, nothing on stdout and no
@@ -141,8 +170,13 @@ fn fails_without_figure(args: &[&str], figure: &str, needles: &[&str]) {
 fn bad_figure_requests_fail_cleanly() {
     fails_without_figure(
         &["montecarlo", "--samples", "10", "--histogram"],
-        "h.pdf",
-        &["--histogram", "unknown figure format `.pdf`"],
+        "h.gif",
+        &["--histogram", "unknown figure format `.gif`"],
+    );
+    fails_without_figure(
+        &["montecarlo", "--samples", "10", "--histogram"],
+        "h.html",
+        &["--histogram", "HTML is the interactive 3D view"],
     );
     fails_without_figure(
         &["sweep", "--param", "platform.mass=5:20:4", "--plot"],

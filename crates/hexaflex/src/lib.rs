@@ -51,6 +51,7 @@ pub mod leg;
 pub mod limits;
 pub mod math;
 pub mod modal_mass;
+pub mod mode_tracking;
 pub mod model;
 pub mod modes;
 pub mod multibody;

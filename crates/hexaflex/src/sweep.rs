@@ -16,6 +16,7 @@
 use rayon::prelude::*;
 
 use crate::geometry::SixThreeDerived;
+use crate::mode_tracking::ModeShapes;
 use crate::model::Model;
 use crate::model::file::ModelFile;
 use crate::model::keys::{self, KeyError};
@@ -127,6 +128,10 @@ pub struct PointResult {
     pub leg_stiffness_n_per_m: [f64; 6],
     /// The 6-3 quantities of Eqs. 1-5 (six-three geometries only).
     pub six_three: Option<SixThreeDerived>,
+    /// The mode shapes and mass matrix, kept on one-axis sweeps only (for tracking the modes
+    /// along the axis, [`crate::mode_tracking`]; a two-axis grid would hold millions).
+    #[serde(skip)]
+    pub mode_shapes: Option<ModeShapes>,
 }
 
 /// One grid point: the axes' values and the result or why the model is invalid there.
@@ -181,15 +186,18 @@ fn evaluate(file: &ModelFile, axes: &[Axis], values: &[f64]) -> Result<PointResu
         edited = keys::set(&edited, &a.key, v).map_err(|e| e.to_string())?;
     }
     let (model, _) = Model::try_from_file(&edited).map_err(|e| e.to_string())?;
-    let modes = LinearSystem::of_model(&model)
-        .modes()
-        .map_err(|e| e.to_string())?;
+    let system = LinearSystem::of_model(&model);
+    let modes = system.modes().map_err(|e| e.to_string())?;
     let k = model.stiffness().matrix;
     Ok(PointResult {
         frequencies_hz: modes.frequencies_hz().iter().copied().collect(),
         stiffness_diagonal: std::array::from_fn(|i| k[(i, i)]),
         leg_stiffness_n_per_m: model.axial_stiffnesses_n_per_m(),
         six_three: model.geometry.six_three().map(|(_, d)| *d),
+        mode_shapes: (axes.len() == 1).then(|| ModeShapes {
+            shapes: modes.shapes().clone(),
+            mass: system.mass().clone(),
+        }),
     })
 }
 

@@ -161,7 +161,7 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     if let Some(path) = &args.histogram {
-        Format::of_path(path).context("--histogram")?;
+        Format::of_figure_path(path).context("--histogram")?;
     }
     let mc = MonteCarlo::try_new(&loaded.model, tolerances, args.seed).context("montecarlo")?;
     let mut samples_file = match &args.samples_out {

@@ -1,4 +1,5 @@
-//! `hexaflex plot KIND [MODEL] --out FILE`: one figure, as SVG or PNG (from the extension).
+//! `hexaflex plot KIND [MODEL] --out FILE`: one figure, as SVG, PNG or PDF (from the
+//! extension or `--format`); `plot modes --out FILE.html` writes the interactive 3D view.
 
 use std::path::PathBuf;
 
@@ -46,9 +47,13 @@ pub struct Args {
     pub kind: Kind,
     /// Model file (TOML). Without one, the paper's built-in case study.
     pub model: Option<PathBuf>,
-    /// Output file; `.svg` or `.png` (the format follows the extension).
+    /// Output file; `.svg`, `.png` or `.pdf` (the format follows the extension, or
+    /// --format); `plot modes` also writes `.html`, the interactive 3D view of the modes.
     #[arg(long, short)]
     pub out: PathBuf,
+    /// The output format, whatever the extension of --out.
+    #[arg(long, value_enum)]
+    pub format: Option<Format>,
     /// geometry: draw the platform displaced along this mode (1 = lowest frequency);
     /// workspace: the mode whose frequency is mapped (default 1).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
@@ -151,7 +156,16 @@ pub fn input_name(s: &str) -> Result<usize, String> {
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
     // Check the file name before any work, so a bad extension fails fast.
-    Format::of_path(&args.out).context("--out")?;
+    let format = match args.format {
+        Some(f) => f,
+        None => Format::of_path(&args.out).context("--out")?,
+    };
+    if format == Format::Html && args.kind != Kind::Modes {
+        anyhow::bail!(
+            "--out {}: HTML is the interactive 3D view of the modes, written by `plot modes`; use a .svg, .png or .pdf file for this figure",
+            args.out.display()
+        );
+    }
     if !matches!(args.kind, Kind::Response | Kind::Bode)
         && (args.duration.is_some() || args.input != 0 || args.output != 0)
     {
@@ -206,6 +220,18 @@ pub fn run(args: &Args) -> Result<()> {
         Kind::Modes => {
             let analysis = Analysis::try_new(model, TABLE_A2_IMPULSE).context("modal analysis")?;
             let mass = ModalMass::new(&analysis.modes, &to_dynamic(&analysis.mass_matrix));
+            if format == Format::Html {
+                let page = plot::mode3d::page(model, &analysis.modes, &mass)?;
+                crate::output::write_atomically(&args.out, page.as_bytes())?;
+                if !args.quiet {
+                    eprintln!(
+                        "wrote {}: {}: natural modes in 3D (interactive)",
+                        args.out.display(),
+                        model.name
+                    );
+                }
+                return Ok(());
+            }
             plot::modes::figure(&model.name, &analysis.modes, &mass, &DOF_NAMES)?
         }
         Kind::Response => {
@@ -266,7 +292,7 @@ pub fn run(args: &Args) -> Result<()> {
             plot::workspace::figure(&model.name, &map)?
         }
     };
-    figure.save(&args.out)?;
+    figure.save_as(&args.out, format)?;
     if !args.quiet {
         eprintln!(
             "wrote {}: {} ({})",

@@ -9,15 +9,13 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
 use hexaflex::sweep::{self, Axis, Point};
 use serde_json::json;
 
 use crate::load::load;
-use crate::plot::heatmap::{self, HeatMap};
-use crate::plot::lines::{self, LineChart};
-use crate::plot::{Figure, Format};
+use crate::plot::Format;
 
 /// Arguments of `hexaflex sweep`.
 #[derive(ClapArgs)]
@@ -59,11 +57,11 @@ pub fn run(args: &Args) -> Result<()> {
         .map(|s| Axis::parse(s))
         .collect::<Result<Vec<_>, _>>()?;
     if let Some(path) = &args.plot {
-        Format::of_path(path).context("--plot")?;
+        Format::of_figure_path(path).context("--plot")?;
     }
     let points = sweep::run(&loaded.file, &axes)?;
     if let Some(path) = &args.plot {
-        let figure = figure(
+        let figure = crate::plot::sweep::figure(
             &loaded.model.name,
             &axes,
             &points,
@@ -90,85 +88,6 @@ pub fn run(args: &Args) -> Result<()> {
         csv(&axes, &points)
     };
     crate::output::emit(args.output.as_deref(), &body)
-}
-
-/// A point's frequency of mode `m` (0-based), NaN where the model failed there.
-fn frequency(point: &Point, m: usize) -> f64 {
-    point
-        .result
-        .as_ref()
-        .ok()
-        .and_then(|r| r.frequencies_hz.get(m).copied())
-        .unwrap_or(f64::NAN)
-}
-
-/// The sweep's figure: a line chart of every mode along one axis, or a heat map of `mode`
-/// (1-based) over two; axes in the user's order, each drawn ascending.
-fn figure(model_name: &str, axes: &[Axis], points: &[Point], mode: usize) -> Result<Figure> {
-    let modes = points
-        .iter()
-        .find_map(|p| p.result.as_ref().ok())
-        .map_or(0, |r| r.frequencies_hz.len());
-    if modes == 0 {
-        bail!("--plot: the model failed at every point of the sweep; nothing to draw");
-    }
-    let subtitle = |n: usize| {
-        let failed = points.iter().filter(|p| p.result.is_err()).count();
-        format!("{model_name}: {n} grid points, {failed} where the model failed (left blank)")
-    };
-    // Grid values ascending, with the order in which to read the points.
-    let ascending = |a: &Axis| {
-        let values = a.values();
-        let mut order: Vec<usize> = (0..values.len()).collect();
-        order.sort_by(|&i, &j| values[i].total_cmp(&values[j]));
-        (order.iter().map(|&i| values[i]).collect::<Vec<_>>(), order)
-    };
-    match axes {
-        [x] => {
-            let (xs, order) = ascending(x);
-            lines::figure(&LineChart {
-                title: format!("Natural frequencies against {}", x.key),
-                subtitle: subtitle(points.len()),
-                x_label: x.key.clone(),
-                y_label: "Frequency (Hz)".to_string(),
-                series: (0..modes)
-                    .map(|m| {
-                        let f = order.iter().map(|&i| frequency(&points[i], m)).collect();
-                        (format!("mode {}", m + 1), f)
-                    })
-                    .collect(),
-                xs,
-                name: "sweep".to_string(),
-            })
-        }
-        [x, y] => {
-            if mode > modes {
-                bail!("--plot-mode {mode}: the model has {modes} modes");
-            }
-            let ((xs, xo), (ys, yo)) = (ascending(x), ascending(y));
-            heatmap::figure(&HeatMap {
-                title: format!("Mode {mode} frequency over {} and {}", x.key, y.key),
-                subtitle: subtitle(points.len()),
-                x_label: x.key.clone(),
-                y_label: y.key.clone(),
-                value_label: format!("f{mode} (Hz)"),
-                // Row-major, the first axis outer: point (i, j) is `i * ny + j`.
-                values: yo
-                    .iter()
-                    .map(|&j| {
-                        xo.iter()
-                            .map(|&i| frequency(&points[i * ys.len() + j], mode - 1))
-                            .collect()
-                    })
-                    .collect(),
-                xs,
-                ys,
-                marker: None,
-                name: "sweep".to_string(),
-            })
-        }
-        _ => bail!("--plot draws a sweep over one or two parameters"),
-    }
 }
 
 /// A CSV field, quoted when it holds a comma, a quote or a newline.

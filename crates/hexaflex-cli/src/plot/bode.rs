@@ -12,6 +12,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::axis::{Axis, DEFAULT_TICKS};
+use super::fine::{self, Layer, Map};
 use super::legend::{self, Swatch};
 use super::style::{self, SeriesStyle, TagColor, Tags};
 use super::{Figure, draw_err, finite_extent, heading, padded, svg};
@@ -76,48 +78,38 @@ pub fn peak_label(frequency_hz: f64) -> String {
     format!("peak {frequency_hz:.4} Hz")
 }
 
-/// A log-axis tick label, shown only at 1, 2 and 5 times a power of ten (the others would
-/// crowd each decade).
-fn log_tick(v: &f64) -> String {
-    let mantissa = v / 10f64.powf(v.log10().floor());
-    if [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .any(|m| (mantissa - m).abs() < 1e-6)
-    {
-        format!("{}", (v * 1e6).round() / 1e6)
-    } else {
-        String::new()
-    }
-}
-
 fn db(m: f64) -> f64 {
     20.0 * m.max(f64::MIN_POSITIVE).log10()
 }
 
-/// Draws magnitude or phase curves on a log-frequency chart.
+/// Draws magnitude or phase curves on a log-frequency chart; `y` is the value axis.
 #[allow(clippy::too_many_arguments)]
 fn log_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
+    pen: &mut Pen<'_>,
     f: &[f64],
     curves: &[(Vec<f64>, TagColor)],
     y_desc: &str,
     x_desc: Option<&str>,
-    range: (f64, f64),
+    y: Axis,
     heading: &str,
 ) -> Result<()> {
-    let (f0, f1) = (f[0], f[f.len() - 1]);
+    let x = Axis::log(f[0], f[f.len() - 1]);
+    let (xf, yf) = (x.clone(), y.clone());
     let mut chart = ChartBuilder::on(area)
         .margin(10)
         .margin_top(32)
         .margin_right(20)
         .x_label_area_size(if x_desc.is_some() { 48 } else { 28 })
         .y_label_area_size(78)
-        .build_cartesian_2d((f0..f1).log_scale(), range.0..range.1)
+        .build_cartesian_2d(x, y)
         .map_err(draw_err("bode"))?;
+    let (xl, yl) = (|v: &f64| xf.label(*v), |v: &f64| yf.label(*v));
     let mut mesh = chart.configure_mesh();
     style::mesh(&mut mesh)
         .y_desc(y_desc)
-        .x_label_formatter(&log_tick);
+        .x_label_formatter(&xl)
+        .y_label_formatter(&yl);
     if let Some(x) = x_desc {
         mesh.x_desc(x);
     }
@@ -128,24 +120,26 @@ fn log_panel<DB: DrawingBackend>(
         style::text(style::LABEL_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
     ))
     .map_err(draw_err("bode"))?;
+    let map = Map::of(&chart);
+    let mut svg = String::new();
     for (values, tag) in curves {
-        chart
-            .draw_series(LineSeries::new(
-                f.iter()
-                    .copied()
-                    .zip(values.iter().copied())
-                    .filter(|(_, v)| v.is_finite()),
-                tag.stroke(),
-            ))
-            .map_err(draw_err("bode"))?;
+        let points: Vec<(f64, f64)> = f.iter().copied().zip(values.iter().copied()).collect();
+        svg.push_str(&fine::curve(pen.tags, *tag, &map, &points));
     }
-    Ok(())
+    pen.layer.place_clipped(area, &map, svg)
+}
+
+/// The figure's series tags and sub-pixel layer, lent to each panel.
+struct Pen<'a> {
+    tags: &'a Tags,
+    layer: &'a mut Layer,
 }
 
 /// The zoomed panel: magnitudes on a linear frequency axis (top) and each curve's peak
 /// frequency in the window (below).
 fn zoom_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
+    pen: &mut Pen<'_>,
     plot: &BodePlot,
     zoom: &BodeZoom,
     tagged: &[TagColor],
@@ -175,18 +169,24 @@ fn zoom_panel<DB: DrawingBackend>(
     let list_px = (rows as f64 * style::TICK_PX * 1.6) as u32 + 16;
     let h = area.dim_in_pixel().1;
     let (chart_area, list) = area.split_vertically(h.saturating_sub(list_px));
+    let (xa, ya) = (
+        Axis::linear(z0, z1, 5),
+        Axis::linear(range.0, range.1, DEFAULT_TICKS),
+    );
+    let (xf, yf) = (xa.clone(), ya.clone());
     let mut chart = ChartBuilder::on(&chart_area)
         .margin(10)
         .margin_top(32)
         .margin_left(16)
         .x_label_area_size(48)
         .y_label_area_size(78)
-        .build_cartesian_2d(z0..z1, range.0..range.1)
+        .build_cartesian_2d(xa, ya)
         .map_err(draw_err("bode"))?;
     style::mesh(&mut chart.configure_mesh())
         .x_desc("Frequency (Hz)")
         .y_desc(mag_desc.to_string())
-        .x_labels(5)
+        .x_label_formatter(&|v| xf.label(*v))
+        .y_label_formatter(&|v| yf.label(*v))
         .draw()
         .map_err(draw_err("bode"))?;
     chart_area
@@ -196,11 +196,12 @@ fn zoom_panel<DB: DrawingBackend>(
             style::text(style::LABEL_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
         ))
         .map_err(draw_err("bode"))?;
-    for (points, tag) in &inside {
-        chart
-            .draw_series(LineSeries::new(points.iter().copied(), tag.stroke()))
-            .map_err(draw_err("bode"))?;
-    }
+    let map = Map::of(&chart);
+    let svg: String = inside
+        .iter()
+        .map(|(points, tag)| fine::curve(pen.tags, *tag, &map, points))
+        .collect();
+    pen.layer.place_clipped(area, &map, svg)?;
     let row_px = (style::TICK_PX * 1.6) as i32;
     list.draw(&Text::new(
         "Peak in the window".to_string(),
@@ -208,11 +209,19 @@ fn zoom_panel<DB: DrawingBackend>(
         style::text(style::TICK_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
     ))
     .map_err(draw_err("bode"))?;
+    let mut swatches = String::new();
     for (i, (m, tag)) in zoom.magnitudes.iter().zip(tagged).enumerate() {
         let y = 4 + row_px * (i as i32 + 1) + row_px / 2;
         let label = peak_hz(f, m).map_or_else(|| "no peak".to_string(), peak_label);
-        list.draw(&PathElement::new(vec![(110, y), (146, y)], tag.stroke()))
-            .map_err(draw_err("bode"))?;
+        let (xr, yr) = list.get_pixel_range();
+        let (ox, oy) = (f64::from(xr.start), f64::from(yr.start + y));
+        swatches += &fine::segment(
+            pen.tags,
+            *tag,
+            (ox + 110.0, oy),
+            (ox + 146.0, oy),
+            f64::from(tag.width),
+        );
         list.draw(&Text::new(
             label,
             (154, y),
@@ -220,7 +229,7 @@ fn zoom_panel<DB: DrawingBackend>(
         ))
         .map_err(draw_err("bode"))?;
     }
-    Ok(())
+    pen.layer.place(area, swatches)
 }
 
 /// The Bode figure.
@@ -247,6 +256,7 @@ pub fn figure(plot: &BodePlot) -> Result<Figure> {
         bail!("the zoomed Bode panel needs one value per frequency of each curve");
     }
     let mut tags = Tags::new();
+    let mut layer = Layer::new();
     let tagged: Vec<TagColor> = plot
         .curves
         .iter()
@@ -283,18 +293,32 @@ pub fn figure(plot: &BodePlot) -> Result<Figure> {
         let h = main.dim_in_pixel().1;
         let (top, bottom) = main.split_vertically(h / 2);
         let mag_desc = format!("|H| (dB re 1 {})", plot.unit);
-        log_panel(&top, f, &mags, &mag_desc, None, mag_range, "Magnitude")?;
+        let mut pen = Pen {
+            tags: &tags,
+            layer: &mut layer,
+        };
+        log_panel(
+            &top,
+            &mut pen,
+            f,
+            &mags,
+            &mag_desc,
+            None,
+            Axis::linear(mag_range.0, mag_range.1, DEFAULT_TICKS),
+            "Magnitude",
+        )?;
         log_panel(
             &bottom,
+            &mut pen,
             f,
             &phases,
             "Phase (deg)",
             Some("Frequency (Hz)"),
-            (-190.0, 190.0),
+            Axis::phase_deg(-190.0, 190.0),
             "Phase",
         )?;
         if let (Some(area), Some(zoom)) = (side, &plot.zoom) {
-            zoom_panel(&area, plot, zoom, &tagged, &mag_desc, mag_range)?;
+            zoom_panel(&area, &mut pen, plot, zoom, &tagged, &mag_desc, mag_range)?;
         }
         let items: Vec<(Swatch, String)> = plot
             .curves
@@ -304,13 +328,14 @@ pub fn figure(plot: &BodePlot) -> Result<Figure> {
             .collect();
         legend::draw(
             &root,
+            (&tags, &mut layer),
             &items,
             (32, SIZE_PX.1 as i32 - 34),
             SIZE_PX.0 as i32 - 24,
         )?;
         root.present().map_err(draw_err("bode"))?;
     }
-    let svg = svg::finish(&raw, &tags, &plot.title)?;
+    let svg = svg::finish(&raw, &layer, &tags, &plot.title)?;
     Ok(Figure {
         name: plot.name.clone(),
         title: plot.title.clone(),
@@ -342,13 +367,6 @@ mod tests {
     }
 
     #[test]
-    fn log_ticks_label_one_two_five() {
-        assert_eq!(log_tick(&200.0), "200");
-        assert_eq!(log_tick(&0.5), "0.5");
-        assert_eq!(log_tick(&700.0), "");
-    }
-
-    #[test]
     fn a_bode_figure_has_one_series_per_curve_in_every_panel() {
         let f: Vec<f64> = (0..400)
             .map(|i| 10f64.powf(1.0 + 2.0 * f64::from(i) / 399.0))
@@ -375,11 +393,12 @@ mod tests {
         };
         let fig = figure(&plot).unwrap();
         assert_eq!(fig.series, ["oscillator at 120 Hz", "oscillator at 118 Hz"]);
-        // Three panels draw each curve: magnitude, phase, zoom.
+        // Three panels draw each curve (magnitude, phase, zoom) with sub-pixel coordinates.
         for label in &fig.series {
             let n = fig.svg.matches(&format!("data-series=\"{label}\"")).count();
             assert!(n >= 4, "{label}: {n}");
         }
+        assert_eq!(fig.svg.matches("clip-path=").count(), 3);
         for axis in ["|H| (dB re 1 m/N)", "Phase (deg)", "Frequency (Hz)"] {
             assert!(fig.svg.contains(axis), "{axis}");
         }

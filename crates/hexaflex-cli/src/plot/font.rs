@@ -61,6 +61,66 @@ pub fn register() {
     });
 }
 
+/// plotters writes a text of size `s` px with `font-size` `s / 1.24` (plotters-svg's
+/// `draw_text`): the size a text of plotters size `s` is drawn at.
+pub fn svg_size(plot_px: f64) -> f64 {
+    plot_px / 1.24
+}
+
+/// The box a text takes on the page: `(x0, y0, x1, y1)` in pixels, from the font's advance
+/// widths, for an SVG `<text>` at `(x, y)` of `font-size` `size` with plotters' anchoring
+/// (`text-anchor` from `h`, `dy` 0.76em, 0.5ex or −0.5ex from `v`). Vertically the box runs
+/// from the cap height (0.76 em, the top anchor's shift) above the baseline to the descender
+/// (0.24 em) below it.
+pub fn text_box(
+    text: &str,
+    (x, y): (f64, f64),
+    size: f64,
+    h: plotters::style::text_anchor::HPos,
+    v: plotters::style::text_anchor::VPos,
+) -> (f64, f64, f64, f64) {
+    use plotters::style::text_anchor::{HPos, VPos};
+    let (advance, x_height) = metrics(text);
+    let w = advance * size;
+    let x0 = match h {
+        HPos::Left => x,
+        HPos::Center => x - w / 2.0,
+        HPos::Right => x - w,
+    };
+    let baseline = y + size
+        * match v {
+            VPos::Top => 0.76,
+            VPos::Center => 0.5 * x_height,
+            VPos::Bottom => -0.5 * x_height,
+        };
+    (x0, baseline - 0.76 * size, x0 + w, baseline + 0.24 * size)
+}
+
+/// The advance width of `text` and the font's x-height, in em.
+fn metrics(text: &str) -> (f64, f64) {
+    let Ok(face) = ttf_parser::Face::parse(FONT_BYTES, 0) else {
+        return (0.6 * text.chars().count() as f64, 0.55);
+    };
+    let upm = f64::from(face.units_per_em());
+    let advance: f64 = text
+        .chars()
+        .map(|c| {
+            face.glyph_index(c)
+                .and_then(|g| face.glyph_hor_advance(g))
+                .map_or(0.6 * upm, f64::from)
+        })
+        .sum();
+    let x_height = face
+        .x_height()
+        .or_else(|| {
+            face.glyph_index('x')
+                .and_then(|g| face.glyph_bounding_box(g))
+                .map(|b| b.y_max)
+        })
+        .map_or(0.55 * upm, f64::from);
+    (advance / upm, x_height / upm)
+}
+
 /// resvg's font database holding only the embedded font, with it as every generic family.
 pub fn font_database() -> Arc<resvg::usvg::fontdb::Database> {
     let mut db = resvg::usvg::fontdb::Database::new();

@@ -22,9 +22,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::axis::{Axis, nice_step};
+use super::fine::{self, Layer, Map};
 use super::legend::{self, Swatch};
 use super::style::{self, SeriesStyle, TagColor, Tags};
-use super::{Figure, draw_err, svg};
+use super::{Figure, draw_err, font, svg};
 
 /// Largest drawn displacement of a platform point along a mode, as a fraction of the
 /// platform's size (its largest attachment-point distance from the reference point): 15%,
@@ -153,6 +155,7 @@ pub fn figure(model: &Model, mode: Option<(&Modes, ModeRequest)>) -> Result<Figu
         .map(|(modes, request)| displaced(model, modes, request))
         .transpose()?;
     let mut tags = Tags::new();
+    let mut layer = Layer::new();
     let styles = Styles {
         legs: tags.series("legs", SeriesStyle::solid(RGBColor(0x55, 0x55, 0x55), 2)),
         base: tags.series("base attachment points", SeriesStyle::solid(style::BLUE, 1)),
@@ -205,7 +208,14 @@ pub fn figure(model: &Model, mode: Option<(&Modes, ModeRequest)>) -> Result<Figu
         let body = root.margin(72, 64, 8, 8);
         let (left, right) = body.split_horizontally(body.dim_in_pixel().0 / 2);
         for (view, area) in VIEWS.iter().zip([left, right]) {
-            draw_view(model, view, &area, &styles, displaced.as_ref())?;
+            draw_view(
+                model,
+                view,
+                &area,
+                (&tags, &mut layer),
+                &styles,
+                displaced.as_ref(),
+            )?;
         }
         let mut items = vec![
             (
@@ -229,10 +239,10 @@ pub fn figure(model: &Model, mode: Option<(&Modes, ModeRequest)>) -> Result<Figu
         if let Some(rest) = styles.rest {
             items.push((Swatch::Line(rest), "rest pose".to_string()));
         }
-        legend::draw(&root, &items, (32, h - 36), w - 24)?;
+        legend::draw(&root, (&tags, &mut layer), &items, (32, h - 36), w - 24)?;
         root.present().map_err(draw_err("geometry"))?;
     }
-    let svg = svg::finish(&raw, &tags, &title)?;
+    let svg = svg::finish(&raw, &layer, &tags, &title)?;
     Ok(Figure {
         name: match mode {
             Some((_, r)) => format!("mode-shape-{}", r.index + 1),
@@ -285,9 +295,11 @@ fn draw_view<DB: DrawingBackend>(
     model: &Model,
     view: &View,
     area: &DrawingArea<DB, Shift>,
+    pen: (&Tags, &mut Layer),
     styles: &Styles,
     displaced: Option<&Displaced>,
 ) -> Result<()> {
+    let (tags, layer) = pen;
     let (ax, ay) = view.axes;
     let base = model.geometry.base_points();
     let rest_platform = model.geometry.platform_points();
@@ -321,7 +333,7 @@ fn draw_view<DB: DrawingBackend>(
     y1 += pad;
     // Equal scale: widen the narrower range to the plotting area's aspect ratio.
     let (pw, ph) = build(area)
-        .build_cartesian_2d(0f64..1f64, 0f64..1f64)
+        .build_cartesian_2d(Axis::linear(0.0, 1.0, 1), Axis::linear(0.0, 1.0, 1))
         .map_err(draw_err("geometry"))?
         .plotting_area()
         .dim_in_pixel();
@@ -335,188 +347,271 @@ fn draw_view<DB: DrawingBackend>(
         style::text(style::LABEL_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
     ))
     .map_err(draw_err("geometry"))?;
+    // One tick per ~90 px, the same step on both axes.
+    let step = nice_step(
+        f64::from(pw.max(ph)) / scale,
+        (pw.max(ph) / 90).max(2) as usize,
+    );
+    let (xa, ya) = (Axis::stepped(x0, x1, step), Axis::stepped(y0, y1, step));
+    let (xf, yf) = (xa.clone(), ya.clone());
     let mut chart = build(area)
-        .build_cartesian_2d(x0..x1, y0..y1)
+        .build_cartesian_2d(xa, ya)
         .map_err(draw_err("geometry"))?;
-    let decimals = if (x1 - x0).max(y1 - y0) < 2.0 { 2 } else { 1 };
-    let fmt = move |v: &f64| super::tick(*v, decimals);
     style::mesh(&mut chart.configure_mesh())
         .x_desc(view.labels.0)
         .y_desc(view.labels.1)
-        .x_label_formatter(&fmt)
-        .y_label_formatter(&fmt)
+        .x_label_formatter(&|v| xf.label(*v))
+        .y_label_formatter(&|v| yf.label(*v))
         .draw()
         .map_err(draw_err("geometry"))?;
-    let p2 = |p: &Vec3| (p[ax], p[ay]);
-    let outline_style = ShapeStyle::from(RGBColor(0xBB, 0xBB, 0xBB)).stroke_width(1);
+    let map = Map::of(&chart);
+    let px = |p: &Vec3| map.px((p[ax], p[ay]));
+    let mut svg = String::new();
     // The platform as a lightly tinted plate, the base as a thin outline.
-    let plate: Vec<(f64, f64)> = outline(&platform).iter().map(p2).collect();
-    chart
-        .draw_series(std::iter::once(Polygon::new(
-            plate,
-            ShapeStyle::from(PLATE).filled(),
-        )))
-        .map_err(draw_err("geometry"))?;
-    chart
-        .draw_series([
-            PathElement::new(
-                outline(&platform).iter().map(p2).collect::<Vec<_>>(),
-                ShapeStyle::from(PLATE_EDGE).stroke_width(1),
-            ),
-            PathElement::new(
-                outline(&base).iter().map(p2).collect::<Vec<_>>(),
-                outline_style,
-            ),
-        ])
-        .map_err(draw_err("geometry"))?;
+    let plate: Vec<(f64, f64)> = outline(&platform).iter().map(px).collect();
+    svg += &fine::polygon(
+        &plate,
+        &format!(
+            "fill=\"{}\" stroke=\"{}\" stroke-width=\"1\"",
+            style::svg_hex(PLATE),
+            style::svg_hex(PLATE_EDGE)
+        ),
+    );
+    let base_outline: Vec<(f64, f64)> = outline(&base).iter().map(px).collect();
+    svg += &format!(
+        "<path d=\"{}\" fill=\"none\" stroke=\"#BBBBBB\" stroke-width=\"1\"/>",
+        fine::path_data(base_outline)
+    );
     // The rest pose, when a displaced one is drawn.
     if let (Some(rest), Some(_)) = (styles.rest, displaced) {
-        chart
-            .draw_series((0..6).map(|i| {
-                PathElement::new(vec![p2(&base[i]), p2(&rest_platform[i])], rest.stroke())
-            }))
-            .map_err(draw_err("geometry"))?;
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                outline(&rest_platform).iter().map(p2).collect::<Vec<_>>(),
-                rest.stroke(),
-            )))
-            .map_err(draw_err("geometry"))?;
-    }
-    chart
-        .draw_series(
-            (0..6).map(|i| {
-                PathElement::new(vec![p2(&base[i]), p2(&platform[i])], styles.legs.stroke())
-            }),
-        )
-        .map_err(draw_err("geometry"))?;
-    chart
-        .draw_series(base.iter().map(|p| {
-            EmptyElement::at(p2(p)) + Rectangle::new([(-5, -5), (5, 5)], styles.base.fill())
-        }))
-        .map_err(draw_err("geometry"))?;
-    chart
-        .draw_series(
-            platform
-                .iter()
-                .map(|p| Circle::new(p2(p), 6, styles.platform.fill())),
-        )
-        .map_err(draw_err("geometry"))?;
-    // Leg numbers, a third of the way up from the base; legs that coincide in this view share
-    // one label ("1, 6").
-    let mut groups: Vec<(Vec3, Vec3, Vec<usize>)> = Vec::new();
-    for i in 0..6 {
-        let (b, p) = (base[i], platform[i]);
-        let key = |v: &Vec3| (v[ax], v[ay]);
-        match groups.iter_mut().find(|(gb, gp, _)| {
-            let d = |a: (f64, f64), c: (f64, f64)| (a.0 - c.0).hypot(a.1 - c.1);
-            d(key(gb), key(&b)) < 1e-6 * size && d(key(gp), key(&p)) < 1e-6 * size
-        }) {
-            Some(g) => g.2.push(i + 1),
-            None => groups.push((b, p, vec![i + 1])),
+        for i in 0..6 {
+            svg += &fine::segment(tags, rest, px(&base[i]), px(&rest_platform[i]), 1.0);
         }
+        let outline_px: Vec<(f64, f64)> = outline(&rest_platform).iter().map(px).collect();
+        svg += &format!(
+            "<path d=\"{}\" fill=\"none\" {} stroke-width=\"1\"/>",
+            fine::path_data(outline_px),
+            tags.stroke_attrs(rest)
+        );
     }
+    for i in 0..6 {
+        svg += &fine::segment(tags, styles.legs, px(&base[i]), px(&platform[i]), 2.0);
+    }
+    // Markers, and the boxes labels must keep clear of.
+    let mut obstacles: Vec<Box2> = Vec::new();
+    for p in base.iter() {
+        let (x, y) = px(p);
+        svg += &fine::rect(
+            (x - 5.0, y - 5.0),
+            (x + 5.0, y + 5.0),
+            &tags.fill_attrs(styles.base),
+        );
+        obstacles.push((x - 5.0, y - 5.0, x + 5.0, y + 5.0));
+    }
+    for p in &platform {
+        let at = px(p);
+        svg += &fine::dot(tags, styles.platform, at, 6.0);
+        obstacles.push((at.0 - 6.0, at.1 - 6.0, at.0 + 6.0, at.1 + 6.0));
+    }
+    // The reference point and the frame axes (in the displaced pose when there is one: the
+    // axes stay parallel to {P}, they show the frame, not the mode's rotation).
+    let r = px(&reference);
+    for (a, b) in [((-9.0, 0.0), (9.0, 0.0)), ((0.0, -9.0), (0.0, 9.0))] {
+        svg += &fine::segment(
+            tags,
+            styles.reference,
+            (r.0 + a.0, r.1 + a.1),
+            (r.0 + b.0, r.1 + b.1),
+            2.0,
+        );
+    }
+    obstacles.push((r.0 - 9.0, r.1 - 9.0, r.0 + 9.0, r.1 + 9.0));
+    // (text, centre) of the axis names, drawn after the group.
+    let mut names: Vec<(&str, (f64, f64))> = Vec::new();
+    for (k, name) in [(ax, DOF_NAMES[ax]), (ay, DOF_NAMES[ay])] {
+        let mut tip = reference;
+        tip[k] += axis_len;
+        let t = px(&tip);
+        let s = styles.axes[k.min(2)];
+        // Arrowhead in pixels, pointing right (x) or up (the other axis).
+        let head: Vec<(f64, f64)> = if k == ax {
+            vec![t, (t.0 - 12.0, t.1 - 5.0), (t.0 - 12.0, t.1 + 5.0)]
+        } else {
+            vec![t, (t.0 - 5.0, t.1 + 12.0), (t.0 + 5.0, t.1 + 12.0)]
+        };
+        let shaft_end = if k == ax {
+            (t.0 - 10.0, t.1)
+        } else {
+            (t.0, t.1 + 10.0)
+        };
+        svg += &fine::segment(tags, s, r, shaft_end, 2.0);
+        svg += &fine::polygon(&head, &tags.fill_attrs(s));
+        let at = if k == ax {
+            (t.0 + 12.0, t.1 - 12.0)
+        } else {
+            (t.0 - 14.0, t.1 - 10.0)
+        };
+        names.push((name, at));
+        obstacles.push((t.0 - 12.0, t.1 - 12.0, t.0 + 12.0, t.1 + 12.0));
+    }
+    // The out-of-page axis: a dot (towards the reader) or a cross (away), beside the origin.
+    let (normal_name, towards) = view.normal;
+    let s = styles.axes[2];
+    let m = (r.0 - 22.0, r.1 + 22.0);
+    svg += &format!(
+        "<circle cx=\"{}\" cy=\"{}\" r=\"7\" fill=\"none\" {} stroke-width=\"2\"/>",
+        fine::c(m.0),
+        fine::c(m.1),
+        tags.stroke_attrs(s)
+    );
+    if towards {
+        svg += &fine::dot(tags, s, m, 2.0);
+    } else {
+        svg += &fine::segment(tags, s, (m.0 - 5.0, m.1 - 5.0), (m.0 + 5.0, m.1 + 5.0), 2.0);
+        svg += &fine::segment(tags, s, (m.0 - 5.0, m.1 + 5.0), (m.0 + 5.0, m.1 - 5.0), 2.0);
+    }
+    obstacles.push((m.0 - 8.0, m.1 - 8.0, m.0 + 8.0, m.1 + 8.0));
+    names.push((normal_name, (m.0 - 16.0, m.1)));
+    layer.place(area, svg)?;
+    let axis_font =
+        style::text(style::LABEL_PX, style::INK).pos(Pos::new(HPos::Center, VPos::Center));
+    for &(name, at) in &names {
+        obstacles.push(centred_box(name, at, style::LABEL_PX));
+        area.draw(&Text::new(name, absolute(area, at), axis_font.clone()))
+            .map_err(draw_err("geometry"))?;
+    }
+    // Leg numbers: legs that coincide in this view share one label ("1, 6"); each label goes
+    // where it overlaps no marker, axis name or other label (see `place_labels`).
+    let segments: Vec<Segment> = (0..6).map(|i| (px(&base[i]), px(&platform[i]))).collect();
     let number_font =
         style::text(style::NOTE_PX, style::INK).pos(Pos::new(HPos::Center, VPos::Center));
-    for (b, p, legs) in &groups {
-        let at = b + (p - b) * 0.35;
+    for (label, at) in place_labels(&segments, &obstacles, map.area(), (cx, cy), &map) {
+        area.draw(&Text::new(label, absolute(area, at), number_font.clone()))
+            .map_err(draw_err("geometry"))?;
+    }
+    Ok(())
+}
+
+/// A box `(x0, y0, x1, y1)` in pixels.
+type Box2 = (f64, f64, f64, f64);
+
+/// A leg in a view: its base and platform ends in pixels.
+type Segment = ((f64, f64), (f64, f64));
+
+/// A pixel of the whole figure as a coordinate of `area` (plotters' text positions are
+/// relative to the area they are drawn on), rounded.
+fn absolute<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, at: (f64, f64)) -> (i32, i32) {
+    let (xr, yr) = area.get_pixel_range();
+    (
+        at.0.round() as i32 - xr.start,
+        at.1.round() as i32 - yr.start,
+    )
+}
+
+/// The box of a text centred at `at` (plotters size `plot_px`), as drawn at whole pixels.
+fn centred_box(text: &str, at: (f64, f64), plot_px: f64) -> Box2 {
+    font::text_box(
+        text,
+        (at.0.round(), at.1.round()),
+        font::svg_size(plot_px),
+        HPos::Center,
+        VPos::Center,
+    )
+}
+
+/// Pixels by which two boxes overlap in each direction (positive in both: they overlap).
+fn overlap(a: &Box2, b: &Box2) -> f64 {
+    let w = a.2.min(b.2) - a.0.max(b.0);
+    let h = a.3.min(b.3) - a.1.max(b.1);
+    if w > 0.0 && h > 0.0 { w * h } else { 0.0 }
+}
+
+/// Whether the segment `a`-`b` passes through the box (tested at 20 points along it).
+fn crosses(a: (f64, f64), b: (f64, f64), bx: &Box2) -> bool {
+    (0..=20).any(|k| {
+        let t = f64::from(k) / 20.0;
+        let (x, y) = (a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t);
+        x > bx.0 && x < bx.2 && y > bx.1 && y < bx.3
+    })
+}
+
+/// Legs closer than this (px, at both ends) in a view share one label.
+const COINCIDENT_PX: f64 = 4.0;
+
+/// Where each leg's number goes: legs whose segments coincide in the view (both ends within
+/// [`COINCIDENT_PX`]) are merged into one label ("1, 6"); each label is tried beside its leg
+/// at several points along it, on the side away from the view's centre first, then the other,
+/// and takes the first place that overlaps no obstacle or earlier label and stays inside the
+/// plotting area, preferring places no leg crosses; failing that, the least overlapping one.
+fn place_labels(
+    segments: &[Segment],
+    obstacles: &[Box2],
+    (ax, ay, aw, ah): (f64, f64, f64, f64),
+    centre: (f64, f64),
+    map: &Map,
+) -> Vec<(String, (f64, f64))> {
+    let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
+    for (i, s) in segments.iter().enumerate() {
+        let near = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1) < COINCIDENT_PX;
+        match groups
+            .iter_mut()
+            .find(|(g, _)| near(segments[*g].0, s.0) && near(segments[*g].1, s.1))
+        {
+            Some(g) => g.1.push(i + 1),
+            None => groups.push((i, vec![i + 1])),
+        }
+    }
+    let centre = map.px(centre);
+    let mut placed: Vec<Box2> = Vec::new();
+    let mut out = Vec::new();
+    for (first, legs) in groups {
         let label = legs
             .iter()
             .map(usize::to_string)
             .collect::<Vec<_>>()
             .join(", ");
-        // Offset the label sideways from the leg, in pixels, away from the figure's centre.
-        let dir = (p[ax] - b[ax], p[ay] - b[ay]);
-        let len = dir.0.hypot(dir.1).max(1e-300);
-        let mut normal = (-dir.1 / len, dir.0 / len);
-        let out = (at[ax] - cx, at[ay] - cy);
-        if normal.0 * out.0 + normal.1 * out.1 < 0.0 {
+        let (b, p) = segments[first];
+        let (dx, dy) = (p.0 - b.0, p.1 - b.1);
+        let len = dx.hypot(dy).max(1e-9);
+        let mut normal = (-dy / len, dx / len);
+        let mid = ((b.0 + p.0) / 2.0, (b.1 + p.1) / 2.0);
+        if normal.0 * (mid.0 - centre.0) + normal.1 * (mid.1 - centre.1) < 0.0 {
             normal = (-normal.0, -normal.1);
         }
-        let offset = 14.0 + 3.0 * label.len() as f64;
-        // Keep the label inside the plot: flip it to the other side of the leg if it would
-        // fall outside the axes (offset in data units is pixels / scale).
-        let inside = |n: (f64, f64)| {
-            let (x, y) = (
-                at[ax] + n.0 * (offset + 12.0) / scale,
-                at[ay] + n.1 * (offset + 12.0) / scale,
-            );
-            x > x0 && x < x1 && y > y0 && y < y1
-        };
-        if !inside(normal) {
-            normal = (-normal.0, -normal.1);
+        let size = centred_box(&label, (0.0, 0.0), style::NOTE_PX);
+        let (hw, hh) = ((size.2 - size.0) / 2.0, (size.3 - size.1) / 2.0);
+        let mut best: Option<(f64, (f64, f64), Box2)> = None;
+        let mut rank = 0.0;
+        for t in [0.35, 0.5, 0.22, 0.65, 0.8, 0.12] {
+            for side in [1.0, -1.0] {
+                for extra in [5.0, 14.0] {
+                    rank += 1.0;
+                    let n = (normal.0 * side, normal.1 * side);
+                    let d = n.0.abs() * hw + n.1.abs() * hh + extra;
+                    let at = (b.0 + dx * t + n.0 * d, b.1 + dy * t + n.1 * d);
+                    let bx = centred_box(&label, at, style::NOTE_PX);
+                    let outside = bx.0 < ax || bx.1 < ay || bx.2 > ax + aw || bx.3 > ay + ah;
+                    let hard: f64 = obstacles
+                        .iter()
+                        .chain(&placed)
+                        .map(|o| overlap(&bx, o))
+                        .sum();
+                    let crossings = segments
+                        .iter()
+                        .filter(|(sa, sb)| crosses(*sa, *sb, &bx))
+                        .count() as f64;
+                    let cost =
+                        1e6 * hard + if outside { 1e5 } else { 0.0 } + 100.0 * crossings + rank;
+                    if best.as_ref().is_none_or(|(c, _, _)| cost < *c) {
+                        best = Some((cost, at, bx));
+                    }
+                }
+            }
         }
-        chart
-            .draw_series(std::iter::once(
-                EmptyElement::at((at[ax], at[ay]))
-                    + Text::new(
-                        label,
-                        ((normal.0 * offset) as i32, (-normal.1 * offset) as i32),
-                        number_font.clone(),
-                    ),
-            ))
-            .map_err(draw_err("geometry"))?;
+        if let Some((_, at, bx)) = best {
+            placed.push(bx);
+            out.push((label, at));
+        }
     }
-    // The reference point and the frame axes (in the displaced pose when there is one: the
-    // axes stay parallel to {P}, they show the frame, not the mode's rotation).
-    let r = (reference[ax], reference[ay]);
-    chart
-        .draw_series(std::iter::once(
-            EmptyElement::at(r)
-                + PathElement::new(vec![(-9, 0), (9, 0)], styles.reference.stroke())
-                + PathElement::new(vec![(0, -9), (0, 9)], styles.reference.stroke()),
-        ))
-        .map_err(draw_err("geometry"))?;
-    let axis_font =
-        style::text(style::LABEL_PX, style::INK).pos(Pos::new(HPos::Center, VPos::Center));
-    for (k, name) in [(ax, DOF_NAMES[ax]), (ay, DOF_NAMES[ay])] {
-        let mut tip = reference;
-        tip[k] += axis_len;
-        let t = (tip[ax], tip[ay]);
-        let s = styles.axes[k.min(2)];
-        // Arrowhead in pixels, pointing right (x) or up (the other axis).
-        let head: Vec<(i32, i32)> = if k == ax {
-            vec![(0, 0), (-12, -5), (-12, 5)]
-        } else {
-            vec![(0, 0), (-5, 12), (5, 12)]
-        };
-        let label_at = if k == ax { (12, -12) } else { (-14, -10) };
-        chart
-            .draw_series(std::iter::once(PathElement::new(vec![r, t], s.stroke())))
-            .map_err(draw_err("geometry"))?;
-        chart
-            .draw_series(std::iter::once(
-                EmptyElement::at(t)
-                    + Polygon::new(head, s.fill())
-                    + Text::new(name, label_at, axis_font.clone()),
-            ))
-            .map_err(draw_err("geometry"))?;
-    }
-    // The out-of-page axis: a dot (towards the reader) or a cross (away), beside the origin.
-    let (name, towards) = view.normal;
-    let s = styles.axes[2];
-    let mark = if towards {
-        EmptyElement::at(r)
-            + Circle::new((-22, 22), 7, s.stroke_width(2))
-            + Circle::new((-22, 22), 2, s.fill())
-            + Text::new(name, (-38, 22), axis_font.clone())
-    } else {
-        EmptyElement::at(r)
-            + Circle::new((-22, 22), 7, s.stroke_width(2))
-            + Circle::new((-22, 22), 1, s.fill())
-            + Text::new(name, (-38, 22), axis_font.clone())
-    };
-    chart
-        .draw_series(std::iter::once(mark))
-        .map_err(draw_err("geometry"))?;
-    if !towards {
-        chart
-            .draw_series(std::iter::once(
-                EmptyElement::at(r)
-                    + PathElement::new(vec![(-27, 17), (-17, 27)], s.stroke())
-                    + PathElement::new(vec![(-27, 27), (-17, 17)], s.stroke()),
-            ))
-            .map_err(draw_err("geometry"))?;
-    }
-    Ok(())
+    out
 }

@@ -13,6 +13,8 @@ use anyhow::{Result, bail};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::axis::{Axis, DEFAULT_TICKS};
+use super::fine::{self, Layer, Map};
 use super::style::{self, SeriesStyle, Tags};
 use super::{Figure, draw_err, finite_extent, heading, svg};
 
@@ -106,27 +108,21 @@ pub fn figure(map: &HeatMap) -> Result<Figure> {
     };
     let t = |v: f64| (v - lo) / (hi - lo);
     let mut tags = Tags::new();
-    let cells: Vec<Vec<_>> = map
-        .values
-        .iter()
-        .map(|row| {
-            row.iter()
-                .map(|&v| {
-                    let color = if v.is_finite() {
-                        viridis(t(v))
-                    } else {
-                        style::GRID
-                    };
-                    tags.series(map.value_label.clone(), SeriesStyle::solid(color, 1))
-                })
-                .collect()
-        })
-        .collect();
+    let mut layer = Layer::new();
+    // The cells are one group with the quantity's label (not one series each: a 256 x 256
+    // grid is 65536 cells).
+    let cells_tag = tags.series(map.value_label.clone(), SeriesStyle::solid(style::INK, 1));
     let marker = map
         .marker
         .as_ref()
-        .map(|(_, label)| tags.series(label.clone(), SeriesStyle::solid(WHITE, 2)));
+        .map(|(_, label)| tags.series(label.clone(), SeriesStyle::solid(WHITE, 3)));
     let (xe, ye) = (edges(&map.xs), edges(&map.ys));
+    let (xa, ya) = (
+        Axis::linear(xe[0], xe[nx], DEFAULT_TICKS),
+        Axis::linear(ye[0], ye[ny], DEFAULT_TICKS),
+    );
+    let ca = Axis::linear(lo, hi, DEFAULT_TICKS);
+    let (xf, yf, cf) = (xa.clone(), ya.clone(), ca.clone());
     let mut raw = String::new();
     {
         let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();
@@ -138,29 +134,51 @@ pub fn figure(map: &HeatMap) -> Result<Figure> {
             .margin_top(16)
             .x_label_area_size(50)
             .y_label_area_size(90)
-            .build_cartesian_2d(xe[0]..xe[nx], ye[0]..ye[ny])
+            .build_cartesian_2d(xa, ya)
             .map_err(draw_err("heat map"))?;
         style::mesh(&mut chart.configure_mesh())
             .disable_mesh()
             .x_desc(map.x_label.clone())
             .y_desc(map.y_label.clone())
+            .x_label_formatter(&|v| xf.label(*v))
+            .y_label_formatter(&|v| yf.label(*v))
             .draw()
             .map_err(draw_err("heat map"))?;
-        for (j, row) in cells.iter().enumerate() {
-            chart
-                .draw_series(row.iter().enumerate().map(|(i, c)| {
-                    Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], c.fill())
-                }))
-                .map_err(draw_err("heat map"))?;
+        let m = Map::of(&chart);
+        let mut cells = format!(
+            "<g {} shape-rendering=\"crispEdges\">",
+            tags.fill_attrs(cells_tag)
+        );
+        for (j, row) in map.values.iter().enumerate() {
+            for (i, &v) in row.iter().enumerate() {
+                let color = if v.is_finite() {
+                    viridis(t(v))
+                } else {
+                    style::GRID
+                };
+                cells.push_str(&fine::rect(
+                    m.px((xe[i], ye[j])),
+                    m.px((xe[i + 1], ye[j + 1])),
+                    &format!("fill=\"{}\"", style::svg_hex(color)),
+                ));
+            }
         }
+        cells.push_str("</g>");
+        layer.place(&root, cells)?;
         if let (Some(((x, y), _)), Some(tag)) = (&map.marker, marker) {
-            chart
-                .draw_series(std::iter::once(
-                    EmptyElement::at((*x, *y))
-                        + Circle::new((0, 0), 8, tag.stroke_width(3))
-                        + Circle::new((0, 0), 10, ShapeStyle::from(BLACK).stroke_width(1)),
-                ))
-                .map_err(draw_err("heat map"))?;
+            let at = m.px((*x, *y));
+            let ring = |r: f64, attrs: String, w: f64| {
+                format!(
+                    "<circle cx=\"{}\" cy=\"{}\" r=\"{r}\" fill=\"none\" {attrs} stroke-width=\"{w}\"/>",
+                    fine::c(at.0),
+                    fine::c(at.1)
+                )
+            };
+            layer.place(
+                &root,
+                ring(8.0, tags.stroke_attrs(tag), 3.0)
+                    + &ring(10.0, "stroke=\"#000000\"".into(), 1.0),
+            )?;
         }
         // The colour bar.
         let mut cb = ChartBuilder::on(&bar)
@@ -169,23 +187,32 @@ pub fn figure(map: &HeatMap) -> Result<Figure> {
             .margin_right(10)
             .x_label_area_size(50)
             .y_label_area_size(70)
-            .build_cartesian_2d(0.0..1.0, lo..hi)
+            .build_cartesian_2d(Axis::linear(0.0, 1.0, 1), ca)
             .map_err(draw_err("heat map"))?;
         style::mesh(&mut cb.configure_mesh())
             .disable_mesh()
             .disable_x_axis()
             .y_desc(map.value_label.clone())
+            .y_label_formatter(&|v| cf.label(*v))
             .draw()
             .map_err(draw_err("heat map"))?;
-        cb.draw_series((0..BAR_STEPS).map(|k| {
-            let a = lo + (hi - lo) * k as f64 / BAR_STEPS as f64;
-            let b = lo + (hi - lo) * (k + 1) as f64 / BAR_STEPS as f64;
-            Rectangle::new(
-                [(0.0, a), (1.0, b)],
-                viridis((k as f64 + 0.5) / BAR_STEPS as f64).filled(),
-            )
-        }))
-        .map_err(draw_err("heat map"))?;
+        let cm = Map::of(&cb);
+        let steps: String = (0..BAR_STEPS)
+            .map(|k| {
+                let a = lo + (hi - lo) * k as f64 / BAR_STEPS as f64;
+                let b = lo + (hi - lo) * (k + 1) as f64 / BAR_STEPS as f64;
+                let color = viridis((k as f64 + 0.5) / BAR_STEPS as f64);
+                fine::rect(
+                    cm.px((0.0, a)),
+                    cm.px((1.0, b)),
+                    &format!("fill=\"{}\"", style::svg_hex(color)),
+                )
+            })
+            .collect();
+        layer.place(
+            &root,
+            format!("<g shape-rendering=\"crispEdges\">{steps}</g>"),
+        )?;
         if let Some((_, label)) = &map.marker {
             root.draw(&Text::new(
                 format!("○ {label}"),
@@ -196,7 +223,7 @@ pub fn figure(map: &HeatMap) -> Result<Figure> {
         }
         root.present().map_err(draw_err("heat map"))?;
     }
-    let svg = svg::finish(&raw, &tags, &map.title)?;
+    let svg = svg::finish(&raw, &layer, &tags, &map.title)?;
     Ok(Figure {
         name: map.name.clone(),
         title: map.title.clone(),
@@ -246,12 +273,36 @@ mod tests {
         })
         .unwrap();
         assert_eq!(fig.series, ["first frequency (Hz)", "lowest: 98.5 Hz"]);
-        assert_eq!(
-            fig.svg
-                .matches("data-series=\"first frequency (Hz)\"")
-                .count(),
-            20
-        );
+        let cells = fig
+            .svg
+            .split("data-series=\"first frequency (Hz)\"")
+            .nth(1)
+            .and_then(|g| g.split("</g>").next())
+            .unwrap();
+        assert_eq!(cells.matches("<rect").count(), 20);
         assert!(fig.svg.contains("a (m)") && fig.svg.contains("b (deg)"));
+    }
+
+    #[test]
+    fn a_256_by_256_map_draws() {
+        let xs: Vec<f64> = (0..256).map(f64::from).collect();
+        let values: Vec<Vec<f64>> = xs
+            .iter()
+            .map(|y| xs.iter().map(|x| (x * y).sqrt()).collect())
+            .collect();
+        let fig = figure(&HeatMap {
+            title: "t".into(),
+            subtitle: "s".into(),
+            x_label: "a (m)".into(),
+            y_label: "b (m)".into(),
+            value_label: "v (Hz)".into(),
+            xs: xs.clone(),
+            ys: xs,
+            values,
+            marker: None,
+            name: "map".into(),
+        })
+        .unwrap();
+        assert!(fig.svg.matches("<rect").count() >= 65536);
     }
 }

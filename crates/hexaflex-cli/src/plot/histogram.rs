@@ -7,6 +7,9 @@ use anyhow::{Result, bail};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::axis::Axis;
+use super::fine::{self, Layer, Map};
+use super::legend::{self, Swatch};
 use super::style::{self, SeriesStyle, Tags};
 use super::{Figure, draw_err, heading, svg};
 
@@ -73,6 +76,7 @@ pub fn figure(
         bail!("a histogram figure needs at least one panel");
     }
     let mut tags = Tags::new();
+    let mut layer = Layer::new();
     let bars = tags.series("samples per bin", SeriesStyle::solid(style::SKY, 1));
     let mean = tags.series("mean", SeriesStyle::solid(style::BLACK, 2));
     let sigma = tags.series(
@@ -84,7 +88,7 @@ pub fn figure(
     {
         let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();
         heading(&root, title, subtitle).map_err(draw_err("histogram"))?;
-        let body = root.margin(70, 8, 8, 8);
+        let body = root.margin(70, 44, 8, 8);
         let areas = body.split_evenly((rows, columns));
         for (panel, area) in panels.iter().zip(areas.iter()) {
             let mut sorted: Vec<f64> = panel
@@ -105,19 +109,21 @@ pub fn figure(
                 (sorted.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
             let top = c.iter().copied().max().unwrap_or(1) as f64 * 1.12;
             let (x0, x1) = (edges[0], edges[edges.len() - 1]);
+            let (xa, ya) = (Axis::linear(x0, x1, 4), Axis::linear(0.0, top, 4));
+            let (xf, yf) = (xa.clone(), ya.clone());
             let mut chart = ChartBuilder::on(area)
                 .margin(8)
                 .margin_top(30)
                 .margin_right(16)
                 .x_label_area_size(44)
                 .y_label_area_size(64)
-                .build_cartesian_2d(x0..x1, 0.0..top)
+                .build_cartesian_2d(xa, ya)
                 .map_err(draw_err("histogram"))?;
             style::mesh(&mut chart.configure_mesh())
                 .x_desc("Frequency (Hz)")
-                .y_desc("Samples")
-                .x_labels(4)
-                .y_labels(4)
+                .y_desc("Samples per bin")
+                .x_label_formatter(&|v| xf.label(*v))
+                .y_label_formatter(&|v| yf.label(*v))
                 .axis_desc_style(style::text(style::TICK_PX, style::INK))
                 .label_style(style::text(style::NOTE_PX, style::INK))
                 .draw()
@@ -128,27 +134,43 @@ pub fn figure(
                 style::text(style::TICK_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
             ))
             .map_err(draw_err("histogram"))?;
-            chart
-                .draw_series(c.iter().enumerate().map(|(k, &count)| {
-                    Rectangle::new([(edges[k], 0.0), (edges[k + 1], count as f64)], bars.fill())
-                }))
-                .map_err(draw_err("histogram"))?;
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(m, 0.0), (m, top)],
-                    mean.stroke(),
-                )))
-                .map_err(draw_err("histogram"))?;
-            chart
-                .draw_series(
-                    [m - sd, m + sd]
-                        .map(|x| PathElement::new(vec![(x, 0.0), (x, top)], sigma.stroke())),
-                )
-                .map_err(draw_err("histogram"))?;
+            let map = Map::of(&chart);
+            let fill = tags.fill_attrs(bars);
+            let mut svg: String = c
+                .iter()
+                .enumerate()
+                .map(|(k, &count)| {
+                    fine::rect(
+                        map.px((edges[k], 0.0)),
+                        map.px((edges[k + 1], count as f64)),
+                        &fill,
+                    )
+                })
+                .collect();
+            let vertical = |x: f64| [(x, 0.0), (x, top)];
+            svg.push_str(&fine::curve(&tags, mean, &map, &vertical(m)));
+            for x in [m - sd, m + sd] {
+                svg.push_str(&fine::curve(&tags, sigma, &map, &vertical(x)));
+            }
+            layer.place_clipped(&root, &map, svg)?;
         }
+        legend::draw(
+            &root,
+            (&tags, &mut layer),
+            &[
+                (Swatch::Square(bars), "samples per bin".to_string()),
+                (Swatch::Line(mean), "mean of the samples".to_string()),
+                (
+                    Swatch::Line(sigma),
+                    "mean ± 1σ (sample standard deviation)".to_string(),
+                ),
+            ],
+            (32, SIZE_PX.1 as i32 - 24),
+            SIZE_PX.0 as i32 - 24,
+        )?;
         root.present().map_err(draw_err("histogram"))?;
     }
-    let svg = svg::finish(&raw, &tags, title)?;
+    let svg = svg::finish(&raw, &layer, &tags, title)?;
     Ok(Figure {
         name: name.to_string(),
         title: title.to_string(),
@@ -188,9 +210,10 @@ mod tests {
         )
         .unwrap();
         assert_eq!(fig.series, ["samples per bin", "mean", "mean ± 1σ"]);
+        // One bar per bin, and the legend's swatch.
         assert_eq!(
             fig.svg.matches("data-series=\"samples per bin\"").count(),
-            c.len()
+            c.len() + 1
         );
     }
 }

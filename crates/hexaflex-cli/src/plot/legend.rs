@@ -7,7 +7,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::draw_err;
-use super::style::{self, TagColor};
+use super::fine::{self, Layer};
+use super::style::{self, TagColor, Tags};
 
 /// What a legend entry shows beside its label.
 #[derive(Debug, Clone, Copy)]
@@ -26,9 +27,11 @@ pub enum Swatch {
 const SWATCH_PX: i32 = 36;
 
 /// Draws `items` left to right from `(x, y)` (the row's vertical centre), wrapping at
-/// `max_x`; returns the y of the last row drawn.
+/// `max_x`; returns the y of the last row drawn. The swatches are sub-pixel elements of
+/// `layer` in the series' styles of `tags`; `area` must be the figure's root.
 pub fn draw<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
+    (tags, layer): (&Tags, &mut Layer),
     items: &[(Swatch, String)],
     (x0, y0): (i32, i32),
     max_x: i32,
@@ -36,6 +39,7 @@ pub fn draw<DB: DrawingBackend>(
     let font = style::text(style::TICK_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Center));
     let row_px = (style::TICK_PX * 1.6) as i32;
     let (mut x, mut y) = (x0, y0);
+    let mut svg = String::new();
     for (swatch, label) in items {
         let (w, _) = area
             .estimate_text_size(label, &font)
@@ -45,30 +49,28 @@ pub fn draw<DB: DrawingBackend>(
             x = x0;
             y += row_px;
         }
-        let mid = x + SWATCH_PX / 2;
-        match *swatch {
-            Swatch::Line(t) => area.draw(&PathElement::new(
-                vec![(x, y), (x + SWATCH_PX, y)],
-                t.stroke(),
-            )),
-            Swatch::Circle(t) => area.draw(&Circle::new((mid, y), 5, t.fill())),
-            Swatch::Square(t) => area.draw(&Rectangle::new(
-                [(mid - 5, y - 5), (mid + 5, y + 5)],
-                t.fill(),
-            )),
-            Swatch::Plus(t) => area
-                .draw(&PathElement::new(
-                    vec![(mid - 7, y), (mid + 7, y)],
-                    t.stroke(),
-                ))
-                .and_then(|_| {
-                    area.draw(&PathElement::new(
-                        vec![(mid, y - 7), (mid, y + 7)],
-                        t.stroke(),
-                    ))
-                }),
-        }
-        .map_err(draw_err("legend"))?;
+        let (fx, fy) = (f64::from(x), f64::from(y));
+        let mid = fx + f64::from(SWATCH_PX) / 2.0;
+        svg += &match *swatch {
+            Swatch::Line(t) => fine::segment(
+                tags,
+                t,
+                (fx, fy),
+                (fx + f64::from(SWATCH_PX), fy),
+                f64::from(t.width),
+            ),
+            Swatch::Circle(t) => fine::dot(tags, t, (mid, fy), 5.0),
+            Swatch::Square(t) => fine::rect(
+                (mid - 5.0, fy - 5.0),
+                (mid + 5.0, fy + 5.0),
+                &tags.fill_attrs(t),
+            ),
+            Swatch::Plus(t) => {
+                let w = f64::from(t.width);
+                fine::segment(tags, t, (mid - 7.0, fy), (mid + 7.0, fy), w)
+                    + &fine::segment(tags, t, (mid, fy - 7.0), (mid, fy + 7.0), w)
+            }
+        };
         area.draw(&Text::new(
             label.clone(),
             (x + SWATCH_PX + 8, y),
@@ -77,5 +79,6 @@ pub fn draw<DB: DrawingBackend>(
         .map_err(draw_err("legend"))?;
         x += width;
     }
+    layer.place(area, svg)?;
     Ok(y)
 }

@@ -4,6 +4,8 @@
 use anyhow::{Result, bail};
 use plotters::prelude::*;
 
+use super::axis::{Axis, DEFAULT_TICKS};
+use super::fine::{self, Layer, Map};
 use super::legend::{self, Swatch};
 use super::style::{self, SeriesStyle, TagColor, Tags};
 use super::{Figure, draw_err, finite_extent, heading, padded, svg};
@@ -29,9 +31,17 @@ pub struct LineChart {
     pub xs: Vec<f64>,
     /// Each series: a label and one value per parameter value (NaN where the model failed).
     pub series: Vec<(String, Vec<f64>)>,
+    /// Intervals of the parameter where the series' identity is uncertain (mode tracking
+    /// ambiguous), shaded; empty for none.
+    pub ambiguous: Vec<(f64, f64)>,
+    /// The legend entry of the shaded intervals.
+    pub ambiguous_label: String,
     /// File stem of the figure.
     pub name: String,
 }
+
+/// The shade of the bands where mode tracking is ambiguous: a light gray under the curves.
+const AMBIGUOUS: RGBColor = RGBColor(0xE4, 0xE4, 0xE4);
 
 /// The line chart.
 pub fn figure(chart: &LineChart) -> Result<Figure> {
@@ -40,15 +50,27 @@ pub fn figure(chart: &LineChart) -> Result<Figure> {
         bail!("a line chart needs at least two points and one value per point in each series");
     }
     let mut tags = Tags::new();
+    let mut layer = Layer::new();
     let tagged: Vec<TagColor> = chart
         .series
         .iter()
         .enumerate()
         .map(|(i, (label, _))| tags.series(label.clone(), SeriesStyle::nth(i)))
         .collect();
-    let (x0, x1) = (chart.xs[0], chart.xs[chart.xs.len() - 1]);
+    let band = (!chart.ambiguous.is_empty()).then(|| {
+        tags.series(
+            chart.ambiguous_label.clone(),
+            SeriesStyle::solid(AMBIGUOUS, 1),
+        )
+    });
+    let (x0, x1) = finite_extent(chart.xs.iter().copied()).unwrap_or((0.0, 1.0));
     let (y0, y1) = finite_extent(chart.series.iter().flat_map(|(_, v)| v.iter().copied()))
         .map_or((0.0, 1.0), |(lo, hi)| padded(lo, hi, 0.05));
+    let (xa, ya) = (
+        Axis::linear(x0, x1, DEFAULT_TICKS),
+        Axis::linear(y0, y1, DEFAULT_TICKS),
+    );
+    let (xf, yf) = (xa.clone(), ya.clone());
     let mut raw = String::new();
     {
         let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();
@@ -59,56 +81,61 @@ pub fn figure(chart: &LineChart) -> Result<Figure> {
             .margin_right(24)
             .x_label_area_size(50)
             .y_label_area_size(90)
-            .build_cartesian_2d(x0..x1, y0..y1)
+            .build_cartesian_2d(xa, ya)
             .map_err(draw_err("line chart"))?;
         style::mesh(&mut c.configure_mesh())
             .x_desc(chart.x_label.clone())
             .y_desc(chart.y_label.clone())
+            .x_label_formatter(&|v| xf.label(*v))
+            .y_label_formatter(&|v| yf.label(*v))
             .draw()
             .map_err(draw_err("line chart"))?;
-        for ((_, values), tag) in chart.series.iter().zip(&tagged) {
-            // A failed point breaks the line rather than bridging it.
-            let mut run: Vec<(f64, f64)> = Vec::new();
-            for (&x, &v) in chart
+        let map = Map::of(&c);
+        if let Some(tag) = band {
+            let fill = tags.fill_attrs(tag);
+            let bands: String = chart
+                .ambiguous
+                .iter()
+                .map(|&(a, b)| fine::rect(map.px((a, y0)), map.px((b, y1)), &fill))
+                .collect();
+            layer.place_clipped(&root, &map, bands)?;
+        }
+        let mut svg = String::new();
+        for ((_, values), &tag) in chart.series.iter().zip(&tagged) {
+            // A failed point (NaN) breaks the line rather than bridging it.
+            let points: Vec<(f64, f64)> = chart
                 .xs
                 .iter()
-                .zip(values)
-                .chain(std::iter::once((&f64::NAN, &f64::NAN)))
-            {
-                if v.is_finite() {
-                    run.push((x, v));
-                } else if !run.is_empty() {
-                    c.draw_series(LineSeries::new(run.drain(..), tag.stroke()))
-                        .map_err(draw_err("line chart"))?;
+                .copied()
+                .zip(values.iter().copied())
+                .collect();
+            svg.push_str(&fine::curve(&tags, tag, &map, &points));
+            if chart.xs.len() <= MARKERS_UP_TO {
+                for &p in points.iter().filter(|p| p.1.is_finite()) {
+                    svg.push_str(&fine::dot(&tags, tag, map.px(p), 3.0));
                 }
             }
-            if chart.xs.len() <= MARKERS_UP_TO {
-                c.draw_series(
-                    chart
-                        .xs
-                        .iter()
-                        .zip(values)
-                        .filter(|(_, v)| v.is_finite())
-                        .map(|(&x, &v)| Circle::new((x, v), 3, tag.fill())),
-                )
-                .map_err(draw_err("line chart"))?;
-            }
         }
-        let items: Vec<(Swatch, String)> = chart
+        layer.place_clipped(&root, &map, svg)?;
+        let mut items: Vec<(Swatch, String)> = chart
             .series
             .iter()
             .zip(&tagged)
             .map(|((label, _), &t)| (Swatch::Line(t), label.clone()))
             .collect();
+        if let Some(tag) = band {
+            items.push((Swatch::Square(tag), chart.ambiguous_label.clone()));
+        }
         legend::draw(
             &root,
+            (&tags, &mut layer),
             &items,
             (32, SIZE_PX.1 as i32 - 34),
             SIZE_PX.0 as i32 - 24,
         )?;
         root.present().map_err(draw_err("line chart"))?;
     }
-    let svg = svg::finish(&raw, &tags, &chart.title)?;
+    let svg = svg::finish(&raw, &layer, &tags, &chart.title)?;
     Ok(Figure {
         name: chart.name.clone(),
         title: chart.title.clone(),
@@ -146,12 +173,20 @@ mod tests {
             y_label: "Natural frequency (Hz)".into(),
             xs,
             series,
+            ambiguous: vec![(30.0, 40.0)],
+            ambiguous_label: "tracking ambiguous".into(),
             name: "sweep".into(),
         })
         .unwrap();
-        assert_eq!(fig.series.len(), 6);
-        // Each mode: two line runs, ten markers, one legend swatch.
-        assert_eq!(fig.svg.matches("data-series=\"mode 3\"").count(), 13);
+        assert_eq!(fig.series.len(), 7);
+        // Each mode: one path (broken at the failure), ten markers, one legend swatch.
+        assert_eq!(fig.svg.matches("data-series=\"mode 3\"").count(), 12);
+        let path = fig
+            .svg
+            .split("<path d=\"")
+            .find(|p| p.contains("data-series=\"mode 3\""))
+            .unwrap();
+        assert_eq!(path.matches('M').count(), 2, "{path}");
         assert!(fig.svg.contains("base_angle_deg (deg)"));
     }
 }

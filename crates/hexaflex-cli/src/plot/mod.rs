@@ -13,17 +13,21 @@
 //! label says so); the DOF order and frames are the library's (`[x, y, z, rx, ry, rz]`, platform
 //! frame `{P}`); legends name the model and the method behind each series.
 
+pub mod axis;
 pub mod bode;
+pub mod fine;
 pub mod font;
 pub mod geometry;
 pub mod heatmap;
 pub mod histogram;
 pub mod legend;
 pub mod lines;
+pub mod mode3d;
 pub mod modes;
 pub mod response;
 pub mod style;
 pub mod svg;
+pub mod sweep;
 pub mod workspace;
 
 use std::path::Path;
@@ -46,21 +50,29 @@ pub struct Figure {
     pub series: Vec<String>,
 }
 
-/// An output format, from a file's extension.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// An output format, from a file's extension (or `--format`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
     /// SVG (vector, the figure as drawn).
     Svg,
     /// PNG, rendered from the SVG at [`PNG_PIXEL_RATIO`].
     Png,
+    /// PDF (vector, text kept as text), converted from the SVG by svg2pdf at 96 SVG pixels
+    /// per inch (the CSS pixel), so a 1200 px figure is a 12.5 inch page, to be scaled.
+    Pdf,
+    /// HTML: the interactive 3D view of the modes ([`mode3d`]; `plot modes` only).
+    Html,
 }
 
 /// PNG device pixels per SVG pixel: 2, so a 900 px figure is a 1800 px image, sharp on a
 /// high-density screen and in print at 6 inches and 300 dpi.
 pub const PNG_PIXEL_RATIO: f32 = 2.0;
 
+/// The file names the formats take, for error messages.
+const EXTENSIONS: &str = "a .svg, .png, .pdf or .html file name";
+
 impl Format {
-    /// The format named by `path`'s extension (`.svg` or `.png`, any case).
+    /// The format named by `path`'s extension (`.svg`, `.png`, `.pdf`, `.html`, any case).
     pub fn of_path(path: &Path) -> Result<Self> {
         let ext = path
             .extension()
@@ -69,31 +81,49 @@ impl Format {
         match ext.as_deref() {
             Some("svg") => Ok(Self::Svg),
             Some("png") => Ok(Self::Png),
+            Some("pdf") => Ok(Self::Pdf),
+            Some("html" | "htm") => Ok(Self::Html),
             Some(other) => bail!(
-                "{}: unknown figure format `.{other}` (use a .svg or .png file name)",
+                "{}: unknown figure format `.{other}` (use {EXTENSIONS})",
                 path.display()
             ),
-            None => bail!(
-                "{}: no file extension (use a .svg or .png file name)",
+            None => bail!("{}: no file extension (use {EXTENSIONS})", path.display()),
+        }
+    }
+
+    /// The format of `path` for a static figure: as [`Format::of_path`], HTML refused.
+    pub fn of_figure_path(path: &Path) -> Result<Self> {
+        match Self::of_path(path)? {
+            Self::Html => bail!(
+                "{}: HTML is the interactive 3D view of the modes (`hexaflex plot modes --out FILE.html`); use a .svg, .png or .pdf file name for this figure",
                 path.display()
             ),
+            f => Ok(f),
         }
     }
 }
 
 impl Figure {
-    /// The figure's bytes in `format`.
+    /// The figure's bytes in `format` (HTML is not a figure format: see [`mode3d`]).
     pub fn bytes(&self, format: Format) -> Result<Vec<u8>> {
         match format {
             Format::Svg => Ok(self.svg.clone().into_bytes()),
             Format::Png => svg::png(&self.svg, PNG_PIXEL_RATIO),
+            Format::Pdf => svg::pdf(&self.svg),
+            Format::Html => {
+                bail!("a static figure has no HTML form (`plot modes` has the 3D view)")
+            }
         }
     }
 
     /// Writes the figure to `path` in the format its extension names, atomically (a temporary
     /// file beside it, then a rename), so a failure leaves no partial file.
     pub fn save(&self, path: &Path) -> Result<()> {
-        let format = Format::of_path(path)?;
+        self.save_as(path, Format::of_figure_path(path)?)
+    }
+
+    /// Writes the figure to `path` in `format`, atomically.
+    pub fn save_as(&self, path: &Path, format: Format) -> Result<()> {
         let bytes = self.bytes(format)?;
         crate::output::write_atomically(path, &bytes)
     }
@@ -175,16 +205,6 @@ pub fn draw_err<E: std::fmt::Debug>(figure: &'static str) -> impl Fn(E) -> anyho
     move |e| anyhow::anyhow!("drawing the {figure} figure: {e:?}")
 }
 
-/// A tick label with `decimals` decimals, never "-0".
-pub fn tick(v: f64, decimals: usize) -> String {
-    let s = format!("{v:.decimals$}");
-    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
-        s[1..].to_string()
-    } else {
-        s
-    }
-}
-
 /// `[lo, hi]` widened by `fraction` of its span on each side (and made non-empty).
 pub fn padded(lo: f64, hi: f64, fraction: f64) -> (f64, f64) {
     let span = hi - lo;
@@ -204,16 +224,12 @@ mod tests {
     fn the_format_follows_the_extension() {
         assert_eq!(Format::of_path(Path::new("a/b.SVG")).unwrap(), Format::Svg);
         assert_eq!(Format::of_path(Path::new("b.png")).unwrap(), Format::Png);
-        let e = Format::of_path(Path::new("b.pdf")).unwrap_err().to_string();
-        assert!(e.contains("unknown figure format `.pdf`"), "{e}");
+        assert_eq!(Format::of_path(Path::new("b.pdf")).unwrap(), Format::Pdf);
+        assert_eq!(Format::of_path(Path::new("b.HTML")).unwrap(), Format::Html);
+        let e = Format::of_path(Path::new("b.gif")).unwrap_err().to_string();
+        assert!(e.contains("unknown figure format `.gif`"), "{e}");
         assert!(Format::of_path(Path::new("b")).is_err());
-    }
-
-    #[test]
-    fn ticks_never_read_minus_zero() {
-        assert_eq!(tick(-0.0001, 2), "0.00");
-        assert_eq!(tick(-0.25, 1), "-0.2");
-        assert_eq!(tick(3.0, 0), "3");
+        assert!(Format::of_figure_path(Path::new("b.html")).is_err());
     }
 
     #[test]

@@ -10,6 +10,8 @@ use hexaflex::modes::Modes;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::axis::Axis;
+use super::fine::{self, Layer, Map};
 use super::style::{self, SeriesStyle, Tags};
 use super::{Figure, draw_err, heading, svg};
 
@@ -45,17 +47,14 @@ pub fn figure(model_name: &str, modes: &Modes, mass: &ModalMass, dofs: &[&str]) 
     let f = modes.frequencies_hz();
     let f_max = f.iter().copied().fold(0.0, f64::max).max(1e-300);
     let mut tags = Tags::new();
+    let mut layer = Layer::new();
     let bar = tags.series("natural frequency", SeriesStyle::solid(style::BLUE, 1));
-    let cells: Vec<Vec<_>> = (0..n)
-        .map(|j| {
-            (0..n)
-                .map(|r| {
-                    tags.series(
-                        format!("effective mass fraction {}", dofs[r]),
-                        SeriesStyle::solid(shade(mass.fraction(j, r)), 1),
-                    )
-                })
-                .collect()
+    // One series per DOF column; each cell carries its own shade.
+    let columns: Vec<String> = (0..n)
+        .map(|r| {
+            let label = format!("effective mass fraction {}", dofs[r]);
+            tags.series(label.clone(), SeriesStyle::solid(shade(0.6), 1));
+            label
         })
         .collect();
     let title = format!("{model_name}: natural modes");
@@ -68,25 +67,34 @@ pub fn figure(model_name: &str, modes: &Modes, mass: &ModalMass, dofs: &[&str]) 
         let rows = 0.5..(n as f64 + 0.5);
         let y_of = |j: usize| (n - j) as f64;
         // Left: frequency bars, mode 1 at the top.
+        let xa = Axis::linear(0.0, f_max * 1.28, 6);
+        let xf = xa.clone();
         let mut chart = ChartBuilder::on(&left)
             .margin(10)
             .margin_top(30)
             .x_label_area_size(50)
             .y_label_area_size(84)
-            .build_cartesian_2d(0.0..f_max * 1.28, rows.clone())
+            .build_cartesian_2d(xa, Axis::linear(rows.start, rows.end, 1))
             .map_err(draw_err("modes"))?;
         style::mesh(&mut chart.configure_mesh())
             .disable_y_mesh()
             .disable_y_axis()
             .x_desc("Natural frequency (Hz)")
-            .x_label_formatter(&|v| super::tick(*v, 0))
+            .x_label_formatter(&|v| xf.label(*v))
             .draw()
             .map_err(draw_err("modes"))?;
-        chart
-            .draw_series((0..n).map(|j| {
-                Rectangle::new([(0.0, y_of(j) - 0.32), (f[j], y_of(j) + 0.32)], bar.fill())
-            }))
-            .map_err(draw_err("modes"))?;
+        let map = Map::of(&chart);
+        let fill = tags.fill_attrs(bar);
+        let bars: String = (0..n)
+            .map(|j| {
+                fine::rect(
+                    map.px((0.0, y_of(j) - 0.32)),
+                    map.px((f[j], y_of(j) + 0.32)),
+                    &fill,
+                )
+            })
+            .collect();
+        layer.place(&root, bars)?;
         let row_font =
             style::text(style::LABEL_PX, style::INK).pos(Pos::new(HPos::Right, VPos::Center));
         let value_font =
@@ -111,7 +119,10 @@ pub fn figure(model_name: &str, modes: &Modes, mass: &ModalMass, dofs: &[&str]) 
             .margin_top(30)
             .x_label_area_size(50)
             .y_label_area_size(10)
-            .build_cartesian_2d(0.0..n as f64, rows)
+            .build_cartesian_2d(
+                Axis::linear(0.0, n as f64, 1),
+                Axis::linear(rows.start, rows.end, 1),
+            )
             .map_err(draw_err("modes"))?;
         style::mesh(&mut table.configure_mesh())
             .disable_mesh()
@@ -119,7 +130,9 @@ pub fn figure(model_name: &str, modes: &Modes, mass: &ModalMass, dofs: &[&str]) 
             .x_desc("Modal effective mass fraction per DOF (%)")
             .draw()
             .map_err(draw_err("modes"))?;
-        let border = ShapeStyle::from(style::GRID).stroke_width(1);
+        let tm = Map::of(&table);
+        let border = format!("fill=\"none\" stroke=\"{}\"", style::svg_hex(style::GRID));
+        let mut cells = String::new();
         let head_font =
             style::text(style::LABEL_PX, style::INK).pos(Pos::new(HPos::Center, VPos::Bottom));
         for (r, name) in dofs.iter().enumerate().take(n) {
@@ -130,21 +143,31 @@ pub fn figure(model_name: &str, modes: &Modes, mass: &ModalMass, dofs: &[&str]) 
                 ))
                 .map_err(draw_err("modes"))?;
         }
-        for (j, row) in cells.iter().enumerate() {
-            for (r, cell) in row.iter().enumerate() {
+        for j in 0..n {
+            for (r, label) in columns.iter().enumerate() {
                 let (x0, y0) = (r as f64, y_of(j) - 0.5);
-                table
-                    .draw_series([
-                        Rectangle::new([(x0, y0), (x0 + 1.0, y0 + 1.0)], cell.fill()),
-                        Rectangle::new([(x0, y0), (x0 + 1.0, y0 + 1.0)], border),
-                    ])
-                    .map_err(draw_err("modes"))?;
+                let (a, b) = (tm.px((x0, y0)), tm.px((x0 + 1.0, y0 + 1.0)));
+                cells.push_str(&fine::rect(
+                    a,
+                    b,
+                    &format!(
+                        "fill=\"{}\" data-series=\"{}\"",
+                        style::svg_hex(shade(mass.fraction(j, r))),
+                        svg::escape_attr(label)
+                    ),
+                ));
+                cells.push_str(&fine::rect(a, b, &border));
+            }
+        }
+        layer.place(&root, cells)?;
+        for j in 0..n {
+            for r in 0..n {
                 let v = mass.fraction(j, r);
                 if v >= BLANK_BELOW {
                     let ink = if v > 0.45 { WHITE } else { style::INK };
                     table
                         .draw_series(std::iter::once(
-                            EmptyElement::at((x0 + 0.5, y0 + 0.5))
+                            EmptyElement::at((r as f64 + 0.5, y_of(j)))
                                 + Text::new(
                                     format!("{:.1}", 100.0 * v),
                                     (0, 0),
@@ -158,7 +181,7 @@ pub fn figure(model_name: &str, modes: &Modes, mass: &ModalMass, dofs: &[&str]) 
         }
         root.present().map_err(draw_err("modes"))?;
     }
-    let svg = svg::finish(&raw, &tags, &title)?;
+    let svg = svg::finish(&raw, &layer, &tags, &title)?;
     Ok(Figure {
         name: "modes".to_string(),
         title,

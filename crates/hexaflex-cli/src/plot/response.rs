@@ -11,9 +11,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::axis::{Axis, DEFAULT_TICKS};
+use super::fine::{self, Layer, Map};
 use super::legend::{self, Swatch};
 use super::style::{self, SeriesStyle, TagColor, Tags};
-use super::{Figure, decimate, draw_err, heading, padded, svg, tick};
+use super::{Figure, decimate, draw_err, heading, padded, svg};
 
 /// Points kept per curve after decimation: about two per horizontal pixel of the plot.
 const MAX_POINTS: usize = 2400;
@@ -94,6 +96,7 @@ fn extent(points: &[(f64, f64)]) -> (f64, f64, f64, f64) {
 #[allow(clippy::too_many_arguments)]
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
+    (tags, layer): (&Tags, &mut Layer),
     curves: &[(&[(f64, f64)], TagColor)],
     y_name: &str,
     unit: &str,
@@ -110,19 +113,23 @@ fn panel<DB: DrawingBackend>(
     } else {
         (0.0, 1.0)
     };
+    let (xa, ya) = (Axis::linear(t0, t1, DEFAULT_TICKS), Axis::linear(y0, y1, 6));
+    let (xf, yf) = (xa.clone(), ya.clone());
     let mut chart = ChartBuilder::on(area)
         .margin(10)
         .margin_top(34)
         .margin_right(24)
         .x_label_area_size(if x_desc.is_some() { 50 } else { 30 })
         .y_label_area_size(90)
-        .build_cartesian_2d(t0..t1, y0..y1)
+        .build_cartesian_2d(xa, ya)
         .map_err(draw_err("response"))?;
     let y_desc = format!("{y_name} ({prefix}{unit})");
+    let (xl, yl) = (|v: &f64| xf.label(*v), |v: &f64| yf.label(*v));
     let mut mesh = chart.configure_mesh();
     style::mesh(&mut mesh)
         .y_desc(y_desc)
-        .x_label_formatter(&|v| tick(*v, 0));
+        .x_label_formatter(&xl)
+        .y_label_formatter(&yl);
     if let Some(x) = x_desc {
         mesh.x_desc(x);
     }
@@ -133,24 +140,23 @@ fn panel<DB: DrawingBackend>(
         style::text(style::LABEL_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Top)),
     ))
     .map_err(draw_err("response"))?;
+    let map = Map::of(&chart);
+    let mut svg = String::new();
     if zero_line {
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                vec![(t0, 0.0), (t1, 0.0)],
-                ShapeStyle::from(style::MUTED).stroke_width(1),
-            )))
-            .map_err(draw_err("response"))?;
+        svg.push_str(&format!(
+            "<path d=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1\"/>",
+            fine::path_data([map.px((t0, 0.0)), map.px((t1, 0.0))]),
+            style::svg_hex(style::MUTED)
+        ));
     }
     for (points, tag) in curves {
         let scaled: Vec<(f64, f64)> = decimate(points, MAX_POINTS)
             .into_iter()
             .map(|(t, v)| (t * 1e3, v * factor))
             .collect();
-        chart
-            .draw_series(LineSeries::new(scaled, tag.stroke()))
-            .map_err(draw_err("response"))?;
+        svg.push_str(&fine::curve(tags, *tag, &map, &scaled));
     }
-    Ok(())
+    layer.place_clipped(area, &map, svg)
 }
 
 /// The time-response figure.
@@ -158,6 +164,7 @@ pub fn figure(plot: &ResponsePlot<'_>) -> Result<Figure> {
     super::font::register();
     let unit = if plot.rotation { "rad" } else { "m" };
     let mut tags = Tags::new();
+    let mut layer = Layer::new();
     let analytic = tags.series(plot.analytic.label.clone(), SeriesStyle::nth(0));
     let sims: Vec<TagColor> = plot
         .simulations
@@ -192,6 +199,7 @@ pub fn figure(plot: &ResponsePlot<'_>) -> Result<Figure> {
         if plot.simulations.is_empty() {
             panel(
                 &body,
+                (&tags, &mut layer),
                 &top_curves,
                 plot.output,
                 unit,
@@ -202,7 +210,16 @@ pub fn figure(plot: &ResponsePlot<'_>) -> Result<Figure> {
         } else {
             let h = body.dim_in_pixel().1;
             let (top, bottom) = body.split_vertically(h * 3 / 5);
-            panel(&top, &top_curves, plot.output, unit, None, "Response", true)?;
+            panel(
+                &top,
+                (&tags, &mut layer),
+                &top_curves,
+                plot.output,
+                unit,
+                None,
+                "Response",
+                true,
+            )?;
             let residuals: Vec<(&[(f64, f64)], TagColor)> = plot
                 .simulations
                 .iter()
@@ -211,6 +228,7 @@ pub fn figure(plot: &ResponsePlot<'_>) -> Result<Figure> {
                 .collect();
             panel(
                 &bottom,
+                (&tags, &mut layer),
                 &residuals,
                 &format!("Δ{}", plot.output),
                 unit,
@@ -228,13 +246,14 @@ pub fn figure(plot: &ResponsePlot<'_>) -> Result<Figure> {
         );
         legend::draw(
             &root,
+            (&tags, &mut layer),
             &items,
             (32, SIZE_PX.1 as i32 - 30),
             SIZE_PX.0 as i32 - 24,
         )?;
         root.present().map_err(draw_err("response"))?;
     }
-    let svg = svg::finish(&raw, &tags, &plot.title)?;
+    let svg = svg::finish(&raw, &layer, &tags, &plot.title)?;
     Ok(Figure {
         name: format!("response-{}", plot.output),
         title: plot.title.clone(),

@@ -20,7 +20,7 @@
 use plotters::chart::MeshStyle;
 use plotters::coord::ranged1d::Ranged;
 use plotters::prelude::DrawingBackend;
-use plotters::style::{RGBColor, ShapeStyle, WHITE};
+use plotters::style::{RGBColor, WHITE};
 
 /// Title size (px): readable at half size on a page.
 pub const TITLE_PX: f64 = 21.0;
@@ -109,7 +109,7 @@ pub struct Tags {
 }
 
 /// The SVG colour string plotters writes for `c` (`#RRGGBB`, upper-case hex).
-fn svg_hex(c: RGBColor) -> String {
+pub fn svg_hex(c: RGBColor) -> String {
     format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
 }
 
@@ -144,27 +144,52 @@ impl Tags {
         out
     }
 
+    fn tag_of(&self, t: TagColor) -> Option<&Tag> {
+        let id = (usize::from(t.color.1) << 8) | usize::from(t.color.2);
+        self.tags.get(id).filter(|_| t.color.0 == 0x01)
+    }
+
+    /// The stroke attributes of a tagged series: real colour, dash pattern and label.
+    pub fn stroke_attrs(&self, t: TagColor) -> String {
+        match self.tag_of(t) {
+            Some(tag) => {
+                let dash = if tag.style.dash.is_empty() {
+                    String::new()
+                } else {
+                    format!(" stroke-dasharray=\"{}\"", tag.style.dash)
+                };
+                format!(
+                    "stroke=\"{}\"{dash} data-series=\"{}\"",
+                    svg_hex(tag.style.color),
+                    super::svg::escape_attr(&tag.label)
+                )
+            }
+            None => format!("stroke=\"{}\"", svg_hex(t.color)),
+        }
+    }
+
+    /// The fill attributes of a tagged series: real colour and label.
+    pub fn fill_attrs(&self, t: TagColor) -> String {
+        match self.tag_of(t) {
+            Some(tag) => format!(
+                "fill=\"{}\" data-series=\"{}\"",
+                svg_hex(tag.style.color),
+                super::svg::escape_attr(&tag.label)
+            ),
+            None => format!("fill=\"{}\"", svg_hex(t.color)),
+        }
+    }
+
     /// Replaces each tag colour in `svg` by its real colour, dash pattern and series label.
     pub fn apply(&self, svg: &str) -> String {
         let mut out = svg.to_string();
-        for (id, tag) in self.tags.iter().enumerate() {
-            let hex = svg_hex(RGBColor(0x01, (id >> 8) as u8, (id & 0xFF) as u8));
-            let real = svg_hex(tag.style.color);
-            let label = super::svg::escape_attr(&tag.label);
-            let dash = if tag.style.dash.is_empty() {
-                String::new()
-            } else {
-                format!(" stroke-dasharray=\"{}\"", tag.style.dash)
-            };
+        for id in 0..self.tags.len() {
+            let color = RGBColor(0x01, (id >> 8) as u8, (id & 0xFF) as u8);
+            let t = TagColor { color, width: 1 };
+            let hex = svg_hex(color);
             out = out
-                .replace(
-                    &format!("stroke=\"{hex}\""),
-                    &format!("stroke=\"{real}\"{dash} data-series=\"{label}\""),
-                )
-                .replace(
-                    &format!("fill=\"{hex}\""),
-                    &format!("fill=\"{real}\" data-series=\"{label}\""),
-                );
+                .replace(&format!("stroke=\"{hex}\""), &self.stroke_attrs(t))
+                .replace(&format!("fill=\"{hex}\""), &self.fill_attrs(t));
         }
         out
     }
@@ -177,35 +202,6 @@ pub struct TagColor {
     pub color: RGBColor,
     /// Line width (px).
     pub width: u32,
-}
-
-impl TagColor {
-    /// A stroke style.
-    pub fn stroke(self) -> ShapeStyle {
-        ShapeStyle {
-            color: self.color.into(),
-            filled: false,
-            stroke_width: self.width,
-        }
-    }
-
-    /// A stroke style of another width.
-    pub fn stroke_width(self, width: u32) -> ShapeStyle {
-        ShapeStyle {
-            color: self.color.into(),
-            filled: false,
-            stroke_width: width,
-        }
-    }
-
-    /// A fill style.
-    pub fn fill(self) -> ShapeStyle {
-        ShapeStyle {
-            color: self.color.into(),
-            filled: true,
-            stroke_width: 0,
-        }
-    }
 }
 
 /// A text style in the embedded font.

@@ -7,12 +7,17 @@
 //! alike everywhere, with no file or network access.
 //!
 //! PNG ([`png`]): resvg renders the finished SVG with the full embedded font
-//! ([`super::font::font_database`]) at a given pixel ratio.
+//! ([`super::font::font_database`]) at a given pixel ratio. PDF ([`pdf`]): svg2pdf converts
+//! the same SVG.
+//!
+//! Before finishing, the sub-pixel data groups of [`super::fine::Layer`] replace their
+//! placeholders in plotters' output.
 
 use std::collections::BTreeSet;
 
 use anyhow::{Context, Result, anyhow};
 
+use super::fine::Layer;
 use super::font;
 use super::style::Tags;
 
@@ -63,9 +68,10 @@ pub fn text_chars(svg: &str) -> BTreeSet<char> {
     chars
 }
 
-/// Finishes plotters' SVG `raw`: tags applied, font embedded, title added (see the module doc).
-pub fn finish(raw: &str, tags: &Tags, title: &str) -> Result<String> {
-    let svg = tags.apply(raw).replace(
+/// Finishes plotters' SVG `raw`: the sub-pixel groups of `layer` in place of their
+/// placeholders, tags applied, font embedded, title added (see the module doc).
+pub fn finish(raw: &str, layer: &Layer, tags: &Tags, title: &str) -> Result<String> {
+    let svg = tags.apply(&layer.apply(raw)).replace(
         &format!("font-family=\"{}\"", font::PLOT_FAMILY),
         &format!("font-family=\"{}\"", font::SVG_FONT_FAMILY_LIST),
     );
@@ -112,6 +118,30 @@ pub fn png(svg: &str, pixel_ratio: f32) -> Result<Vec<u8>> {
         &mut pixmap.as_mut(),
     );
     pixmap.encode_png().context("encoding the PNG")
+}
+
+/// The PDF of a finished SVG: svg2pdf converts usvg's tree of it (text kept as text, in a
+/// subset of the embedded font) on a page of 96 SVG pixels per inch. svg2pdf's usvg is its
+/// own (0.45), beside resvg's: no svg2pdf release follows resvg 0.50.
+pub fn pdf(svg: &str) -> Result<Vec<u8>> {
+    use svg2pdf::usvg;
+    let mut db = usvg::fontdb::Database::new();
+    db.load_font_data(font::FONT_BYTES.to_vec());
+    db.set_sans_serif_family(font::FONT_FAMILY);
+    db.set_serif_family(font::FONT_FAMILY);
+    db.set_monospace_family(font::FONT_FAMILY);
+    let options = usvg::Options {
+        fontdb: std::sync::Arc::new(db),
+        font_family: font::FONT_FAMILY.to_string(),
+        ..Default::default()
+    };
+    let tree = usvg::Tree::from_str(svg, &options).context("parsing the figure's SVG")?;
+    svg2pdf::to_pdf(
+        &tree,
+        svg2pdf::ConversionOptions::default(),
+        svg2pdf::PageOptions { dpi: 96.0 },
+    )
+    .map_err(|e| anyhow!("converting the figure to PDF: {e}"))
 }
 
 #[cfg(test)]

@@ -100,6 +100,8 @@ pub fn figure(name: &str, map: &WorkspaceMap) -> Result<Figure> {
                 y_label: "Natural frequency (Hz)".to_string(),
                 xs: values_of(*a),
                 series,
+                ambiguous: Vec::new(),
+                ambiguous_label: String::new(),
                 name: "workspace".to_string(),
             })
         }

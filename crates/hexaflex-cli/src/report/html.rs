@@ -1,6 +1,7 @@
 //! A small HTML5 writer for the report: escaping, headings, tables, matrices and figures.
 //! Everything it writes is plain, valid HTML5 (checked by a parser in the tests) with no
-//! script and no external resource.
+//! external resource; the only script is the inlined one of the 3D mode view
+//! ([`crate::plot::mode3d`]).
 
 use std::fmt::Write;
 
@@ -145,7 +146,8 @@ impl Page {
         let _ = writeln!(out, "<title>{}</title>", esc(title));
         out.push_str("<style>\n");
         out.push_str(CSS);
-        out.push_str("</style>\n</head>\n<body>\n<nav><ul>\n");
+        out.push_str(crate::plot::mode3d::STYLE);
+        out.push_str("\n</style>\n</head>\n<body>\n<nav><ul>\n");
         for (id, label) in nav {
             let _ = writeln!(out, "<li><a href=\"#{}\">{}</a></li>", esc(id), esc(label));
         }

@@ -434,6 +434,8 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
             ),
         );
     }
+    body.h3("Interactive 3D view: drag to rotate, choose a mode to animate it");
+    body.raw(&plot::mode3d::section(model, &analysis.modes, &mass)?);
 
     // Table A2.
     nav.push(("table-a2".into(), "Table A2".into()));

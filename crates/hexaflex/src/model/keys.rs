@@ -223,6 +223,61 @@ pub fn set(file: &ModelFile, key: &str, value: f64) -> Result<ModelFile, KeyErro
     })
 }
 
+/// The SI unit of a numeric key (`geometry.leg_length`: `m`), from the schema's documented
+/// units ([`super::file`]); `""` for a dimensionless key (ratios, loss factors, Poisson's
+/// ratio, participation factors).
+pub fn unit(key: &str) -> &'static str {
+    let Some(path) = steps(key) else {
+        return "";
+    };
+    let names: Vec<&str> = path
+        .iter()
+        .filter_map(|s| match s {
+            Step::Key(k) => Some(k.as_str()),
+            Step::Index(_) => None,
+        })
+        .collect();
+    let indices: Vec<usize> = path
+        .iter()
+        .filter_map(|s| match s {
+            Step::Index(i) => Some(*i),
+            Step::Key(_) => None,
+        })
+        .collect();
+    let name = names.last().copied().unwrap_or("");
+    match name {
+        n if n.ends_with("_deg") => "deg",
+        n if n.ends_with("_hz") => "Hz",
+        n if n.ends_with("_n") => "N",
+        n if n.ends_with("_m") => "m",
+        "platform_radius" | "base_radius" | "leg_length" | "base_points" | "platform_points"
+        | "point" | "center_of_mass" | "attachment_point" | "matrix_point" | "stroke" => "m",
+        n if n.ends_with("_bending_stiffness") || n.ends_with("_torsion_stiffness") => "N m/rad",
+        "stiffness" => "N/m",
+        "youngs_modulus" | "shear_modulus" => "Pa",
+        "cross_section" => "m²",
+        "second_moment_x" | "second_moment_y" | "torsion_constant" => "m⁴",
+        "damping" => "N s/m",
+        "preload" => "N",
+        "mass" => "kg",
+        "inertia" => "kg m²",
+        "gravity" | "quasi_static_acceleration" => "m/s²",
+        "frequencies_hz" => "Hz",
+        "quasi_static_wrench" => match indices.last() {
+            Some(i) if *i >= 3 => "N m",
+            _ => "N",
+        },
+        // A leg's 6x6 stiffness: force or moment per translation or rotation.
+        "matrix" => match (indices.first().copied(), indices.last().copied()) {
+            (Some(i), Some(j)) if i < 3 && j < 3 => "N/m",
+            (Some(i), Some(j)) if i >= 3 && j >= 3 => "N m/rad",
+            (Some(i), Some(_)) if i < 3 => "N/rad",
+            _ => "N",
+        },
+        _ => "",
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -261,6 +316,25 @@ mod tests {
         let f = set(&athena(), "platform.inertia[0][1]", 0.1).unwrap();
         assert_eq!(get(&f, "platform.inertia[1][0]").unwrap(), 0.1);
         assert!(Model::try_from_file(&f).is_ok());
+    }
+
+    #[test]
+    fn every_key_of_the_paper_case_has_its_documented_unit() {
+        for (key, unit_) in [
+            ("geometry.base_angle_deg", "deg"),
+            ("geometry.leg_length", "m"),
+            ("legs.youngs_modulus", "Pa"),
+            ("legs.cross_section", "m²"),
+            ("platform.mass", "kg"),
+            ("platform.inertia[0][1]", "kg m²"),
+            ("platform.center_of_mass[2]", "m"),
+            ("legs.joints.base_bending_stiffness", "N m/rad"),
+            ("legs.per_leg[2].stiffness", "N/m"),
+            ("legs.matrix[0][4]", "N/rad"),
+            ("legs.loss_factor", ""),
+        ] {
+            assert_eq!(unit(key), unit_, "{key}");
+        }
     }
 
     #[test]
