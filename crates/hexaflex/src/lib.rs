@@ -53,6 +53,7 @@ pub mod limits;
 pub mod matching;
 pub mod math;
 pub mod modal_mass;
+pub mod mode_tracking;
 pub mod model;
 pub mod modes;
 pub mod multibody;

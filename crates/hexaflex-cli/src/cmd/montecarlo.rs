@@ -205,7 +205,7 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     if let Some(path) = &args.histogram {
-        Format::of_path(path).context("--histogram")?;
+        Format::of_figure_path(path).context("--histogram")?;
     }
     crate::budget::ensure_fits(
         &format!("--samples {}", args.samples),
