@@ -4,7 +4,8 @@
 //! with a serializer that writes nothing and fails at the first non-finite `f32` or `f64`,
 //! naming its path in the JSON shape (`frequencies[2].mean_hz`). JSON has no NaN (serde_json
 //! would write `null`, silently) and a text table would print `NaN`: either is a wrong answer
-//! presented as a result, so the command refuses instead.
+//! presented as a result, so the command refuses instead. Text already formatted (the report's
+//! tables, a figure's coordinates) is checked by [`shows_non_finite`].
 //!
 //! Written by hand: serde_json cannot be asked to fail on non-finite numbers, and a
 //! serializer that only visits is short.
@@ -30,6 +31,13 @@ impl ser::Error for NonFinite {
     fn custom<T: Display>(msg: T) -> Self {
         Self(msg.to_string())
     }
+}
+
+/// Whether `text` shows a non-finite number as Rust formats one (`NaN`, `inf`, `−inf`): a
+/// whole word, so that "information" does not count.
+pub fn shows_non_finite(text: &str) -> bool {
+    text.split(|c: char| !c.is_ascii_alphanumeric())
+        .any(|w| w == "NaN" || w == "inf")
 }
 
 /// Fails, naming the quantity, if any number in `value` is NaN or infinite.

@@ -26,11 +26,6 @@ fn examples() -> Vec<PathBuf> {
     out
 }
 
-/// Examples whose verification is not yet bounded in time (the identification of their long,
-/// beating records takes minutes): left out of the runs below, by name, with the reason
-/// printed, until the identification is made faster. They are still in the corpus.
-const NOT_YET_BOUNDED: [&str; 2] = ["as_built_asymmetric", "spacecraft"];
-
 /// Examples whose report does not pass yet (a check of the cubic mirror's report fails):
 /// left out of the report run, by name, with the reason printed, until it is understood.
 const REPORT_NOT_YET_PASSING: [&str; 1] = ["cubic_secondary_mirror"];
@@ -41,7 +36,7 @@ fn bounded_examples() -> Vec<PathBuf> {
         .into_iter()
         .filter(|p| {
             let stem = p.file_stem().unwrap().to_string_lossy();
-            let skip = NOT_YET_BOUNDED.contains(&stem.as_ref());
+            let skip = common::NOT_YET_BOUNDED.contains(&stem.as_ref());
             if skip {
                 println!("SKIPPED {stem}: its verification takes minutes (not yet bounded)");
             }

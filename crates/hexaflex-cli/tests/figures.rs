@@ -126,7 +126,11 @@ fn the_mode_chart_shows_six_frequencies_and_the_fractions_per_dof() {
     for f in ["120.28 Hz", "193.28 Hz", "351.67 Hz", "399.74 Hz"] {
         assert!(has_text(&facts, f), "no {f}");
     }
-    assert_eq!(facts.texts.iter().filter(|t| *t == "100.0").count(), 2);
+    // The cells of z and rz read 100 (whole percentages without ".0"; the frequency axis has
+    // its own "100" tick).
+    let hundreds = facts.texts.iter().filter(|t| *t == "100").count();
+    assert!(hundreds >= 2, "{hundreds}");
+    assert!(!facts.texts.iter().any(|t| t.ends_with(".0")));
 }
 
 /// The response figure's five series: the analytic response, both simulations and their
@@ -906,17 +910,21 @@ fn overlapping_texts(svg: &str, face: &ttf_parser::Face<'_>) -> Vec<String> {
 fn every_figure(model: &Path, dir: &Path) -> Vec<(String, String)> {
     let figures = dir.join("figures");
     std::fs::create_dir_all(&figures).unwrap();
-    let report = hexaflex()
-        .args(["report", "--quiet", "--out"])
-        .arg(dir.join("report"))
-        .arg("--figures")
-        .arg(&figures)
-        .arg(model)
-        .output()
-        .unwrap();
-    if !report.status.success() {
-        // A model the report refuses (one the multibody model cannot represent): its figures
-        // one by one.
+    let stem = model.file_stem().unwrap().to_string_lossy();
+    let bounded = !common::NOT_YET_BOUNDED.contains(&stem.as_ref());
+    let report = bounded.then(|| {
+        hexaflex()
+            .args(["report", "--quiet", "--out"])
+            .arg(dir.join("report"))
+            .arg("--figures")
+            .arg(&figures)
+            .arg(model)
+            .output()
+            .unwrap()
+    });
+    if !report.is_some_and(|r| r.status.success()) {
+        // A model the report refuses (one the multibody model cannot represent), or one whose
+        // verification is not yet bounded in time: its figures one by one.
         for (k, args) in [
             &["geometry"][..],
             &["modes"],
@@ -991,12 +999,14 @@ fn every_figure(model: &Path, dir: &Path) -> Vec<(String, String)> {
             .output()
             .unwrap();
         // A model without the swept key (a 6-6 by points has no Young's modulus to sweep,
-        // say) draws no figure; every other request must draw.
+        // say) draws no figure, nor does Monte Carlo on a free base (refused by name); every
+        // other request must draw.
         let stderr = String::from_utf8_lossy(&run.stderr);
         assert!(
             run.status.success()
                 || stderr.contains("unknown parameter")
-                || stderr.contains("failed at every point"),
+                || stderr.contains("failed at every point")
+                || stderr.contains("cannot carry the model's free base"),
             "{}: {args:?}: {stderr}",
             model.display()
         );

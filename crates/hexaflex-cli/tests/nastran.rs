@@ -297,6 +297,64 @@ fn a_cbush_is_written_where_it_is_exact_and_refused_elsewhere() {
 }
 
 #[test]
+fn strut_mass_is_written_on_both_grids_and_adds_up_to_the_models_mass() {
+    if !pynastran_available("strut_mass_is_written_on_both_grids...") {
+        return;
+    }
+    // Struts as general bodies, their centres of mass off the leg axis.
+    let dir = tempfile::tempdir().unwrap();
+    let path = asymmetric(dir.path(), false);
+    let (lower, upper) = (0.11, 0.07);
+    let text = std::fs::read_to_string(&path).unwrap()
+        + &format!(
+            "\n[legs.strut]\nlower = {{ mass = {lower}, inertia = [[3e-3, 1e-4, 0], [1e-4, 3e-3, 0], [0, 0, 2e-4]], center_of_mass = [0.004, 0, 0.15] }}\nupper = {{ mass = {upper}, inertia = [[1e-3, 0, 0], [0, 1e-3, 0], [0, 0, 1e-4]], center_of_mass = [0, -0.003, -0.12] }}\n"
+        );
+    std::fs::write(&path, text).unwrap();
+    let base = "0.02,-0.01,-0.4";
+    let bdf = dir.path().join("struts.bdf");
+    ok(&[
+        "export",
+        "-q",
+        path.to_str().unwrap(),
+        "--format",
+        "nastran",
+        "--field",
+        "free",
+        &format!("--base-point={base}"),
+        "--out",
+        bdf.to_str().unwrap(),
+    ]);
+    let v = read_back(&bdf);
+    assert_eq!(v["strut_mass_name"], "MHEX");
+    let struts = matrix(&v["strut_mass"]);
+    let platform = matrix(&v["mass"]["1"]);
+    // The base GRID clamped: the CONM2 and the struts' platform block are the model's M.
+    let m = model(&path);
+    let mass = hexaflex::analysis::to_dynamic(&m.mass_matrix());
+    let on_platform = &platform + struts.view((0, 0), (6, 6));
+    let rel = relative(&on_platform, &mass);
+    eprintln!("CONM2 + M2GG platform block vs the model's M: {rel:.1e}");
+    assert!(rel < 1e-14, "{rel:e}");
+    assert!((&mass - &platform).amax() > 1e-3 * mass.amax());
+    // Rigid translations of the pair move every strut body with it: their kinetic energy is
+    // that of the six struts' whole mass, whatever their distribution.
+    let total = 6.0 * (lower + upper);
+    for axis in 0..3 {
+        let mut x = DMatrix::zeros(12, 1);
+        x[axis] = 1.0;
+        x[6 + axis] = 1.0;
+        let e = (x.transpose() * &struts * &x)[(0, 0)];
+        assert!(
+            (e / total - 1.0).abs() < 1e-13,
+            "axis {axis}: {e} vs {total}"
+        );
+    }
+    assert!((&struts - struts.transpose()).amax() == 0.0);
+    let text = std::fs::read_to_string(&bdf).unwrap();
+    assert!(text.contains("select it with M2GG = MHEX"), "{text}");
+}
+
+#[test]
 fn what_bulk_data_cannot_hold_is_refused_in_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.bdf");

@@ -1,5 +1,6 @@
 """Reads a hexaflex bulk-data file with pyNastran and assembles, from its cards alone, the 12x12
-stiffness (and damping) between the two GRIDs and the platform's 6x6 mass at its GRID.
+stiffness (and damping, and the struts' mass) between the two GRIDs and the platform's 6x6 mass at
+its GRID.
 
 Usage: python3 nastran_check.py FILE.bdf
 
@@ -75,7 +76,7 @@ def main():
         return full
 
     for name in model.dmig:
-        kind = "stiffness" if name.startswith("K") else "damping"
+        kind = {"K": "stiffness", "B": "damping", "M": "strut_mass"}[name[0]]
         out[kind] = dmig_matrix(name).tolist()
         out[kind + "_name"] = name
 

@@ -55,7 +55,14 @@ fn every_subcommand_survives_extreme_option_values() {
         &["analyze", "--impulse", "-1"],
         &["analyze", "--impulse", "nan"],
         &["montecarlo", "-q", "--samples", huge],
-        &["montecarlo", "-q", "--samples", "1e9"],
+        &[
+            "montecarlo",
+            "-q",
+            "--samples",
+            "1e9",
+            "--max-minutes",
+            "0.001",
+        ],
         &["montecarlo", "-q", "--samples", "0"],
         &["montecarlo", "-q", "--seed", "-1"],
         &[
@@ -209,9 +216,21 @@ fn negative_values_are_values_and_the_message_says_what_is_wrong() {
 
 #[test]
 fn sizes_beyond_the_memory_are_refused_with_the_estimate() {
+    // Beyond 2^24 samples the run streams (its memory bounded): what refuses it is the time
+    // estimate (or, on a machine without 0.8 GB to spare, the table's memory).
+    let (code, _, stderr) = assert_clean(&["montecarlo", "--samples", "18446744073709551615"]);
+    assert_ne!(code, 0);
+    assert!(
+        stderr.contains("--samples 18446744073709551615"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("more than --max-minutes 10") || stderr.contains("of memory"),
+        "{stderr}"
+    );
     assert_refused(
-        &["montecarlo", "--samples", "18446744073709551615"],
-        &["--samples", "needs about", "of memory"],
+        &["montecarlo", "--samples", "3e7", "--max-minutes", "0.001"],
+        &["--samples 30000000", "three passes", "--max-minutes"],
     );
     assert_refused(&["bode", "--points", "1e12"], &["--points"]);
     assert_refused(
@@ -318,7 +337,15 @@ fn interrupted(signal: &str, expected: i32) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("samples.csv");
     let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("hexaflex"))
-        .args(["montecarlo", "-q", "--samples", "20000000", "--samples-out"])
+        .args([
+            "montecarlo",
+            "-q",
+            "--max-minutes",
+            "1000",
+            "--samples",
+            "20000000",
+        ])
+        .arg("--samples-out")
         .arg(&out)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())

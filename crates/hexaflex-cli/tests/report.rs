@@ -153,7 +153,7 @@ fn the_papers_report_is_valid_complete_and_self_contained() {
         "the model file is shown verbatim"
     );
     // Every figure referenced exists and is a well-formed SVG with an embedded font; nothing
-    // points to the network; no script.
+    // points to the network; the only scripts are the 3D mode view's, inlined.
     let imgs = select(&html, "img");
     assert!(imgs.len() >= 13, "{} figures", imgs.len());
     // The time responses (Figs. 4-7) overlay both simulations on the analytic response, and
@@ -192,7 +192,13 @@ fn the_papers_report_is_valid_complete_and_self_contained() {
             }
         }
     }
-    assert!(select(&html, "script").is_empty() && select(&html, "link").is_empty());
+    // The 3D mode view's data (JSON) and its script, both inlined.
+    let scripts = select(&html, "script");
+    assert_eq!(scripts.len(), 2);
+    assert!(scripts.iter().all(|s| s.value().attr("src").is_none()));
+    assert_eq!(scripts[0].value().attr("type"), Some("application/json"));
+    assert!(text_of(&scripts[1]).contains("canvas"));
+    assert!(select(&html, "link").is_empty());
     // No temporary directory is left beside the report.
     let left: Vec<String> = std::fs::read_dir(dir.path())
         .unwrap()

@@ -126,6 +126,7 @@ fn monte_carlo(c: &mut Criterion) {
             percentiles: vec![1.0, 5.0, 50.0, 95.0, 99.0],
             keep_samples: false,
             keep_frequencies: false,
+            max_table_samples: hexaflex::uncertainty::DEFAULT_MAX_TABLE_SAMPLES,
         };
         g.bench_function(name, |b| {
             b.iter(|| mc.run(&options, &|_| {}, &mut |_| Ok(())).unwrap())

@@ -42,6 +42,10 @@
 //!    a scale of the round-off and integration error, not a statistical bound.
 //!
 //! Frequencies are sought in `[1/T, 0.98 f_Nyquist]`, `T` the record length.
+//!
+//! The basis is evaluated by a resynchronised rotation recurrence ([`damped_sin_cos`]) and the
+//! Jacobian of the refinement from the basis itself: the sines and cosines were most of the
+//! identification's cost.
 
 use nalgebra::{DMatrix, DVector};
 use rustfft::FftPlanner;
@@ -305,6 +309,8 @@ struct Fit {
 
 /// The projection onto the basis at one `θ`.
 struct Projection {
+    /// The basis `Φ(θ)` (its columns `e^{-σt} sin ωt, e^{-σt} cos ωt` give the Jacobian).
+    phi: DMatrix<f64>,
     q: DMatrix<f64>,
     coeffs: DVector<f64>,
     residual: DVector<f64>,
@@ -316,6 +322,31 @@ const TOLERANCE: f64 = 1e-12;
 
 /// A basis whose QR diagonal spans more than this ratio is rank deficient.
 const RANK_TOLERANCE: f64 = 1e-12;
+
+/// Samples between two exact evaluations in [`damped_sin_cos`].
+const RESYNC: usize = 16;
+
+/// Calls `f(k, e^{-σt} sin ωt, e^{-σt} cos ωt)` at `t = k Δt` for `k < m`: by the rotation (and
+/// decay) recurrence `(s, c) ← (s c_Δ + c s_Δ, c c_Δ - s s_Δ)` from an exact `sin_cos` every
+/// [`RESYNC`] samples, so that the round-off of the recurrence stays within a few ulps (and the
+/// cost is a few multiplications, not a `sin_cos`, per sample: the basis is evaluated at every
+/// Levenberg-Marquardt trial).
+fn damped_sin_cos(w: f64, s: f64, dt: f64, m: usize, mut f: impl FnMut(usize, f64, f64)) {
+    let (sd, cd) = (w * dt).sin_cos();
+    let ed = if s == 0.0 { 1.0 } else { (-s * dt).exp() };
+    let mut k = 0;
+    while k < m {
+        let t = k as f64 * dt;
+        let (mut sn, mut cs) = (w * t).sin_cos();
+        let mut e = if s == 0.0 { 1.0 } else { (-s * t).exp() };
+        for i in k..(k + RESYNC).min(m) {
+            f(i, e * sn, e * cs);
+            (sn, cs) = (sn * cd + cs * sd, cs * cd - sn * sd);
+            e *= ed;
+        }
+        k += RESYNC;
+    }
+}
 
 impl Problem {
     fn new(signal: &[f64], dt_s: f64, options: &IdentifyOptions) -> Self {
@@ -347,12 +378,10 @@ impl Problem {
         let p = 2 * theta.len() + if self.trend { 2 } else { 0 };
         let mut phi = DMatrix::zeros(m, p);
         for (j, &(w, s)) in theta.iter().enumerate() {
-            for (k, &t) in self.t.iter().enumerate() {
-                let e = if s == 0.0 { 1.0 } else { (-s * t).exp() };
-                let (sin, cos) = (w * t).sin_cos();
-                phi[(k, 2 * j)] = e * sin;
-                phi[(k, 2 * j + 1)] = e * cos;
-            }
+            damped_sin_cos(w, s, self.dt_s, m, |k, es, ec| {
+                phi[(k, 2 * j)] = es;
+                phi[(k, 2 * j + 1)] = ec;
+            });
         }
         if self.trend {
             let c = 2 * theta.len();
@@ -370,13 +399,14 @@ impl Problem {
         if phi.ncols() == 0 {
             let rss = self.y.norm_squared();
             return Some(Projection {
+                phi,
                 q: DMatrix::zeros(self.m(), 0),
                 coeffs: DVector::zeros(0),
                 residual: self.y.clone(),
                 rss,
             });
         }
-        let qr = phi.qr();
+        let qr = phi.clone().qr();
         let r = qr.r();
         let diag: Vec<f64> = r.diagonal().iter().map(|x| x.abs()).collect();
         let (lo, hi) = diag
@@ -391,6 +421,7 @@ impl Problem {
         let residual = &self.y - &q * &qty;
         let rss = residual.norm_squared();
         Some(Projection {
+            phi,
             q,
             coeffs,
             residual,
@@ -420,14 +451,15 @@ impl Problem {
             iterations += 1;
             // Kaufman's Jacobian of the projected residual: -P⊥ (∂Φ/∂θ_j) c.
             let mut jac = DMatrix::zeros(self.m(), nq);
-            for (j, &(w, s)) in theta.iter().enumerate() {
+            // ∂/∂ω (e sin, e cos) = t (e cos, -e sin); ∂/∂σ = -t (e sin, e cos): the basis's
+            // own columns times t.
+            for j in 0..theta.len() {
                 let (a, b) = (proj.coeffs[2 * j], proj.coeffs[2 * j + 1]);
                 for (k, &t) in self.t.iter().enumerate() {
-                    let e = if s == 0.0 { 1.0 } else { (-s * t).exp() };
-                    let (sin, cos) = (w * t).sin_cos();
-                    jac[(k, per * j)] = t * e * (a * cos - b * sin);
+                    let (es, ec) = (proj.phi[(k, 2 * j)], proj.phi[(k, 2 * j + 1)]);
+                    jac[(k, per * j)] = t * (a * ec - b * es);
                     if self.damped {
-                        jac[(k, per * j + 1)] = -t * e * (a * sin + b * cos);
+                        jac[(k, per * j + 1)] = -t * (a * es + b * ec);
                     }
                 }
             }
@@ -616,18 +648,17 @@ impl Problem {
         for (j, &(w, s)) in fit.theta.iter().enumerate() {
             let (a, b) = (fit.coeffs[2 * j], fit.coeffs[2 * j + 1]);
             let c0 = per * j;
-            for (r, &t) in self.t.iter().enumerate() {
-                let e = if s == 0.0 { 1.0 } else { (-s * t).exp() };
-                let (sin, cos) = (w * t).sin_cos();
-                jac[(r, c0)] = t * e * (a * cos - b * sin);
+            let t = &self.t;
+            damped_sin_cos(w, s, self.dt_s, m, |r, es, ec| {
+                jac[(r, c0)] = t[r] * (a * ec - b * es);
                 let mut c = c0 + 1;
                 if self.damped {
-                    jac[(r, c)] = -t * e * (a * sin + b * cos);
+                    jac[(r, c)] = -t[r] * (a * es + b * ec);
                     c += 1;
                 }
-                jac[(r, c)] = e * sin;
-                jac[(r, c + 1)] = e * cos;
-            }
+                jac[(r, c)] = es;
+                jac[(r, c + 1)] = ec;
+            });
         }
         if self.trend {
             for (r, &t) in self.t.iter().enumerate() {

@@ -350,7 +350,8 @@ mod tests {
                 sorted_misses += 1;
             }
         }
-        // Sorted order would have lost it at most points.
-        assert!(sorted_misses > 30, "{sorted_misses}");
+        // Sorted order loses it past the first crossing, below I_zz = 11.25 (193.0 / 351.7)²
+        // = 3.39 kg m²: the last 8 of the 61 points (I_zz = 3.30 .. 2.25).
+        assert_eq!(sorted_misses, 8);
     }
 }

@@ -37,9 +37,14 @@
 //!   inertia matrix has `-I21` off the diagonal), so the fields are the negated off-diagonal
 //!   terms of the tensor. A free base's body is `CONM2 n+2` on the base GRID.
 //!
-//! The model's legs are massless in the equivalent model (strut mass is a feature of the
-//! multibody validation model), and a free base's flexible appendages have no form here: a
-//! model with strut mass or appendages is refused with the feature named ([`NastranError`]).
+//! * struts with mass (`[legs.strut]`): `DMIG MHEX` (`MHX<n>`, case control `M2GG = MHEX`), the
+//!   struts' exact small-motion mass matrix ([`crate::assembled::strut_mass_matrix_two_body`])
+//!   on the 12 DOFs of the two GRIDs, symmetric: each strut's ends move with the platform and
+//!   the base, so its mass couples the two GRIDs. On a clamped base GRID its platform block is
+//!   what the model's `M` adds to the platform's `CONM2`.
+//!
+//! A free base's flexible appendages have no form here: a model with appendages is refused with
+//! the feature named ([`NastranError`]).
 //!
 //! # Numbers
 //!
@@ -54,10 +59,11 @@ use std::fmt::Write;
 
 use nalgebra::{DMatrix, Matrix3, SymmetricEigen};
 
+use crate::assembled::strut_mass_matrix_two_body;
 use crate::leg::StrutMass;
 use crate::math::{Mat3, Mat6, Vec3, transport_matrix};
 use crate::model::{Base, Model};
-use crate::two_port::{TwoPortStiffness, two_port_of};
+use crate::two_port::{TwoPortStiffness, at_ports, two_port_of};
 
 /// How the stiffness is written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -196,16 +202,6 @@ pub fn bulk_data(
             why: "flexible appendages are modal models with no GRIDs here; export their FE models from their source",
         });
     }
-    if model
-        .legs
-        .iter()
-        .any(|l| !matches!(l.strut, StrutMass::Massless))
-    {
-        return Err(NastranError::Unsupported {
-            feature: "strut mass ([legs.strut])",
-            why: "the equivalent model's legs are massless (strut mass is the multibody validation model's); remove [legs.strut] to export the equivalent model",
-        });
-    }
     let n = options.id_offset;
     if n > MAX_ID_OFFSET {
         return Err(NastranError::IdOffset { offset: n });
@@ -230,7 +226,20 @@ pub fn bulk_data(
     } else {
         format!("HX{n}")
     };
-    let (k_name, b_name) = (format!("K{suffix}"), format!("B{suffix}"));
+    let (k_name, b_name, m_name) = (
+        format!("K{suffix}"),
+        format!("B{suffix}"),
+        format!("M{suffix}"),
+    );
+    let struts = model
+        .legs
+        .iter()
+        .any(|l| !matches!(l.strut, StrutMass::Massless))
+        .then(|| {
+            let at_o = strut_mass_matrix_two_body(&model.geometry, &model.legs, &o);
+            let m = at_ports(&at_o, &o, &ob);
+            (&m + m.transpose()) * 0.5
+        });
 
     let mut cards: Vec<(String, Vec<Field>)> = Vec::new();
     let mut body = String::new();
@@ -310,6 +319,9 @@ pub fn bulk_data(
     if let Some(b) = &damping {
         cards.extend(dmig(&b_name, b, is_symmetric_dyn(b), gp, gb));
     }
+    if let Some(m) = &struts {
+        cards.extend(dmig(&m_name, m, true, gp, gb));
+    }
 
     let _ = writeln!(body, "$ Nastran bulk data written by {}", provenance.tool);
     let _ = writeln!(body, "$ model: {} ({})", model.name, provenance.source);
@@ -365,12 +377,19 @@ pub fn bulk_data(
     }
     let _ = writeln!(
         body,
-        "$ mass: CONM2 {} (platform){}; struts massless",
+        "$ mass: CONM2 {} (platform){}; {}",
         id(1),
         if matches!(model.base, Base::Free(_)) {
             format!(", CONM2 {} (base body)", id(2))
         } else {
             String::new()
+        },
+        if struts.is_some() {
+            format!(
+                "struts: DMIG {m_name} (their small-motion mass on both GRIDs); select it with M2GG = {m_name}"
+            )
+        } else {
+            "struts massless".to_string()
         }
     );
     for (name, fields) in &cards {

@@ -78,10 +78,16 @@ pub fn two_port_of(link_at_o: &Mat6, o: &Vec3, base_reference_m: &Vec3) -> DMatr
     link.view_mut((6, 6), (6, 6)).copy_from(&a);
     link.view_mut((0, 6), (6, 6)).copy_from(&(-&a));
     link.view_mut((6, 0), (6, 6)).copy_from(&(-&a));
+    at_ports(&link, o, base_reference_m)
+}
+
+/// A 12x12 matrix in the twists `[x_P; x_B]` both at `o` expressed with the base's twist at its
+/// own point `o_B`: `Gᵀ A G`, `G = diag(I, T(o - o_B))`.
+pub fn at_ports(a_at_o: &DMatrix<f64>, o: &Vec3, base_reference_m: &Vec3) -> DMatrix<f64> {
     let mut g = DMatrix::identity(12, 12);
     g.view_mut((6, 6), (6, 6))
         .copy_from(&to_dynamic(&transport(&(o - base_reference_m))));
-    g.transpose() * link * g
+    g.transpose() * a_at_o * g
 }
 
 #[cfg(test)]

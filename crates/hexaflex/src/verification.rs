@@ -55,6 +55,7 @@
 //! 5 (see [`crate::sim::rk4`]) and are fitted separately.
 
 use nalgebra::DVector;
+use rayon::prelude::*;
 
 use crate::damping::{DampedSystem, DampingError};
 use crate::identify::{Component, IdentifyError, IdentifyOptions, identify};
@@ -671,9 +672,7 @@ pub fn verify_system_with(
         trend: free,
         ..settings.identify.clone()
     };
-    let mut cases = Vec::with_capacity(inputs.len());
-    progress(0, inputs.len());
-    for (k, (&input, (expected, floors))) in inputs.iter().zip(&expected).enumerate() {
+    let case = |(&input, (expected, floors)): (&usize, &CaseTerms)| {
         let mut load = DVector::zeros(n);
         load[input] = settings.impulse;
         let series = sim::linear::run(
@@ -684,11 +683,35 @@ pub fn verify_system_with(
             resolved.steps,
             plan.sample_every,
         )?;
-        cases.push(check_case(
-            system, settings, &options, input, expected, floors, series,
-        )?);
-        progress(k + 1, inputs.len());
-    }
+        check_case(system, settings, &options, input, expected, floors, series)
+    };
+    // The inputs' cases are independent: simulated and identified in parallel, in order, the
+    // progress reported here as each one ends.
+    progress(0, inputs.len());
+    let (done, finished) = std::sync::mpsc::channel::<()>();
+    let results: Vec<Result<CaseCheck, VerifyError>> = std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            inputs
+                .par_iter()
+                .zip(expected.par_iter())
+                .map(|item| {
+                    let result = case(item);
+                    let _ = done.send(());
+                    result
+                })
+                .collect()
+        });
+        for k in 0..inputs.len() {
+            if finished.recv().is_err() {
+                break;
+            }
+            progress(k + 1, inputs.len());
+        }
+        worker
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+    });
+    let cases = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     Ok(Verification {
         integrator: plan.integrator,
         switched_to_exact: plan.switched_to_exact,

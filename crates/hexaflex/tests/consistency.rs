@@ -225,6 +225,7 @@ fn every_view_of_every_model_gives_the_same_frequencies() {
                         percentiles: vec![50.0],
                         keep_samples: false,
                         keep_frequencies: false,
+                        max_table_samples: hexaflex::uncertainty::DEFAULT_MAX_TABLE_SAMPLES,
                     },
                     &|_| {},
                     &mut |_| Ok(()),

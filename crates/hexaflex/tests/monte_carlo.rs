@@ -9,8 +9,8 @@ use hexaflex::Model;
 use hexaflex::math::Vec3;
 use hexaflex::model::file::Distribution;
 use hexaflex::uncertainty::{
-    DEFAULT_PERCENTILES, FAILURE_KINDS, MonteCarlo, RunOptions, SampleFailure, Summary, Tolerances,
-    UncertaintyError,
+    DEFAULT_MAX_TABLE_SAMPLES, DEFAULT_PERCENTILES, FAILURE_KINDS, MonteCarlo, RunOptions,
+    SampleFailure, Summary, Tolerances, UncertaintyError,
 };
 
 /// The tolerances of `examples/athena.toml`.
@@ -19,14 +19,59 @@ fn athena_tolerances() -> Tolerances {
 }
 
 fn run(mc: &MonteCarlo, samples: u64, threads: usize) -> Summary {
+    run_with_table(mc, samples, threads, DEFAULT_MAX_TABLE_SAMPLES)
+}
+
+fn run_with_table(mc: &MonteCarlo, samples: u64, threads: usize, table: usize) -> Summary {
     let options = RunOptions {
         samples,
         threads: Some(threads),
         percentiles: DEFAULT_PERCENTILES.to_vec(),
         keep_samples: false,
         keep_frequencies: false,
+        max_table_samples: table,
     };
     mc.run(&options, &|_| {}, &mut |_| Ok(())).unwrap()
+}
+
+#[test]
+fn a_run_beyond_its_table_streams_to_the_same_statistics_bit_for_bit() {
+    // Two waves of samples (the second partial), with failed samples among them: the three
+    // passes give the table's moments, percentiles, worst sample and histograms exactly.
+    let mc = MonteCarlo::try_new(&Model::athena(), athena_tolerances(), 7).unwrap();
+    let samples = 300_000;
+    let table = run(&mc, samples, 2);
+    let streamed = run_with_table(&mc, samples, 2, 1000);
+    assert_eq!(
+        MonteCarlo::passes(&RunOptions {
+            samples,
+            threads: None,
+            percentiles: vec![],
+            keep_samples: false,
+            keep_frequencies: false,
+            max_table_samples: 1000
+        }),
+        3
+    );
+    assert!(table.failed_samples > 0);
+    assert_eq!(table, streamed);
+    // The histograms hold every valid sample, and their bins span the extremes.
+    let valid = samples - table.failed_samples;
+    for (h, f) in table.histograms.iter().zip(&table.frequencies) {
+        assert_eq!(h.counts.iter().sum::<u64>(), valid);
+        assert_eq!((h.edges[0], *h.edges.last().unwrap()), (f.min_hz, f.max_hz));
+        assert!(h.counts.len() >= 10, "{} bins", h.counts.len());
+    }
+    // A model on the general path (clamped beam legs) streams in one partial wave.
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/athena_clamped_beams.toml"
+    ))
+    .unwrap();
+    let beams = Model::from_toml_str(&text).unwrap().0;
+    let mc = MonteCarlo::try_new(&beams, athena_tolerances(), 7).unwrap();
+    assert!(mc.is_general());
+    assert_eq!(run(&mc, 3000, 2), run_with_table(&mc, 3000, 2, 100));
 }
 
 #[test]
@@ -188,6 +233,7 @@ fn zero_samples_and_bad_percentiles_are_errors() {
         percentiles: vec![50.0],
         keep_samples: false,
         keep_frequencies: false,
+        max_table_samples: DEFAULT_MAX_TABLE_SAMPLES,
     };
     assert!(matches!(
         mc.run(&options, &|_| {}, &mut |_| Ok(())),
@@ -210,6 +256,7 @@ fn the_sink_and_the_kept_frequencies_receive_every_sample_in_order() {
         percentiles: vec![50.0],
         keep_samples: true,
         keep_frequencies: true,
+        max_table_samples: DEFAULT_MAX_TABLE_SAMPLES,
     };
     let mut seen = Vec::new();
     let mut outcomes = Vec::new();

@@ -12,13 +12,14 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Context, Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use hexaflex::fast::SampleParameters;
 use hexaflex::model::file::Distribution;
 use hexaflex::stiffness::DOF_NAMES;
 use hexaflex::uncertainty::{
-    DEFAULT_PERCENTILES, FAILURE_KINDS, MonteCarlo, RunOptions, Summary, Tolerances,
+    BLOCK_SAMPLES, DEFAULT_MAX_TABLE_SAMPLES, DEFAULT_PERCENTILES, FAILURE_KINDS, MonteCarlo,
+    RunOptions, Summary, Tolerances,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
@@ -61,6 +62,10 @@ pub struct Args {
     /// Draw a histogram of each frequency to this figure (.svg or .png).
     #[arg(long, value_name = "FILE")]
     pub histogram: Option<PathBuf>,
+    /// Refuse a run estimated to take longer than this (minutes; the estimate times one block
+    /// of samples first).
+    #[arg(long, default_value_t = 10.0, value_parser = crate::cmd::analyze::positive_f64, allow_hyphen_values = true)]
+    pub max_minutes: f64,
     /// Print one JSON object on stdout instead of text.
     #[arg(long)]
     pub json: bool,
@@ -128,6 +133,31 @@ fn positive_count(s: &str) -> Result<u64, String> {
     } else {
         Err(format!("must be a positive whole number (got {s})"))
     }
+}
+
+/// The time of one pass over `options.samples` (s), from one block of samples timed on one
+/// thread, spread over the run's threads.
+fn estimate_s(mc: &MonteCarlo, options: &RunOptions) -> f64 {
+    // A run of a few blocks is short on either path: not worth a pilot.
+    if options.samples <= 16 * BLOCK_SAMPLES as u64 {
+        return 0.0;
+    }
+    let pilot = RunOptions {
+        samples: options.samples.min(BLOCK_SAMPLES as u64),
+        threads: Some(1),
+        keep_samples: false,
+        keep_frequencies: false,
+        ..options.clone()
+    };
+    let started = Instant::now();
+    if mc.run(&pilot, &|_| {}, &mut |_| Ok(())).is_err() {
+        return 0.0;
+    }
+    let per_sample = started.elapsed().as_secs_f64() / pilot.samples as f64;
+    let threads = options
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    per_sample * options.samples as f64 / threads as f64
 }
 
 /// Memory a run keeps per sample: its six frequencies (the exact percentiles need them all).
@@ -207,13 +237,38 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(path) = &args.histogram {
         Format::of_figure_path(path).context("--histogram")?;
     }
+    let mut options = RunOptions {
+        samples: args.samples,
+        threads: args.threads,
+        percentiles: args.percentiles.clone(),
+        keep_samples: args.samples_out.is_some(),
+        keep_frequencies: false,
+        max_table_samples: DEFAULT_MAX_TABLE_SAMPLES,
+    };
+    // Beyond the table's limit the run streams (three passes, bounded memory): only the table
+    // is user-sized.
     crate::budget::ensure_fits(
         &format!("--samples {}", args.samples),
-        args.samples as f64,
+        args.samples.min(options.max_table_samples as u64) as f64,
         BYTES_PER_SAMPLE,
         "ask for fewer samples (the exact percentiles keep every sample's six frequencies)",
     )?;
     let mc = MonteCarlo::try_new(&loaded.model, tolerances, args.seed).context("montecarlo")?;
+    let passes = MonteCarlo::passes(&options);
+    let estimate = estimate_s(&mc, &options) * passes as f64;
+    if estimate > args.max_minutes * 60.0 {
+        bail!(
+            "--samples {}: the run would take about {:.0} minutes{}, more than --max-minutes {}: ask for fewer samples or raise --max-minutes",
+            args.samples,
+            estimate / 60.0,
+            if passes > 1 {
+                " (three passes: beyond 2^24 samples the samples are computed again instead of kept)"
+            } else {
+                ""
+            },
+            args.max_minutes
+        );
+    }
     let mut samples_file = match &args.samples_out {
         Some(path) => Some(SamplesFile::create(path, args.samples)?),
         None => None,
@@ -225,19 +280,13 @@ pub fn run(args: &Args) -> Result<()> {
             "{bar:40.cyan/blue} {human_pos}/{human_len} samples  {per_sec}  eta {eta}",
         )
         .map_err(|e| anyhow!("progress bar: {e}"))?;
-        ProgressBar::new(args.samples).with_style(style)
+        ProgressBar::new(args.samples * passes).with_style(style)
     } else {
         ProgressBar::hidden()
     };
-    let options = RunOptions {
-        samples: args.samples,
-        threads: args.threads,
-        percentiles: args.percentiles.clone(),
-        keep_samples: samples_file.is_some(),
-        keep_frequencies: args.histogram.is_some(),
-    };
+    options.keep_samples = samples_file.is_some();
     let started = Instant::now();
-    let mut summary = mc
+    let summary = mc
         .run(
             &options,
             &|n| bar.inc(n),
@@ -254,7 +303,7 @@ pub fn run(args: &Args) -> Result<()> {
     }
     check_finite(&summary)?;
     if let Some(path) = &args.histogram {
-        histogram_figure(&loaded.model.name, &mut summary)?
+        histogram_figure(&loaded.model.name, &summary)?
             .save(path)
             .context("--histogram")?;
     }
@@ -297,18 +346,20 @@ fn check_finite(s: &Summary) -> Result<()> {
     })
 }
 
-/// One histogram panel per mode, from the run's kept frequencies.
-fn histogram_figure(model_name: &str, summary: &mut Summary) -> Result<Figure> {
-    let columns = summary
-        .frequency_samples_hz
-        .take()
-        .context("the run kept no frequencies")?;
-    let panels: Vec<Panel> = columns
-        .into_iter()
-        .enumerate()
-        .map(|(m, samples)| Panel {
-            label: format!("mode {}", m + 1),
-            samples,
+/// One histogram panel per mode, from the run's histograms.
+fn histogram_figure(model_name: &str, summary: &Summary) -> Result<Figure> {
+    if summary.histograms.is_empty() {
+        bail!("every sample failed: there is nothing to draw");
+    }
+    let panels: Vec<Panel> = summary
+        .histograms
+        .iter()
+        .zip(&summary.frequencies)
+        .map(|(h, f)| Panel {
+            label: format!("mode {}", f.mode),
+            histogram: h.clone(),
+            mean: f.mean_hz,
+            std: f.std_hz,
         })
         .collect();
     let subtitle = format!(

@@ -1,9 +1,9 @@
 //! Histograms of Monte Carlo samples: one panel per natural frequency (small multiples on a
-//! grid), each with its mean and ±1σ marked, bins chosen by the Freedman-Diaconis rule
-//! (bin width `2 IQR n^(-1/3)`; Freedman and Diaconis, *Z. Wahrscheinlichkeitstheorie* 57, 1981),
-//! capped at [`MAX_BINS`].
+//! grid), each with its mean and ±1σ marked. The bins and counts are the run's
+//! ([`hexaflex::uncertainty::Histogram`]: Scott's rule, counted while the run streams).
 
 use anyhow::{Result, bail};
+use hexaflex::uncertainty::Histogram;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -13,54 +13,21 @@ use super::legend::{self, Swatch};
 use super::style::{self, SeriesStyle, Tags};
 use super::{Figure, draw_err, heading, svg};
 
-/// Most bins per histogram: beyond this a panel of ~350 px shows no more detail.
-pub const MAX_BINS: usize = 60;
-
 /// Figure size (px).
 const SIZE_PX: (u32, u32) = (1200, 760);
 
-/// One histogram panel: a label (the mode) and its samples (Hz).
+/// One histogram panel: a label (the mode), its histogram and the samples' mean and standard
+/// deviation (Hz).
 #[derive(Debug, Clone)]
 pub struct Panel {
     /// The panel's heading (e.g. "mode 1").
     pub label: String,
-    /// The samples; non-finite ones are ignored (and counted by the caller).
-    pub samples: Vec<f64>,
-}
-
-/// Bin edges for `sorted` samples: Freedman-Diaconis width, between 1 and [`MAX_BINS`] bins.
-pub fn bin_edges(sorted: &[f64]) -> Vec<f64> {
-    let n = sorted.len();
-    let (lo, hi) = (sorted[0], sorted[n - 1]);
-    if hi <= lo {
-        let h = if lo == 0.0 { 0.5 } else { 1e-6 * lo.abs() };
-        return vec![lo - h, hi + h];
-    }
-    let q = |p: f64| sorted[((n - 1) as f64 * p).round() as usize];
-    let iqr = q(0.75) - q(0.25);
-    let width = 2.0 * iqr * (n as f64).powf(-1.0 / 3.0);
-    let bins = if width > 0.0 {
-        (((hi - lo) / width).ceil() as usize).clamp(1, MAX_BINS)
-    } else {
-        MAX_BINS.min(n)
-    };
-    (0..=bins)
-        .map(|k| lo + (hi - lo) * k as f64 / bins as f64)
-        .collect()
-}
-
-/// Counts of `samples` in the bins of `edges` (the last bin closed).
-pub fn counts(samples: &[f64], edges: &[f64]) -> Vec<usize> {
-    let bins = edges.len() - 1;
-    let (lo, hi) = (edges[0], edges[bins]);
-    let mut c = vec![0; bins];
-    for &s in samples {
-        if s.is_finite() && s >= lo && s <= hi {
-            let k = (((s - lo) / (hi - lo)) * bins as f64).floor() as usize;
-            c[k.min(bins - 1)] += 1;
-        }
-    }
-    c
+    /// The bins and their counts.
+    pub histogram: Histogram,
+    /// The samples' mean (Hz).
+    pub mean: f64,
+    /// The samples' standard deviation (Hz).
+    pub std: f64,
 }
 
 /// The histogram figure: `panels` on a grid of `columns` columns.
@@ -91,22 +58,11 @@ pub fn figure(
         let body = root.margin(70, 44, 8, 8);
         let areas = body.split_evenly((rows, columns));
         for (panel, area) in panels.iter().zip(areas.iter()) {
-            let mut sorted: Vec<f64> = panel
-                .samples
-                .iter()
-                .copied()
-                .filter(|v| v.is_finite())
-                .collect();
-            if sorted.is_empty() {
+            let (edges, c) = (&panel.histogram.edges, &panel.histogram.counts);
+            if c.iter().sum::<u64>() == 0 {
                 continue;
             }
-            sorted.sort_by(f64::total_cmp);
-            let edges = bin_edges(&sorted);
-            let c = counts(&sorted, &edges);
-            let n = sorted.len() as f64;
-            let m = sorted.iter().sum::<f64>() / n;
-            let sd =
-                (sorted.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
+            let (m, sd) = (panel.mean, panel.std);
             let top = c.iter().copied().max().unwrap_or(1) as f64 * 1.12;
             let (x0, x1) = (edges[0], edges[edges.len() - 1]);
             let (xa, ya) = (Axis::linear(x0, x1, 4), Axis::linear(0.0, top, 4));
@@ -184,26 +140,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn freedman_diaconis_bins_hold_every_sample() {
-        // A deterministic, roughly normal sample: sums of 12 uniform steps (Irwin-Hall).
-        let mut s: Vec<f64> = (0..5000u64)
-            .map(|i| {
-                (0..12u64)
-                    .map(|k| ((i * 7919 + k * 104_729) % 1000) as f64 / 1000.0)
-                    .sum::<f64>()
-            })
-            .collect();
-        s.sort_by(f64::total_cmp);
-        let e = bin_edges(&s);
-        let c = counts(&s, &e);
-        assert_eq!(c.iter().sum::<usize>(), 5000);
-        assert!((2..=MAX_BINS).contains(&c.len()), "{} bins", c.len());
+    fn every_bin_is_a_bar_and_the_legend_names_every_line() {
+        let histogram = Histogram {
+            edges: vec![10.0, 11.0, 12.0, 13.0],
+            counts: vec![3, 9, 4],
+        };
         let fig = figure(
             "mc",
             "s",
             &[Panel {
                 label: "mode 1".into(),
-                samples: s,
+                histogram,
+                mean: 11.4,
+                std: 0.7,
             }],
             3,
             "hist",
@@ -213,7 +162,8 @@ mod tests {
         // One bar per bin, and the legend's swatch.
         assert_eq!(
             fig.svg.matches("data-series=\"samples per bin\"").count(),
-            c.len() + 1
+            4
         );
+        assert!(fig.svg.contains("mean ± 1σ (sample standard deviation)"));
     }
 }

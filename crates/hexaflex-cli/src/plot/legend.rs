@@ -26,6 +26,32 @@ pub enum Swatch {
 /// Width (px) of a line swatch: long enough to show two periods of every dash pattern.
 const SWATCH_PX: i32 = 36;
 
+/// Height (px) of a legend row: the text boxes of two rows do not touch.
+pub const ROW_PX: i32 = (style::TICK_PX * 1.8) as i32;
+
+/// The rows that [`draw`] needs for `items` between `x0` and `max_x`.
+pub fn rows<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    items: &[(Swatch, String)],
+    x0: i32,
+    max_x: i32,
+) -> Result<i32> {
+    let font = style::text(style::TICK_PX, style::INK);
+    let (mut x, mut rows) = (x0, 1);
+    for (_, label) in items {
+        let (w, _) = area
+            .estimate_text_size(label, &font)
+            .map_err(draw_err("legend"))?;
+        let width = SWATCH_PX + 8 + w as i32 + 22;
+        if x + width > max_x && x > x0 {
+            x = x0;
+            rows += 1;
+        }
+        x += width;
+    }
+    Ok(rows)
+}
+
 /// Draws `items` left to right from `(x, y)` (the row's vertical centre), wrapping at
 /// `max_x`; returns the y of the last row drawn. The swatches are sub-pixel elements of
 /// `layer` in the series' styles of `tags`; `area` must be the figure's root.
@@ -37,7 +63,6 @@ pub fn draw<DB: DrawingBackend>(
     max_x: i32,
 ) -> Result<i32> {
     let font = style::text(style::TICK_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Center));
-    let row_px = (style::TICK_PX * 1.6) as i32;
     let (mut x, mut y) = (x0, y0);
     let mut svg = String::new();
     for (swatch, label) in items {
@@ -47,7 +72,7 @@ pub fn draw<DB: DrawingBackend>(
         let width = SWATCH_PX + 8 + w as i32 + 22;
         if x + width > max_x && x > x0 {
             x = x0;
-            y += row_px;
+            y += ROW_PX;
         }
         let (fx, fy) = (f64::from(x), f64::from(y));
         let mid = fx + f64::from(SWATCH_PX) / 2.0;

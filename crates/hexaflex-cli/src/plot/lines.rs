@@ -75,7 +75,18 @@ pub fn figure(chart: &LineChart) -> Result<Figure> {
     {
         let root = SVGBackend::with_string(&mut raw, SIZE_PX).into_drawing_area();
         heading(&root, &chart.title, &chart.subtitle).map_err(draw_err("line chart"))?;
-        let body = root.margin(70, 60, 8, 8);
+        let mut items: Vec<(Swatch, String)> = chart
+            .series
+            .iter()
+            .zip(&tagged)
+            .map(|((label, _), &t)| (Swatch::Line(t), label.clone()))
+            .collect();
+        if let Some(tag) = band {
+            items.push((Swatch::Square(tag), chart.ambiguous_label.clone()));
+        }
+        // The legend's extra rows (many modes) take room from the chart, not the canvas.
+        let extra = (legend::rows(&root, &items, 32, SIZE_PX.0 as i32 - 24)? - 1) * legend::ROW_PX;
+        let body = root.margin(70, 60 + extra as u32, 8, 8);
         let mut c = ChartBuilder::on(&body)
             .margin(10)
             .margin_right(24)
@@ -117,20 +128,11 @@ pub fn figure(chart: &LineChart) -> Result<Figure> {
             }
         }
         layer.place_clipped(&root, &map, svg)?;
-        let mut items: Vec<(Swatch, String)> = chart
-            .series
-            .iter()
-            .zip(&tagged)
-            .map(|((label, _), &t)| (Swatch::Line(t), label.clone()))
-            .collect();
-        if let Some(tag) = band {
-            items.push((Swatch::Square(tag), chart.ambiguous_label.clone()));
-        }
         legend::draw(
             &root,
             (&tags, &mut layer),
             &items,
-            (32, SIZE_PX.1 as i32 - 34),
+            (32, SIZE_PX.1 as i32 - 34 - extra),
             SIZE_PX.0 as i32 - 24,
         )?;
         root.present().map_err(draw_err("line chart"))?;

@@ -169,7 +169,7 @@ pub fn figure(model_name: &str, modes: &Modes, mass: &ModalMass, dofs: &[&str]) 
                         .draw_series(std::iter::once(
                             EmptyElement::at((r as f64 + 0.5, y_of(j)))
                                 + Text::new(
-                                    format!("{:.1}", 100.0 * v),
+                                    percent_label(100.0 * v),
                                     (0, 0),
                                     style::text(style::TICK_PX, ink)
                                         .pos(Pos::new(HPos::Center, VPos::Center)),
@@ -188,6 +188,12 @@ pub fn figure(model_name: &str, modes: &Modes, mass: &ModalMass, dofs: &[&str]) 
         svg,
         series: tags.labels(),
     })
+}
+
+/// A cell's percentage to one decimal, a whole number without its ".0" (`100`, `99.5`).
+fn percent_label(p: f64) -> String {
+    let s = format!("{p:.1}");
+    s.strip_suffix(".0").map_or(s.clone(), str::to_string)
 }
 
 #[cfg(test)]

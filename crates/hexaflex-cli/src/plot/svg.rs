@@ -15,7 +15,7 @@
 
 use std::collections::BTreeSet;
 
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Context, Result, anyhow, bail};
 
 use super::fine::Layer;
 use super::font;
@@ -71,7 +71,13 @@ pub fn text_chars(svg: &str) -> BTreeSet<char> {
 /// Finishes plotters' SVG `raw`: the sub-pixel groups of `layer` in place of their
 /// placeholders, tags applied, font embedded, title added (see the module doc).
 pub fn finish(raw: &str, layer: &Layer, tags: &Tags, title: &str) -> Result<String> {
-    let svg = tags.apply(&layer.apply(raw)).replace(
+    let drawn = layer.apply(raw);
+    if let Some(attribute) = non_finite_attribute(&drawn) {
+        bail!(
+            "figure \"{title}\": a drawn coordinate is not finite (attribute {attribute}): a model value is outside the range this computation can represent"
+        );
+    }
+    let svg = tags.apply(&drawn).replace(
         &format!("font-family=\"{}\"", font::PLOT_FAMILY),
         &format!("font-family=\"{}\"", font::SVG_FONT_FAMILY_LIST),
     );
@@ -89,6 +95,25 @@ pub fn finish(raw: &str, layer: &Layer, tags: &Tags, title: &str) -> Result<Stri
     out.push_str(&style);
     out.push_str(&svg[open_end..]);
     Ok(out)
+}
+
+/// The name of the first attribute of `svg` whose value shows a NaN or an infinity (a
+/// coordinate or a length computed from a non-finite number), if any.
+fn non_finite_attribute(svg: &str) -> Option<&str> {
+    let mut rest = svg;
+    while let Some(at) = rest.find("=\"") {
+        let name_start = rest[..at]
+            .rfind(|c: char| c.is_whitespace() || c == '<')
+            .map_or(0, |i| i + 1);
+        let value = &rest[at + 2..];
+        let end = value.find('"').unwrap_or(value.len());
+        if crate::finite::shows_non_finite(&value[..end]) {
+            return Some(&rest[name_start..at]);
+        }
+        rest = &value[end.min(value.len())..];
+        rest = rest.strip_prefix('"').unwrap_or(rest);
+    }
+    None
 }
 
 /// The PNG of a finished SVG at `pixel_ratio` device pixels per SVG pixel.
@@ -147,6 +172,16 @@ pub fn pdf(svg: &str) -> Result<Vec<u8>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_non_finite_coordinate_is_found_by_its_attribute() {
+        let ok = r#"<svg width="10"><path d="M 1.25 2 L 3 4" stroke-width="1"/><text x="1">NaN inf</text></svg>"#;
+        assert_eq!(non_finite_attribute(ok), None);
+        let bad = r#"<svg width="10"><path d="M 1.25 2 L NaN 4"/></svg>"#;
+        assert_eq!(non_finite_attribute(bad), Some("d"));
+        let bad = r#"<svg><circle cx="3" r="inf"/></svg>"#;
+        assert_eq!(non_finite_attribute(bad), Some("r"));
+    }
 
     #[test]
     fn text_characters_are_collected_unescaped() {

@@ -7,6 +7,8 @@ use std::fmt::Write;
 
 use hexaflex::math::Mat6;
 
+use crate::finite::shows_non_finite;
+
 /// Escapes text for HTML content and attribute values (the five XML entities, which HTML5
 /// knows too).
 pub use crate::plot::svg::escape_attr as esc;
@@ -43,12 +45,20 @@ pub fn fixed(x: f64, decimals: usize) -> String {
 #[derive(Debug, Default)]
 pub struct Page {
     body: String,
+    /// The first table cell that shows a NaN or an infinity, as `caption: column`.
+    non_finite: Option<String>,
 }
 
 impl Page {
     /// A new, empty page.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// The first table cell that shows a NaN or an infinity (`caption: column`), if any: a
+    /// report must not present one as a result.
+    pub fn non_finite(&self) -> Option<&str> {
+        self.non_finite.as_deref()
     }
 
     /// Appends raw (already escaped) HTML.
@@ -88,7 +98,11 @@ impl Page {
         self.body.push_str("</tr></thead>\n<tbody>\n");
         for row in rows {
             self.body.push_str("<tr>");
-            for cell in row {
+            for (column, cell) in row.iter().enumerate() {
+                if self.non_finite.is_none() && shows_non_finite(cell) {
+                    let name = header.get(column).copied().unwrap_or_default();
+                    self.non_finite = Some(format!("{caption}: {name}"));
+                }
                 // Numbers align right (on their digits), words left.
                 let numeric = cell
                     .trim_start()
@@ -200,6 +214,29 @@ mod tests {
         assert_eq!(sci(0.0, 3), "0");
         assert_eq!(fixed(-0.0001, 2), "0.00");
         assert_eq!(fixed(-1.5, 1), "−1.5");
+    }
+
+    #[test]
+    fn a_non_finite_cell_is_named_by_its_table_and_column() {
+        let mut page = Page::new();
+        page.table(
+            "t",
+            "Modes",
+            &["mode", "f (Hz)"],
+            &[vec!["1".into(), fixed(1.5, 2)]],
+        );
+        assert_eq!(page.non_finite(), None);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut page = Page::new();
+            let rows = [
+                vec!["1".into(), fixed(1.5, 2)],
+                vec!["2".into(), sci(bad, 4)],
+            ];
+            page.table("t", "Modes", &["mode", "f (Hz)"], &rows);
+            assert_eq!(page.non_finite(), Some("Modes: f (Hz)"), "{bad}");
+        }
+        assert!(!shows_non_finite("information, infinite stiffness"));
+        assert!(shows_non_finite("1.5 ± NaN"));
     }
 
     #[test]

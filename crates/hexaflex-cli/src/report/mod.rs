@@ -172,22 +172,33 @@ pub fn write_dir(report: &Report, out: &Path, force: bool) -> Result<()> {
 /// Writes the report's own files into the existing directory `out`, all or none.
 fn write_into(report: &Report, files: &[String], out: &Path) -> Result<()> {
     let figures = out.join(FIGURES_DIR);
-    match std::fs::symlink_metadata(&figures) {
-        Ok(m) if m.is_dir() => {}
+    let created = match std::fs::symlink_metadata(&figures) {
+        Ok(m) if m.is_dir() => false,
         Ok(_) => bail!(
             "--out {}: {} exists and is not a directory",
             out.display(),
             figures.display()
         ),
-        Err(_) => std::fs::create_dir(&figures)
-            .with_context(|| format!("cannot create {}", figures.display()))?,
+        Err(_) => {
+            std::fs::create_dir(&figures)
+                .with_context(|| format!("cannot create {}", figures.display()))?;
+            true
+        }
+    };
+    let written = (|| {
+        let mut set = crate::output::FileSet::default();
+        for (f, file) in report.figures.iter().zip(files) {
+            set.add(&figures.join(file), f.svg.as_bytes())?;
+        }
+        set.add(&out.join("index.html"), report.html.as_bytes())?;
+        set.commit()
+    })();
+    // All or none: a directory this run created goes again with the files that failed
+    // (`remove_dir` removes it only if it is still empty).
+    if written.is_err() && created {
+        let _ = std::fs::remove_dir(&figures);
     }
-    let mut set = crate::output::FileSet::default();
-    for (f, file) in report.figures.iter().zip(files) {
-        set.add(&figures.join(file), f.svg.as_bytes())?;
-    }
-    set.add(&out.join("index.html"), report.html.as_bytes())?;
-    set.commit()
+    written
 }
 
 /// Writes each figure of `report` as `dir/NAME.svg`, all or none; `dir` must exist.
@@ -221,5 +232,26 @@ mod tests {
         for bad in ["", "../x", "a/b", ".hidden", "a b", "x\u{1b}", "é"] {
             assert!(!safe_file_stem(bad), "{bad}");
         }
+    }
+
+    #[test]
+    fn a_failed_write_into_a_directory_leaves_it_as_it_was() {
+        // `index.html` there is a directory: the report's files cannot replace it, and the
+        // `figures/` directory this run created goes again.
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::create_dir(dir.path().join("index.html")).unwrap();
+        let report = Report {
+            html: "<!DOCTYPE html>".into(),
+            figures: Vec::new(),
+            checks: Vec::new(),
+        };
+        assert!(write_dir(&report, dir.path(), true).is_err());
+        let mut left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["index.html"]);
+        assert!(dir.path().join("index.html").is_dir());
     }
 }

@@ -598,6 +598,11 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         Err(e) => body.p(&format!("No workspace map: {e}.")),
     }
 
+    if let Some(quantity) = body.non_finite() {
+        anyhow::bail!(
+            "the report would show a number that is not finite ({quantity}): a model value is outside the range this computation can represent"
+        );
+    }
     let html = body.document(&format!("hexaflex report: {}", model.name), &nav);
     Ok(Report {
         html,

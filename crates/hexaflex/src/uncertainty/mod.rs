@@ -23,6 +23,16 @@
 //! So a run's statistics are identical bit for bit whatever `threads` is. (They may differ in
 //! the last bits between CPUs with and without FMA, see [`crate::fast::lanes`].)
 //!
+//! # Memory
+//!
+//! The exact percentiles read every valid frequency twice ([`statistics`]). Up to
+//! [`RunOptions::max_table_samples`] the run keeps them in a table (48 bytes a sample); beyond
+//! it, it keeps one wave's (1.5 MB) and makes three passes over the samples: the moments (and
+//! the sink), then the percentile search's two passes, each computing the samples again from
+//! their streams. Each sample's frequencies are the same in every pass (its stream is its own,
+//! a lane's result does not depend on its batch), so the statistics are those of the table, bit
+//! for bit, in bounded memory whatever the number of samples, at three times the cost.
+//!
 //! # Failed samples
 //!
 //! A sample whose parts are physically impossible (see [`sampler::SampleFailure`]) is counted
@@ -46,7 +56,8 @@ use crate::fast::{
 };
 use crate::model::Model;
 pub use sampler::{FAILURE_KINDS, SampleFailure, Sampler};
-use statistics::{Moments, ShiftedSums, percentiles_of};
+pub use statistics::Histogram;
+use statistics::{BUCKETS, Moments, RankSearch, ShiftedSums};
 pub use tolerances::Tolerances;
 
 /// Samples per block: the unit of work of a thread and of the reduction (a multiple of
@@ -57,6 +68,12 @@ pub const BLOCK_SAMPLES: usize = 4096;
 /// Blocks run in parallel between two in-order hand-overs to the caller's sink (64 blocks:
 /// enough to keep every core busy, few enough to bound the samples held for the sink).
 const WAVE_BLOCKS: usize = 64;
+
+/// Samples per wave.
+const WAVE_SAMPLES: usize = WAVE_BLOCKS * BLOCK_SAMPLES;
+
+/// The default [`RunOptions::max_table_samples`]: 2²⁴ samples, a table of 0.8 GB.
+pub const DEFAULT_MAX_TABLE_SAMPLES: usize = 1 << 24;
 
 /// The default percentiles: the median and the 1, 5, 95 and 99 % tails.
 pub const DEFAULT_PERCENTILES: [f64; 5] = [1.0, 5.0, 50.0, 95.0, 99.0];
@@ -98,8 +115,13 @@ pub struct RunOptions {
     /// Whether to hand every sample to the sink (otherwise it is called with none).
     pub keep_samples: bool,
     /// Whether to return every sample's frequencies in [`Summary::frequency_samples_hz`]
-    /// (for histograms; 48 bytes a sample).
+    /// (48 bytes a sample; only a run within `max_table_samples` keeps them).
     pub keep_frequencies: bool,
+    /// The most samples whose frequencies the run keeps in its table (48 bytes a sample;
+    /// [`DEFAULT_MAX_TABLE_SAMPLES`]). Beyond it the run keeps one wave's and computes the
+    /// samples three times (module doc): bounded memory whatever `samples`, the same
+    /// statistics bit for bit.
+    pub max_table_samples: usize,
 }
 
 /// One sample as handed to the sink.
@@ -165,8 +187,11 @@ pub struct Summary {
     /// The failed sample with the lowest index.
     pub first_failure: Option<KeptSample<SampleFailure>>,
     /// Every sample's six frequencies, one column per mode in sample order, NaN where the
-    /// sample failed; only with [`RunOptions::keep_frequencies`].
+    /// sample failed; only with [`RunOptions::keep_frequencies`] within the table's limit.
     pub frequency_samples_hz: Option<[Vec<f64>; 6]>,
+    /// A histogram of each mode's frequency over the valid samples (empty when every sample
+    /// failed).
+    pub histograms: Vec<Histogram>,
 }
 
 /// A model and its tolerances, ready to sample.
@@ -176,6 +201,9 @@ pub struct MonteCarlo {
     sampler: Sampler,
     general: Option<general::GeneralPath>,
 }
+
+/// What [`MonteCarlo::waves`] hands over after each wave: its blocks and its frequencies.
+type WaveConsumer<'a> = dyn FnMut(Vec<Block>, [&[f64]; 6]) -> Result<(), UncertaintyError> + 'a;
 
 /// What one block of samples yields (its frequencies go straight into the run's table).
 struct Block {
@@ -283,6 +311,16 @@ impl MonteCarlo {
         }
     }
 
+    /// The passes over the samples a run makes: 1 when it keeps its table, 3 beyond
+    /// [`RunOptions::max_table_samples`] (the samples computed again twice, module doc).
+    pub fn passes(options: &RunOptions) -> u64 {
+        if options.samples > options.max_table_samples as u64 {
+            3
+        } else {
+            1
+        }
+    }
+
     fn run_in_pool(
         &self,
         options: &RunOptions,
@@ -293,40 +331,21 @@ impl MonteCarlo {
         let n = options.samples;
         let len = usize::try_from(n).map_err(|_| UncertaintyError::NoSamples)?;
         let nominal = self.solve(self.fast.nominal()).frequencies_hz;
-        // Every sample's frequencies, one column per mode, NaN for failed samples: the
-        // percentiles need them all.
-        let mut columns: [Vec<f64>; 6] = std::array::from_fn(|_| vec![f64::NAN; len]);
+        // Every sample's frequencies, one column per mode, NaN for failed samples (the
+        // percentiles' two passes read them); beyond the table's limit, one wave's, and the
+        // passes compute the samples again.
+        let streaming = Self::passes(options) > 1;
+        let table_len = if streaming {
+            len.min(WAVE_SAMPLES)
+        } else {
+            len
+        };
+        let mut columns: [Vec<f64>; 6] = std::array::from_fn(|_| vec![f64::NAN; table_len]);
         let mut moments = [Moments::default(); 6];
         let mut failures_by_kind = [0u64; FAILURE_KINDS.len()];
         let mut worst: Option<(u64, f64)> = None;
         let mut first_failure: Option<(u64, SampleFailure)> = None;
-        let wave = WAVE_BLOCKS * BLOCK_SAMPLES;
-        let mut wave_start = 0;
-        while wave_start < len {
-            let wave_end = (wave_start + wave).min(len);
-            // Each block's slice of each column.
-            let mut pieces = columns
-                .each_mut()
-                .map(|c| c[wave_start..wave_end].chunks_mut(BLOCK_SAMPLES));
-            let mut outputs: Vec<[&mut [f64]; 6]> = Vec::new();
-            while let [Some(a), Some(b), Some(c), Some(d), Some(e), Some(f)] =
-                pieces.each_mut().map(Iterator::next)
-            {
-                outputs.push([a, b, c, d, e, f]);
-            }
-            let first = wave_start as u64;
-            let blocks: Vec<Block> = outputs
-                .into_par_iter()
-                .enumerate()
-                .map(|(b, mut out)| {
-                    let start = first + (b * BLOCK_SAMPLES) as u64;
-                    let count = out[0].len();
-                    let block = self.run_block(start, &mut out, &nominal, options.keep_samples);
-                    progress(count as u64);
-                    block
-                })
-                .collect();
-            wave_start = wave_end;
+        let mut first_pass = |blocks: Vec<Block>, _: [&[f64]; 6]| {
             for block in blocks {
                 for (total, sums) in moments.iter_mut().zip(&block.sums) {
                     total.merge(&sums.moments());
@@ -346,28 +365,92 @@ impl MonteCarlo {
                     sink(&block.records)?;
                 }
             }
-        }
+            Ok(())
+        };
+        let keep = options.keep_samples;
+        self.waves(
+            len,
+            &mut columns,
+            streaming,
+            keep,
+            &nominal,
+            progress,
+            &mut first_pass,
+        )?;
         let valid = moments[0].count as usize;
         let ps = &options.percentiles;
+        let mut histograms: Vec<Histogram> = Vec::new();
         let frequencies = if valid == 0 {
             Vec::new()
         } else {
-            let tails: Vec<Vec<f64>> = columns
-                .par_iter()
-                .zip(moments.par_iter())
-                .map(|(column, m)| {
-                    let values = || column.iter().copied().filter(|v| !v.is_nan());
-                    percentiles_of(values, valid, m.min, m.max, ps).unwrap_or_default()
-                })
-                .collect();
-            (0..6)
-                .map(|m| FrequencyStatistics {
+            histograms = moments.iter().map(Histogram::for_moments).collect();
+            let mut searches: Vec<RankSearch> = moments
+                .iter()
+                .map(|m| RankSearch::new(valid, m.min, m.max, ps, BUCKETS))
+                .collect::<Option<_>>()
+                .ok_or(UncertaintyError::NoSamples)?;
+            if streaming {
+                let mut counting = |_: Vec<Block>, wave: [&[f64]; 6]| {
+                    for m in 0..6 {
+                        for &v in wave[m].iter().filter(|v| !v.is_nan()) {
+                            searches[m].count(v);
+                            histograms[m].push(v);
+                        }
+                    }
+                    Ok(())
+                };
+                self.waves(
+                    len,
+                    &mut columns,
+                    true,
+                    false,
+                    &nominal,
+                    progress,
+                    &mut counting,
+                )?;
+                searches.iter_mut().for_each(RankSearch::locate);
+                let mut collecting = |_: Vec<Block>, wave: [&[f64]; 6]| {
+                    for m in 0..6 {
+                        for &v in wave[m].iter().filter(|v| !v.is_nan()) {
+                            searches[m].collect(v);
+                        }
+                    }
+                    Ok(())
+                };
+                self.waves(
+                    len,
+                    &mut columns,
+                    true,
+                    false,
+                    &nominal,
+                    progress,
+                    &mut collecting,
+                )?;
+            } else {
+                searches
+                    .par_iter_mut()
+                    .zip(histograms.par_iter_mut())
+                    .zip(columns.par_iter())
+                    .for_each(|((search, histogram), column)| {
+                        let values = || column.iter().copied().filter(|v| !v.is_nan());
+                        values().for_each(|v| {
+                            search.count(v);
+                            histogram.push(v);
+                        });
+                        search.locate();
+                        values().for_each(|v| search.collect(v));
+                    });
+            }
+            searches
+                .into_iter()
+                .enumerate()
+                .map(|(m, search)| FrequencyStatistics {
                     mode: m + 1,
                     mean_hz: moments[m].mean,
                     std_hz: moments[m].std(),
                     min_hz: moments[m].min,
                     max_hz: moments[m].max,
-                    percentiles: ps.iter().copied().zip(tails[m].iter().copied()).collect(),
+                    percentiles: ps.iter().copied().zip(search.percentiles()).collect(),
                 })
                 .collect()
         };
@@ -380,6 +463,7 @@ impl MonteCarlo {
             tolerances: *self.sampler.tolerances(),
             nominal_frequencies_hz: nominal,
             frequencies,
+            histograms,
             // Solved again alone: a lane's result does not depend on its batch.
             worst: worst.and_then(|(index, _)| match self.sample(index) {
                 (parameters, Ok(result)) => Some(KeptSample {
@@ -394,8 +478,60 @@ impl MonteCarlo {
                 parameters: self.sampler.draw(index).0,
                 result,
             }),
-            frequency_samples_hz: options.keep_frequencies.then_some(columns),
+            frequency_samples_hz: (options.keep_frequencies && !streaming).then_some(columns),
         })
+    }
+
+    /// Runs samples `0 .. len` wave by wave, blocks in parallel, and hands each wave's blocks
+    /// (in block order) and its slice of `columns` to `consume`. `reuse`: every wave is
+    /// written at the start of `columns` (one wave long), else at its own place.
+    #[allow(clippy::too_many_arguments)]
+    fn waves(
+        &self,
+        len: usize,
+        columns: &mut [Vec<f64>; 6],
+        reuse: bool,
+        keep: bool,
+        nominal: &[f64; 6],
+        progress: &(dyn Fn(u64) + Sync),
+        consume: &mut WaveConsumer<'_>,
+    ) -> Result<(), UncertaintyError> {
+        let mut wave_start = 0;
+        while wave_start < len {
+            let wave_end = (wave_start + WAVE_SAMPLES).min(len);
+            let at = if reuse { 0 } else { wave_start };
+            let range = at..at + (wave_end - wave_start);
+            if reuse {
+                for c in columns.iter_mut() {
+                    c[range.clone()].fill(f64::NAN);
+                }
+            }
+            // Each block's slice of each column.
+            let mut pieces = columns
+                .each_mut()
+                .map(|c| c[range.clone()].chunks_mut(BLOCK_SAMPLES));
+            let mut outputs: Vec<[&mut [f64]; 6]> = Vec::new();
+            while let [Some(a), Some(b), Some(c), Some(d), Some(e), Some(f)] =
+                pieces.each_mut().map(Iterator::next)
+            {
+                outputs.push([a, b, c, d, e, f]);
+            }
+            let first = wave_start as u64;
+            let blocks: Vec<Block> = outputs
+                .into_par_iter()
+                .enumerate()
+                .map(|(b, mut out)| {
+                    let start = first + (b * BLOCK_SAMPLES) as u64;
+                    let count = out[0].len();
+                    let block = self.run_block(start, &mut out, nominal, keep);
+                    progress(count as u64);
+                    block
+                })
+                .collect();
+            consume(blocks, columns.each_ref().map(|c| &c[range.clone()]))?;
+            wave_start = wave_end;
+        }
+        Ok(())
     }
 
     /// Samples `start .. start + out[m].len()`, in batches of [`LANES`], writing mode `m`'s

@@ -20,7 +20,12 @@
 //! `x₍ₖ₎ + f (x₍ₖ₊₁₎ - x₍ₖ₎)`, `k + f = (n - 1) p / 100`. The order statistics are found
 //! without sorting everything: one pass counts the values into [`BUCKETS`] equal buckets
 //! between the minimum and the maximum, a second collects the (few) values of the buckets that
-//! hold the wanted ranks, which are then sorted.
+//! hold the wanted ranks, which are then sorted ([`RankSearch`]).
+//!
+//! # Histograms
+//!
+//! [`Histogram`]: Scott's bins from the moments, so that it is counted in the percentile
+//! search's first pass.
 
 /// Buckets of the percentile search: enough that a bucket holds a few thousand of 1e7 values.
 pub const BUCKETS: usize = 4096;
@@ -116,85 +121,197 @@ pub fn percentiles_of<I: Iterator<Item = f64>>(
     max: f64,
     percents: &[f64],
 ) -> Option<Vec<f64>> {
-    let n = count;
-    if n == 0 {
-        return None;
-    }
-    // The ranks k and k + 1 of each percentile.
-    let positions: Vec<(usize, f64)> = percents
-        .iter()
-        .map(|p| {
-            let h = (n - 1) as f64 * p / 100.0;
-            let k = (h.floor() as usize).min(n - 1);
-            (k, h - k as f64)
+    let mut search = RankSearch::new(count, min, max, percents, BUCKETS)?;
+    values().for_each(|v| search.count(v));
+    search.locate();
+    values().for_each(|v| search.collect(v));
+    Some(search.percentiles())
+}
+
+/// The search for the order statistics of some percentiles of `count` values in two passes
+/// over them (module doc): [`count`](Self::count) every value, [`locate`](Self::locate),
+/// [`collect`](Self::collect) every value, then [`percentiles`](Self::percentiles). The values
+/// are never held, only the few in the buckets of the wanted ranks: so the passes can be
+/// computed again instead of stored (the Monte Carlo beyond its table, see
+/// [`super::RunOptions::max_table_samples`]).
+#[derive(Debug, Clone)]
+pub struct RankSearch {
+    min: f64,
+    scale: f64,
+    /// `(k, f)` of each percentile: `x₍ₖ₎ + f (x₍ₖ₊₁₎ - x₍ₖ₎)`.
+    positions: Vec<(usize, f64)>,
+    /// The sorted, distinct ranks needed.
+    ranks: Vec<usize>,
+    counts: Vec<usize>,
+    /// The first rank in each bucket.
+    start: Vec<usize>,
+    /// The bucket of each rank.
+    wanted: Vec<usize>,
+    needed: Vec<bool>,
+    members: Vec<Vec<f64>>,
+}
+
+impl RankSearch {
+    /// A search over `count` values between `min` and `max` with `buckets` buckets; `None`
+    /// when `count` is 0.
+    pub fn new(count: usize, min: f64, max: f64, percents: &[f64], buckets: usize) -> Option<Self> {
+        let n = count;
+        if n == 0 {
+            return None;
+        }
+        let positions: Vec<(usize, f64)> = percents
+            .iter()
+            .map(|p| {
+                let h = (n - 1) as f64 * p / 100.0;
+                let k = (h.floor() as usize).min(n - 1);
+                (k, h - k as f64)
+            })
+            .collect();
+        let mut ranks: Vec<usize> = positions
+            .iter()
+            .flat_map(|&(k, _)| [k, (k + 1).min(n - 1)])
+            .collect();
+        ranks.sort_unstable();
+        ranks.dedup();
+        // All values equal: one bucket holds them.
+        let buckets = if max > min { buckets } else { 1 };
+        Some(Self {
+            min,
+            scale: if max > min {
+                buckets as f64 / (max - min)
+            } else {
+                0.0
+            },
+            positions,
+            ranks,
+            counts: vec![0; buckets],
+            start: Vec::new(),
+            wanted: Vec::new(),
+            needed: Vec::new(),
+            members: Vec::new(),
         })
-        .collect();
-    let mut ranks: Vec<usize> = positions
-        .iter()
-        .flat_map(|&(k, _)| [k, (k + 1).min(n - 1)])
-        .collect();
-    ranks.sort_unstable();
-    ranks.dedup();
-    let order = order_statistics(&values, min, max, &ranks);
-    let value_at = |r: usize| order[ranks.binary_search(&r).unwrap_or(0)];
-    Some(
-        positions
+    }
+
+    /// Monotone in `x`: subtraction and multiplication by a positive number are.
+    #[inline]
+    fn bucket(&self, x: f64) -> usize {
+        (((x - self.min) * self.scale) as usize).min(self.counts.len() - 1)
+    }
+
+    /// The first pass: one value.
+    #[inline]
+    pub fn count(&mut self, x: f64) {
+        let b = self.bucket(x);
+        self.counts[b] += 1;
+    }
+
+    /// Between the passes: the buckets that hold the wanted ranks.
+    pub fn locate(&mut self) {
+        let buckets = self.counts.len();
+        self.start = vec![0; buckets + 1];
+        for b in 0..buckets {
+            self.start[b + 1] = self.start[b] + self.counts[b];
+        }
+        self.wanted = self
+            .ranks
+            .iter()
+            .map(|&r| self.start.partition_point(|&s| s <= r) - 1)
+            .collect();
+        self.needed = vec![false; buckets];
+        for &b in &self.wanted {
+            self.needed[b] = true;
+        }
+        self.members = vec![Vec::new(); buckets];
+    }
+
+    /// The second pass: one value (the same values as the first pass, in any order).
+    #[inline]
+    pub fn collect(&mut self, x: f64) {
+        let b = self.bucket(x);
+        if self.needed[b] {
+            self.members[b].push(x);
+        }
+    }
+
+    /// The percentiles, in the order asked for.
+    pub fn percentiles(mut self) -> Vec<f64> {
+        for &b in &self.wanted {
+            self.members[b].sort_unstable_by(f64::total_cmp);
+        }
+        let order: Vec<f64> = self
+            .ranks
+            .iter()
+            .zip(&self.wanted)
+            .map(|(&r, &b)| self.members[b][r - self.start[b]])
+            .collect();
+        let value_at = |r: usize| order[self.ranks.binary_search(&r).unwrap_or(0)];
+        let last = *self.ranks.last().unwrap_or(&0);
+        self.positions
             .iter()
             .map(|&(k, f)| {
                 let lo = value_at(k);
-                let hi = value_at((k + 1).min(n - 1));
+                let hi = value_at((k + 1).min(last));
                 if f == 0.0 { lo } else { lo + f * (hi - lo) }
             })
-            .collect(),
-    )
+            .collect()
+    }
 }
 
-/// The values of the given (sorted, distinct) 0-based ranks.
-fn order_statistics<I: Iterator<Item = f64>>(
-    values: &impl Fn() -> I,
-    min: f64,
-    max: f64,
-    ranks: &[usize],
-) -> Vec<f64> {
-    if max <= min {
-        return vec![min; ranks.len()];
-    }
-    let scale = BUCKETS as f64 / (max - min);
-    // Monotone in x: subtraction and multiplication by a positive number are. (A `move`
-    // closure, so that `min` and `scale` stay in registers.)
-    let bucket = move |x: f64| (((x - min) * scale) as usize).min(BUCKETS - 1);
-    let mut counts = vec![0usize; BUCKETS];
-    for v in values() {
-        counts[bucket(v)] += 1;
-    }
-    let mut start = vec![0usize; BUCKETS + 1];
-    for b in 0..BUCKETS {
-        start[b + 1] = start[b] + counts[b];
-    }
-    // The bucket of each rank.
-    let wanted: Vec<usize> = ranks
-        .iter()
-        .map(|&r| start.partition_point(|&s| s <= r) - 1)
-        .collect();
-    let mut members: Vec<Vec<f64>> = vec![Vec::new(); BUCKETS];
-    let mut needed = vec![false; BUCKETS];
-    for &b in &wanted {
-        needed[b] = true;
-    }
-    for v in values() {
-        let b = bucket(v);
-        if needed[b] {
-            members[b].push(v);
+/// A histogram of one quantity: equal bins between its minimum and maximum, their number by
+/// Scott's rule (bin width `3.49 σ n^(-1/3)`; Scott, *Biometrika* 66, 1979) between 1 and
+/// [`MAX_BINS`]. Its bins need only the moments, so it is counted in the same pass as the
+/// percentile search, with or without the run's table.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Histogram {
+    /// The bin edges (`bins + 1`, ascending).
+    pub edges: Vec<f64>,
+    /// Values per bin (the last bin closed).
+    pub counts: Vec<u64>,
+}
+
+/// Most bins of a [`Histogram`]: beyond this a panel of a few hundred pixels shows no more.
+pub const MAX_BINS: usize = 60;
+
+impl Histogram {
+    /// Empty bins for the values that `moments` describes.
+    pub fn for_moments(moments: &Moments) -> Self {
+        let (lo, hi) = (moments.min, moments.max);
+        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+            let h = if lo == 0.0 || !lo.is_finite() {
+                0.5
+            } else {
+                1e-6 * lo.abs()
+            };
+            let lo = if lo.is_finite() { lo } else { 0.0 };
+            return Self {
+                edges: vec![lo - h, lo + h],
+                counts: vec![0],
+            };
+        }
+        let width = 3.49 * moments.std() * (moments.count as f64).powf(-1.0 / 3.0);
+        let bins = if width > 0.0 {
+            (((hi - lo) / width).ceil() as usize).clamp(1, MAX_BINS)
+        } else {
+            MAX_BINS
+        };
+        Self {
+            edges: (0..=bins)
+                .map(|k| lo + (hi - lo) * k as f64 / bins as f64)
+                .collect(),
+            counts: vec![0; bins],
         }
     }
-    for &b in &wanted {
-        members[b].sort_unstable_by(f64::total_cmp);
+
+    /// Counts one value (values outside the edges are not counted).
+    #[inline]
+    pub fn push(&mut self, x: f64) {
+        let bins = self.counts.len();
+        let (lo, hi) = (self.edges[0], self.edges[bins]);
+        if x >= lo && x <= hi {
+            let k = (((x - lo) / (hi - lo)) * bins as f64).floor() as usize;
+            self.counts[k.min(bins - 1)] += 1;
+        }
     }
-    ranks
-        .iter()
-        .zip(&wanted)
-        .map(|(&r, &b)| members[b][r - start[b]])
-        .collect()
 }
 
 /// Sums of one quantity over a block, shifted by a reference value close to the mean (so that
