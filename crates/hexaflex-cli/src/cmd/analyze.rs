@@ -1,21 +1,17 @@
-//! `hexaflex analyze`: the core model of a hexapod, as text or JSON.
+//! `hexaflex analyze`: the core model of a hexapod, as text or JSON (the JSON object is
+//! [`hexaflex::summary::analyze::Report`], the Python package's `Analysis.to_dict()`).
 
 use std::fmt::Write;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args as ClapArgs;
-use hexaflex::contributions::{FrequencyContributions, frequency_contributions};
-use hexaflex::damping::DampedMode;
-use hexaflex::leg::beam::BeamTheory;
-use hexaflex::leg::joint::{Joint, Rotational};
-use hexaflex::leg::{LegElastic, LegProperties, ModalProvenance, Strut};
+use hexaflex::Model;
+use hexaflex::leg::LegElastic;
 use hexaflex::math::Mat6;
-use hexaflex::preload::{buckling_load_n, gravity_effect};
-use hexaflex::response::{INPUT_NAMES, TABLE_A2_IMPULSE, Term};
+use hexaflex::response::TABLE_A2_IMPULSE;
 use hexaflex::stiffness::DOF_NAMES;
-use hexaflex::{Analysis, Model};
-use serde::Serialize;
+use hexaflex::summary::analyze::Report;
 
 use crate::load::{Loaded, load};
 
@@ -52,7 +48,7 @@ pub fn analysed_model(loaded: &mut Loaded, massless_legs: bool) {
 
 /// The physics names of a model, for every command's JSON (`"physics"`).
 pub fn physics_names(model: &Model) -> Vec<&'static str> {
-    model.physics().iter().map(|p| p.name()).collect()
+    hexaflex::summary::physics_names(model)
 }
 
 /// A clap value parser for a positive, finite number.
@@ -69,8 +65,7 @@ pub fn positive_f64(s: &str) -> Result<f64, String> {
 pub fn run(args: &Args) -> Result<()> {
     let mut loaded = load(args.model.as_deref(), args.quiet)?;
     analysed_model(&mut loaded, args.massless_legs);
-    let analysis = Analysis::try_new(&loaded.model, args.impulse).context("modal analysis")?;
-    let report = Report::try_new(&loaded, &analysis, args.impulse)?;
+    let (_, report) = hexaflex::summary::analyze::analyze(&loaded, args.impulse)?;
     // Through the one stdout writer: a closed pipe (`| head`) ends the command quietly.
     // No NaN or infinity reaches the output, in either form.
     crate::finite::check(&report)?;
@@ -78,342 +73,6 @@ pub fn run(args: &Args) -> Result<()> {
         emit(None, &crate::output::json(&report)?)
     } else {
         emit(None, &text(&loaded, &report))
-    }
-}
-
-/// The JSON shape of `analyze --json`.
-#[derive(Serialize)]
-pub struct Report {
-    name: String,
-    source: String,
-    /// What the linear model includes.
-    physics: Vec<&'static str>,
-    units: Units,
-    reference_point: [f64; 3],
-    geometry: GeometryReport,
-    leg_stiffness_n_per_m: [f64; 6],
-    stiffness: [[f64; 6]; 6],
-    mass_matrix: [[f64; 6]; 6],
-    frequencies_hz: Vec<f64>,
-    /// The frequencies with massless struts (the paper's equivalent model), when the struts
-    /// have mass.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    massless_leg_frequencies_hz: Option<Vec<f64>>,
-    mode_shapes: Vec<Vec<f64>>,
-    impulse_responses: Vec<ImpulseReport>,
-    /// Each leg's model beyond the axial term, its axial force, damper and loss factor.
-    leg_physics: Vec<LegReport>,
-    /// The frequencies of the axial terms alone and what bending, joints and preload add.
-    frequency_contributions: FrequencyContributions,
-    /// The 1 g ground test against 0 g flight, with gravity.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    gravity: Option<GravityReport>,
-    /// `C` at the reference point, when the model is damped.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    damping_matrix: Option<[[f64; 6]; 6]>,
-    /// The damped modes in the order of the natural frequencies, when the model is damped.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    damped_modes: Option<Vec<DampedMode>>,
-}
-
-#[derive(Serialize)]
-struct LegReport {
-    model: String,
-    axial_stiffness_n_per_m: f64,
-    tension_n: f64,
-    damping_n_s_per_m: f64,
-    loss_factor: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    buckling_load_n: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    modal_summary: Option<ModalProvenance>,
-}
-
-#[derive(Serialize)]
-struct GravityReport {
-    gravity_m_per_s2: [f64; 3],
-    ground_leg_tensions_n: [f64; 6],
-    ground_frequencies_hz: Vec<f64>,
-    /// The springback to the relaxed 0 g pose: translation (m) of the reference point.
-    flight_springback_translation_m: [f64; 3],
-    /// ... and rotation vector (rad).
-    flight_springback_rotation_rad: [f64; 3],
-    /// At the relaxed 0 g pose.
-    flight_frequencies_hz: Vec<f64>,
-    flight_minus_ground_hz: Vec<f64>,
-    /// Had the platform stayed at the 1 g pose.
-    flight_at_ground_pose_frequencies_hz: Vec<f64>,
-}
-
-#[derive(Serialize)]
-struct Units {
-    length: &'static str,
-    angle: &'static str,
-    dof_order: [&'static str; 6],
-    stiffness: &'static str,
-    mass_matrix: &'static str,
-    impulse: &'static str,
-    mode_shapes: &'static str,
-    damping_matrix: &'static str,
-    decay_rate: &'static str,
-    tension: &'static str,
-}
-
-const UNITS: Units = Units {
-    length: "m",
-    angle: "rad",
-    dof_order: DOF_NAMES,
-    stiffness: "N/m (translation block), N/rad and N m/m (coupling), N m/rad (rotation block)",
-    mass_matrix: "kg, kg m, kg m^2 by block",
-    impulse: "N s for forces, N m s for torques",
-    mode_shapes: "mass-normalised (Phi^T M Phi = I), one vector per mode in DOF order",
-    damping_matrix: "N s/m (translation block), N s/rad and N m s/m (coupling), N m s/rad (rotation block)",
-    decay_rate: "1/s: terms are exp(-decay_rate t) (amplitude sin(2 pi f t) + cos_amplitude cos(2 pi f t))",
-    tension: "N, tension positive",
-};
-
-#[derive(Serialize)]
-struct GeometryReport {
-    kind: &'static str,
-    /// The 6-3 quantities of Eqs. 1-5, for a six-three geometry.
-    derived: Option<Derived>,
-    base_points: [[f64; 3]; 6],
-    platform_points: [[f64; 3]; 6],
-    leg_lengths_m: [f64; 6],
-    leg_directions: [[f64; 3]; 6],
-}
-
-#[derive(Serialize)]
-struct Derived {
-    platform_radius_m: f64,
-    base_radius_m: f64,
-    base_angle_deg: f64,
-    leg_length_m: f64,
-    bipod_base_length_m: f64,
-    bipod_angle_deg: f64,
-    offset_m: f64,
-    height_m: f64,
-    leg_angle_deg: f64,
-}
-
-#[derive(Serialize)]
-struct ImpulseReport {
-    input: &'static str,
-    impulse: f64,
-    outputs: Vec<OutputReport>,
-}
-
-#[derive(Serialize)]
-struct OutputReport {
-    dof: &'static str,
-    terms: Vec<TermReport>,
-}
-
-/// One term as JSON: with damping, every term carries its `decay_rate` (1/s).
-#[derive(Serialize)]
-struct TermReport {
-    frequency_hz: f64,
-    amplitude: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    decay_rate: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    cos_amplitude: Option<f64>,
-}
-
-impl TermReport {
-    fn new(t: &Term, damped: bool) -> Self {
-        Self {
-            frequency_hz: t.frequency_hz,
-            amplitude: t.amplitude,
-            decay_rate: damped.then_some(t.decay_rate_per_s),
-            cos_amplitude: (t.cos_amplitude != 0.0).then_some(t.cos_amplitude),
-        }
-    }
-}
-
-/// A joint in words.
-fn describe_joint(j: &Joint) -> String {
-    let r = |x: &Rotational| match x {
-        Rotational::Rigid => "rigid".to_string(),
-        Rotational::Spring { n_m_per_rad } if *n_m_per_rad == 0.0 => "free".to_string(),
-        Rotational::Spring { n_m_per_rad } => format!("{n_m_per_rad:.3e}"),
-    };
-    if *j == Joint::RIGID {
-        "clamped".into()
-    } else if *j == Joint::SPHERICAL {
-        "spherical".into()
-    } else {
-        format!(
-            "flexure {} / {} N m/rad (bending / torsion)",
-            r(&j.bending),
-            r(&j.torsion)
-        )
-    }
-}
-
-/// A leg's model in words.
-fn describe_leg(p: &LegProperties) -> String {
-    match &p.elastic {
-        LegElastic::AxialOnly => "axial strut, spherical joints".into(),
-        LegElastic::Chain(c) => {
-            let strut = match c.strut() {
-                Strut::Rigid => "rigid strut".to_string(),
-                Strut::Beam(b) => match b.theory() {
-                    BeamTheory::EulerBernoulli => "Euler-Bernoulli beam".to_string(),
-                    BeamTheory::Timoshenko { shear_coefficient } => {
-                        format!("Timoshenko beam (kappa {shear_coefficient:.4})")
-                    }
-                },
-            };
-            format!(
-                "{strut}; base {}; platform {}",
-                describe_joint(c.base()),
-                describe_joint(c.platform())
-            )
-        }
-        LegElastic::Matrix {
-            matrix,
-            modal: None,
-        } => {
-            let h = matrix.point_m();
-            format!("6x6 leg matrix given at [{}, {}, {}] m", h.x, h.y, h.z)
-        }
-        LegElastic::Matrix { modal: Some(m), .. } => format!(
-            "modal summary: axial mode {} at {:.2} Hz retains {:.1}% of the axial mass",
-            m.mode,
-            m.frequency_hz,
-            100.0 * m.retained_fraction
-        ),
-    }
-}
-
-fn rows(m: &Mat6) -> [[f64; 6]; 6] {
-    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
-}
-
-impl Report {
-    fn try_new(loaded: &Loaded, a: &Analysis, impulse: f64) -> Result<Self> {
-        let model: &Model = &loaded.model;
-        let g = &model.geometry;
-        let derived = g.six_three().map(|(p, d)| Derived {
-            platform_radius_m: p.platform_radius_m,
-            base_radius_m: p.base_radius_m,
-            base_angle_deg: p.base_angle_rad.to_degrees(),
-            leg_length_m: p.leg_length_m,
-            bipod_base_length_m: d.bipod_base_length_m,
-            bipod_angle_deg: d.bipod_angle_rad.to_degrees(),
-            offset_m: d.offset_m,
-            height_m: d.height_m,
-            leg_angle_deg: d.leg_angle_rad.to_degrees(),
-        });
-        let legs = g.legs();
-        let damped = a.damped_modes.is_some();
-        let tensions = model.leg_tensions_n();
-        let leg_physics = (0..6)
-            .map(|i| {
-                let p = &model.legs[i];
-                LegReport {
-                    model: describe_leg(p),
-                    axial_stiffness_n_per_m: p.axial.stiffness_n_per_m(legs[i].length_m),
-                    tension_n: tensions[i],
-                    damping_n_s_per_m: p.damping_n_s_per_m,
-                    loss_factor: p.loss_factor,
-                    buckling_load_n: buckling_load_n(model, i).map(|(p, _)| p),
-                    modal_summary: match &p.elastic {
-                        LegElastic::Matrix { modal, .. } => *modal,
-                        _ => None,
-                    },
-                }
-            })
-            .collect();
-        let frequency_contributions =
-            frequency_contributions(model).context("frequency contributions")?;
-        let gravity = gravity_effect(model)
-            .context("ground test and flight")?
-            .map(|e| GravityReport {
-                gravity_m_per_s2: e.gravity_m_per_s2.into(),
-                ground_leg_tensions_n: e.ground_tensions_n,
-                ground_frequencies_hz: e.ground_hz.iter().copied().collect(),
-                flight_springback_translation_m: [
-                    e.springback[0],
-                    e.springback[1],
-                    e.springback[2],
-                ],
-                flight_springback_rotation_rad: [e.springback[3], e.springback[4], e.springback[5]],
-                flight_frequencies_hz: e.flight_hz.iter().copied().collect(),
-                flight_minus_ground_hz: e.difference_hz().iter().copied().collect(),
-                flight_at_ground_pose_frequencies_hz: e
-                    .flight_at_ground_pose_hz
-                    .iter()
-                    .copied()
-                    .collect(),
-            });
-        let massless_leg_frequencies_hz = if model.has_strut_mass() {
-            let m = model.with_massless_legs();
-            let a = m.assembled();
-            let modes = hexaflex::modes::Modes::try_new(
-                &hexaflex::math::to_dynamic(&a.stiffness),
-                &hexaflex::math::to_dynamic(&a.mass),
-            )
-            .context("massless-leg modes")?;
-            Some(modes.frequencies_hz().iter().copied().collect())
-        } else {
-            None
-        };
-        Ok(Self {
-            name: model.name.clone(),
-            source: loaded.origin(),
-            physics: physics_names(model),
-            massless_leg_frequencies_hz,
-            units: UNITS,
-            reference_point: model.reference_m.into(),
-            geometry: GeometryReport {
-                kind: if derived.is_some() {
-                    "six-three"
-                } else {
-                    "points"
-                },
-                derived,
-                base_points: legs.map(|l| l.base_point_m.into()),
-                platform_points: legs.map(|l| l.platform_point_m.into()),
-                leg_lengths_m: legs.map(|l| l.length_m),
-                leg_directions: legs.map(|l| l.unit.into()),
-            },
-            leg_stiffness_n_per_m: model.axial_stiffnesses_n_per_m(),
-            stiffness: rows(&a.stiffness.matrix),
-            mass_matrix: rows(&a.mass_matrix),
-            frequencies_hz: a.modes.frequencies_hz().iter().copied().collect(),
-            mode_shapes: a
-                .modes
-                .shapes()
-                .column_iter()
-                .map(|c| c.iter().copied().collect())
-                .collect(),
-            impulse_responses: a
-                .table_a2
-                .iter()
-                .enumerate()
-                .map(|(k, r)| ImpulseReport {
-                    input: INPUT_NAMES[k],
-                    impulse,
-                    outputs: (0..6)
-                        .map(|d| OutputReport {
-                            dof: DOF_NAMES[d],
-                            terms: r
-                                .terms(d)
-                                .iter()
-                                .map(|t| TermReport::new(t, damped))
-                                .collect(),
-                        })
-                        .collect(),
-                })
-                .collect(),
-            leg_physics,
-            frequency_contributions,
-            gravity,
-            damping_matrix: damped.then(|| rows(&a.damping_matrix)),
-            damped_modes: a.damped_modes.clone(),
-        })
     }
 }
 

@@ -6,7 +6,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args as ClapArgs;
-use hexaflex::freqresp::{FrequencyResponse, avoiding_poles, log_grid, with_modal_damping};
+use hexaflex::freqresp::{
+    FreqRespError, FrequencyResponse, avoiding_poles, log_grid, transfer_dofs, with_modal_damping,
+};
 use hexaflex::multibody::strut::with_leg_mass_ratio;
 use hexaflex::multibody::{Hexapod, MultibodyError, linearize};
 use hexaflex::system::LinearSystem;
@@ -106,23 +108,6 @@ pub struct Request<'a> {
     pub damping_ratio: Option<f64>,
 }
 
-/// The DOF an input wrench component drives: `fx` -> `x`, `tz` -> `rz`, `base_fx` -> `base_x`.
-fn input_dof(name: &str) -> Option<String> {
-    let (prefix, rest) = name
-        .strip_prefix("base_")
-        .map_or(("", name), |r| ("base_", r));
-    let dof = match rest {
-        "fx" => "x",
-        "fy" => "y",
-        "fz" => "z",
-        "tx" => "rx",
-        "ty" => "ry",
-        "tz" => "rz",
-        _ => return None,
-    };
-    Some(format!("{prefix}{dof}"))
-}
-
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
     let loaded = load(args.model.as_deref(), args.quiet)?;
@@ -161,30 +146,11 @@ pub fn run(args: &Args) -> Result<()> {
 /// Bode figures).
 pub fn compute(model: &hexaflex::Model, request: &Request<'_>) -> Result<Report> {
     let equivalent = LinearSystem::of_model(model);
-    let dofs = equivalent.dofs();
-    let inputs: Vec<String> = dofs
-        .iter()
-        .map(|d| match d.strip_prefix("base_") {
-            Some(r) => format!("base_{}", input_name(r)),
-            None => input_name(d),
-        })
-        .collect();
-    let input = input_dof(request.input)
-        .and_then(|d| equivalent.dof_index(&d))
-        .ok_or_else(|| {
-            anyhow!(
-                "--input: `{}` is not an input of this model (one of {})",
-                request.input,
-                inputs.join(", ")
-            )
+    let (input, output) =
+        transfer_dofs(&equivalent, request.input, request.output).map_err(|e| match e {
+            FreqRespError::UnknownInput { .. } => anyhow!("--input: {e}"),
+            _ => anyhow!("--output: {e}"),
         })?;
-    let output = equivalent.dof_index(request.output).ok_or_else(|| {
-        anyhow!(
-            "--output: `{}` is not a DOF of this model (one of {})",
-            request.output,
-            dofs.join(", ")
-        )
-    })?;
     let grid = log_grid(request.from_hz, request.to_hz, request.points)
         .context("--from-hz/--to-hz/--points")?;
     // The curves' systems: the equivalent model, the model's own struts when they weigh
@@ -259,19 +225,6 @@ pub fn compute(model: &hexaflex::Model, request: &Request<'_>) -> Result<Report>
         curves,
         notes,
     })
-}
-
-fn input_name(dof: &str) -> String {
-    match dof {
-        "x" => "fx",
-        "y" => "fy",
-        "z" => "fz",
-        "rx" => "tx",
-        "ry" => "ty",
-        "rz" => "tz",
-        other => other,
-    }
-    .to_string()
 }
 
 /// A CSV field, quoted when it holds a comma or a quote.

@@ -14,7 +14,6 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow};
 use clap::Args as ClapArgs;
-use hexaflex::fast::SampleParameters;
 use hexaflex::model::file::Distribution;
 use hexaflex::stiffness::DOF_NAMES;
 use hexaflex::uncertainty::{
@@ -22,7 +21,6 @@ use hexaflex::uncertainty::{
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
-use serde_json::{Map, Value, json};
 
 use crate::load::load;
 use crate::output::{self, emit};
@@ -259,9 +257,7 @@ pub fn run(args: &Args) -> Result<()> {
             .context("--histogram")?;
     }
     if args.json {
-        let mut report = json_report(&summary);
-        report["physics"] = json!(crate::cmd::analyze::physics_names(&loaded.model));
-        report["path"] = json!(if mc.is_general() { "general" } else { "fast" });
+        let report = hexaflex::summary::montecarlo::report(&summary, &loaded.model, &mc);
         emit(None, &output::json(&report)?)?;
     } else {
         emit(None, &text(&loaded.origin(), &loaded.model.name, &summary))?;
@@ -322,95 +318,6 @@ fn histogram_figure(model_name: &str, summary: &mut Summary) -> Result<Figure> {
         3,
         "montecarlo-histogram",
     )
-}
-
-/// The sampled parameters of one sample, for JSON.
-#[derive(Serialize)]
-struct Parameters {
-    leg_stiffness_n_per_m: [f64; 6],
-    leg_lengths_m: [f64; 6],
-    base_points_m: [[f64; 3]; 6],
-    platform_points_m: [[f64; 3]; 6],
-    mass_kg: f64,
-    inertia_kg_m2: [[f64; 3]; 3],
-    center_of_mass_m: [f64; 3],
-}
-
-impl Parameters {
-    fn of(p: &SampleParameters) -> Self {
-        let [xx, yy, zz, xy, xz, yz] = p.inertia_kg_m2;
-        Self {
-            leg_stiffness_n_per_m: p.leg_stiffness_n_per_m,
-            leg_lengths_m: p.leg_lengths_m,
-            base_points_m: p.base_points_m,
-            platform_points_m: p.platform_points_m,
-            mass_kg: p.mass_kg,
-            inertia_kg_m2: [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]],
-            center_of_mass_m: p.center_of_mass_m,
-        }
-    }
-}
-
-/// A percentile's JSON key: `p5`, `p99.9`.
-fn percentile_key(p: f64) -> String {
-    format!("p{p}")
-}
-
-/// The `--json` object (see the module doc).
-fn json_report(s: &Summary) -> Value {
-    let frequencies: Vec<Value> = s
-        .frequencies
-        .iter()
-        .map(|f| {
-            let percentiles: Map<String, Value> = f
-                .percentiles
-                .iter()
-                .map(|&(p, v)| (percentile_key(p), json!(v)))
-                .collect();
-            json!({
-                "mode": f.mode,
-                "mean_hz": f.mean_hz,
-                "std_hz": f.std_hz,
-                "min_hz": f.min_hz,
-                "max_hz": f.max_hz,
-                "percentiles": percentiles,
-            })
-        })
-        .collect();
-    let worst = s.worst.as_ref().map(|w| {
-        json!({
-            "sample": w.index,
-            "criterion": "lowest first natural frequency",
-            "frequencies_hz": w.result.frequencies_hz,
-            "mode_shapes": w.result.shapes,
-            "parameters": Parameters::of(&w.parameters),
-        })
-    });
-    let failed_example = s.first_failure.as_ref().map(|f| {
-        json!({
-            "sample": f.index,
-            "kind": FAILURE_KINDS[f.result.kind()],
-            "reason": f.result.to_string(),
-            "parameters": Parameters::of(&f.parameters),
-        })
-    });
-    let by_kind: Map<String, Value> = FAILURE_KINDS
-        .iter()
-        .zip(s.failures_by_kind)
-        .map(|(k, n)| (k.to_string(), json!(n)))
-        .collect();
-    json!({
-        "samples": s.samples,
-        "failed_samples": s.failed_samples,
-        "seed": s.seed,
-        "threads": s.threads,
-        "frequencies": frequencies,
-        "worst": worst,
-        "failed_example": failed_example,
-        "failures_by_kind": by_kind,
-        "tolerances": s.tolerances,
-        "nominal_frequencies_hz": s.nominal_frequencies_hz,
-    })
 }
 
 /// The text report.
