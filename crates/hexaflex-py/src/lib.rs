@@ -1,1 +1,579 @@
+//! `hexaflex._hexaflex`: the Python binding of the hexaflex library (PyO3), imported by the
+//! package `hexaflex` (`python/hexaflex/__init__.py`).
+//!
+//! The binding holds no physics: every number comes from a library function the `hexaflex`
+//! command calls too ([`hexaflex::load`] for loading, [`hexaflex::summary`] for the JSON
+//! objects, [`hexaflex::state_space`], [`hexaflex::freqresp`], [`hexaflex::uncertainty`], ...).
+//! It converts: matrices to NumPy arrays (SI units, DOF order `x, y, z, rx, ry, rz`), the
+//! commands' JSON objects to dicts (through `json.loads` of the same serialisation, so a dict
+//! equals the command's `--json` output), errors to `hexaflex.ModelError` (a `ValueError`)
+//! with the command's message.
+//!
+//! Long calls run on a worker thread with the GIL released; the calling thread waits for it,
+//! checking for Ctrl-C ([`interruptible`]) every 50 ms: an interrupt raises
+//! `KeyboardInterrupt` at once and the abandoned computation ends in the background (the
+//! library has no cancellation point).
 
+use std::path::PathBuf;
+use std::sync::mpsc::{RecvTimeoutError, channel};
+use std::time::Duration;
+
+use hexaflex::freqresp::{FrequencyResponse, transfer_dofs};
+use hexaflex::load::Loaded;
+use hexaflex::math::Vec3;
+use hexaflex::model::keys;
+use hexaflex::state_space::{Realization, StateSpace as RustStateSpace, WRENCH_INPUTS};
+use hexaflex::summary::analyze::Report;
+use hexaflex::two_port::{TwoPortStiffness, base_centroid_m};
+use hexaflex::uncertainty::{DEFAULT_PERCENTILES, MonteCarlo, RunOptions, Tolerances};
+use hexaflex::{Analysis as RustAnalysis, LinearSystem};
+use nalgebra::{Dyn, Matrix, RawStorage};
+use numpy::ndarray::Array2;
+use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+create_exception!(
+    _hexaflex,
+    ModelError,
+    PyValueError,
+    "A model or option the library refuses: the message names the key (and line) and the problem, as the hexaflex command says it."
+);
+
+/// `ModelError(message)` of any library error.
+fn refused(e: impl std::fmt::Display) -> PyErr {
+    ModelError::new_err(e.to_string())
+}
+
+/// Runs `work` on a worker thread with the GIL released, checking for Ctrl-C while it runs.
+fn interruptible<T: Send + 'static>(
+    py: Python<'_>,
+    work: impl FnOnce() -> T + Send + 'static,
+) -> PyResult<T> {
+    let (send, receive) = channel();
+    std::thread::Builder::new()
+        .name("hexaflex".into())
+        .spawn(move || {
+            let _ = send.send(work());
+        })
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start a worker thread: {e}")))?;
+    let mut receive = receive;
+    loop {
+        // The receiver goes into the detached closure and comes back (it is not `Sync`).
+        let (result, back) =
+            py.detach(move || (receive.recv_timeout(Duration::from_millis(50)), receive));
+        receive = back;
+        match result {
+            Ok(v) => return Ok(v),
+            Err(RecvTimeoutError::Timeout) => py.check_signals()?,
+            Err(RecvTimeoutError::Disconnected) => {
+                return Err(PyRuntimeError::new_err(
+                    "the computation stopped without a result (a bug: please report it)",
+                ));
+            }
+        }
+    }
+}
+
+/// A JSON-serialisable value as the Python object `json.loads` makes of it.
+fn to_python<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(refused)?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// A matrix as a 2-D NumPy array (row-major copy).
+fn array2<'py, R: nalgebra::Dim, C: nalgebra::Dim, S: RawStorage<f64, R, C>>(
+    py: Python<'py>,
+    m: &Matrix<f64, R, C, S>,
+) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+}
+
+/// Rows as a 2-D NumPy array.
+fn rows_array<'py, const N: usize>(
+    py: Python<'py>,
+    rows: &[[f64; N]],
+) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((rows.len(), N), |(i, j)| rows[i][j]).into_pyarray(py)
+}
+
+/// A hexapod model, validated: loaded from a TOML model file, TOML text or the paper's case.
+///
+/// Every method analyses the whole model (or refuses with the feature named) and returns SI
+/// units: m, rad, kg, s, N; DOF order x, y, z, rx, ry, rz (twists at the reference point,
+/// platform frame).
+#[pyclass(module = "hexaflex", frozen)]
+#[derive(Clone)]
+struct Model {
+    loaded: Loaded,
+}
+
+#[pymethods]
+impl Model {
+    /// Loads the model file at `path` (TOML); files it refers to are read relative to it.
+    #[staticmethod]
+    fn from_file(path: PathBuf) -> PyResult<Self> {
+        let loaded = hexaflex::load::load(Some(&path)).map_err(refused)?;
+        Ok(Self { loaded })
+    }
+
+    /// Validates a model given as TOML text; files it refers to are read relative to
+    /// `directory` (default: the working directory).
+    #[staticmethod]
+    #[pyo3(signature = (text, directory = None))]
+    fn from_toml(text: String, directory: Option<PathBuf>) -> PyResult<Self> {
+        let loaded = hexaflex::load::load_text(text, directory.as_deref()).map_err(refused)?;
+        Ok(Self { loaded })
+    }
+
+    /// The paper's case study (Table A1; `examples/athena.toml`), built in.
+    #[staticmethod]
+    fn paper_case() -> PyResult<Self> {
+        let loaded = hexaflex::load::load(None).map_err(refused)?;
+        Ok(Self { loaded })
+    }
+
+    /// A new model with the numeric keys of `values` changed (dotted keys, as `hexaflex
+    /// sweep --param` takes them: `legs.youngs_modulus`, `platform.inertia[0][1]`), validated
+    /// again. This model is unchanged.
+    fn with_values(&self, values: std::collections::BTreeMap<String, f64>) -> PyResult<Self> {
+        let mut file = self.loaded.file.clone();
+        for (key, value) in &values {
+            file = keys::set(&file, key, *value).map_err(refused)?;
+        }
+        let loaded = self.loaded.with_file(file).map_err(refused)?;
+        Ok(Self { loaded })
+    }
+
+    /// The numeric keys `with_values` and `sweep` take, in the file's order.
+    fn keys(&self) -> Vec<String> {
+        keys::numeric_keys(&self.loaded.file)
+    }
+
+    /// The value of one numeric key.
+    fn value(&self, key: &str) -> PyResult<f64> {
+        keys::get(&self.loaded.file, key).map_err(refused)
+    }
+
+    /// The SI unit of a numeric key (`""` for a dimensionless one).
+    #[staticmethod]
+    fn unit(key: &str) -> &'static str {
+        keys::unit(key)
+    }
+
+    /// The validation's warnings, each `key: message`.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.loaded.warnings.iter().map(|w| w.to_string()).collect()
+    }
+
+    /// The model's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.loaded.model.name.clone()
+    }
+
+    /// Where the model came from: its path, `built-in (examples/athena.toml)` or `model text`.
+    #[getter]
+    fn source(&self) -> String {
+        self.loaded.origin()
+    }
+
+    /// What the linear model includes (`axial legs`, `leg bending`, ...), as every command's
+    /// JSON says it under `physics`.
+    #[getter]
+    fn physics(&self) -> Vec<&'static str> {
+        hexaflex::summary::physics_names(&self.loaded.model)
+    }
+
+    /// The model text it was loaded from (the built-in case's for `paper_case()`).
+    #[getter]
+    fn text(&self) -> String {
+        self.loaded.text.clone()
+    }
+
+    /// The same model with massless struts (the paper's pure equivalent model).
+    fn with_massless_legs(&self) -> Self {
+        let mut loaded = self.loaded.clone();
+        loaded.model = loaded.model.with_massless_legs();
+        Self { loaded }
+    }
+
+    /// The modal analysis: K, M, C, the modes and the Table A2 impulse responses (impulse in
+    /// N s or N m s); `to_dict()` is `hexaflex analyze --json`.
+    #[pyo3(signature = (impulse = hexaflex::response::TABLE_A2_IMPULSE, massless_legs = false))]
+    fn analyze(&self, py: Python<'_>, impulse: f64, massless_legs: bool) -> PyResult<Analysis> {
+        if !(impulse.is_finite() && impulse > 0.0) {
+            return Err(ModelError::new_err(format!(
+                "impulse: must be a positive finite number (got {impulse})"
+            )));
+        }
+        let mut loaded = self.loaded.clone();
+        if massless_legs {
+            loaded.model = loaded.model.with_massless_legs();
+        }
+        let (analysis, report) = interruptible(py, move || {
+            hexaflex::summary::analyze::analyze(&loaded, impulse)
+        })?
+        .map_err(refused)?;
+        Ok(Analysis { analysis, report })
+    }
+
+    /// The state-space model (A, B, C, D) with named inputs (default: the platform wrench
+    /// fx..tz) and outputs (default: the platform DOFs x..rz), as `hexaflex export`.
+    /// `realization`: `auto` (modal for an undamped model, physical for a damped one),
+    /// `physical` (states [x; dx/dt]) or `modal`.
+    #[pyo3(signature = (inputs = None, outputs = None, realization = "auto"))]
+    fn state_space(
+        &self,
+        inputs: Option<Vec<String>>,
+        outputs: Option<Vec<String>>,
+        realization: &str,
+    ) -> PyResult<StateSpace> {
+        let realization = match realization {
+            "auto" => Realization::Auto,
+            "physical" => Realization::Physical,
+            "modal" => Realization::Modal,
+            other => {
+                return Err(ModelError::new_err(format!(
+                    "realization: `{other}` is not one of auto, physical, modal"
+                )));
+            }
+        };
+        let inputs =
+            inputs.unwrap_or_else(|| WRENCH_INPUTS.iter().map(|s| s.to_string()).collect());
+        let outputs = outputs.unwrap_or_else(hexaflex::state_space::platform_dofs);
+        let (ss, modal) =
+            RustStateSpace::try_realized(&self.loaded.model, &inputs, &outputs, realization)
+                .map_err(refused)?;
+        Ok(StateSpace { ss, modal })
+    }
+
+    /// The hexapod's 12x12 two-port stiffness, DOFs [x_P; x_B], the platform port at the
+    /// model's reference point, the base port at `base_point` (m, platform frame; default: the
+    /// centroid of the base attachment points), as `hexaflex export --two-port`.
+    #[pyo3(signature = (base_point = None))]
+    fn two_port(&self, base_point: Option<[f64; 3]>) -> TwoPort {
+        let base =
+            base_point.map_or_else(|| base_centroid_m(&self.loaded.model.geometry), Vec3::from);
+        TwoPort {
+            t: TwoPortStiffness::new(&self.loaded.model, &base),
+        }
+    }
+
+    /// The complex frequency response H(j 2 pi f) of the model's linear system from the input
+    /// `input` (fx, fy, fz, tx, ty, tz; base_fx, ... on a free base) to the DOF `output` (x ..
+    /// rz, base_x, ...), at each of `frequencies_hz`: m/N, rad/N, m/(N m) or rad/(N m). An
+    /// undamped model's natural frequency is a pole (ModelError).
+    fn bode<'py>(
+        &self,
+        py: Python<'py>,
+        input: &str,
+        output: &str,
+        frequencies_hz: Vec<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
+        let system = LinearSystem::of_model(&self.loaded.model);
+        let (i, o) = transfer_dofs(&system, input, output).map_err(refused)?;
+        if let Some(f) = frequencies_hz
+            .iter()
+            .find(|f| !(f.is_finite() && **f >= 0.0))
+        {
+            return Err(ModelError::new_err(format!(
+                "frequencies_hz: every frequency must be finite and >= 0 (got {f})"
+            )));
+        }
+        let h = FrequencyResponse::try_new(&system, i, o, &frequencies_hz).map_err(refused)?;
+        Ok(PyArray1::from_slice(py, h.values()))
+    }
+
+    /// Monte Carlo over the model file's `[tolerances]`: `samples` as-built hexapods drawn
+    /// from `seed` (sample i of seed S is always the same), on `threads` worker threads
+    /// (default: one per core; the statistics do not depend on it). `summary` is `hexaflex
+    /// montecarlo --json`'s object for the same seed, threads and percentiles.
+    #[pyo3(signature = (samples, seed = 0, threads = None, percentiles = None, massless_legs = false))]
+    fn montecarlo(
+        &self,
+        py: Python<'_>,
+        samples: u64,
+        seed: u64,
+        threads: Option<usize>,
+        percentiles: Option<Vec<f64>>,
+        massless_legs: bool,
+    ) -> PyResult<MonteCarloResult> {
+        let mut model = self.loaded.model.clone();
+        if massless_legs {
+            model = model.with_massless_legs();
+        }
+        model
+            .refuse(
+                "montecarlo",
+                &[
+                    hexaflex::assembled::Physics::FreeBase,
+                    hexaflex::assembled::Physics::Appendages,
+                ],
+            )
+            .map_err(refused)?;
+        if threads.is_some_and(|t| !(1..=4096).contains(&t)) {
+            return Err(ModelError::new_err(
+                "threads: must be between 1 and 4096".to_string(),
+            ));
+        }
+        let tolerances = Tolerances::try_from_file(&self.loaded.file).map_err(refused)?;
+        let options = RunOptions {
+            samples,
+            threads,
+            percentiles: percentiles.unwrap_or_else(|| DEFAULT_PERCENTILES.to_vec()),
+            keep_samples: false,
+            keep_frequencies: true,
+        };
+        let (summary, report) = interruptible(py, move || {
+            let mc = MonteCarlo::try_new(&model, tolerances, seed).map_err(refused)?;
+            let mut summary = mc
+                .run(&options, &|_| {}, &mut |_| Ok(()))
+                .map_err(refused)?;
+            let columns = summary.frequency_samples_hz.take();
+            let report = hexaflex::summary::montecarlo::report(&summary, &model, &mc);
+            Ok::<_, PyErr>((columns, report))
+        })??;
+        let columns = summary.unwrap_or_default();
+        let n = columns.first().map_or(0, Vec::len);
+        let frequencies = Array2::from_shape_fn((n, columns.len()), |(i, j)| columns[j][i]);
+        Ok(MonteCarloResult {
+            frequencies_hz: frequencies.into_pyarray(py).unbind(),
+            summary: to_python(py, &report)?.unbind(),
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "hexaflex.Model({:?}, source={:?})",
+            self.loaded.model.name,
+            self.loaded.origin()
+        )
+    }
+}
+
+/// The modal analysis of a model (`Model.analyze()`).
+#[pyclass(module = "hexaflex", frozen)]
+struct Analysis {
+    analysis: RustAnalysis,
+    report: Report,
+}
+
+#[pymethods]
+impl Analysis {
+    /// K at the reference point (6x6): N/m, N/rad and N m/m, N m/rad by block.
+    #[getter]
+    fn stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2(py, &self.analysis.stiffness.matrix)
+    }
+
+    /// M at the reference point (6x6): kg, kg m, kg m^2 by block.
+    #[getter]
+    fn mass_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2(py, &self.analysis.mass_matrix)
+    }
+
+    /// C at the reference point (6x6; N s/m, N s/rad, N m s/rad), or None for an undamped model.
+    #[getter]
+    fn damping_matrix<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.report
+            .damping_matrix
+            .as_ref()
+            .map(|c| rows_array(py, c))
+    }
+
+    /// The natural frequencies (Hz), ascending.
+    #[getter]
+    fn frequencies_hz<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.report.frequencies_hz)
+    }
+
+    /// The mass-normalised mode shapes Phi (6 x modes): column j is mode j in DOF order,
+    /// Phi^T M Phi = I.
+    #[getter]
+    fn mode_shapes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let shapes: &Matrix<f64, Dyn, Dyn, _> = self.analysis.modes.shapes();
+        array2(py, shapes)
+    }
+
+    /// The whole analysis as `hexaflex analyze --json` prints it.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.report)
+    }
+
+    fn __repr__(&self) -> String {
+        let f: Vec<String> = self
+            .report
+            .frequencies_hz
+            .iter()
+            .map(|f| format!("{f:.4}"))
+            .collect();
+        format!("hexaflex.Analysis(frequencies_hz=[{}])", f.join(", "))
+    }
+}
+
+/// A state-space model (A, B, C, D) with named states, inputs and outputs (SI units).
+#[pyclass(module = "hexaflex", frozen)]
+struct StateSpace {
+    ss: RustStateSpace,
+    modal: bool,
+}
+
+#[pymethods]
+impl StateSpace {
+    /// The state matrix.
+    #[getter(A)]
+    fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2(py, &self.ss.a)
+    }
+
+    /// The input matrix.
+    #[getter(B)]
+    fn b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2(py, &self.ss.b)
+    }
+
+    /// The output matrix.
+    #[getter(C)]
+    fn c<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2(py, &self.ss.c)
+    }
+
+    /// The feedthrough matrix (zero).
+    #[getter(D)]
+    fn d<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2(py, &self.ss.d)
+    }
+
+    /// The inputs' names (columns of B).
+    #[getter]
+    fn input_names(&self) -> Vec<String> {
+        self.ss.inputs.clone()
+    }
+
+    /// The outputs' names (rows of C).
+    #[getter]
+    fn output_names(&self) -> Vec<String> {
+        self.ss.outputs.clone()
+    }
+
+    /// The states' names.
+    #[getter]
+    fn state_names(&self) -> Vec<String> {
+        self.ss.states.clone()
+    }
+
+    /// The inputs' units.
+    #[getter]
+    fn input_units(&self) -> Vec<&'static str> {
+        self.ss.input_units.clone()
+    }
+
+    /// The outputs' units.
+    #[getter]
+    fn output_units(&self) -> Vec<&'static str> {
+        self.ss.output_units.clone()
+    }
+
+    /// The states' units.
+    #[getter]
+    fn state_units(&self) -> Vec<&'static str> {
+        self.ss.state_units.clone()
+    }
+
+    /// `modal` or `physical`.
+    #[getter]
+    fn realization(&self) -> &'static str {
+        if self.modal { "modal" } else { "physical" }
+    }
+
+    /// The model as a python-control `StateSpace` with the state, input and output names.
+    fn to_control<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("states", PyList::new(py, &self.ss.states)?)?;
+        kwargs.set_item("inputs", PyList::new(py, &self.ss.inputs)?)?;
+        kwargs.set_item("outputs", PyList::new(py, &self.ss.outputs)?)?;
+        py.import("control")?.getattr("StateSpace")?.call(
+            (self.a(py), self.b(py), self.c(py), self.d(py)),
+            Some(&kwargs),
+        )
+    }
+
+    /// The model as a `scipy.signal.StateSpace` (continuous time; SciPy keeps no names).
+    fn to_scipy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("scipy.signal")?.getattr("StateSpace")?.call1((
+            self.a(py),
+            self.b(py),
+            self.c(py),
+            self.d(py),
+        ))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "hexaflex.StateSpace({} states, inputs={:?}, outputs={:?}, realization={:?})",
+            self.ss.states.len(),
+            self.ss.inputs,
+            self.ss.outputs,
+            self.realization()
+        )
+    }
+}
+
+/// The hexapod's two-port stiffness: the 12x12 `K` between the platform port and the base port.
+#[pyclass(module = "hexaflex", frozen)]
+struct TwoPort {
+    t: TwoPortStiffness,
+}
+
+#[pymethods]
+impl TwoPort {
+    /// K (12x12; N/m, N/rad, N m/m, N m/rad by block), DOFs [x_P; x_B].
+    #[getter]
+    fn stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2(py, &self.t.matrix)
+    }
+
+    /// The DOF names: x .. rz, base_x .. base_rz.
+    #[getter]
+    fn dofs(&self) -> Vec<String> {
+        self.t.dofs.clone()
+    }
+
+    /// The platform port's reference point (m, platform frame).
+    #[getter]
+    fn platform_reference_point(&self) -> [f64; 3] {
+        self.t.platform_reference_m.into()
+    }
+
+    /// The base port's reference point (m, platform frame).
+    #[getter]
+    fn base_reference_point(&self) -> [f64; 3] {
+        self.t.base_reference_m.into()
+    }
+}
+
+/// A Monte Carlo run (`Model.montecarlo()`).
+#[pyclass(module = "hexaflex", frozen, get_all)]
+struct MonteCarloResult {
+    /// Every sample's frequencies (Hz), samples x modes, NaN where a sample failed.
+    frequencies_hz: Py<PyArray2<f64>>,
+    /// `hexaflex montecarlo --json`'s object.
+    summary: Py<PyAny>,
+}
+
+/// The Python module `hexaflex._hexaflex`.
+#[pymodule]
+fn _hexaflex(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("ModelError", m.py().get_type::<ModelError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<Model>()?;
+    m.add_class::<Analysis>()?;
+    m.add_class::<StateSpace>()?;
+    m.add_class::<TwoPort>()?;
+    m.add_class::<MonteCarloResult>()?;
+    Ok(())
+}

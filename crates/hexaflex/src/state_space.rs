@@ -148,6 +148,17 @@ fn dof_units(name: &str) -> (&'static str, &'static str) {
     }
 }
 
+/// The states of a state space.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Realization {
+    /// Modal for an undamped model, physical for a damped one.
+    Auto,
+    /// `[x; dx/dt]`.
+    Physical,
+    /// `[ω q; dq/dt]` per undamped mode (undamped models only).
+    Modal,
+}
+
 /// The inputs a model offers, in order.
 pub fn input_names(model: &Model) -> Vec<String> {
     let mut out: Vec<String> = WRENCH_INPUTS.iter().map(|s| s.to_string()).collect();
@@ -306,6 +317,29 @@ impl StateSpace {
             output_units,
             reference_m: model.reference_m,
         })
+    }
+
+    /// The state space of `model` in `realization` (the one choice of `hexaflex export` and
+    /// the Python package): [`Realization::Auto`] is modal for an undamped model, physical for
+    /// a damped one. Returns it and whether it is modal.
+    pub fn try_realized(
+        model: &Model,
+        inputs: &[String],
+        outputs: &[String],
+        realization: Realization,
+    ) -> Result<(Self, bool), StateSpaceError> {
+        let physical = Self::try_new(model, inputs, outputs)?;
+        let sys = LinearSystem::of_model(model);
+        let modal = match realization {
+            Realization::Physical => false,
+            Realization::Modal => true,
+            Realization::Auto => sys.is_undamped(),
+        };
+        if modal {
+            Ok((physical.to_modal(&sys)?, true))
+        } else {
+            Ok((physical, false))
+        }
     }
 
     /// The modal realisation of this (physical, undamped) model of `sys` (see the module doc);

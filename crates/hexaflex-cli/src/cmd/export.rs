@@ -15,11 +15,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, ValueEnum};
+use hexaflex::Model;
 use hexaflex::math::Vec3;
 use hexaflex::nastran::{FieldFormat, NastranOptions, Provenance, StiffnessCard, bulk_data};
-use hexaflex::state_space::{StateSpace, WRENCH_INPUTS, platform_dofs};
+use hexaflex::state_space::{self, StateSpace, WRENCH_INPUTS, platform_dofs};
 use hexaflex::two_port::{TwoPortStiffness, base_centroid_m};
-use hexaflex::{LinearSystem, Model};
 use nalgebra::DMatrix;
 use serde::Serialize;
 
@@ -199,18 +199,12 @@ pub fn run(args: &Args) -> Result<()> {
             },
             |n| n.0,
         );
-        let physical = StateSpace::try_new(&loaded.model, &inputs, &outputs)?;
-        let sys = LinearSystem::of_model(&loaded.model);
-        let modal = match args.realization {
-            Realization::Physical => false,
-            Realization::Modal => true,
-            Realization::Auto => sys.is_undamped(),
+        let realization = match args.realization {
+            Realization::Physical => state_space::Realization::Physical,
+            Realization::Modal => state_space::Realization::Modal,
+            Realization::Auto => state_space::Realization::Auto,
         };
-        let ss = if modal {
-            physical.to_modal(&sys)?
-        } else {
-            physical
-        };
+        let (ss, modal) = StateSpace::try_realized(&loaded.model, &inputs, &outputs, realization)?;
         if args.format == Format::Fmu {
             let Some(out) = args.out.as_deref() else {
                 bail!("--format fmu writes a file: give --out FILE.fmu");

@@ -1,0 +1,164 @@
+"""Type stubs of the Rust extension ``hexaflex._hexaflex`` (re-exported by ``hexaflex``).
+
+Units are SI (m, rad, kg, s, N); DOF order x, y, z, rx, ry, rz: twists at the model's
+reference point in the platform frame, wrenches fx, fy, fz, tx, ty, tz at the same point.
+"""
+
+from os import PathLike
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class ModelError(ValueError):
+    """A model or option the library refuses: the message names the key (and line) and the
+    problem, as the ``hexaflex`` command says it."""
+
+class Model:
+    """A validated hexapod model (TOML model file, TOML text or the paper's case)."""
+
+    @staticmethod
+    def from_file(path: str | PathLike[str]) -> Model:
+        """Loads a TOML model file; files it refers to are read relative to it."""
+    @staticmethod
+    def from_toml(text: str, directory: str | PathLike[str] | None = None) -> Model:
+        """Validates TOML text; files it refers to are read relative to ``directory``
+        (default: the working directory)."""
+    @staticmethod
+    def paper_case() -> Model:
+        """The paper's case study (Table A1, ``examples/athena.toml``), built in."""
+    def with_values(self, values: Mapping[str, float]) -> Model:
+        """A new model with numeric keys changed (dotted keys as ``hexaflex sweep --param``
+        takes them, e.g. ``{"legs.youngs_modulus": 60e9}``), validated again."""
+    def keys(self) -> list[str]:
+        """The numeric keys ``with_values`` takes, in the file's order."""
+    def value(self, key: str) -> float:
+        """The value of one numeric key (SI units: see ``Model.unit``)."""
+    @staticmethod
+    def unit(key: str) -> str:
+        """The SI unit of a numeric key (``""`` when dimensionless)."""
+    @property
+    def warnings(self) -> list[str]:
+        """The validation's warnings, each ``key: message``."""
+    @property
+    def name(self) -> str:
+        """The model's name."""
+    @property
+    def source(self) -> str:
+        """Its path, ``built-in (examples/athena.toml)`` or ``model text``."""
+    @property
+    def physics(self) -> list[str]:
+        """What the linear model includes (``axial legs``, ``leg bending``, ...)."""
+    @property
+    def text(self) -> str:
+        """The TOML text it was loaded from."""
+    def with_massless_legs(self) -> Model:
+        """The same model with massless struts (the paper's equivalent model)."""
+    def analyze(self, impulse: float = 0.01, massless_legs: bool = False) -> Analysis:
+        """K, M, C, the modes and the Table A2 impulse responses (impulse in N s or N m s).
+        Releases the GIL; Ctrl-C interrupts it."""
+    def state_space(
+        self,
+        inputs: Sequence[str] | None = None,
+        outputs: Sequence[str] | None = None,
+        realization: str = "auto",
+    ) -> StateSpace:
+        """(A, B, C, D) as ``hexaflex export``: inputs fx..tz, base_fx..base_tz, leg1..leg6
+        (default: the platform wrench); outputs DOF names, leg1..leg6, each with ``_dot``
+        (default: the platform DOFs); realization ``auto``, ``physical`` or ``modal``."""
+    def two_port(self, base_point: Sequence[float] | None = None) -> TwoPort:
+        """The 12x12 two-port stiffness; the base port at ``base_point`` (m, platform frame;
+        default: the centroid of the base attachment points)."""
+    def bode(
+        self, input: str, output: str, frequencies_hz: Sequence[float] | npt.ArrayLike
+    ) -> npt.NDArray[np.complex128]:
+        """H(j 2 pi f) from ``input`` (fx..tz) to the DOF ``output`` (x..rz) at each frequency
+        (Hz): m/N, rad/N, m/(N m) or rad/(N m)."""
+    def montecarlo(
+        self,
+        samples: int,
+        seed: int = 0,
+        threads: int | None = None,
+        percentiles: Sequence[float] | None = None,
+        massless_legs: bool = False,
+    ) -> MonteCarloResult:
+        """Monte Carlo over the model's ``[tolerances]`` (``hexaflex montecarlo``). Releases
+        the GIL; Ctrl-C interrupts it."""
+
+class Analysis:
+    """The modal analysis of a model (``Model.analyze()``)."""
+
+    @property
+    def stiffness(self) -> npt.NDArray[np.float64]:
+        """K (6x6): N/m, N/rad and N m/m, N m/rad by block."""
+    @property
+    def mass_matrix(self) -> npt.NDArray[np.float64]:
+        """M (6x6): kg, kg m, kg m^2 by block."""
+    @property
+    def damping_matrix(self) -> npt.NDArray[np.float64] | None:
+        """C (6x6; N s/m, N s/rad, N m s/rad), None when the model is undamped."""
+    @property
+    def frequencies_hz(self) -> npt.NDArray[np.float64]:
+        """The natural frequencies (Hz), ascending."""
+    @property
+    def mode_shapes(self) -> npt.NDArray[np.float64]:
+        """Phi (6 x modes), column j mode j, mass-normalised: Phi.T @ M @ Phi = I."""
+    def to_dict(self) -> dict[str, Any]:
+        """The analysis as ``hexaflex analyze --json`` prints it (mode_shapes there: one list
+        per mode)."""
+
+class StateSpace:
+    """A state-space model with named states, inputs and outputs (SI units)."""
+
+    @property
+    def A(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def B(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def C(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def D(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def input_names(self) -> list[str]: ...
+    @property
+    def output_names(self) -> list[str]: ...
+    @property
+    def state_names(self) -> list[str]: ...
+    @property
+    def input_units(self) -> list[str]: ...
+    @property
+    def output_units(self) -> list[str]: ...
+    @property
+    def state_units(self) -> list[str]: ...
+    @property
+    def realization(self) -> str:
+        """``modal`` or ``physical``."""
+    def to_control(self) -> Any:
+        """A python-control ``StateSpace`` with the names."""
+    def to_scipy(self) -> Any:
+        """A ``scipy.signal.StateSpace`` (continuous time)."""
+
+class TwoPort:
+    """The hexapod's 12x12 two-port stiffness (``Model.two_port()``)."""
+
+    @property
+    def stiffness(self) -> npt.NDArray[np.float64]:
+        """K (12x12; N/m, N/rad, N m/m, N m/rad by block), DOFs [x_P; x_B]."""
+    @property
+    def dofs(self) -> list[str]: ...
+    @property
+    def platform_reference_point(self) -> list[float]:
+        """m, platform frame."""
+    @property
+    def base_reference_point(self) -> list[float]:
+        """m, platform frame."""
+
+class MonteCarloResult:
+    """A Monte Carlo run (``Model.montecarlo()``)."""
+
+    frequencies_hz: npt.NDArray[np.float64]
+    """Every sample's frequencies (Hz), samples x modes, NaN where a sample failed."""
+    summary: dict[str, Any]
+    """``hexaflex montecarlo --json``'s object for the same seed, threads and percentiles."""
