@@ -22,8 +22,13 @@ use hexaflex::freqresp::{FrequencyResponse, transfer_dofs};
 use hexaflex::load::Loaded;
 use hexaflex::math::Vec3;
 use hexaflex::model::keys;
+use hexaflex::pose::PoseAnalysis;
+use hexaflex::requirements::RequirementsReport;
+use hexaflex::sensitivity::Sensitivities;
 use hexaflex::state_space::{Realization, StateSpace as RustStateSpace, WRENCH_INPUTS};
+use hexaflex::summary::SummaryError;
 use hexaflex::summary::analyze::Report;
+use hexaflex::sweep::{self, Axis};
 use hexaflex::two_port::{TwoPortStiffness, base_centroid_m};
 use hexaflex::uncertainty::{DEFAULT_PERCENTILES, MonteCarlo, RunOptions, Tolerances};
 use hexaflex::{Analysis as RustAnalysis, LinearSystem};
@@ -108,6 +113,17 @@ fn rows_array<'py, const N: usize>(
 #[derive(Clone)]
 struct Model {
     loaded: Loaded,
+}
+
+impl Model {
+    /// The loaded model, with massless struts when asked.
+    fn analysed(&self, massless_legs: bool) -> Loaded {
+        let mut loaded = self.loaded.clone();
+        if massless_legs {
+            loaded.model = loaded.model.with_massless_legs();
+        }
+        loaded
+    }
 }
 
 #[pymethods]
@@ -210,10 +226,7 @@ impl Model {
                 "impulse: must be a positive finite number (got {impulse})"
             )));
         }
-        let mut loaded = self.loaded.clone();
-        if massless_legs {
-            loaded.model = loaded.model.with_massless_legs();
-        }
+        let loaded = self.analysed(massless_legs);
         let (analysis, report) = interruptible(py, move || {
             hexaflex::summary::analyze::analyze(&loaded, impulse)
         })?
@@ -344,6 +357,102 @@ impl Model {
             frequencies_hz: frequencies.into_pyarray(py).unbind(),
             summary: to_python(py, &report)?.unbind(),
         })
+    }
+
+    /// The hexapod commanded to a pose: the reference point displaced by `translation` (m)
+    /// and rotated by the rotation vector `rotation_deg` (deg) about it; leg lengths, joint
+    /// angles, K and the frequencies there, as `hexaflex pose --json`.
+    #[pyo3(signature = (translation = [0.0; 3], rotation_deg = [0.0; 3], massless_legs = false))]
+    fn pose<'py>(
+        &self,
+        py: Python<'py>,
+        translation: [f64; 3],
+        rotation_deg: [f64; 3],
+        massless_legs: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let loaded = self.analysed(massless_legs);
+        let pose = hexaflex::summary::pose::pose_of(&translation, &rotation_deg);
+        let analysis = PoseAnalysis::try_new(&loaded.model, &pose).map_err(refused)?;
+        to_python(
+            py,
+            &hexaflex::summary::pose::Report::new(&loaded, &analysis),
+        )
+    }
+
+    /// The model's `[requirements]` with values, limits and margins, as `hexaflex check
+    /// --json` (`passed` says whether all are met; a failed requirement does not raise).
+    #[pyo3(signature = (massless_legs = false))]
+    fn check<'py>(&self, py: Python<'py>, massless_legs: bool) -> PyResult<Bound<'py, PyAny>> {
+        let loaded = self.analysed(massless_legs);
+        let r = RequirementsReport::try_new(&loaded.model).map_err(refused)?;
+        to_python(
+            py,
+            &hexaflex::summary::check::Report::new(&loaded.model, &r),
+        )
+    }
+
+    /// The frequencies on a one- or two-parameter grid: each of `params` an axis
+    /// `key=start:stop:count` as `hexaflex sweep --param` takes it; the result is `hexaflex
+    /// sweep --json`'s object. Releases the GIL; Ctrl-C interrupts it.
+    fn sweep<'py>(&self, py: Python<'py>, params: Vec<String>) -> PyResult<Bound<'py, PyAny>> {
+        let axes = params
+            .iter()
+            .map(|p| Axis::parse(p))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(refused)?;
+        let loaded = self.loaded.clone();
+        let report = interruptible(py, move || {
+            let resolve = hexaflex::load::resolver_in(loaded.directory.clone());
+            sweep::run_with(&loaded.file, &axes, &resolve)
+                .map(|points| hexaflex::summary::sweep::report(&loaded, &axes, &points))
+        })?
+        .map_err(refused)?;
+        to_python(py, &report)
+    }
+
+    /// The analytic sensitivities of every frequency to every numeric key, as `hexaflex
+    /// sensitivity --json`; with `check`, also by central differences, with the verdict at
+    /// `tolerance` (a failed check does not raise: see `["check"]["passed"]`).
+    #[pyo3(signature = (check = false, tolerance = 1e-6))]
+    fn sensitivity<'py>(
+        &self,
+        py: Python<'py>,
+        check: bool,
+        tolerance: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.loaded
+            .model
+            .refuse(
+                "sensitivity",
+                &[
+                    hexaflex::assembled::Physics::FreeBase,
+                    hexaflex::assembled::Physics::Appendages,
+                ],
+            )
+            .map_err(refused)?;
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(ModelError::new_err(format!(
+                "tolerance: must be a positive finite number (got {tolerance})"
+            )));
+        }
+        let loaded = self.loaded.clone();
+        let report = interruptible(py, move || {
+            let resolve = hexaflex::load::resolver_in(loaded.directory.clone());
+            let s = Sensitivities::try_new_with(&loaded.file, &resolve)
+                .map_err(|e| SummaryError::context("sensitivity", &e))?;
+            let deviations = if check {
+                Some(hexaflex::summary::sensitivity::deviations(&loaded, &s)?)
+            } else {
+                None
+            };
+            hexaflex::summary::sensitivity::report(
+                &loaded,
+                &s,
+                deviations.as_deref().map(|d| (d, tolerance)),
+            )
+        })?
+        .map_err(refused)?;
+        to_python(py, &report)
     }
 
     fn __repr__(&self) -> String {

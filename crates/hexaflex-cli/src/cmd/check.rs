@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
 use hexaflex::requirements::RequirementsReport;
-use serde::Serialize;
+use hexaflex::summary::check::Report;
 
 use crate::load::load;
 use crate::output::emit;
@@ -28,64 +28,12 @@ pub struct Args {
     pub massless_legs: bool,
 }
 
-#[derive(Serialize)]
-struct OutcomeReport {
-    key: &'static str,
-    value: f64,
-    limit: f64,
-    unit: &'static str,
-    margin: f64,
-    relative_margin: f64,
-    passed: bool,
-    detail: String,
-}
-
-#[derive(Serialize)]
-struct LoadReport {
-    wrench: [f64; 6],
-    leg_forces_n: [f64; 6],
-    leg_deflections_m: [f64; 6],
-}
-
-/// The JSON shape of `check --json`.
-#[derive(Serialize)]
-struct Report {
-    name: String,
-    physics: Vec<&'static str>,
-    passed: bool,
-    requirements: Vec<OutcomeReport>,
-    quasi_static_load: Option<LoadReport>,
-}
-
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
     let mut loaded = load(args.model.as_deref(), args.quiet)?;
     crate::cmd::analyze::analysed_model(&mut loaded, args.massless_legs);
     let r = RequirementsReport::try_new(&loaded.model)?;
-    let report = Report {
-        physics: crate::cmd::analyze::physics_names(&loaded.model),
-        name: loaded.model.name.clone(),
-        passed: r.failed().next().is_none(),
-        requirements: r
-            .outcomes
-            .iter()
-            .map(|o| OutcomeReport {
-                key: o.key,
-                value: o.value,
-                limit: o.limit,
-                unit: o.unit,
-                margin: o.margin,
-                relative_margin: o.relative_margin(),
-                passed: o.passed,
-                detail: o.detail.clone(),
-            })
-            .collect(),
-        quasi_static_load: r.load.map(|l| LoadReport {
-            wrench: l.wrench.into(),
-            leg_forces_n: l.leg_forces_n,
-            leg_deflections_m: l.leg_deflections_m,
-        }),
-    };
+    let report = Report::new(&loaded.model, &r);
     // No NaN or infinity reaches the output, in either form.
     crate::finite::check(&report)?;
     if args.json {

@@ -8,12 +8,12 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args as ClapArgs;
 use hexaflex::kinematics::Pose;
-use hexaflex::math::{Mat6, Vec3};
+use hexaflex::math::Mat6;
 use hexaflex::pose::PoseAnalysis;
 use hexaflex::stiffness::DOF_NAMES;
-use serde::Serialize;
+use hexaflex::summary::pose::Report;
 
-use crate::load::{Loaded, load};
+use crate::load::load;
 use crate::output::emit;
 use crate::table::matrix6;
 use crate::values::vec3;
@@ -43,10 +43,7 @@ pub struct Args {
 
 /// The pose given on the command line.
 pub fn pose_of(translation: &[f64; 3], rotation_deg: &[f64; 3]) -> Pose {
-    Pose::new(
-        Vec3::from(*translation),
-        Vec3::from(*rotation_deg).map(f64::to_radians),
-    )
+    hexaflex::summary::pose::pose_of(translation, rotation_deg)
 }
 
 /// Runs the subcommand.
@@ -64,71 +61,6 @@ pub fn run(args: &Args) -> Result<()> {
         emit(None, &text(&report))?;
     }
     Ok(())
-}
-
-#[derive(Serialize)]
-struct Units {
-    translation: &'static str,
-    rotation_deg: &'static str,
-    stiffness: &'static str,
-    frame: &'static str,
-}
-
-/// The JSON shape of `pose --json`.
-#[derive(Serialize)]
-struct Report {
-    name: String,
-    source: String,
-    physics: Vec<&'static str>,
-    units: Units,
-    translation: [f64; 3],
-    rotation_deg: [f64; 3],
-    reference_point: [f64; 3],
-    displaced_reference_point: [f64; 3],
-    leg_lengths_m: [f64; 6],
-    leg_length_changes_m: [f64; 6],
-    leg_stiffness_n_per_m: [f64; 6],
-    base_joint_angles_deg: [f64; 6],
-    platform_joint_angles_deg: [f64; 6],
-    jacobian: [[f64; 6]; 6],
-    stiffness: [[f64; 6]; 6],
-    frequencies_hz: Vec<f64>,
-}
-
-const UNITS: Units = Units {
-    translation: "m: displacement of the reference point, platform frame at equilibrium",
-    rotation_deg: "deg: rotation vector about the reference point (axis times angle)",
-    stiffness: "N/m, N/rad, N m/rad by block, DOF order [x, y, z, rx, ry, rz]",
-    frame: "stiffness and jacobian at the displaced reference point, in the displaced platform frame's axes",
-};
-
-fn rows(m: &Mat6) -> [[f64; 6]; 6] {
-    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
-}
-
-impl Report {
-    fn new(loaded: &Loaded, a: &PoseAnalysis) -> Self {
-        let model = &loaded.model;
-        let deg = |v: [f64; 6]| v.map(f64::to_degrees);
-        Self {
-            name: model.name.clone(),
-            source: loaded.origin(),
-            physics: crate::cmd::analyze::physics_names(model),
-            units: UNITS,
-            translation: a.pose.translation_m.into(),
-            rotation_deg: a.pose.rotation_vector_rad().map(f64::to_degrees).into(),
-            reference_point: model.reference_m.into(),
-            displaced_reference_point: a.displaced_reference_m(model).into(),
-            leg_lengths_m: a.leg_lengths_m,
-            leg_length_changes_m: a.leg_length_changes_m,
-            leg_stiffness_n_per_m: a.axial_stiffness_n_per_m,
-            base_joint_angles_deg: deg(a.joint_angles.base_rad),
-            platform_joint_angles_deg: deg(a.joint_angles.platform_rad),
-            jacobian: rows(&a.jacobian),
-            stiffness: rows(&a.stiffness.matrix),
-            frequencies_hz: a.modes.frequencies_hz().iter().copied().collect(),
-        }
-    }
 }
 
 /// Entries below this fraction of the matrix's largest are round-off, shown as 0 in text.

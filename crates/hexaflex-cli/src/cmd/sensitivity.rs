@@ -10,10 +10,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
 use hexaflex::assembled::Physics;
-use hexaflex::sensitivity::{
-    Sensitivities, finite_differences_with, relative_deviation, step_for_with,
-};
-use serde_json::json;
+use hexaflex::sensitivity::Sensitivities;
+use hexaflex::summary::sensitivity::largest;
 
 use crate::load::load;
 
@@ -47,40 +45,17 @@ pub fn run(args: &Args) -> Result<()> {
     let s = Sensitivities::try_new_with(&loaded.file, &resolve).context("sensitivity")?;
     // Relative deviation of each key's analytic derivatives from finite differences.
     let deviations = if args.check {
-        let mut out = Vec::new();
-        for p in &s.parameters {
-            let h = step_for_with(&loaded.file, &p.key, &resolve)?;
-            let fd = finite_differences_with(&loaded.file, &p.key, h, &resolve)
-                .with_context(|| format!("finite differences of {}", p.key))?;
-            out.push(relative_deviation(
-                &s.frequencies_hz,
-                &p.eigenvalue_derivatives,
-                &fd,
-                h,
-            ));
-        }
-        Some(out)
+        Some(hexaflex::summary::sensitivity::deviations(&loaded, &s)?)
     } else {
         None
     };
     crate::finite::check(&(&s, &deviations))?;
     if args.json {
-        let mut v = serde_json::to_value(&s)?;
-        v["model"] = json!(loaded.model.name);
-        v["physics"] = json!(crate::cmd::analyze::physics_names(&loaded.model));
-        v["units"] = json!({
-            "eigenvalue_derivatives": "(rad/s)^2 per unit of the key",
-            "frequency_derivatives_hz": "Hz per unit of the key",
-            "normalised": "(p / f) df/dp, dimensionless",
-        });
-        if let Some(d) = &deviations {
-            v["finite_difference_relative_deviation"] = json!(d);
-            v["check"] = json!({
-                "tolerance": args.tolerance,
-                "largest_deviation": largest(d),
-                "passed": largest(d) <= args.tolerance,
-            });
-        }
+        let v = hexaflex::summary::sensitivity::report(
+            &loaded,
+            &s,
+            deviations.as_deref().map(|d| (d, args.tolerance)),
+        )?;
         crate::output::emit(None, &crate::output::json(&v)?)?;
         return verdict(deviations.as_deref(), args.tolerance);
     }
@@ -142,17 +117,6 @@ pub fn run(args: &Args) -> Result<()> {
     }
     crate::output::emit(None, &out)?;
     verdict(deviations.as_deref(), args.tolerance)
-}
-
-/// The largest deviation (NaN counts as failing).
-fn largest(d: &[f64]) -> f64 {
-    d.iter().fold(0.0_f64, |a, &v| {
-        if a.is_nan() || v.is_nan() {
-            f64::NAN
-        } else {
-            a.max(v)
-        }
-    })
 }
 
 /// `Err` (exit 1) when the check ran and failed.

@@ -12,7 +12,6 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Args as ClapArgs;
 use hexaflex::sweep::{self, Axis, Point};
-use serde_json::json;
 
 use crate::load::load;
 use crate::plot::Format;
@@ -131,20 +130,7 @@ pub fn run(args: &Args) -> Result<()> {
         figure.save(path).context("--plot")?;
     }
     let body = if args.json {
-        let report = json!({
-            "model": loaded.model.name,
-            "source": loaded.origin(),
-            "physics": crate::cmd::analyze::physics_names(&loaded.model),
-            "axes": axes.iter().map(|a| json!({
-                "key": a.key, "start": a.start, "stop": a.stop, "count": a.count,
-            })).collect::<Vec<_>>(),
-            "order": "row-major: the first axis outer",
-            "points": points.iter().map(|p| json!({
-                "values": p.values,
-                "status": match &p.result { Ok(_) => "ok".to_string(), Err(e) => e.clone() },
-                "result": p.result.as_ref().ok(),
-            })).collect::<Vec<_>>(),
-        });
+        let report = hexaflex::summary::sweep::report(&loaded, &axes, &points);
         crate::output::json(&report)?
     } else {
         csv(&axes, &points)

@@ -87,6 +87,23 @@ class Model:
         """Monte Carlo over the model's ``[tolerances]`` (``hexaflex montecarlo``). Releases
         the GIL; Ctrl-C interrupts it."""
 
+    def pose(
+        self,
+        translation: Sequence[float] = (0.0, 0.0, 0.0),
+        rotation_deg: Sequence[float] = (0.0, 0.0, 0.0),
+        massless_legs: bool = False,
+    ) -> dict[str, Any]:
+        """``hexaflex pose --json``: the reference point displaced by ``translation`` (m) and
+        rotated by the rotation vector ``rotation_deg`` (deg) about it."""
+    def check(self, massless_legs: bool = False) -> dict[str, Any]:
+        """``hexaflex check --json``: the ``[requirements]`` with margins; ``passed``."""
+    def sweep(self, params: Sequence[str]) -> dict[str, Any]:
+        """``hexaflex sweep --json``: each param an axis ``key=start:stop:count``. Releases
+        the GIL; Ctrl-C interrupts it."""
+    def sensitivity(self, check: bool = False, tolerance: float = 1e-6) -> dict[str, Any]:
+        """``hexaflex sensitivity --json [--check --tolerance T]``: (p / f) df/dp of every
+        frequency to every numeric key. Releases the GIL; Ctrl-C interrupts it."""
+
 class Analysis:
     """The modal analysis of a model (``Model.analyze()``)."""
 

@@ -3,7 +3,11 @@
 //! numbers under the same keys. Each module owns one command's shape.
 
 pub mod analyze;
+pub mod check;
 pub mod montecarlo;
+pub mod pose;
+pub mod sensitivity;
+pub mod sweep;
 
 use crate::Model;
 
@@ -15,7 +19,12 @@ pub struct SummaryError(pub String);
 impl SummaryError {
     /// `what: error: its cause: ...` (the error's chain of sources).
     pub fn context(what: &str, error: &dyn std::error::Error) -> Self {
-        let mut s = format!("{what}: {error}");
+        Self(format!("{what}: {}", Self::of(error).0))
+    }
+
+    /// `error: its cause: ...`.
+    pub fn of(error: &dyn std::error::Error) -> Self {
+        let mut s = error.to_string();
         let mut source = error.source();
         while let Some(e) = source {
             s.push_str(&format!(": {e}"));
