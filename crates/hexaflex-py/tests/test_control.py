@@ -32,19 +32,26 @@ def test_python_control_frequency_response_is_bode(path, realization):
     assert list(sys.output_labels) == ss.output_names
     f0 = m.analyze().frequencies_hz
     # Between and around the natural frequencies, never on one.
-    f = np.concatenate([np.geomspace(1.0, 3 * f0[-1], 97), 0.97 * f0, 1.03 * f0])
+    # (python-control returns the response on the sorted grid.)
+    f = np.sort(np.concatenate([np.geomspace(1.0, 3 * f0[-1], 97), 0.97 * f0, 1.03 * f0]))
     resp = control.frequency_response(sys, 2 * np.pi * f)
     H = np.asarray(resp.complex)  # outputs x inputs x frequencies
+    # Couplings that vanish by symmetry are round-off of the largest response: the absolute
+    # tolerance is relative to it.
+    scale = np.abs(H).max()
     for i, inp in enumerate(ss.input_names):
         for o, out in enumerate(ss.output_names):
             h = m.bode(inp, out, f)
-            scale = np.abs(h).max()
             assert np.allclose(H[o, i], h, rtol=1e-6, atol=1e-9 * scale), (inp, out)
-    # SciPy's StateSpace too.
-    w, Hs = signal.freqresp(signal.StateSpace(ss.A, ss.B[:, [0]], ss.C[[0], :], ss.D[[0]][:, [0]]), 2 * np.pi * f)
-    h = m.bode("fx", "x", f)
-    assert np.allclose(Hs, h, rtol=1e-6, atol=1e-9 * np.abs(h).max())
-    assert isinstance(ss.to_scipy(), signal.StateSpace)
+    # SciPy's StateSpace holds the same matrices; its response, C (jw I - A)^-1 B + D solved by
+    # NumPy (scipy.signal.freqresp goes through a badly conditioned transfer function).
+    sp = ss.to_scipy()
+    assert isinstance(sp, signal.StateSpace)
+    assert all(np.array_equal(getattr(sp, n), getattr(ss, n)) for n in "ABCD")
+    n = sp.A.shape[0]
+    h = m.bode("tz", "rz", f)
+    H = [sp.C[1] @ np.linalg.solve(2j * np.pi * fk * np.eye(n) - sp.A, sp.B[:, 1]) for fk in f]
+    assert np.allclose(H, h, rtol=1e-6, atol=1e-9 * np.abs(h).max())
 
 
 def test_bode_is_the_commands_equivalent_curve(cli_json):
@@ -54,7 +61,9 @@ def test_bode_is_the_commands_equivalent_curve(cli_json):
         assert curve["label"] == "equivalent model"
         h = load(path).bode("fy", "rx", b["frequencies_hz"])
         assert np.allclose(np.abs(h), curve["magnitude"], rtol=1e-12, atol=0)
-        assert np.allclose(np.degrees(np.angle(h)), curve["phase_deg"], rtol=0, atol=1e-9)
+        phase = np.degrees(np.angle(h))
+        phase[phase <= -180] += 360  # the command's phase lies in (-180, 180]
+        assert np.allclose(phase, curve["phase_deg"], rtol=0, atol=1e-9)
 
 
 def test_static_limit_is_the_compliance():
@@ -69,12 +78,12 @@ def test_static_limit_is_the_compliance():
 def test_two_port_is_the_commands(cli_json, path):
     t = load(path).two_port()
     e = cli_json("export", "--two-port", "--format", "json", *args(path))
-    assert np.array_equal(t.stiffness, np.array(e["K"], dtype=float).reshape(12, 12))
+    assert np.array_equal(t.stiffness, np.array(e["stiffness"], dtype=float).reshape(12, 12))
     assert t.dofs == e["dofs"]
     assert t.base_reference_point == e["base_reference_point"]
     t2 = load(path).two_port(base_point=[0.0, 0.0, -0.3])
     e2 = cli_json("export", "--two-port", "--format", "json", "--base-point", "0,0,-0.3", *args(path))
-    assert np.array_equal(t2.stiffness, np.array(e2["K"], dtype=float).reshape(12, 12))
+    assert np.array_equal(t2.stiffness, np.array(e2["stiffness"], dtype=float).reshape(12, 12))
     # Symmetric, and a rigid motion of both ports together costs no force: the twist (v, w) at
     # the platform's point o is (v + w x (o_B - o), w) at the base's point o_B.
     K = t.stiffness

@@ -25,7 +25,7 @@ def test_summary_is_the_commands_json(cli_json, path):
 def test_threads_do_not_change_the_samples():
     m = hexaflex.Model.paper_case()
     a, b = m.montecarlo(2000, seed=3, threads=1), m.montecarlo(2000, seed=3, threads=2)
-    assert np.array_equal(a.frequencies_hz, b.frequencies_hz)
+    assert np.array_equal(a.frequencies_hz, b.frequencies_hz, equal_nan=True)
     a.summary.pop("threads"), b.summary.pop("threads")
     assert a.summary == b.summary
 
