@@ -47,6 +47,9 @@ create_exception!(
     "A model or option the library refuses: the message names the key (and line) and the problem, as the hexaflex command says it."
 );
 
+/// The most Monte Carlo samples one call takes: their frequencies fill 4.8 GB.
+const MAX_SAMPLES: u64 = 100_000_000;
+
 /// `ModelError(message)` of any library error.
 fn refused(e: impl std::fmt::Display) -> PyErr {
     ModelError::new_err(e.to_string())
@@ -315,9 +318,11 @@ impl Model {
         percentiles: Option<Vec<f64>>,
         massless_legs: bool,
     ) -> PyResult<MonteCarloResult> {
-        let mut model = self.loaded.model.clone();
-        if massless_legs {
-            model = model.with_massless_legs();
+        let model = self.analysed(massless_legs).model;
+        if samples > MAX_SAMPLES {
+            return Err(ModelError::new_err(format!(
+                "samples: at most {MAX_SAMPLES} (every sample's six frequencies are kept, 48 bytes each; got {samples})"
+            )));
         }
         model
             .refuse(
