@@ -1,0 +1,62 @@
+"""Long calls release the GIL and Ctrl-C (SIGINT) interrupts them at once."""
+
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+import hexaflex
+
+LONG_SWEEP = """
+import sys, hexaflex
+m = hexaflex.Model.paper_case()
+print("started", flush=True)
+try:
+    m.sweep(["legs.youngs_modulus=60e9:80e9:400", "platform.mass=8:12:400"])
+    print("finished")
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    sys.exit(3)
+"""
+
+
+def test_ctrl_c_interrupts_a_long_sweep():
+    p = subprocess.Popen([sys.executable, "-c", LONG_SWEEP], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(1.0)
+    sent = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=60)
+    assert p.returncode == 3 and out.strip() == "interrupted", out
+    # The 160 000-point sweep takes far longer; the interrupt is seen within its 50 ms poll.
+    assert time.monotonic() - sent < 5.0
+
+
+def test_the_gil_is_released_during_a_long_call():
+    # Another Python thread keeps running while the main thread waits for a Monte Carlo run.
+    ticks = []
+    done = threading.Event()
+
+    def tick():
+        while not done.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.01)
+
+    t = threading.Thread(target=tick)
+    t.start()
+    started = time.monotonic()
+    hexaflex.Model.paper_case().montecarlo(1_000_000, seed=1, threads=1)
+    elapsed = time.monotonic() - started
+    done.set()
+    t.join()
+    during = [x for x in ticks if started < x < started + elapsed]
+    assert elapsed > 0.2, "the run was too short to tell"
+    assert len(during) > 0.3 * elapsed / 0.01
+
+
+def test_too_many_samples_are_refused():
+    with pytest.raises(hexaflex.ModelError, match="samples: at most"):
+        hexaflex.Model.paper_case().montecarlo(10**9)
