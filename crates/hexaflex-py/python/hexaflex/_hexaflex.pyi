@@ -84,8 +84,8 @@ class Model:
         percentiles: Sequence[float] | None = None,
         massless_legs: bool = False,
     ) -> MonteCarloResult:
-        """Monte Carlo over the model's ``[tolerances]`` (``hexaflex montecarlo``). Releases
-        the GIL; Ctrl-C interrupts it."""
+        """Monte Carlo over the model's ``[tolerances]`` (``hexaflex montecarlo``), at most
+        1e8 samples. Releases the GIL; Ctrl-C interrupts it."""
 
     def pose(
         self,
