@@ -37,8 +37,7 @@ def test_with_values_returns_a_new_model_whose_frequencies_follow_the_closed_for
     assert m.value("legs.youngs_modulus") == 70e9  # unchanged
     f0, f1 = m.analyze().frequencies_hz, stiffer.analyze().frequencies_hz
     assert np.allclose(f1, 2 * f0, rtol=1e-12, atol=0)
-    # Mass: the translational block of M scales, so a pure translation mode... instead check
-    # a 6-6 model's total scaling: K * 4 and M * 4 give the same frequencies.
+    # A 6-6 model with K and M both four times larger has the same frequencies.
     g = hexaflex.Model.from_file("examples/gough66.toml")
     scaled = g.with_values(
         {
