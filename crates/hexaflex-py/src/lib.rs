@@ -345,6 +345,9 @@ impl Model {
             percentiles: percentiles.unwrap_or_else(|| DEFAULT_PERCENTILES.to_vec()),
             keep_samples: false,
             keep_frequencies: true,
+            // The frequencies are the result (samples are capped above): the table is kept
+            // whatever the count.
+            max_table_samples: usize::MAX,
         };
         let (summary, report) = interruptible(py, move || {
             let mc = MonteCarlo::try_new(&model, tolerances, seed).map_err(refused)?;
