@@ -63,6 +63,8 @@ enum Command {
     Check(cmd::check::Args),
     /// Simulate the linear model, identify its oscillations and compare them with the analytic ones.
     Verify(cmd::verify::Args),
+    /// Simulate the linear or the nonlinear model under a load history: DOFs, leg lengths and forces.
+    Simulate(cmd::simulate::Args),
 }
 
 /// Every option that takes a value takes a negative number as that value (`--seed -1`), so that
@@ -123,6 +125,7 @@ fn main() -> ExitCode {
         Command::Export(args) => cmd::export::run(&args),
         Command::Check(args) => cmd::check::run(&args),
         Command::Verify(args) => cmd::verify::run(&args),
+        Command::Simulate(args) => cmd::simulate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -711,3 +711,50 @@ fn unbalanced_preloads_and_bad_mass_ratios_are_errors() {
     assert!(with_leg_mass_ratio(&Model::athena(), 1.0).is_ok());
     let _ = StrutPose::try_new;
 }
+
+#[test]
+fn the_closed_form_rigid_platform_is_the_generic_assembly() {
+    // Massless struts on a fixed base take the closed form; it must be the generic Kane
+    // assembly to round-off, off equilibrium, with an off-centre mass, dampers and preloads
+    // that balance (the 6-6 mount's symmetric legs all carrying one tension would not).
+    let mut model = Model::athena();
+    model.platform.center_of_mass_m = Vec3::new(0.03, -0.02, 0.05);
+    for leg in &mut model.legs {
+        leg.damping_n_s_per_m = 150.0;
+    }
+    let hexapod = Hexapod::try_new(&model).unwrap();
+    let state = off_equilibrium(&hexapod);
+    let fast = hexapod.assemble(&state).unwrap();
+    let generic = hexapod.assemble_generic(&state).unwrap();
+    let scale = |m: &MassMatrix| m.amax();
+    assert!((fast.mass - generic.mass).amax() < 1e-13 * scale(&generic.mass));
+    assert!((fast.forces - generic.forces).amax() < 1e-11 * generic.forces.amax());
+    assert_relative_eq!(fast.kinetic_j, generic.kinetic_j, max_relative = 1e-13);
+    assert_relative_eq!(fast.potential_j, generic.potential_j, max_relative = 1e-11);
+    assert_relative_eq!(
+        fast.dissipation_w,
+        generic.dissipation_w,
+        max_relative = 1e-12
+    );
+    for i in 0..6 {
+        assert_relative_eq!(
+            fast.lengths_m[i],
+            generic.lengths_m[i],
+            max_relative = 1e-15
+        );
+        assert_relative_eq!(
+            fast.length_rates_m_per_s[i],
+            generic.length_rates_m_per_s[i],
+            max_relative = 1e-12
+        );
+    }
+    assert!(fast.dissipation_w > 0.0 && fast.forces.amax() > 0.0);
+    // The accelerations, with and without a load, agree with solving the generic terms.
+    let load = Speeds::from_fn(|i, _| if i < 6 { 3.0 - i as f64 } else { 0.0 });
+    let (a, p) = hexapod.accelerations_under(&state, &load).unwrap();
+    let expected = hexapod
+        .solve(&generic.mass, &(generic.forces + load))
+        .unwrap();
+    assert!((a - expected).amax() < 1e-11 * expected.amax());
+    assert_relative_eq!(p, generic.dissipation_w, max_relative = 1e-12);
+}

@@ -10,6 +10,7 @@ pub mod plot;
 pub mod pose;
 pub mod report;
 pub mod sensitivity;
+pub mod simulate;
 pub mod spacecraft;
 pub mod sweep;
 pub mod validate;

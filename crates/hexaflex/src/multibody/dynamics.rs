@@ -20,7 +20,20 @@
 //! ```
 //!
 //! Nothing here is specific to one geometry: the same code runs any six attachment points, any
-//! strut bodies, a fixed or a free base. Energy: `E = ½ νᵀ M ν + Σ_i V_i(L_i)`; the dampers
+//! strut bodies, a fixed or a free base.
+//!
+//! # The rigid platform in closed form
+//!
+//! With massless struts on a fixed base (the paper's model: a rigid platform on six
+//! spring-dampers) the assembly reduces to one body, and [`Hexapod::assemble`] evaluates it in
+//! closed form on 6x6 arrays instead of the generic 12-column Jacobians (the same equations;
+//! [`Hexapod::assemble_generic`] agrees to round-off, which the tests check). With `ρ = R c`
+//! the centre of mass from `o`, `I_w = R I Rᵀ`, `v`, `ω` the speeds:
+//!
+//! ```text
+//! M = [ m 1      -m [ρ]×         ]      Q = -[ a ; ρ × a + ω × I_w ω ] - Σ_i f_i [u_i ; ρ_i × u_i]
+//!     [ m [ρ]×   I_w - m [ρ]×²   ]      a = m ω × (ω × ρ),   ρ_i = R (p_i - o),   L̇_i = u_i·v + (ρ_i × u_i)·ω
+//! ``` Energy: `E = ½ νᵀ M ν + Σ_i V_i(L_i)`; the dampers
 //! dissipate `Σ_i c_i L̇_i²` (W).
 
 use nalgebra::{Cholesky, SMatrix, SVector, UnitQuaternion};
@@ -30,7 +43,7 @@ use super::body::{BodyInertia, MassMatrix, PointMotion, Speeds};
 use super::rotation;
 use super::strut::{Strut, StrutPoseError, direction_on_free_body};
 use crate::geometry::LEG_COUNT;
-use crate::math::{Mat3, Vec3, Vec6};
+use crate::math::{Mat3, Mat6, Vec3, Vec6, skew};
 use crate::model::{Base, Model};
 
 /// Relative size of the net preload wrench (to `Σ|T_i|`, moments over the length scale)
@@ -105,6 +118,8 @@ pub struct Assembly {
     pub dissipation_w: f64,
     /// Each leg's length (m).
     pub lengths_m: [f64; LEG_COUNT],
+    /// Each leg's length rate `L̇` (m/s).
+    pub length_rates_m_per_s: [f64; LEG_COUNT],
 }
 
 /// The nonlinear multibody hexapod.
@@ -114,6 +129,19 @@ pub struct Hexapod {
     base: Option<BodyInertia>,
     struts: [Strut; LEG_COUNT],
     reference_m: Vec3,
+    /// Massless struts on a fixed base: the closed form applies (module doc).
+    rigid: bool,
+}
+
+/// The closed-form terms of a rigid platform on massless struts (module doc).
+struct RigidTerms {
+    mass: Mat6,
+    forces: Vec6,
+    kinetic_j: f64,
+    potential_j: f64,
+    dissipation_w: f64,
+    lengths_m: [f64; LEG_COUNT],
+    length_rates_m_per_s: [f64; LEG_COUNT],
 }
 
 impl Hexapod {
@@ -164,12 +192,14 @@ impl Hexapod {
                 moment_n_m: moment.norm(),
             });
         }
+        let base = match &model.base {
+            Base::Fixed => None,
+            Base::Free(b) => Some(body(b)),
+        };
         Ok(Self {
             platform: body(&model.platform),
-            base: match &model.base {
-                Base::Fixed => None,
-                Base::Free(b) => Some(body(b)),
-            },
+            rigid: base.is_none() && struts.iter().all(|s| !s.is_massive()),
+            base,
             struts,
             reference_m: o,
         })
@@ -214,8 +244,100 @@ impl Hexapod {
         }
     }
 
-    /// Assembles `M`, `Q`, the energies and the leg lengths at `state` (module doc).
+    /// Assembles `M`, `Q`, the energies and the leg lengths at `state` (module doc): in closed
+    /// form for massless struts on a fixed base, else by [`Self::assemble_generic`].
     pub fn assemble(&self, state: &State) -> Result<Assembly, DynamicsError> {
+        if !self.rigid {
+            return self.assemble_generic(state);
+        }
+        let t = self.rigid_terms(state)?;
+        let mut mass = MassMatrix::zeros();
+        mass.fixed_view_mut::<6, 6>(0, 0).copy_from(&t.mass);
+        let mut forces = Speeds::zeros();
+        forces.fixed_rows_mut::<6>(0).copy_from(&t.forces);
+        Ok(Assembly {
+            mass,
+            forces,
+            kinetic_j: t.kinetic_j,
+            potential_j: t.potential_j,
+            dissipation_w: t.dissipation_w,
+            lengths_m: t.lengths_m,
+            length_rates_m_per_s: t.length_rates_m_per_s,
+        })
+    }
+
+    /// The closed form of a rigid platform on massless struts (module doc).
+    fn rigid_terms(&self, state: &State) -> Result<RigidTerms, DynamicsError> {
+        let nu = &state.speeds;
+        let pose = &state.poses[0];
+        let r: Mat3 = pose.rotation.to_rotation_matrix().into_inner();
+        let v = Vec3::new(nu[0], nu[1], nu[2]);
+        let w = Vec3::new(nu[3], nu[4], nu[5]);
+        let body = &self.platform;
+        let m = body.mass_kg;
+        let rho = r * body.center_of_mass_m;
+        let inertia = r * body.inertia_kg_m2 * r.transpose();
+        let s = skew(&rho);
+        let mut mass = Mat6::zeros();
+        mass.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Mat3::identity() * m));
+        mass.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-m * s));
+        mass.fixed_view_mut::<3, 3>(3, 0).copy_from(&(m * s));
+        mass.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(inertia - m * s * s));
+        let a = m * w.cross(&w.cross(&rho));
+        let iw = inertia * w;
+        let moment = rho.cross(&a) + w.cross(&iw);
+        let mut forces = Vec6::new(-a.x, -a.y, -a.z, -moment.x, -moment.y, -moment.z);
+        let v_c = v + w.cross(&rho);
+        let kinetic_j = 0.5 * m * v_c.norm_squared() + 0.5 * w.dot(&iw);
+        let mut potential_j = 0.0;
+        let mut dissipation_w = 0.0;
+        let mut lengths_m = [0.0; LEG_COUNT];
+        let mut length_rates_m_per_s = [0.0; LEG_COUNT];
+        for (i, strut) in self.struts.iter().enumerate() {
+            let rho_i = r * strut.platform_point_m;
+            let d = pose.position_m + rho_i - (self.reference_m + strut.base_point_m);
+            let length = d.norm();
+            // The checks of `StrutPose::try_new`, with the base's rotation the identity.
+            let turned = d.dot(&strut.equilibrium_unit) <= 0.0;
+            let short = length
+                .partial_cmp(&(super::strut::COLLAPSE_FRACTION * strut.equilibrium_length_m))
+                != Some(std::cmp::Ordering::Greater);
+            if short || turned {
+                return Err(DynamicsError::LegCollapsed {
+                    leg: i + 1,
+                    length_m: length,
+                    turned,
+                });
+            }
+            let u = d / length;
+            if strut.joint_axis.cross(&u).norm() < super::strut::JOINT_SINGULARITY {
+                return Err(DynamicsError::JointSingular { leg: i + 1 });
+            }
+            let ru = rho_i.cross(&u);
+            let rate = u.dot(&v) + ru.dot(&w);
+            let f = strut.tension_n(length, rate);
+            forces -= Vec6::new(u.x, u.y, u.z, ru.x, ru.y, ru.z) * f;
+            potential_j += strut.potential_j(length);
+            dissipation_w += strut.damping_n_s_per_m * rate * rate;
+            lengths_m[i] = length;
+            length_rates_m_per_s[i] = rate;
+        }
+        Ok(RigidTerms {
+            mass,
+            forces,
+            kinetic_j,
+            potential_j,
+            dissipation_w,
+            lengths_m,
+            length_rates_m_per_s,
+        })
+    }
+
+    /// The generic Kane assembly (module doc) for every model; [`Self::assemble`] gives the
+    /// same terms, in closed form where it can.
+    pub fn assemble_generic(&self, state: &State) -> Result<Assembly, DynamicsError> {
         let nu = &state.speeds;
         let [p_pose, b_pose] = &state.poses;
         let r_p: Mat3 = p_pose.rotation.to_rotation_matrix().into_inner();
@@ -238,6 +360,7 @@ impl Hexapod {
         let mut potential_j = 0.0;
         let mut dissipation_w = 0.0;
         let mut lengths_m = [0.0; LEG_COUNT];
+        let mut length_rates_m_per_s = [0.0; LEG_COUNT];
         for (i, strut) in self.struts.iter().enumerate() {
             let platform_point =
                 PointMotion::on_free_body(p_pose.position_m, r_p * strut.platform_point_m, 0, nu);
@@ -265,6 +388,7 @@ impl Hexapod {
             let length = motion.pose.length_m;
             let rate = motion.length_rate_m_per_s;
             lengths_m[i] = length;
+            length_rates_m_per_s[i] = rate;
             forces -= strut.tension_n(length, rate) * motion.length_jacobian.transpose();
             potential_j += strut.potential_j(length);
             dissipation_w += strut.damping_n_s_per_m * rate * rate;
@@ -284,13 +408,32 @@ impl Hexapod {
             potential_j,
             dissipation_w,
             lengths_m,
+            length_rates_m_per_s,
         })
     }
 
     /// `ν̇ = M⁻¹ Q` and the dissipated power at `state`.
     pub fn accelerations(&self, state: &State) -> Result<(Speeds, f64), DynamicsError> {
-        let a = self.assemble(state)?;
-        Ok((self.solve(&a.mass, &a.forces)?, a.dissipation_w))
+        self.accelerations_under(state, &Speeds::zeros())
+    }
+
+    /// `ν̇ = M⁻¹ (Q + load)` and the dampers' dissipated power at `state`, for the generalised
+    /// external force `load` (the wrenches at `o`, world axes: [`super::simulation`]).
+    pub fn accelerations_under(
+        &self,
+        state: &State,
+        load: &Speeds,
+    ) -> Result<(Speeds, f64), DynamicsError> {
+        if self.rigid {
+            let t = self.rigid_terms(state)?;
+            let chol = Cholesky::new(t.mass).ok_or(DynamicsError::MassNotPositiveDefinite)?;
+            let mut out = Speeds::zeros();
+            out.fixed_rows_mut::<6>(0)
+                .copy_from(&chol.solve(&(t.forces + load.fixed_rows::<6>(0))));
+            return Ok((out, t.dissipation_w));
+        }
+        let a = self.assemble_generic(state)?;
+        Ok((self.solve(&a.mass, &(a.forces + load))?, a.dissipation_w))
     }
 
     /// Solves `M x = b` on the model's `n x n` block.
@@ -345,6 +488,28 @@ impl Hexapod {
             rotation.y,
             rotation.z,
         )
+    }
+
+    /// Each leg's axial force `f_i = T_i + k_i (L_i - L_i,eq) + c_i L̇_i` (N, tension positive)
+    /// at an assembled state.
+    pub fn leg_forces_n(&self, assembly: &Assembly) -> [f64; LEG_COUNT] {
+        std::array::from_fn(|i| {
+            self.struts[i].tension_n(assembly.lengths_m[i], assembly.length_rates_m_per_s[i])
+        })
+    }
+
+    /// The configuration `q = [δ_P; θ_P; δ_B; θ_B]` of a state (`x = o + δ`, `θ = log R`; the
+    /// base's entries zero on a fixed base): the inverse of [`Self::state_at`].
+    pub fn coordinates(&self, state: &State) -> Speeds {
+        let mut q = Speeds::zeros();
+        for k in 0..self.speeds_len() / 6 {
+            let pose = &state.poses[k];
+            q.fixed_rows_mut::<3>(6 * k)
+                .copy_from(&(pose.position_m - self.reference_m));
+            q.fixed_rows_mut::<3>(6 * k + 3)
+                .copy_from(&rotation::log(&pose.rotation));
+        }
+        q
     }
 
     /// The state at the configuration `q = [δ_P; θ_P; δ_B; θ_B]` (`x = o + δ`, `R = exp(θ)`),

@@ -14,6 +14,7 @@
 //! | `Impulse { load: p }` | `p δ(t)` (N s, N m s) | a jump in momentum: `v(0⁺) = M⁻¹ p` |
 //! | `Step { load: F }` | `F` for `t ≥ 0` | |
 //! | `HalfSine { load: F, duration_s: T }` | `F sin(π t / T)` for `0 ≤ t ≤ T`, then 0 | |
+//! | `Sweep { load: F, start_hz: f₀, end_hz: f₁, duration_s: T }` | `F sin(2π (f₀ t + (f₁ - f₀) t² / 2T))` for `0 ≤ t ≤ T`, then 0 | a linear chirp: instantaneous frequency `f₀ + (f₁ - f₀) t / T` |
 //! | `History(h)` | linear between samples, 0 outside `[t_first, t_last]` | |
 //!
 //! # CSV time histories
@@ -56,6 +57,17 @@ pub enum Excitation {
         /// The pulse length `T` (s).
         duration_s: f64,
     },
+    /// A linear sine sweep (chirp) `F sin(2π (f₀ t + (f₁ - f₀) t² / 2T))` over `0 ≤ t ≤ T`.
+    Sweep {
+        /// The amplitude per DOF (N, N m).
+        load: DVector<f64>,
+        /// The frequency at `t = 0`, `f₀` (Hz).
+        start_hz: f64,
+        /// The frequency at `t = T`, `f₁` (Hz).
+        end_hz: f64,
+        /// The sweep's length `T` (s).
+        duration_s: f64,
+    },
     /// A sampled load, linear between samples.
     History(History),
 }
@@ -66,7 +78,8 @@ impl Excitation {
         match self {
             Excitation::Impulse { load }
             | Excitation::Step { load }
-            | Excitation::HalfSine { load, .. } => load.len(),
+            | Excitation::HalfSine { load, .. }
+            | Excitation::Sweep { load, .. } => load.len(),
             Excitation::History(h) => h.columns(),
         }
     }
@@ -102,6 +115,20 @@ impl Excitation {
                     DVector::zeros(load.len())
                 }
             }
+            Excitation::Sweep {
+                load,
+                start_hz,
+                end_hz,
+                duration_s,
+            } => {
+                if (0.0..=*duration_s).contains(&t_s) {
+                    let cycles =
+                        start_hz * t_s + (end_hz - start_hz) * t_s * t_s / (2.0 * duration_s);
+                    load * (std::f64::consts::TAU * cycles).sin()
+                } else {
+                    DVector::zeros(load.len())
+                }
+            }
             Excitation::History(h) => h.at(t_s),
         }
     }
@@ -127,6 +154,24 @@ impl Excitation {
                         value: *duration_s,
                     })
                 }
+            }
+            Excitation::Sweep {
+                load,
+                start_hz,
+                end_hz,
+                duration_s,
+            } => {
+                finite(load)?;
+                for (what, value) in [
+                    ("sweep start frequency", *start_hz),
+                    ("sweep end frequency", *end_hz),
+                    ("sweep duration", *duration_s),
+                ] {
+                    if !(value.is_finite() && value > 0.0) {
+                        return Err(SimError::NotPositive { what, value });
+                    }
+                }
+                Ok(())
             }
             Excitation::History(_) => Ok(()),
         }
@@ -411,6 +456,32 @@ mod tests {
         assert_eq!(h.at(0.3)[0], 2.0);
         assert_eq!(h.at(0.05)[0], 0.0);
         assert_eq!(h.at(0.31)[0], 0.0);
+    }
+
+    #[test]
+    fn a_sweep_passes_through_its_instantaneous_frequencies() {
+        // Zero crossings of sin(2π φ(t)) fall where the phase φ(t) = f₀ t + (f₁ - f₀) t²/2T
+        // is a half-integer: φ(T) = T (f₀ + f₁)/2 cycles in all.
+        let sweep = Excitation::Sweep {
+            load: DVector::from_element(1, 2.0),
+            start_hz: 10.0,
+            end_hz: 30.0,
+            duration_s: 1.0,
+        };
+        assert!(sweep.check().is_ok());
+        // φ(t) = 10 t + 10 t²; φ = 0.25 (a crest) at t = (-10 + sqrt(100 + 10)) / 20.
+        let crest = (-10.0 + 110.0_f64.sqrt()) / 20.0;
+        assert!((sweep.force(crest)[0] - 2.0).abs() < 1e-12);
+        // 20 cycles end exactly at T: the force returns to zero there and stays zero after.
+        assert!(sweep.force(1.0)[0].abs() < 1e-12);
+        assert_eq!(sweep.force(1.2)[0], 0.0);
+        let bad = Excitation::Sweep {
+            load: DVector::from_element(1, 2.0),
+            start_hz: 0.0,
+            end_hz: 30.0,
+            duration_s: 1.0,
+        };
+        assert!(bad.check().is_err());
     }
 
     #[test]

@@ -1,8 +1,8 @@
 //! Simulating a [`LinearSystem`] `M q̈ + C q̇ + K q = f(t)` from rest under an [`Excitation`],
 //! with any [`Integrator`], sampled into a [`TimeSeries`].
 //!
-//! The run starts at `t = 0` from `q = 0`, `v = M⁻¹ p` (`p` the impulse, zero for the other
-//! excitations), takes `n` fixed steps `h` and keeps every `output_every`-th state (the initial
+//! The run starts at `t = 0` from `q = 0` (or a given initial displacement, [`run_with`]),
+//! `v = M⁻¹ p` (`p` the impulse, zero for the other excitations), takes `n` fixed steps `h` and keeps every `output_every`-th state (the initial
 //! one included). Loads are mapped onto the DOFs as [`crate::sim::excitation`] describes. The
 //! settings are checked first ([`crate::sim::resolve`]: positive step and span, at most
 //! [`crate::sim::MAX_STEPS`] steps), then an RK4 step against its stability limit
@@ -36,7 +36,7 @@ pub fn simulate(
     )
 }
 
-/// Simulates `steps` steps of `step_s` seconds, keeping every `output_every`-th state.
+/// Simulates `steps` steps of `step_s` seconds from rest, keeping every `output_every`-th state.
 pub fn run(
     system: &LinearSystem,
     excitation: &Excitation,
@@ -44,6 +44,32 @@ pub fn run(
     step_s: f64,
     steps: u64,
     output_every: usize,
+) -> Result<TimeSeries, SimError> {
+    run_with(
+        system,
+        excitation,
+        integrator,
+        (step_s, steps, output_every),
+        None,
+        &mut |_, _| {},
+    )
+}
+
+/// Steps between two calls of a run's progress callback: often enough for a progress bar,
+/// rare enough to cost nothing.
+pub const PROGRESS_EVERY: u64 = 4096;
+
+/// [`run`] from the initial displacement `initial` (m, rad, one entry per DOF; `None`: zero),
+/// with `(step_s, steps, output_every)`; `progress(done, steps)` is called with 0 just before
+/// the first step (after every check and set-up), every [`PROGRESS_EVERY`] steps and after the
+/// last one.
+pub fn run_with(
+    system: &LinearSystem,
+    excitation: &Excitation,
+    integrator: Integrator,
+    (step_s, steps, output_every): (f64, u64, usize),
+    initial: Option<&DVector<f64>>,
+    progress: &mut dyn FnMut(u64, u64),
 ) -> Result<TimeSeries, SimError> {
     if !(step_s.is_finite() && step_s > 0.0) {
         return Err(SimError::NotPositive {
@@ -79,7 +105,21 @@ pub fn run(
         });
     }
     let (a, m_inv) = state_matrix(system)?;
-    let mut q = DVector::zeros(n);
+    let mut q = match initial {
+        Some(q0) if q0.len() != n => {
+            return Err(SimError::InitialSize {
+                expected: n,
+                got: q0.len(),
+            });
+        }
+        Some(q0) if q0.iter().any(|x| !x.is_finite()) => {
+            return Err(SimError::NotFinite {
+                what: "initial displacement",
+            });
+        }
+        Some(q0) => q0.clone(),
+        None => DVector::zeros(n),
+    };
     let mut v = match excitation.impulse() {
         Some(p) => &m_inv * fit_load(n, p)?,
         None => DVector::zeros(n),
@@ -127,12 +167,17 @@ pub fn run(
         }
     };
     record(0.0, &q, &v);
+    progress(0, steps);
     for k in 0..steps {
         stepper.step(k as f64 * step_s, &mut q, &mut v);
         if (k + 1) % output_every as u64 == 0 {
             record((k + 1) as f64 * step_s, &q, &v);
         }
+        if (k + 1).is_multiple_of(PROGRESS_EVERY) {
+            progress(k + 1, steps);
+        }
     }
+    progress(steps, steps);
     Ok(TimeSeries {
         times_s,
         displacements,

@@ -31,6 +31,7 @@
 
 pub mod exact;
 pub mod excitation;
+pub mod legs;
 pub mod linear;
 pub mod newmark;
 pub mod rk4;
@@ -203,6 +204,14 @@ pub enum SimError {
     /// A load vector does not fit the system.
     #[error("load has {got} entries; the system has {expected} DOFs")]
     LoadSize {
+        /// DOFs of the system.
+        expected: usize,
+        /// Entries given.
+        got: usize,
+    },
+    /// An initial displacement does not fit the system.
+    #[error("initial displacement has {got} entries; the system has {expected} DOFs")]
+    InitialSize {
         /// DOFs of the system.
         expected: usize,
         /// Entries given.
