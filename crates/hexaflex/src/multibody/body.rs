@@ -163,18 +163,14 @@ impl BodyInertia {
     /// Adds the body's projected Newton-Euler terms (module doc) to `mass` and `forces`, with
     /// no applied wrench on the body itself (applied forces enter as generalised forces).
     pub fn accumulate(&self, motion: &BodyMotion, mass: &mut MassMatrix, forces: &mut Speeds) {
+        // Jᵀ diag(m, I) J = m J_vᵀ J_v + J_ωᵀ I J_ω, and Jᵀ (diag(m, I) a + [0; ω × I ω]) with
+        // J = [J_v; J_ω]: the 6x6 body mass matrix is never formed.
         let inertia = self.world_inertia(&motion.rotation);
-        let mut body_mass = SMatrix::<f64, 6, 6>::zeros();
-        body_mass
-            .fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&(Mat3::identity() * self.mass_kg));
-        body_mass.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia);
         let omega = motion.twist.fixed_rows::<3>(3).into_owned();
-        let mut inertial = body_mass * motion.bias;
-        let gyro = omega.cross(&(inertia * omega));
-        inertial[3] += gyro.x;
-        inertial[4] += gyro.y;
-        inertial[5] += gyro.z;
+        let a_c = motion.bias.fixed_rows::<3>(0).into_owned();
+        let alpha = motion.bias.fixed_rows::<3>(3).into_owned();
+        let inertial_force = self.mass_kg * a_c;
+        let inertial_moment = inertia * alpha + omega.cross(&(inertia * omega));
         // A body that moves with the platform alone (a fixed base) has no base columns: the
         // leading 6x6 block is all there is, at a third of the cost.
         if motion
@@ -183,15 +179,17 @@ impl BodyInertia {
             .iter()
             .all(|&v| v == 0.0)
         {
-            let j = motion.jacobian.fixed_columns::<6>(0).into_owned();
+            let jv = motion.jacobian.fixed_view::<3, 6>(0, 0);
+            let jw = motion.jacobian.fixed_view::<3, 6>(3, 0);
             let mut block = mass.fixed_view_mut::<6, 6>(0, 0);
-            block += j.transpose() * body_mass * j;
+            block += jv.transpose() * jv * self.mass_kg + jw.transpose() * (inertia * jw);
             let mut f = forces.fixed_rows_mut::<6>(0);
-            f -= j.transpose() * inertial;
+            f -= jv.transpose() * inertial_force + jw.transpose() * inertial_moment;
         } else {
-            let mj = body_mass * motion.jacobian;
-            *mass += motion.jacobian.transpose() * mj;
-            *forces -= motion.jacobian.transpose() * inertial;
+            let jv = motion.jacobian.fixed_view::<3, MAX_SPEEDS>(0, 0);
+            let jw = motion.jacobian.fixed_view::<3, MAX_SPEEDS>(3, 0);
+            *mass += jv.transpose() * jv * self.mass_kg + jw.transpose() * (inertia * jw);
+            *forces -= jv.transpose() * inertial_force + jw.transpose() * inertial_moment;
         }
     }
 }

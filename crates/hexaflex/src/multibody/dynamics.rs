@@ -20,7 +20,8 @@
 //! ```
 //!
 //! Nothing here is specific to one geometry: the same code runs any six attachment points, any
-//! strut bodies, a fixed or a free base.
+//! strut bodies, a fixed or a free base. Energy: `E = ½ νᵀ M ν + Σ_i V_i(L_i)`; the dampers
+//! dissipate `Σ_i c_i L̇_i²` (W).
 //!
 //! # The rigid platform in closed form
 //!
@@ -33,8 +34,14 @@
 //! ```text
 //! M = [ m 1      -m [ρ]×         ]      Q = -[ a ; ρ × a + ω × I_w ω ] - Σ_i f_i [u_i ; ρ_i × u_i]
 //!     [ m [ρ]×   I_w - m [ρ]×²   ]      a = m ω × (ω × ρ),   ρ_i = R (p_i - o),   L̇_i = u_i·v + (ρ_i × u_i)·ω
-//! ``` Energy: `E = ½ νᵀ M ν + Σ_i V_i(L_i)`; the dampers
-//! dissipate `Σ_i c_i L̇_i²` (W).
+//! ```
+//!
+//! and `M = Jᵀ diag(m, I_w) J` with `J = [[1, -[ρ]×], [0, 1]]`, so the rates need no
+//! factorisation: `ν̇ = M⁻¹ Q` is Newton-Euler at the centre of mass,
+//!
+//! ```text
+//! ω̇ = R I⁻¹ Rᵀ (Q_m - ρ × Q_f),     v̇ = Q_f / m + ρ × ω̇          (I⁻¹ computed once)
+//! ```
 
 use nalgebra::{Cholesky, SMatrix, SVector, UnitQuaternion};
 
@@ -43,7 +50,7 @@ use super::body::{BodyInertia, MassMatrix, PointMotion, Speeds};
 use super::rotation;
 use super::strut::{Strut, StrutPoseError, direction_on_free_body};
 use crate::geometry::LEG_COUNT;
-use crate::math::{Mat3, Mat6, Vec3, Vec6, skew};
+use crate::math::{Mat3, Vec3, Vec6, skew};
 use crate::model::{Base, Model};
 
 /// Relative size of the net preload wrench (to `Σ|T_i|`, moments over the length scale)
@@ -131,11 +138,16 @@ pub struct Hexapod {
     reference_m: Vec3,
     /// Massless struts on a fixed base: the closed form applies (module doc).
     rigid: bool,
+    /// The platform's inverse inertia in body axes, when it is positive definite (constant:
+    /// `I_w⁻¹ = R I⁻¹ Rᵀ`).
+    platform_inverse_inertia: Option<Mat3>,
 }
 
 /// The closed-form terms of a rigid platform on massless struts (module doc).
 struct RigidTerms {
-    mass: Mat6,
+    rotation: Mat3,
+    /// `ρ = R c` (m).
+    rho: Vec3,
     forces: Vec6,
     kinetic_j: f64,
     potential_j: f64,
@@ -198,6 +210,8 @@ impl Hexapod {
         };
         Ok(Self {
             platform: body(&model.platform),
+            platform_inverse_inertia: Cholesky::new(model.platform.inertia_kg_m2)
+                .map(|c| c.inverse()),
             rigid: base.is_none() && struts.iter().all(|s| !s.is_massive()),
             base,
             struts,
@@ -251,8 +265,16 @@ impl Hexapod {
             return self.assemble_generic(state);
         }
         let t = self.rigid_terms(state)?;
+        let m = self.platform.mass_kg;
+        let inertia = self.platform.world_inertia(&t.rotation);
+        let s = skew(&t.rho);
         let mut mass = MassMatrix::zeros();
-        mass.fixed_view_mut::<6, 6>(0, 0).copy_from(&t.mass);
+        mass.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Mat3::identity() * m));
+        mass.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-m * s));
+        mass.fixed_view_mut::<3, 3>(3, 0).copy_from(&(m * s));
+        mass.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(inertia - m * s * s));
         let mut forces = Speeds::zeros();
         forces.fixed_rows_mut::<6>(0).copy_from(&t.forces);
         Ok(Assembly {
@@ -276,17 +298,9 @@ impl Hexapod {
         let body = &self.platform;
         let m = body.mass_kg;
         let rho = r * body.center_of_mass_m;
-        let inertia = r * body.inertia_kg_m2 * r.transpose();
-        let s = skew(&rho);
-        let mut mass = Mat6::zeros();
-        mass.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&(Mat3::identity() * m));
-        mass.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-m * s));
-        mass.fixed_view_mut::<3, 3>(3, 0).copy_from(&(m * s));
-        mass.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(inertia - m * s * s));
         let a = m * w.cross(&w.cross(&rho));
-        let iw = inertia * w;
+        // I_w ω = R I Rᵀ ω.
+        let iw = r * (body.inertia_kg_m2 * r.tr_mul(&w));
         let moment = rho.cross(&a) + w.cross(&iw);
         let mut forces = Vec6::new(-a.x, -a.y, -a.z, -moment.x, -moment.y, -moment.z);
         let v_c = v + w.cross(&rho);
@@ -312,7 +326,9 @@ impl Hexapod {
                 });
             }
             let u = d / length;
-            if strut.joint_axis.cross(&u).norm() < super::strut::JOINT_SINGULARITY {
+            if strut.joint_axis.cross(&u).norm_squared()
+                < super::strut::JOINT_SINGULARITY * super::strut::JOINT_SINGULARITY
+            {
                 return Err(DynamicsError::JointSingular { leg: i + 1 });
             }
             let ru = rho_i.cross(&u);
@@ -325,7 +341,8 @@ impl Hexapod {
             length_rates_m_per_s[i] = rate;
         }
         Ok(RigidTerms {
-            mass,
+            rotation: r,
+            rho,
             forces,
             kinetic_j,
             potential_j,
@@ -338,6 +355,11 @@ impl Hexapod {
     /// The generic Kane assembly (module doc) for every model; [`Self::assemble`] gives the
     /// same terms, in closed form where it can.
     pub fn assemble_generic(&self, state: &State) -> Result<Assembly, DynamicsError> {
+        self.assemble_terms(state, true)
+    }
+
+    /// The generic assembly, the kinetic energy only when `energy` (the rates do not need it).
+    fn assemble_terms(&self, state: &State, energy: bool) -> Result<Assembly, DynamicsError> {
         let nu = &state.speeds;
         let [p_pose, b_pose] = &state.poses;
         let r_p: Mat3 = p_pose.rotation.to_rotation_matrix().into_inner();
@@ -346,13 +368,17 @@ impl Hexapod {
         let mut kinetic_j = 0.0;
         let platform = self.platform.free_motion(p_pose.position_m, r_p, 0, nu);
         self.platform.accumulate(&platform, &mut mass, &mut forces);
-        kinetic_j += self.platform.kinetic_energy_j(&platform);
+        if energy {
+            kinetic_j += self.platform.kinetic_energy_j(&platform);
+        }
         let r_b: Mat3 = match &self.base {
             Some(base) => {
                 let r_b = b_pose.rotation.to_rotation_matrix().into_inner();
                 let motion = base.free_motion(b_pose.position_m, r_b, 6, nu);
                 base.accumulate(&motion, &mut mass, &mut forces);
-                kinetic_j += base.kinetic_energy_j(&motion);
+                if energy {
+                    kinetic_j += base.kinetic_energy_j(&motion);
+                }
                 r_b
             }
             None => Mat3::identity(),
@@ -397,7 +423,9 @@ impl Hexapod {
             {
                 if let (Some(body), Some(body_motion)) = (body, body_motion) {
                     body.accumulate(body_motion, &mut mass, &mut forces);
-                    kinetic_j += body.kinetic_energy_j(body_motion);
+                    if energy {
+                        kinetic_j += body.kinetic_energy_j(body_motion);
+                    }
                 }
             }
         }
@@ -425,14 +453,23 @@ impl Hexapod {
         load: &Speeds,
     ) -> Result<(Speeds, f64), DynamicsError> {
         if self.rigid {
+            // M⁻¹ = J⁻¹ diag(1/m, I_w⁻¹) J⁻ᵀ with J = [[1, -[ρ]×], [0, 1]], J⁻¹ = [[1, [ρ]×],
+            // [0, 1]]: Newton-Euler at the centre of mass, no factorisation.
             let t = self.rigid_terms(state)?;
-            let chol = Cholesky::new(t.mass).ok_or(DynamicsError::MassNotPositiveDefinite)?;
+            let inverse = self
+                .platform_inverse_inertia
+                .ok_or(DynamicsError::MassNotPositiveDefinite)?;
+            let q = t.forces + load.fixed_rows::<6>(0);
+            let q_f = Vec3::new(q[0], q[1], q[2]);
+            let y_m = Vec3::new(q[3], q[4], q[5]) - t.rho.cross(&q_f);
+            let z_m = t.rotation * (inverse * t.rotation.tr_mul(&y_m));
+            let z_f = q_f / self.platform.mass_kg + t.rho.cross(&z_m);
             let mut out = Speeds::zeros();
-            out.fixed_rows_mut::<6>(0)
-                .copy_from(&chol.solve(&(t.forces + load.fixed_rows::<6>(0))));
+            out.fixed_rows_mut::<3>(0).copy_from(&z_f);
+            out.fixed_rows_mut::<3>(3).copy_from(&z_m);
             return Ok((out, t.dissipation_w));
         }
-        let a = self.assemble_generic(state)?;
+        let a = self.assemble_terms(state, false)?;
         Ok((self.solve(&a.mass, &(a.forces + load))?, a.dissipation_w))
     }
 
