@@ -557,3 +557,77 @@ fn bad_options_get_one_line_naming_the_option() {
     assert_eq!(code, 1);
     assert!(stdout.is_empty());
 }
+
+#[test]
+fn the_nonlinear_model_agrees_with_exudyn() {
+    // Exudyn (a tool nobody here wrote) integrates the same rigid platform on six springs by
+    // its own RK44 (crates/hexaflex/benches/exudyn_hexapod.py); after 4000 steps of the same
+    // size both must hold the same pose to the integrators' round-off.
+    let available = std::process::Command::new("python3")
+        .args(["-c", "import exudyn, numpy"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !available {
+        eprintln!(
+            "SKIPPED the_nonlinear_model_agrees_with_exudyn: python3 cannot import exudyn and numpy (`python3 -m pip install exudyn numpy`, as .ci/run does)"
+        );
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let analysis = dir.path().join("athena.json");
+    std::fs::write(&analysis, ok(&["analyze", "-q", "--json"])).unwrap();
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../hexaflex/benches/exudyn_hexapod.py");
+    let out = std::process::Command::new("python3")
+        .arg(&script)
+        .arg(&analysis)
+        .args([
+            "--steps", "4000", "--repeat", "1", "--input", "tx", "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Exudyn prints its own warnings on stdout (the inertia's triangle inequality): the JSON is
+    // the last line.
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let exudyn: Value = serde_json::from_str(stdout.lines().last().unwrap_or_default()).unwrap();
+    let step_s = num(&exudyn["step_s"]);
+    let t = Table::parse(&ok(&[
+        "simulate",
+        "-q",
+        "--nonlinear",
+        "--input",
+        "tx",
+        "--amplitude",
+        "0.01",
+        "--dt",
+        &format!("{step_s:e}"),
+        "--duration",
+        &format!("{:e}", 4000.0 * step_s),
+        "--sample-every",
+        "4000",
+    ]));
+    let last = t.rows.len() - 1;
+    assert!((t.column("time_s")[last] - 4000.0 * step_s).abs() < 1e-12);
+    let ours = t.six(last, &names(|d| d.to_string()));
+    let theirs: Vec<f64> = (0..3)
+        .map(|i| num(&exudyn["position_m"][i]))
+        .chain((0..3).map(|i| num(&exudyn["rotation_rad"][i])))
+        .collect();
+    // The rotation about x and the y translation it couples with ring; the rest stays near 0.
+    let scale = theirs.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    assert!(scale > 1e-9, "{theirs:?}");
+    for i in 0..6 {
+        assert!(
+            (ours[i] - theirs[i]).abs() < 1e-6 * scale,
+            "{}: {:e} vs Exudyn {:e}",
+            DOFS[i],
+            ours[i],
+            theirs[i]
+        );
+    }
+}
