@@ -487,7 +487,7 @@ fn bad_options_get_one_line_naming_the_option() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("never.csv");
     let out = out.to_str().unwrap();
-    let cases: [(&[&str], &[&str]); 20] = [
+    let cases: [(&[&str], &[&str]); 21] = [
         (&["--excitation", "chirp"], &["--excitation", "`chirp`"]),
         (&["--excitation", "csv:"], &["--excitation"]),
         (&["--input", "fw"], &["--input", "`fw`", "fx, fy"]),
@@ -520,6 +520,10 @@ fn bad_options_get_one_line_naming_the_option() {
         (&["--initial", "x=nan"], &["--initial", "finite"]),
         (&["--dt", "1e-12", "--duration", "10"], &["steps exceed"]),
         (&["--dt", "2e-3"], &["unstable", "rk4"]),
+        (
+            &["--dt", "1e-7", "--duration", "9"],
+            &["needs about", "--sample-every"],
+        ),
     ];
     for (extra, needles) in cases {
         let mut args = vec!["simulate", "--out", out];

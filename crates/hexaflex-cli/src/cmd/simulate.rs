@@ -475,6 +475,15 @@ pub fn run(args: &Args) -> Result<()> {
         output_every: args.sample_every,
     };
     let resolved = resolve(&system, &settings)?;
+    // The kept samples: the table (8 bytes a value), its CSV text (at most 25 bytes a value) and
+    // the linear run's own record of `q` and `q̇`, all held at once.
+    let width = (1 + 2 * n + 12) as f64;
+    crate::budget::ensure_fits(
+        &format!("{} steps kept every {}", resolved.steps, args.sample_every),
+        (resolved.steps / args.sample_every as u64 + 1) as f64,
+        width * 33.0 + (1 + 2 * n) as f64 * 8.0,
+        "use a larger --sample-every, a shorter --duration or a longer step",
+    )?;
     let initial = args
         .initial
         .as_deref()
