@@ -391,12 +391,10 @@ impl MonteCarlo {
                 .ok_or(UncertaintyError::NoSamples)?;
             if streaming {
                 let mut counting = |_: Vec<Block>, wave: [&[f64]; 6]| {
-                    for m in 0..6 {
-                        for &v in wave[m].iter().filter(|v| !v.is_nan()) {
-                            searches[m].count(v);
-                            histograms[m].push(v);
-                        }
-                    }
+                    each_valid(wave, |m, v| {
+                        searches[m].count(v);
+                        histograms[m].push(v);
+                    });
                     Ok(())
                 };
                 self.waves(
@@ -410,11 +408,7 @@ impl MonteCarlo {
                 )?;
                 searches.iter_mut().for_each(RankSearch::locate);
                 let mut collecting = |_: Vec<Block>, wave: [&[f64]; 6]| {
-                    for m in 0..6 {
-                        for &v in wave[m].iter().filter(|v| !v.is_nan()) {
-                            searches[m].collect(v);
-                        }
-                    }
+                    each_valid(wave, |m, v| searches[m].collect(v));
                     Ok(())
                 };
                 self.waves(
@@ -601,6 +595,13 @@ impl MonteCarlo {
             offset += width;
         }
         block
+    }
+}
+
+/// Calls `f(mode, frequency)` for every valid sample of a wave's columns (failed ones are NaN).
+fn each_valid(wave: [&[f64]; 6], mut f: impl FnMut(usize, f64)) {
+    for (m, column) in wave.iter().enumerate() {
+        column.iter().filter(|v| !v.is_nan()).for_each(|&v| f(m, v));
     }
 }
 
