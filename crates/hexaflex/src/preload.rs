@@ -23,7 +23,7 @@
 //! second line; the second-order part of the norm, with `a ≈ δ - [r]× θ = [I, -[r]×] x` (the top
 //! rows of the transport `T(r)`), is the first: the classical `(T / L)(I - u uᵀ)` transported
 //! like the rest. The weight `-W · (½ θ × (θ × r_c))` gives the third. The tests check `K_G`
-//! against central finite differences of `Π` (`tests/leg_physics.rs`).
+//! against central finite differences of `Π` (`tests/integration/leg_physics.rs`).
 //!
 //! At equilibrium (`Σ Tᵢ Jᵢᵀ = [W; r_c × W]`) the antisymmetric parts cancel and `K` is the
 //! same whatever the reference point; the frequencies do not depend on it. A hexapod is

@@ -29,15 +29,17 @@ const SWATCH_PX: i32 = 36;
 /// Height (px) of a legend row: the text boxes of two rows do not touch.
 pub const ROW_PX: i32 = (style::TICK_PX * 1.8) as i32;
 
-/// The rows that [`draw`] needs for `items` between `x0` and `max_x`.
-pub fn rows<DB: DrawingBackend>(
+/// Where each of `items` goes when laid out left to right from `x0`, wrapping at `max_x`: its
+/// swatch's left edge and its row (0 first).
+fn layout<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     items: &[(Swatch, String)],
     x0: i32,
     max_x: i32,
-) -> Result<i32> {
+) -> Result<Vec<(i32, i32)>> {
     let font = style::text(style::TICK_PX, style::INK);
-    let (mut x, mut rows) = (x0, 1);
+    let (mut x, mut row) = (x0, 0);
+    let mut places = Vec::with_capacity(items.len());
     for (_, label) in items {
         let (w, _) = area
             .estimate_text_size(label, &font)
@@ -45,11 +47,24 @@ pub fn rows<DB: DrawingBackend>(
         let width = SWATCH_PX + 8 + w as i32 + 22;
         if x + width > max_x && x > x0 {
             x = x0;
-            rows += 1;
+            row += 1;
         }
+        places.push((x, row));
         x += width;
     }
-    Ok(rows)
+    Ok(places)
+}
+
+/// The rows that [`draw`] needs for `items` between `x0` and `max_x`.
+pub fn rows<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    items: &[(Swatch, String)],
+    x0: i32,
+    max_x: i32,
+) -> Result<i32> {
+    Ok(layout(area, items, x0, max_x)?
+        .last()
+        .map_or(1, |&(_, row)| row + 1))
 }
 
 /// Draws `items` left to right from `(x, y)` (the row's vertical centre), wrapping at
@@ -63,17 +78,10 @@ pub fn draw<DB: DrawingBackend>(
     max_x: i32,
 ) -> Result<i32> {
     let font = style::text(style::TICK_PX, style::INK).pos(Pos::new(HPos::Left, VPos::Center));
-    let (mut x, mut y) = (x0, y0);
+    let mut y = y0;
     let mut svg = String::new();
-    for (swatch, label) in items {
-        let (w, _) = area
-            .estimate_text_size(label, &font)
-            .map_err(draw_err("legend"))?;
-        let width = SWATCH_PX + 8 + w as i32 + 22;
-        if x + width > max_x && x > x0 {
-            x = x0;
-            y += ROW_PX;
-        }
+    for ((swatch, label), (x, row)) in items.iter().zip(layout(area, items, x0, max_x)?) {
+        y = y0 + row * ROW_PX;
         let (fx, fy) = (f64::from(x), f64::from(y));
         let mid = fx + f64::from(SWATCH_PX) / 2.0;
         svg += &match *swatch {
@@ -102,7 +110,6 @@ pub fn draw<DB: DrawingBackend>(
             font.clone(),
         ))
         .map_err(draw_err("legend"))?;
-        x += width;
     }
     layer.place(area, svg)?;
     Ok(y)

@@ -146,21 +146,14 @@ pub fn png(svg: &str, pixel_ratio: f32) -> Result<Vec<u8>> {
 }
 
 /// The PDF of a finished SVG: svg2pdf converts usvg's tree of it (text kept as text, in a
-/// subset of the embedded font) on a page of 96 SVG pixels per inch. svg2pdf's usvg is its
-/// own (0.45), beside resvg's: no svg2pdf release follows resvg 0.50.
+/// subset of the embedded font) on a page of 96 SVG pixels per inch.
 pub fn pdf(svg: &str) -> Result<Vec<u8>> {
-    use svg2pdf::usvg;
-    let mut db = usvg::fontdb::Database::new();
-    db.load_font_data(font::FONT_BYTES.to_vec());
-    db.set_sans_serif_family(font::FONT_FAMILY);
-    db.set_serif_family(font::FONT_FAMILY);
-    db.set_monospace_family(font::FONT_FAMILY);
-    let options = usvg::Options {
-        fontdb: std::sync::Arc::new(db),
+    let options = resvg::usvg::Options {
+        fontdb: font::font_database(),
         font_family: font::FONT_FAMILY.to_string(),
         ..Default::default()
     };
-    let tree = usvg::Tree::from_str(svg, &options).context("parsing the figure's SVG")?;
+    let tree = resvg::usvg::Tree::from_str(svg, &options).context("parsing the figure's SVG")?;
     svg2pdf::to_pdf(
         &tree,
         svg2pdf::ConversionOptions::default(),

@@ -16,7 +16,7 @@
 //!
 //! Maxima inside kernels are written as compare-and-select, not `f64::max`: with `f64::max`
 //! the AVX-512 build of the sign convention in `batch_eigen` produced wrong signs in some
-//! columns (seen with rustc 1.95 / LLVM, caught by `tests/fast_path.rs`), which the select form
+//! columns (seen with rustc 1.95 / LLVM, caught by `tests/integration/fast_path.rs`), which the select form
 //! does not.
 //!
 //! # Bitwise reproducibility

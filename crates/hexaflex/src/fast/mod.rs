@@ -13,7 +13,7 @@
 //! * [`lanes`]: the SIMD conventions and the run-time choice of AVX-512, AVX2 or portable code.
 //!
 //! Its results are checked against the general path (frequencies to 1e-12 relative, `Φᵀ M Φ =
-//! I`, residuals `K Φ - M Φ Λ`) by the tests in `tests/fast_path.rs`.
+//! I`, residuals `K Φ - M Φ Λ`) by the tests in `tests/integration/fast_path.rs`.
 
 // Lane loops (`for l in 0..LANES`) index several arrays by lane on purpose: that is the
 // structure-of-arrays form the auto-vectoriser turns into vector instructions.

@@ -37,7 +37,7 @@
 //!
 //! For a rigid strut between two spherical joints this is the paper's `diag(0, 0, k, 0, 0, 0)`;
 //! for a clamped-clamped beam the beam's end stiffness; for a rigid strut between flexures it
-//! matches the Hessian of the exact joint kinematics (`tests/leg_physics.rs`).
+//! matches the Hessian of the exact joint kinematics (`tests/integration/leg_physics.rs`).
 
 use nalgebra::{DMatrix, SymmetricEigen};
 

@@ -9,7 +9,7 @@ use hexaflex::state_space::StateSpace;
 use hexaflex::system::LinearSystem;
 use nalgebra::{Complex, DMatrix, DVector};
 
-const SPACECRAFT: &str = include_str!("../../../examples/spacecraft.toml");
+const SPACECRAFT: &str = include_str!("../../../../examples/spacecraft.toml");
 
 /// The generalised-force vector of an input, built from the points.
 fn input_vector(model: &Model, n: usize, name: &str) -> DVector<f64> {

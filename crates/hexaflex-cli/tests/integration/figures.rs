@@ -3,7 +3,7 @@
 //! series, labelled axes and an embedded font, and reference nothing on the network; PNGs
 //! decode and are not blank; bad requests fail cleanly and write nothing.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 use std::path::Path;

@@ -2,7 +2,7 @@
 //! (checked sample by sample against the general path and plain sorting), and honest about
 //! impossible samples.
 
-mod common;
+use crate::common;
 
 use common::reference_frequencies;
 use hexaflex::Model;

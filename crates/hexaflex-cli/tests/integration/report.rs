@@ -3,7 +3,7 @@
 //! network; it carries the model file and its hash; bad output paths fail cleanly and leave
 //! nothing half-written.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -5,9 +5,8 @@
 //! the `.npy` files and the generated script; the two-port stiffness against the legs; and bad
 //! input as one clear error line.
 
-mod common;
+use crate::common;
 
-use std::io::Write as _;
 use std::path::Path;
 use std::process::Command as Process;
 
@@ -193,13 +192,6 @@ fn the_json_export_reproduces_the_second_order_frequency_response() {
 }
 
 /// Whether `python3` can import python-control and numpy.
-fn python_control_available() -> bool {
-    Process::new("python3")
-        .args(["-c", "import control, numpy"])
-        .output()
-        .is_ok_and(|o| o.status.success())
-}
-
 const PYTHON: &str = r#"
 import json, sys
 import numpy as np
@@ -223,13 +215,11 @@ print(json.dumps(out))
 
 #[test]
 fn python_control_rebuilds_the_export_and_reproduces_the_frequency_response() {
-    if !python_control_available() {
-        // Written to the stream directly, so that it shows even when the test harness captures
-        // output: this test is skipped, not passed.
-        let _ = std::io::stderr().write_all(
-            b"SKIPPED python_control_rebuilds_the_export...: python3 cannot import python-control \
-              and numpy (`python3 -m pip install control numpy`, as .ci/run does)\n",
-        );
+    if !common::python_imports(
+        "python_control_rebuilds_the_export...",
+        &["control", "numpy"],
+        "control numpy",
+    ) {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -476,11 +466,11 @@ print(json.dumps({"re": h.real.tolist(), "im": h.imag.tolist()}))
 
 #[test]
 fn the_export_rebuilt_by_python_control_gives_hexaflex_bode_s_curve() {
-    if !python_control_available() {
-        let _ = std::io::stderr().write_all(
-            b"SKIPPED the_export_rebuilt_by_python_control...: python3 cannot import \
-              python-control and numpy (`python3 -m pip install control numpy`, as .ci/run does)\n",
-        );
+    if !common::python_imports(
+        "the_export_rebuilt_by_python_control...",
+        &["control", "numpy"],
+        "control numpy",
+    ) {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -540,12 +530,6 @@ fn the_export_rebuilt_by_python_control_gives_hexaflex_bode_s_curve() {
 }
 
 /// Whether `python3` can import SciPy and numpy.
-fn scipy_available() -> bool {
-    Process::new("python3")
-        .args(["-c", "import scipy.io, numpy"])
-        .output()
-        .is_ok_and(|o| o.status.success())
-}
 
 const LOADMAT: &str = r#"
 import json, sys
@@ -567,11 +551,11 @@ print(json.dumps(out))
 
 #[test]
 fn scipy_reads_the_mat_file_back_bit_for_bit() {
-    if !scipy_available() {
-        let _ = std::io::stderr().write_all(
-            b"SKIPPED scipy_reads_the_mat_file_back...: python3 cannot import scipy and numpy \
-              (`python3 -m pip install scipy numpy`, as .ci/run does)\n",
-        );
+    if !common::python_imports(
+        "scipy_reads_the_mat_file_back...",
+        &["scipy.io", "numpy"],
+        "scipy numpy",
+    ) {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -7,7 +7,7 @@
 //! says so on the terminal, bypassing the test harness's capture, and is skipped: it never
 //! passes silently. `HEXAFLEX_CHROMIUM` may name another Chromium binary.
 
-mod common;
+use crate::common;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

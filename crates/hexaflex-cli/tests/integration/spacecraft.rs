@@ -4,7 +4,7 @@
 use assert_cmd::Command;
 use serde_json::Value;
 
-const SPACECRAFT: &str = include_str!("../../../examples/spacecraft.toml");
+const SPACECRAFT: &str = include_str!("../../../../examples/spacecraft.toml");
 
 fn run_on(text: &str, args: &[&str]) -> (i32, String, String) {
     let dir = tempfile::tempdir().unwrap();
@@ -225,7 +225,7 @@ fn limit_and_requirement_errors_name_the_key() {
     );
     let text = format!(
         "{}\n[requirements]\nmin_mode_separation_hz = 5.0\n",
-        include_str!("../../../examples/athena.toml")
+        include_str!("../../../../examples/athena.toml")
     );
     assert_model_fails(
         &text,

@@ -5,9 +5,9 @@
 //! output's peak; on a damped model (physical states) and an undamped 6-6 hexapod (modal
 //! states). The archive's layout is read here with the zip crate.
 
-mod common;
+use crate::common;
 
-use std::io::{Read as _, Write as _};
+use std::io::Read as _;
 use std::path::{Path, PathBuf};
 use std::process::Command as Process;
 
@@ -16,24 +16,8 @@ use serde_json::Value;
 
 const CHECK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fmu_check.py");
 
-fn examples(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-}
-
 fn fmpy_available(test: &str) -> bool {
-    let ok = Process::new("python3")
-        .args(["-c", "import fmpy, scipy, numpy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        let _ = writeln!(
-            std::io::stderr(),
-            "SKIPPED {test}: python3 cannot import fmpy, scipy and numpy (`python3 -m pip install fmpy scipy numpy`, as .ci/run does)"
-        );
-    }
-    ok
+    common::python_imports(test, &["fmpy", "scipy", "numpy"], "fmpy scipy numpy")
 }
 
 /// Exports `model` with `names` as an FMU and as JSON into `dir`.
@@ -78,7 +62,7 @@ fn fmpy_validates_and_simulates_the_fmu_like_the_exact_solution() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let damped = examples("athena_modal_damping.toml");
+    let damped = common::example("athena_modal_damping.toml");
     let cases: [(&Path, &[&str], usize, &str); 3] = [
         (
             &damped,
@@ -243,7 +227,7 @@ fn fmu_export_errors_are_one_line_and_leave_no_file() {
         ],
         &["unknown output `wobble`"],
     );
-    let damped = examples("athena_modal_damping.toml");
+    let damped = common::example("athena_modal_damping.toml");
     assert_fails(
         &[
             "export",

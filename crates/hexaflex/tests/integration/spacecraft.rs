@@ -13,7 +13,7 @@ use hexaflex::spacecraft::{CouplingReport, Subsystem};
 use hexaflex::system::LinearSystem;
 use nalgebra::DMatrix;
 
-const SPACECRAFT: &str = include_str!("../../../examples/spacecraft.toml");
+const SPACECRAFT: &str = include_str!("../../../../examples/spacecraft.toml");
 
 fn fmt3(v: &Vec3) -> String {
     format!("[{:e}, {:e}, {:e}]", v.x, v.y, v.z)

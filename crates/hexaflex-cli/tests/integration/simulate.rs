@@ -5,7 +5,7 @@
 //! and every class of bad input (one error line, non-zero exit, nothing on stdout, nothing
 //! written).
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 
@@ -567,14 +567,11 @@ fn the_nonlinear_model_agrees_with_exudyn() {
     // Exudyn (a tool nobody here wrote) integrates the same rigid platform on six springs by
     // its own RK44 (crates/hexaflex/benches/exudyn_hexapod.py); after 4000 steps of the same
     // size both must hold the same pose to the integrators' round-off.
-    let available = std::process::Command::new("python3")
-        .args(["-c", "import exudyn, numpy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !available {
-        eprintln!(
-            "SKIPPED the_nonlinear_model_agrees_with_exudyn: python3 cannot import exudyn and numpy (`python3 -m pip install exudyn numpy`, as .ci/run does)"
-        );
+    if !common::python_imports(
+        "the_nonlinear_model_agrees_with_exudyn",
+        &["exudyn", "numpy"],
+        "exudyn numpy",
+    ) {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -27,8 +27,8 @@ use hexaflex::verification::{
 use hexaflex::{LinearSystem, Model};
 use nalgebra::{Complex, DMatrix, DVector};
 
-const GROUND_TEST: &str = include_str!("../../../examples/athena_ground_test.toml");
-const MODAL_DAMPING: &str = include_str!("../../../examples/athena_modal_damping.toml");
+const GROUND_TEST: &str = include_str!("../../../../examples/athena_ground_test.toml");
+const MODAL_DAMPING: &str = include_str!("../../../../examples/athena_modal_damping.toml");
 
 /// Issue 6's number.
 const ISSUE_DECAY_TOLERANCE: f64 = 1e-4;

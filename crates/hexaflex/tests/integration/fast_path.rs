@@ -7,7 +7,7 @@
 //! The reference assembles the parts independently: full Newton on the platform's pose in the
 //! base frame, with the exact exponential map and the exact Jacobian.
 
-mod common;
+use crate::common;
 
 use common::reference_matrices;
 use hexaflex::fast::batch_eigen::symmetric_eigen_batch;

@@ -3,7 +3,7 @@
 //! replace what is not a regular file; interruptions leave no temporary file; model text never
 //! reaches the terminal raw; huge or endless inputs are refused.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Stdio;

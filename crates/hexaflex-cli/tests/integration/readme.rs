@@ -5,7 +5,7 @@ use assert_cmd::Command;
 
 #[test]
 fn readme_shows_the_current_analyze_output() {
-    let readme = include_str!("../../../README.md");
+    let readme = include_str!("../../../../README.md");
     let marker = "<!-- analyze-output:start -->\n```text\n";
     let start = readme.find(marker).expect("start marker") + marker.len();
     let end = readme

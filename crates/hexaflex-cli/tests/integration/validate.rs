@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use assert_cmd::Command;
 use serde_json::Value;
 
-const ATHENA: &str = include_str!("../../../examples/athena.toml");
+const ATHENA: &str = include_str!("../../../../examples/athena.toml");
 
 /// Runs `hexaflex ARGS...` with the model text `model` (if any) as a temporary file first.
 fn run(model: Option<&str>, args: &[&str]) -> (i32, String, String) {
@@ -375,7 +375,7 @@ fn a_diverging_simulation_stops_cleanly() {
 /// The README's output blocks of these commands are what they print today.
 #[test]
 fn readme_blocks_show_the_current_output() {
-    let readme = include_str!("../../../README.md");
+    let readme = include_str!("../../../../README.md");
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     for marker in README_BLOCKS {
         let start_tag = format!("<!-- {marker}:start -->\n```text\n$ hexaflex ");

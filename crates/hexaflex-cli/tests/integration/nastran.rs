@@ -7,9 +7,8 @@
 //! an off-centre reference point; a ground-test model with dampers and weight; a free base.
 //! Refusals are one line and leave no file.
 
-mod common;
+use crate::common;
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command as Process;
 
@@ -21,25 +20,9 @@ use sha2::Digest as _;
 
 const CHECK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/nastran_check.py");
 
-fn examples(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-}
-
 /// Whether `python3` can import pyNastran and numpy; prints SKIPPED when not.
 fn pynastran_available(test: &str) -> bool {
-    let ok = Process::new("python3")
-        .args(["-c", "import pyNastran, numpy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        let _ = writeln!(
-            std::io::stderr(),
-            "SKIPPED {test}: python3 cannot import pyNastran and numpy (`python3 -m pip install pyNastran numpy`, as .ci/run does)"
-        );
-    }
-    ok
+    common::python_imports(test, &["pyNastran", "numpy"], "pyNastran numpy")
 }
 
 /// The 6-6 example made asymmetric: one base point moved, products of inertia, the centre of
@@ -184,7 +167,7 @@ fn damping_ids_offsets_and_a_free_base_read_back() {
     }
     let dir = tempfile::tempdir().unwrap();
     // Dampers and the weight (whose load stiffness makes K non-symmetric): DMIG, IFO 1 if so.
-    let ground = examples("athena_ground_test.toml");
+    let ground = common::example("athena_ground_test.toml");
     let bdf = dir.path().join("ground.bdf");
     ok(&[
         "export",
@@ -268,7 +251,7 @@ fn a_cbush_is_written_where_it_is_exact_and_refused_elsewhere() {
     ]);
     if pynastran_available("a_cbush_is_written_where_it_is_exact...") {
         let v = read_back(&bdf);
-        let athena = examples("athena.toml");
+        let athena = common::example("athena.toml");
         let rel = relative(&matrix(&v["stiffness"]), &two_port(&athena, "0,0,-0.5"));
         eprintln!("CBUSH against the two-port: {rel:.1e}");
         assert!(rel < 1e-12, "{rel:e}");
@@ -359,7 +342,7 @@ fn what_bulk_data_cannot_hold_is_refused_in_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.bdf");
     let out_s = out.to_str().unwrap();
-    let spacecraft = examples("spacecraft.toml");
+    let spacecraft = common::example("spacecraft.toml");
     assert_fails(
         &[
             "export",

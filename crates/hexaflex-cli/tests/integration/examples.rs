@@ -4,7 +4,7 @@
 //! feature named, and its report says "not applicable, because ..." in the validation and
 //! strut-mass sections and counts those checks as not applicable.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

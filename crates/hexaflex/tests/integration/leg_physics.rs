@@ -17,8 +17,8 @@ use hexaflex::stiffness::hexapod_stiffness;
 use hexaflex::{Analysis, Model};
 use nalgebra::{DMatrix, DVector, Quaternion, Rotation3, UnitQuaternion};
 
-const LEG_MODES: &str = include_str!("../../../examples/athena_leg_modes.toml");
-const MODAL_MODEL: &str = include_str!("../../../examples/athena_modal_summary.toml");
+const LEG_MODES: &str = include_str!("../../../../examples/athena_leg_modes.toml");
+const MODAL_MODEL: &str = include_str!("../../../../examples/athena_modal_summary.toml");
 
 /// Central finite-difference Hessian of `f` at 0 with step `h`.
 fn fd_hessian(f: &dyn Fn(&Vec6) -> f64, h: f64) -> Mat6 {
@@ -477,7 +477,7 @@ fn the_contributions_add_up_to_the_frequencies() {
 
 #[test]
 fn the_linear_system_carries_the_full_k_and_c_and_bode_peaks_are_finite() {
-    let text = include_str!("../../../examples/athena_clamped_beams.toml");
+    let text = include_str!("../../../../examples/athena_clamped_beams.toml");
     let (model, _) = Model::from_toml_str(text).unwrap();
     let system = hexaflex::LinearSystem::of_model(&model);
     assert_eq!(*system.stiffness(), to_dynamic(&model.stiffness().matrix));

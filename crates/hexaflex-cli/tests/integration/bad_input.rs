@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use assert_cmd::Command;
 
-const ATHENA: &str = include_str!("../../../examples/athena.toml");
+const ATHENA: &str = include_str!("../../../../examples/athena.toml");
 
 /// Writes `text` to a temporary model file and runs `hexaflex analyze` on it.
 fn analyze(text: &str) -> (i32, String, String) {

@@ -1,13 +1,13 @@
 //! `hexaflex montecarlo`, `sweep` and `sensitivity`: their JSON and file contracts, and clean
 //! failures on bad input.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 
 use common::{assert_fails, json, run};
 
-const ATHENA: &str = include_str!("../../../examples/athena.toml");
+const ATHENA: &str = include_str!("../../../../examples/athena.toml");
 
 #[test]
 fn montecarlo_json_has_the_documented_shape_and_does_not_depend_on_threads() {

@@ -180,3 +180,29 @@ pub fn is_remote(reference: &str) -> bool {
         || r.starts_with("//")
         || r.starts_with("ftp:")
 }
+
+/// The example model `name` of the repository's `examples/`.
+pub fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name)
+}
+
+/// Whether `python3` can import every one of `modules` (Python's names); when not, says on
+/// stderr that `test` is SKIPPED and what installs them (written to the stream directly, so
+/// that it shows even when the harness captures output: the test is skipped, not passed).
+pub fn python_imports(test: &str, modules: &[&str], pip_packages: &str) -> bool {
+    let ok = std::process::Command::new("python3")
+        .args(["-c", &format!("import {}", modules.join(", "))])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok {
+        use std::io::Write as _;
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED {test}: python3 cannot import {} (`python3 -m pip install {pip_packages}`, as .ci/run does)",
+            modules.join(", ")
+        );
+    }
+    ok
+}

@@ -3,7 +3,7 @@
 //! beyond the stroke, a singular pose, forward kinematics that does not converge, malformed
 //! options) as one clear error line.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 
@@ -11,7 +11,7 @@ use assert_cmd::Command;
 use common::{assert_fails, json, run};
 use serde_json::Value;
 
-const ATHENA: &str = include_str!("../../../examples/athena.toml");
+const ATHENA: &str = include_str!("../../../../examples/athena.toml");
 
 /// The paper's model with a stroke, in a temporary file.
 fn with_stroke(dir: &tempfile::TempDir) -> PathBuf {
@@ -281,7 +281,7 @@ fn a_workspace_with_nothing_reachable_is_an_error() {
 /// `spacecraft`, `check`) are what the commands print today.
 #[test]
 fn readme_blocks_show_the_current_output() {
-    let readme = include_str!("../../../README.md");
+    let readme = include_str!("../../../../README.md");
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     for marker in [
         "pose-output",

@@ -3,7 +3,7 @@
 //! pipe, and every class of bad input (one error line, non-zero exit, nothing on stdout,
 //! nothing written).
 
-mod common;
+use crate::common;
 
 use std::process::Stdio;
 
@@ -442,7 +442,7 @@ fn a_malformed_history_names_the_line_and_column_and_writes_nothing() {
 
 #[test]
 fn readme_shows_the_current_verify_output() {
-    let readme = include_str!("../../../README.md");
+    let readme = include_str!("../../../../README.md");
     let marker = "<!-- verify-output:start -->\n```text\n";
     let start = readme.find(marker).expect("start marker") + marker.len();
     let end = readme

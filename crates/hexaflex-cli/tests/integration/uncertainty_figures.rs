@@ -2,7 +2,7 @@
 //! SVG with the expected series and labels, drawn from the run's own statistics, for the paper's
 //! case and a second model; bad figure requests fail before any work and write nothing.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use assert_cmd::Command;
 use serde_json::Value;
 
-const ATHENA: &str = include_str!("../../../examples/athena.toml");
-const LEG_MODES: &str = include_str!("../../../examples/athena_leg_modes.toml");
-const MODAL_MODEL: &str = include_str!("../../../examples/athena_modal_summary.toml");
+const ATHENA: &str = include_str!("../../../../examples/athena.toml");
+const LEG_MODES: &str = include_str!("../../../../examples/athena_leg_modes.toml");
+const MODAL_MODEL: &str = include_str!("../../../../examples/athena_modal_summary.toml");
 
 fn examples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
@@ -336,7 +336,7 @@ fn gravity_on_a_free_base_is_refused() {
 
 #[test]
 fn the_readme_shows_the_current_leg_physics_output() {
-    let readme = include_str!("../../../README.md");
+    let readme = include_str!("../../../../README.md");
     let marker = "<!-- leg-physics-output:start -->\n```text\n";
     let start = readme.find(marker).expect("start marker") + marker.len();
     let end = readme
