@@ -1,0 +1,338 @@
+"""Exudyn on the same hexapod with strut bodies as the `multibody_step` benchmark ("one step,
+strut bodies 1%"), built as a constrained multibody model: a side-by-side measurement of the
+cost per step, and a check of the model by a tool nobody here wrote.
+
+The mechanism (crates/hexaflex/src/multibody/strut.rs): the paper's hexapod (examples/athena.toml)
+with a rigid platform (10 kg, inertia diag(5.62, 5.62, 11.25) kg m^2 about its centre of mass
+at the reference point) and six UPS legs. Each leg i joins its base point B_i to its platform
+point P_i (length l_i, unit u_i, leg frame [x y z] with z = u_i, y = (e_z x u_i)/|e_z x u_i|):
+
+* a lower body on a universal joint at B_i (ground): the joint's first axis a = y fixed in the
+  ground, its cross axis x fixed in the lower body (Exudyn GenericJoint, constrained axes
+  [1,1,1,1,0,0]: its one rotation equation keeps the two pins perpendicular);
+* an upper body on a prismatic joint along the leg (GenericJoint [1,1,0,1,1,1], the slide along
+  the leg frame's z);
+* a spherical joint between the upper body and the platform at P_i (SphericalJoint);
+* the axial spring k = E A / l between the lower body at B_i and the upper body at P_i
+  (SpringDamper: their distance is the leg length, their line the prismatic axis; no damper,
+  no preload), the force law of the Rust model.
+
+Strut mass, the default mass model (`with_leg_mass_ratio`, `[legs.strut] mass_ratio`): each
+strut weighs `ratio` times the platform, split equally between two uniform slender rods of
+half the leg length, the lower hinged at B_i (centre of mass l/4 up the leg), the upper hanging
+from P_i (centre of mass l/4 below it), each of inertia (m/2)(l/2)^2/12 = m l^2/96 across the
+leg about its centre of mass and none about the leg. No gravity. Initial condition: at
+equilibrium, the platform twist nu = M^-1 J after the impulse J (0.01 N s, N m s in every
+direction as the benchmark, or one direction with --input), M the exact small-motion mass
+matrix with the struts (computed here from the bodies' kinetic energy; the script checks it
+against the `mass_matrix` of `hexaflex analyze --json` on the same model), each strut body
+started with the velocity the joints impose.
+
+Integrator: Exudyn's implicit generalised-alpha (`SolveDynamic`'s default, index 3, spectral
+radius 0.9, Euler-parameter nodes, modified Newton) at a fixed step (adaptive step off), by
+default the benchmark's 200 steps per period of the massless model's highest mode
+(399.7358 Hz); `--steps-per-period N` (of that frequency) or `--dt` changes it. The geometry and
+leg stiffnesses come from `hexaflex analyze --json` of the strut-mass model:
+
+    printf '\\n[legs.strut]\\nmass_ratio = 0.01\\n' | cat examples/athena.toml - > struts.toml
+    hexaflex analyze -q --json struts.toml > struts.json
+    python3 crates/hexaflex/benches/exudyn_hexapod_struts.py struts.json [--steps 20000]
+
+Prints Exudyn's version, the wall time of `SolveDynamic` per step (us, best of --repeat runs
+without sensors or file output), the small-motion frequencies of the constrained model
+(`ComputeODE2Eigenvalues`, the constraints projected out) beside the analysis's
+`frequencies_hz` with their largest relative difference, and the platform's displacement at the
+end. `--compare FILE` reads a `hexaflex simulate --nonlinear` CSV of the same model, input,
+amplitude and step, integrates once more with a sensor on the platform and prints the largest
+difference of each DOF's history over the largest value of all six. `--json` prints the
+results as one JSON object (Exudyn's own warnings may precede it: it is the last line).
+"""
+
+import argparse
+import json
+import sys
+import time
+
+import numpy as np
+import exudyn as exu
+from exudyn.itemInterface import SensorBody
+from exudyn.utilities import RigidBodyInertia
+
+DOFS = ["x", "y", "z", "rx", "ry", "rz"]
+INPUTS = ["fx", "fy", "fz", "tx", "ty", "tz"]
+PLATFORM_MASS = 10.0
+PLATFORM_INERTIA = np.diag([5.62, 5.62, 11.25])
+HIGHEST_MASSLESS_HZ = 399.7358
+
+
+def skew(v):
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def leg_frame(u):
+    """[x y z] with z = u, y = (e_z x u)/|e_z x u| (geometry::leg_frame)."""
+    y = np.cross([0.0, 0.0, 1.0], u)
+    n = np.linalg.norm(y)
+    y = np.array([0.0, 1.0, 0.0]) if n < 1e-12 else y / n
+    return np.column_stack([np.cross(y, u), y, u])
+
+
+class Leg:
+    def __init__(self, base, platform, strut_mass):
+        self.base = base
+        self.platform = platform
+        d = platform - base
+        self.length = np.linalg.norm(d)
+        self.unit = d / self.length
+        self.frame = leg_frame(self.unit)
+        self.rod_mass = 0.5 * strut_mass
+        transverse = strut_mass * self.length**2 / 96.0
+        self.rod_inertia = np.diag([transverse, transverse, 0.0])  # leg-frame axes
+        self.lower_com = base + 0.25 * self.length * self.unit
+        self.upper_com = platform - 0.25 * self.length * self.unit
+
+    def body_jacobians(self):
+        """6x6 maps from the platform twist [v; w] (at o) to the twists [v_c; w] of the lower and
+        upper bodies at their centres of mass, at equilibrium (the universal joint's spin
+        s = y.(a x du)/|a x u| is zero there, so w_s = u x du)."""
+        u, length = self.unit, self.length
+        g_p = np.hstack([np.eye(3), -skew(self.platform)])  # v_P = G_P nu
+        du = (np.eye(3) - np.outer(u, u)) @ g_p / length  # du/dt = du nu
+        omega = skew(u) @ du
+        lower = np.vstack([-skew(self.lower_com - self.base) @ omega, omega])  # B fixed
+        upper = np.vstack([g_p - skew(self.upper_com - self.platform) @ omega, omega])
+        return [lower, upper]
+
+    def body_inertia_world(self):
+        return self.frame @ self.rod_inertia @ self.frame.T
+
+
+def mass_matrix(legs):
+    m = np.zeros((6, 6))
+    m[:3, :3] = PLATFORM_MASS * np.eye(3)
+    m[3:, 3:] = PLATFORM_INERTIA
+    for leg in legs:
+        inertia = np.zeros((6, 6))
+        inertia[:3, :3] = leg.rod_mass * np.eye(3)
+        inertia[3:, 3:] = leg.body_inertia_world()
+        for jac in leg.body_jacobians():
+            m += jac.T @ inertia @ jac
+    return m
+
+
+def build(legs, stiffness, nu, with_sensor, node_type=exu.NodeType.RotationEulerParameters):
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    ground = mbs.CreateGround()
+    platform = mbs.CreateRigidBody(
+        inertia=RigidBodyInertia(mass=PLATFORM_MASS, inertiaTensor=PLATFORM_INERTIA,
+                                 com=[0.0, 0.0, 0.0]),
+        referencePosition=[0.0, 0.0, 0.0],
+        initialVelocity=list(nu[:3]),
+        initialAngularVelocity=list(nu[3:]),
+        gravity=[0.0, 0.0, 0.0],
+        nodeType=node_type,
+        show=False,
+    )
+    for leg, k in zip(legs, stiffness):
+        twists = [jac @ nu for jac in leg.body_jacobians()]
+        bodies = []
+        for com, twist in zip([leg.lower_com, leg.upper_com], twists):
+            bodies.append(mbs.CreateRigidBody(
+                inertia=RigidBodyInertia(mass=leg.rod_mass, inertiaTensor=leg.rod_inertia,
+                                         com=[0.0, 0.0, 0.0]),
+                referencePosition=list(com),
+                referenceRotationMatrix=leg.frame,
+                initialVelocity=list(twist[:3]),
+                initialAngularVelocity=list(twist[3:]),
+                gravity=[0.0, 0.0, 0.0],
+                nodeType=node_type,
+                show=False,
+            ))
+        lower, upper = bodies
+        x, y, z = leg.frame.T
+        # Universal joint: Exudyn's one-rotation-locked GenericJoint keeps t_y0 (the ground's
+        # pin a = y) perpendicular to t_z1 (the lower body's cross pin, x up to sign).
+        mbs.CreateGenericJoint(itemNumbers=[ground, lower], position=list(leg.base),
+                               rotationMatrixAxes=np.column_stack([z, y, -x]),
+                               constrainedAxes=[1, 1, 1, 1, 0, 0], show=False)
+        mbs.CreateGenericJoint(itemNumbers=[lower, upper],
+                               position=list(0.5 * (leg.base + leg.platform)),
+                               rotationMatrixAxes=leg.frame,
+                               constrainedAxes=[1, 1, 0, 1, 1, 1], show=False)
+        mbs.CreateSphericalJoint(itemNumbers=[upper, platform], position=list(leg.platform),
+                                 show=False)
+        quarter = 0.25 * leg.length
+        mbs.CreateSpringDamper(itemNumbers=[lower, upper], localPosition0=[0.0, 0.0, -quarter],
+                               localPosition1=[0.0, 0.0, quarter],
+                               referenceLength=float(leg.length), stiffness=float(k),
+                               damping=0.0, show=False)
+    sensors = []
+    if with_sensor:
+        for kind in [exu.OutputVariableType.Displacement, exu.OutputVariableType.Rotation]:
+            sensors.append(mbs.AddSensor(SensorBody(bodyNumber=platform, storeInternal=True,
+                                                        outputVariableType=kind)))
+    mbs.Assemble()
+    return mbs, platform, sensors
+
+
+def settings_for(steps, step_s, spectral_radius, sparse):
+    settings = exu.SimulationSettings()
+    settings.timeIntegration.numberOfSteps = steps
+    settings.timeIntegration.endTime = steps * step_s
+    settings.timeIntegration.verboseMode = 0
+    settings.timeIntegration.adaptiveStep = False  # a fixed step: the cost is per step
+    settings.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
+    # The residual's round-off floor is k (1 m) eps = 1e7 * 2.2e-16 = 2e-9 N: Exudyn's default
+    # absolute tolerance 1e-10 is below it, and Newton stalls on a one-direction impulse. A
+    # force residual of 1e-8 N is a position error of 1e-15 m.
+    settings.timeIntegration.newton.absoluteTolerance = 1e-8
+    if sparse:
+        settings.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    settings.solution.file.write = False  # no file output in the timing
+    settings.solution.sensors.writePeriod = step_s
+    return settings
+
+
+def rotation_vector(r):
+    angle = np.arccos(np.clip((np.trace(r) - 1.0) / 2.0, -1.0, 1.0))
+    vee = 0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    return vee if angle < 1e-12 else vee * angle / np.sin(angle)
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("analyze_json")
+    parser.add_argument("--mass-ratio", type=float, default=0.01,
+                        help="each strut's mass over the platform's (the model's mass_ratio)")
+    parser.add_argument("--steps", type=int, default=20_000)
+    parser.add_argument("--steps-per-period", type=float, default=200.0,
+                        help=f"of {HIGHEST_MASSLESS_HZ} Hz, the benchmark's step")
+    parser.add_argument("--dt", type=float, help="the step (s), instead of --steps-per-period")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--spectral-radius", type=float, default=0.9)
+    parser.add_argument("--dense", action="store_true",
+                        help="Exudyn's EXUdense linear solver (its default) instead of EigenSparse")
+    parser.add_argument("--input", choices=INPUTS)
+    parser.add_argument("--amplitude", type=float, default=0.01)
+    parser.add_argument("--compare", metavar="CSV",
+                        help="a `hexaflex simulate --nonlinear` CSV of the same run")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    with open(args.analyze_json) as f:
+        analysis = json.load(f)
+    base = np.array(analysis["geometry"]["base_points"])
+    platform_points = np.array(analysis["geometry"]["platform_points"])
+    stiffness = np.array(analysis["leg_stiffness_n_per_m"])
+    legs = [Leg(b, p, args.mass_ratio * PLATFORM_MASS) for b, p in zip(base, platform_points)]
+    m = mass_matrix(legs)
+    theirs = np.array(analysis["mass_matrix"])
+    mass_matrix_rel = float(np.abs(m - theirs).max() / np.abs(theirs).max())
+    if mass_matrix_rel > 1e-9:
+        sys.exit(f"the analysis's mass_matrix differs from this model's by {mass_matrix_rel:.1e}"
+                 f" (relative): not the same strut mass (--mass-ratio {args.mass_ratio})")
+    if args.input is None:
+        impulse = np.full(6, args.amplitude)
+    else:
+        impulse = np.zeros(6)
+        impulse[INPUTS.index(args.input)] = args.amplitude
+    nu = np.linalg.solve(m, impulse)
+    step_s = args.dt if args.dt else 1.0 / (args.steps_per_period * HIGHEST_MASSLESS_HZ)
+
+    mbs, _, _ = build(legs, stiffness, nu, False)
+    frequencies, _ = mbs.ComputeODE2Eigenvalues(convert2Frequencies=True)
+    # The flexible modes: those of the 6-DOF mechanism; the projection leaves round-off zeros.
+    frequencies = np.sort(np.array(frequencies))[-6:]
+    expected = np.array(analysis["frequencies_hz"])
+    frequency_rel = float(np.max(np.abs(frequencies - expected) / expected))
+
+    best = None
+    for _ in range(args.repeat):
+        mbs, body, _ = build(legs, stiffness, nu, False)
+        settings = settings_for(args.steps, step_s, args.spectral_radius, not args.dense)
+        start = time.perf_counter()
+        mbs.SolveDynamic(settings)
+        wall = time.perf_counter() - start
+        best = wall if best is None else min(best, wall)
+    node = mbs.GetObject(body)["nodeNumber"]
+    position = np.array(mbs.GetNodeOutput(node, exu.OutputVariableType.Position))
+    r = np.array(mbs.GetNodeOutput(node, exu.OutputVariableType.RotationMatrix)).reshape(3, 3)
+    rotation = rotation_vector(r)
+
+    history = None
+    if args.compare:
+        table = np.genfromtxt(args.compare, delimiter=",", names=True)
+        times = table["time_s"]
+        steps = int(round(times[-1] / step_s))
+        if abs(steps * step_s - times[-1]) > 1e-9 * times[-1]:
+            sys.exit(f"{args.compare}: its last time {times[-1]} is not a whole number of steps")
+        mbs, body, sensors = build(legs, stiffness, nu, True)
+        start = time.perf_counter()
+        mbs.SolveDynamic(settings_for(steps, step_s, args.spectral_radius, not args.dense))
+        wall = time.perf_counter() - start
+        data = [mbs.GetSensorStoredData(s) for s in sensors]
+        exu_t = data[0][:, 0]
+        # Exudyn's Rotation output: Tait-Bryan angles; for rotations of 1e-6 rad they equal
+        # the rotation vector to second order (1e-12 of the angle), below the differences sought.
+        exu_dofs = np.hstack([data[0][:, 1:4], data[1][:, 1:4]])
+        # The CSV's samples fall on Exudyn's steps (its step a whole multiple of this one).
+        rows = np.clip(np.searchsorted(exu_t, times - 0.5 * step_s), 0, len(exu_t) - 1)
+        if np.abs(exu_t[rows] - times).max() > 1e-6 * step_s:
+            sys.exit(f"{args.compare}: its samples do not fall on steps of {step_s:e} s")
+        theirs_dofs = exu_dofs[rows]
+        ours = np.column_stack([table[d] for d in DOFS])
+        peaks = np.abs(ours).max(axis=0)
+        # Each DOF against its own peak; DOFs under 1e-9 of the largest peak hold round-off
+        # only (y, rx, rz after fx) and are left out.
+        compared = [i for i in range(6) if peaks[i] > 1e-9 * peaks.max()]
+        history = {
+            "samples": int(len(times)),
+            "end_time_s": float(times[-1]),
+            "steps": steps,
+            "us_per_step_with_sensors": 1e6 * wall / steps,
+            "peaks": {DOFS[i]: float(peaks[i]) for i in compared},
+            "max_difference_rel": {
+                DOFS[i]: float(np.abs(theirs_dofs[:, i] - ours[:, i]).max() / peaks[i])
+                for i in compared
+            },
+        }
+
+    result = {
+        "exudyn": exu.__version__,
+        "mass_ratio": args.mass_ratio,
+        "integrator": f"generalizedAlpha, spectral radius {args.spectral_radius}, index 3",
+        "linear_solver": "EXUdense" if args.dense else "EigenSparse",
+        "steps": args.steps,
+        "step_s": step_s,
+        "us_per_step": 1e6 * best / args.steps,
+        "mass_matrix_rel_to_analysis": mass_matrix_rel,
+        "frequencies_hz": list(frequencies),
+        "analysis_frequencies_hz": list(expected),
+        "frequency_rel_to_analysis": frequency_rel,
+        "position_m": list(position),
+        "rotation_rad": list(rotation),
+    }
+    if history is not None:
+        result["history"] = history
+    if args.json:
+        print(json.dumps(result))
+        return
+    print(f"exudyn {exu.__version__}, strut bodies {args.mass_ratio:g} of the platform each")
+    print(f"steps {args.steps}, step {step_s:.6e} s, end time {args.steps * step_s:.6e} s")
+    print(f"SolveDynamic {result['integrator']}, {result['linear_solver']}: "
+          f"{result['us_per_step']:.2f} us/step (best of {args.repeat})")
+    print(f"mass matrix vs the analysis's: {mass_matrix_rel:.1e} (relative)")
+    print("frequencies (Hz):", " ".join(f"{f:.6f}" for f in frequencies))
+    print("analysis (Hz):   ", " ".join(f"{f:.6f}" for f in expected))
+    print(f"largest relative difference: {frequency_rel:.2e}")
+    print("final position (m):", " ".join(f"{x:.12e}" for x in position))
+    print("final rotation vector (rad):", " ".join(f"{x:.12e}" for x in rotation))
+    if history is not None:
+        print(f"history vs {args.compare} ({history['samples']} samples to "
+              f"{history['end_time_s']:.6e} s), largest difference over the DOF's peak:")
+        for d, v in history["max_difference_rel"].items():
+            print(f"  {d}: {v:.3e} (peak {history['peaks'][d]:.6e})")
+
+
+if __name__ == "__main__":
+    main()
