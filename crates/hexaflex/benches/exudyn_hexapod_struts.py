@@ -1,57 +1,66 @@
 """Exudyn on the same hexapod with strut bodies as the `multibody_step` benchmark ("one step,
-strut bodies 1%"), built as a constrained multibody model: a side-by-side measurement of the
-cost per step, and a check of the model by a tool nobody here wrote.
+strut bodies 1%"), built as a constrained multibody model and integrated by Exudyn's implicit
+generalised-alpha: a side-by-side measurement of the cost per step, and a check of hexaflex's
+strut-body model by a tool nobody here wrote.
 
-The mechanism (crates/hexaflex/src/multibody/strut.rs): the paper's hexapod (examples/athena.toml)
-with a rigid platform (10 kg, inertia diag(5.62, 5.62, 11.25) kg m^2 about its centre of mass
-at the reference point) and six UPS legs. Each leg i joins its base point B_i to its platform
-point P_i (length l_i, unit u_i, leg frame [x y z] with z = u_i, y = (e_z x u_i)/|e_z x u_i|):
+Mechanism (crates/hexaflex/src/multibody/strut.rs): a rigid platform (mass m_P, inertia I_c
+about its centre of mass c) on six UPS legs, a fixed base, no gravity. Leg i joins its base point
+B_i to its platform point P_i (length l_i, unit u_i, leg frame [x y z] with z = u_i and
+y = (e_z x u_i)/|e_z x u_i|, `geometry::leg_frame`); its two bodies are joined by
 
-* a lower body on a universal joint at B_i (ground): the joint's first axis a = y fixed in the
-  ground, its cross axis x fixed in the lower body (Exudyn GenericJoint, constrained axes
-  [1,1,1,1,0,0]: its one rotation equation keeps the two pins perpendicular);
-* an upper body on a prismatic joint along the leg (GenericJoint [1,1,0,1,1,1], the slide along
-  the leg frame's z);
-* a spherical joint between the upper body and the platform at P_i (SphericalJoint);
-* the axial spring k = E A / l between the lower body at B_i and the upper body at P_i
-  (SpringDamper: their distance is the leg length, their line the prismatic axis; no damper,
-  no preload), the force law of the Rust model.
+* a universal joint at B_i between the ground and the lower body: the first pin a = y fixed in
+  the ground, the cross pin x fixed in the lower body (Exudyn GenericJoint with constrained axes
+  [1,1,1,1,0,0], whose one rotation equation t_y0 . t_z1 = 0 keeps the pins perpendicular);
+* a prismatic joint between the lower and the upper body along the leg (GenericJoint
+  [1,1,0,1,1,1], free along the leg frame's z);
+* a spherical joint at P_i between the upper body and the platform (SphericalJoint);
+* the leg's spring-damper between the lower body at B_i and the upper body at P_i (SpringDamper:
+  their distance is the leg length, their line the prismatic axis), f = T + k (L - l) + c dL/dt
+  with k, c, T the analysis's `leg_physics` (k = E A / l for the paper's legs; c = T = 0 there).
 
-Strut mass, the default mass model (`with_leg_mass_ratio`, `[legs.strut] mass_ratio`): each
-strut weighs `ratio` times the platform, split equally between two uniform slender rods of
-half the leg length, the lower hinged at B_i (centre of mass l/4 up the leg), the upper hanging
-from P_i (centre of mass l/4 below it), each of inertia (m/2)(l/2)^2/12 = m l^2/96 across the
-leg about its centre of mass and none about the leg. No gravity. Initial condition: at
-equilibrium, the platform twist nu = M^-1 J after the impulse J (0.01 N s, N m s in every
-direction as the benchmark, or one direction with --input), M the exact small-motion mass
-matrix with the struts (computed here from the bodies' kinetic energy; the script checks it
-against the `mass_matrix` of `hexaflex analyze --json` on the same model), each strut body
-started with the velocity the joints impose.
+The platform is 6 DOF; each leg's U-P-S chain has none of its own (its spin about the leg is the
+universal joint's). Strut mass, the default mass model (`with_leg_mass_ratio`, `[legs.strut]
+mass` or `mass_ratio`): each strut of mass m_s is two uniform slender rods of m_s/2 and half the
+leg length, the lower hinged at B_i (centre of mass l/4 up the leg), the upper hanging from P_i
+(centre of mass l/4 below it), each of inertia m_s l^2/96 across the leg about its centre of mass
+and none about it. Initial condition: at equilibrium, the platform twist at the reference point
+nu = M^-1 J after the impulse J (0.01 N s, N m s in every direction as the benchmark, or one
+direction with --input), M the small-motion mass matrix with the struts computed here from the
+bodies' kinetic energy (the script stops unless it equals the `mass_matrix` of `hexaflex analyze
+--json` to 1e-9: the same platform and strut mass), every strut body started with the velocity
+its joints impose.
 
-Integrator: Exudyn's implicit generalised-alpha (`SolveDynamic`'s default, index 3, spectral
-radius 0.9, Euler-parameter nodes, modified Newton) at a fixed step (adaptive step off), by
-default the benchmark's 200 steps per period of the massless model's highest mode
-(399.7358 Hz); `--steps-per-period N` (of that frequency) or `--dt` changes it. The geometry and
-leg stiffnesses come from `hexaflex analyze --json` of the strut-mass model:
+Integrator: `SolveDynamic`'s default, generalised-alpha (index 3, spectral radius 0.9,
+Euler-parameter nodes, modified Newton), at a fixed step (adaptive step off), with Exudyn's
+EigenSparse linear solver (faster here than its default EXUdense, `--dense`) and Newton's
+absolute tolerance raised from 1e-10 to 1e-8 N (the residual's round-off floor is
+k (1 m) eps = 2e-9 N; at 1e-10 Newton stalls on a one-direction impulse). The step defaults to
+the benchmark's, 200 steps per period of the massless model's highest mode (399.7358 Hz);
+`--steps-per-period N` (of that frequency) or `--dt` changes it.
 
     printf '\\n[legs.strut]\\nmass_ratio = 0.01\\n' | cat examples/athena.toml - > struts.toml
     hexaflex analyze -q --json struts.toml > struts.json
-    python3 crates/hexaflex/benches/exudyn_hexapod_struts.py struts.json [--steps 20000]
+    python3 crates/hexaflex/benches/exudyn_hexapod_struts.py struts.json --model struts.toml
 
-Prints Exudyn's version, the wall time of `SolveDynamic` per step (us, best of --repeat runs
-without sensors or file output), the small-motion frequencies of the constrained model
-(`ComputeODE2Eigenvalues`, the constraints projected out) beside the analysis's
-`frequencies_hz` with their largest relative difference, and the platform's displacement at the
-end. `--compare FILE` reads a `hexaflex simulate --nonlinear` CSV of the same model, input,
-amplitude and step, integrates once more with a sensor on the platform and prints the largest
-difference of each DOF's history over the largest value of all six. `--json` prints the
-results as one JSON object (Exudyn's own warnings may precede it: it is the last line).
+(without --model: the paper's platform, 10 kg, diag(5.62, 5.62, 11.25) kg m^2 at the reference
+point, and struts of --mass-ratio times it, default 0.01). Prints Exudyn's version, the wall time
+of `SolveDynamic` per step (us, best of --repeat runs of --steps steps, no sensors or file
+output), the agreement of the mass matrices, the small-motion frequencies of the constrained
+model (`ComputeODE2Eigenvalues`, the constraints projected out by Exudyn) beside the analysis's
+exact `frequencies_hz` with their largest relative difference, and the platform's displacement at
+the end. `--compare FILE` reads a `hexaflex simulate --nonlinear` CSV of the same model, input
+and amplitude, whose sample times fall on this run's steps, integrates once more to its last
+time with a sensor on the platform at the reference point and prints, for each DOF whose peak
+exceeds 1e-9 of the largest, the largest difference of its history over its peak. `--json`
+prints the results as one JSON object (Exudyn's own warnings may precede it: it is the last
+line).
 """
 
 import argparse
 import json
 import sys
 import time
+import tomllib
 
 import numpy as np
 import exudyn as exu
@@ -60,9 +69,52 @@ from exudyn.utilities import RigidBodyInertia
 
 DOFS = ["x", "y", "z", "rx", "ry", "rz"]
 INPUTS = ["fx", "fy", "fz", "tx", "ty", "tz"]
-PLATFORM_MASS = 10.0
-PLATFORM_INERTIA = np.diag([5.62, 5.62, 11.25])
 HIGHEST_MASSLESS_HZ = 399.7358
+
+
+class Platform:
+    """The platform: mass (kg), inertia about its centre of mass (kg m^2) and the centre of
+    mass from the reference point o (m, platform axes at equilibrium)."""
+
+    def __init__(self, mass, inertia, com):
+        self.mass = float(mass)
+        self.inertia = np.array(inertia, dtype=float)
+        self.com = np.array(com, dtype=float)
+
+    def mass_matrix(self):
+        """Its 6x6 mass matrix in the twist [v; w] at o: J^T diag(m, I) J, v_c = v - [c]x w."""
+        jac = np.vstack([np.hstack([np.eye(3), -skew(self.com)]),
+                         np.hstack([np.zeros((3, 3)), np.eye(3)])])
+        inertia = np.zeros((6, 6))
+        inertia[:3, :3] = self.mass * np.eye(3)
+        inertia[3:, 3:] = self.inertia
+        return jac.T @ inertia @ jac
+
+
+ATHENA = Platform(10.0, np.diag([5.62, 5.62, 11.25]), [0.0, 0.0, 0.0])
+
+
+def read_model(path):
+    """The platform and each strut's mass from a model file's [platform] and [legs.strut]
+    (the default mass model, the same for every leg), or a one-line exit naming what is not
+    supported here."""
+    with open(path, "rb") as f:
+        model = tomllib.load(f)
+    if model.get("base", {}).get("kind", "fixed") != "fixed":
+        sys.exit(f"{path}: base.kind: only a fixed base is modelled here")
+    if "appendages" in model:
+        sys.exit(f"{path}: appendages: not modelled here")
+    p = model["platform"]
+    platform = Platform(p["mass"], p["inertia"], p.get("center_of_mass", [0.0, 0.0, 0.0]))
+    strut = model.get("legs", {}).get("strut", {})
+    if set(strut) - {"mass", "mass_ratio"}:
+        sys.exit(f"{path}: legs.strut: only `mass` or `mass_ratio` (the default mass model)")
+    if "per_leg" in model.get("legs", {}) or "leg" in model:
+        sys.exit(f"{path}: per-leg properties: not modelled here")
+    mass = strut.get("mass", strut.get("mass_ratio", 0.0) * platform.mass)
+    if not mass > 0.0:
+        sys.exit(f"{path}: legs.strut: this script needs strut bodies (mass or mass_ratio > 0)")
+    return platform, mass
 
 
 def skew(v):
@@ -78,9 +130,15 @@ def leg_frame(u):
 
 
 class Leg:
-    def __init__(self, base, platform, strut_mass):
+    """One leg: its points from o (m), its spring (k N/m, damper N s/m, preload N, tension
+    positive: f = T + k (L - l) + c dL/dt) and its two rods."""
+
+    def __init__(self, base, platform, strut_mass, stiffness, damping, preload):
         self.base = base
         self.platform = platform
+        self.stiffness = float(stiffness)
+        self.damping = float(damping)
+        self.preload = float(preload)
         d = platform - base
         self.length = np.linalg.norm(d)
         self.unit = d / self.length
@@ -96,7 +154,7 @@ class Leg:
         upper bodies at their centres of mass, at equilibrium (the universal joint's spin
         s = y.(a x du)/|a x u| is zero there, so w_s = u x du)."""
         u, length = self.unit, self.length
-        g_p = np.hstack([np.eye(3), -skew(self.platform)])  # v_P = G_P nu
+        g_p = np.hstack([np.eye(3), -skew(self.platform)])  # v_P = G_P nu (points from o)
         du = (np.eye(3) - np.outer(u, u)) @ g_p / length  # du/dt = du nu
         omega = skew(u) @ du
         lower = np.vstack([-skew(self.lower_com - self.base) @ omega, omega])  # B fixed
@@ -107,10 +165,8 @@ class Leg:
         return self.frame @ self.rod_inertia @ self.frame.T
 
 
-def mass_matrix(legs):
-    m = np.zeros((6, 6))
-    m[:3, :3] = PLATFORM_MASS * np.eye(3)
-    m[3:, 3:] = PLATFORM_INERTIA
+def mass_matrix(platform, legs):
+    m = platform.mass_matrix()
     for leg in legs:
         inertia = np.zeros((6, 6))
         inertia[:3, :3] = leg.rod_mass * np.eye(3)
@@ -120,21 +176,21 @@ def mass_matrix(legs):
     return m
 
 
-def build(legs, stiffness, nu, with_sensor, node_type=exu.NodeType.RotationEulerParameters):
+def build(body, legs, nu, with_sensor):
+    """The Exudyn system; world axes are the platform's at equilibrium, the origin at o."""
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     ground = mbs.CreateGround()
     platform = mbs.CreateRigidBody(
-        inertia=RigidBodyInertia(mass=PLATFORM_MASS, inertiaTensor=PLATFORM_INERTIA,
+        inertia=RigidBodyInertia(mass=body.mass, inertiaTensor=body.inertia,
                                  com=[0.0, 0.0, 0.0]),
-        referencePosition=[0.0, 0.0, 0.0],
-        initialVelocity=list(nu[:3]),
+        referencePosition=list(body.com),
+        initialVelocity=list(nu[:3] + np.cross(nu[3:], body.com)),
         initialAngularVelocity=list(nu[3:]),
         gravity=[0.0, 0.0, 0.0],
-        nodeType=node_type,
         show=False,
     )
-    for leg, k in zip(legs, stiffness):
+    for leg in legs:
         twists = [jac @ nu for jac in leg.body_jacobians()]
         bodies = []
         for com, twist in zip([leg.lower_com, leg.upper_com], twists):
@@ -146,8 +202,7 @@ def build(legs, stiffness, nu, with_sensor, node_type=exu.NodeType.RotationEuler
                 initialVelocity=list(twist[:3]),
                 initialAngularVelocity=list(twist[3:]),
                 gravity=[0.0, 0.0, 0.0],
-                nodeType=node_type,
-                show=False,
+                        show=False,
             ))
         lower, upper = bodies
         x, y, z = leg.frame.T
@@ -165,13 +220,14 @@ def build(legs, stiffness, nu, with_sensor, node_type=exu.NodeType.RotationEuler
         quarter = 0.25 * leg.length
         mbs.CreateSpringDamper(itemNumbers=[lower, upper], localPosition0=[0.0, 0.0, -quarter],
                                localPosition1=[0.0, 0.0, quarter],
-                               referenceLength=float(leg.length), stiffness=float(k),
-                               damping=0.0, show=False)
+                               referenceLength=float(leg.length), stiffness=leg.stiffness,
+                               damping=leg.damping, force=leg.preload, show=False)
     sensors = []
     if with_sensor:
         for kind in [exu.OutputVariableType.Displacement, exu.OutputVariableType.Rotation]:
             sensors.append(mbs.AddSensor(SensorBody(bodyNumber=platform, storeInternal=True,
-                                                        outputVariableType=kind)))
+                                                    localPosition=list(-body.com),
+                                                    outputVariableType=kind)))
     mbs.Assemble()
     return mbs, platform, sensors
 
@@ -203,8 +259,11 @@ def rotation_vector(r):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("analyze_json")
+    parser.add_argument("--model", metavar="TOML",
+                        help="the model file analysed (its [platform] and [legs.strut]); "
+                        "default: the paper's platform with --mass-ratio")
     parser.add_argument("--mass-ratio", type=float, default=0.01,
-                        help="each strut's mass over the platform's (the model's mass_ratio)")
+                        help="without --model: each strut's mass over the platform's")
     parser.add_argument("--steps", type=int, default=20_000)
     parser.add_argument("--steps-per-period", type=float, default=200.0,
                         help=f"of {HIGHEST_MASSLESS_HZ} Hz, the benchmark's step")
@@ -221,16 +280,26 @@ def main():
     args = parser.parse_args()
     with open(args.analyze_json) as f:
         analysis = json.load(f)
-    base = np.array(analysis["geometry"]["base_points"])
-    platform_points = np.array(analysis["geometry"]["platform_points"])
-    stiffness = np.array(analysis["leg_stiffness_n_per_m"])
-    legs = [Leg(b, p, args.mass_ratio * PLATFORM_MASS) for b, p in zip(base, platform_points)]
-    m = mass_matrix(legs)
+    unsupported = set(analysis["physics"]) - {"axial legs", "strut mass", "preload"}
+    if unsupported:
+        sys.exit(f"{args.analyze_json}: physics {sorted(unsupported)}: not modelled here")
+    if args.model:
+        platform, strut_mass = read_model(args.model)
+    else:
+        platform, strut_mass = ATHENA, args.mass_ratio * ATHENA.mass
+    reference = np.array(analysis["reference_point"])
+    legs = [
+        Leg(np.array(b) - reference, np.array(p) - reference, strut_mass,
+            leg["axial_stiffness_n_per_m"], leg["damping_n_s_per_m"], leg["tension_n"])
+        for b, p, leg in zip(analysis["geometry"]["base_points"],
+                             analysis["geometry"]["platform_points"], analysis["leg_physics"])
+    ]
+    m = mass_matrix(platform, legs)
     theirs = np.array(analysis["mass_matrix"])
     mass_matrix_rel = float(np.abs(m - theirs).max() / np.abs(theirs).max())
     if mass_matrix_rel > 1e-9:
         sys.exit(f"the analysis's mass_matrix differs from this model's by {mass_matrix_rel:.1e}"
-                 f" (relative): not the same strut mass (--mass-ratio {args.mass_ratio})")
+                 " (relative): not the same platform or strut mass")
     if args.input is None:
         impulse = np.full(6, args.amplitude)
     else:
@@ -239,16 +308,18 @@ def main():
     nu = np.linalg.solve(m, impulse)
     step_s = args.dt if args.dt else 1.0 / (args.steps_per_period * HIGHEST_MASSLESS_HZ)
 
-    mbs, _, _ = build(legs, stiffness, nu, False)
+    mbs, _, _ = build(platform, legs, nu, False)
     frequencies, _ = mbs.ComputeODE2Eigenvalues(convert2Frequencies=True)
-    # The flexible modes: those of the 6-DOF mechanism; the projection leaves round-off zeros.
-    frequencies = np.sort(np.array(frequencies))[-6:]
+    # The constraints projected out leave the mechanism's own degrees of freedom: six.
+    frequencies = np.sort(np.array(frequencies))
+    if len(frequencies) != 6:
+        sys.exit(f"Exudyn's constrained model has {len(frequencies)} modes, not 6")
     expected = np.array(analysis["frequencies_hz"])
     frequency_rel = float(np.max(np.abs(frequencies - expected) / expected))
 
     best = None
     for _ in range(args.repeat):
-        mbs, body, _ = build(legs, stiffness, nu, False)
+        mbs, body, _ = build(platform, legs, nu, False)
         settings = settings_for(args.steps, step_s, args.spectral_radius, not args.dense)
         start = time.perf_counter()
         mbs.SolveDynamic(settings)
@@ -266,7 +337,7 @@ def main():
         steps = int(round(times[-1] / step_s))
         if abs(steps * step_s - times[-1]) > 1e-9 * times[-1]:
             sys.exit(f"{args.compare}: its last time {times[-1]} is not a whole number of steps")
-        mbs, body, sensors = build(legs, stiffness, nu, True)
+        mbs, body, sensors = build(platform, legs, nu, True)
         start = time.perf_counter()
         mbs.SolveDynamic(settings_for(steps, step_s, args.spectral_radius, not args.dense))
         wall = time.perf_counter() - start
@@ -284,22 +355,23 @@ def main():
         peaks = np.abs(ours).max(axis=0)
         # Each DOF against its own peak; DOFs under 1e-9 of the largest peak hold round-off
         # only (y, rx, rz after fx) and are left out.
+        # (Histories of 1e-12 m or rad, the nonlinear couplings, meet the coordinates' round-off,
+        # 2e-16 m on 1 m, at 1e-4 of their peak.)
         compared = [i for i in range(6) if peaks[i] > 1e-9 * peaks.max()]
+        difference = np.abs(theirs_dofs - ours).max(axis=0)
         history = {
             "samples": int(len(times)),
             "end_time_s": float(times[-1]),
             "steps": steps,
             "us_per_step_with_sensors": 1e6 * wall / steps,
             "peaks": {DOFS[i]: float(peaks[i]) for i in compared},
-            "max_difference_rel": {
-                DOFS[i]: float(np.abs(theirs_dofs[:, i] - ours[:, i]).max() / peaks[i])
-                for i in compared
-            },
+            "max_difference": {DOFS[i]: float(difference[i]) for i in compared},
+            "max_difference_rel": {DOFS[i]: float(difference[i] / peaks[i]) for i in compared},
         }
 
     result = {
         "exudyn": exu.__version__,
-        "mass_ratio": args.mass_ratio,
+        "strut_mass_kg": strut_mass,
         "integrator": f"generalizedAlpha, spectral radius {args.spectral_radius}, index 3",
         "linear_solver": "EXUdense" if args.dense else "EigenSparse",
         "steps": args.steps,
@@ -317,7 +389,7 @@ def main():
     if args.json:
         print(json.dumps(result))
         return
-    print(f"exudyn {exu.__version__}, strut bodies {args.mass_ratio:g} of the platform each")
+    print(f"exudyn {exu.__version__}, struts of {strut_mass:g} kg in two bodies each")
     print(f"steps {args.steps}, step {step_s:.6e} s, end time {args.steps * step_s:.6e} s")
     print(f"SolveDynamic {result['integrator']}, {result['linear_solver']}: "
           f"{result['us_per_step']:.2f} us/step (best of {args.repeat})")
@@ -331,7 +403,7 @@ def main():
         print(f"history vs {args.compare} ({history['samples']} samples to "
               f"{history['end_time_s']:.6e} s), largest difference over the DOF's peak:")
         for d, v in history["max_difference_rel"].items():
-            print(f"  {d}: {v:.3e} (peak {history['peaks'][d]:.6e})")
+            print(f"  {d}: {v:.3e} ({history['max_difference'][d]:.3e} of {history['peaks'][d]:.6e})")
 
 
 if __name__ == "__main__":
