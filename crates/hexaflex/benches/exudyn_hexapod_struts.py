@@ -15,8 +15,10 @@ y = (e_z x u_i)/|e_z x u_i|, `geometry::leg_frame`); its two bodies are joined b
   [1,1,0,1,1,1], free along the leg frame's z);
 * a spherical joint at P_i between the upper body and the platform (SphericalJoint);
 * the leg's spring-damper between the lower body at B_i and the upper body at P_i (SpringDamper:
-  their distance is the leg length, their line the prismatic axis), f = T + k (L - l) + c dL/dt
-  with k, c, T the analysis's `leg_physics` (k = E A / l for the paper's legs; c = T = 0 there).
+  their distance is the leg length, their line the prismatic axis), f = k (L - l) + c dL/dt
+  with k and c the analysis's `leg_physics` (k = E A / l for the paper's legs, c = 0); models
+  with other physics (preload, gravity, joint or bending stiffness, modal damping, a free base)
+  are refused with the physics named.
 
 The platform is 6 DOF; each leg's U-P-S chain has none of its own (its spin about the leg is the
 universal joint's). Strut mass, the default mass model (`with_leg_mass_ratio`, `[legs.strut]
@@ -130,15 +132,14 @@ def leg_frame(u):
 
 
 class Leg:
-    """One leg: its points from o (m), its spring (k N/m, damper N s/m, preload N, tension
-    positive: f = T + k (L - l) + c dL/dt) and its two rods."""
+    """One leg: its points from o (m), its spring-damper (k N/m, c N s/m, tension positive:
+    f = k (L - l) + c dL/dt) and its two rods."""
 
-    def __init__(self, base, platform, strut_mass, stiffness, damping, preload):
+    def __init__(self, base, platform, strut_mass, stiffness, damping):
         self.base = base
         self.platform = platform
         self.stiffness = float(stiffness)
         self.damping = float(damping)
-        self.preload = float(preload)
         d = platform - base
         self.length = np.linalg.norm(d)
         self.unit = d / self.length
@@ -221,7 +222,7 @@ def build(body, legs, nu, with_sensor):
         mbs.CreateSpringDamper(itemNumbers=[lower, upper], localPosition0=[0.0, 0.0, -quarter],
                                localPosition1=[0.0, 0.0, quarter],
                                referenceLength=float(leg.length), stiffness=leg.stiffness,
-                               damping=leg.damping, force=leg.preload, show=False)
+                               damping=leg.damping, show=False)
     sensors = []
     if with_sensor:
         for kind in [exu.OutputVariableType.Displacement, exu.OutputVariableType.Rotation]:
@@ -280,7 +281,7 @@ def main():
     args = parser.parse_args()
     with open(args.analyze_json) as f:
         analysis = json.load(f)
-    unsupported = set(analysis["physics"]) - {"axial legs", "strut mass", "preload"}
+    unsupported = set(analysis["physics"]) - {"axial legs", "strut mass", "leg dampers"}
     if unsupported:
         sys.exit(f"{args.analyze_json}: physics {sorted(unsupported)}: not modelled here")
     if args.model:
@@ -290,7 +291,7 @@ def main():
     reference = np.array(analysis["reference_point"])
     legs = [
         Leg(np.array(b) - reference, np.array(p) - reference, strut_mass,
-            leg["axial_stiffness_n_per_m"], leg["damping_n_s_per_m"], leg["tension_n"])
+            leg["axial_stiffness_n_per_m"], leg["damping_n_s_per_m"])
         for b, p, leg in zip(analysis["geometry"]["base_points"],
                              analysis["geometry"]["platform_points"], analysis["leg_physics"])
     ]
@@ -308,7 +309,9 @@ def main():
     nu = np.linalg.solve(m, impulse)
     step_s = args.dt if args.dt else 1.0 / (args.steps_per_period * HIGHEST_MASSLESS_HZ)
 
-    mbs, _, _ = build(platform, legs, nu, False)
+    # Linearised at rest at equilibrium (Exudyn linearises about the initial state, velocities
+    # included: the dampers' forces would enter through them).
+    mbs, _, _ = build(platform, legs, np.zeros(6), False)
     frequencies, _ = mbs.ComputeODE2Eigenvalues(convert2Frequencies=True)
     # The constraints projected out leave the mechanism's own degrees of freedom: six.
     frequencies = np.sort(np.array(frequencies))
@@ -403,7 +406,8 @@ def main():
         print(f"history vs {args.compare} ({history['samples']} samples to "
               f"{history['end_time_s']:.6e} s), largest difference over the DOF's peak:")
         for d, v in history["max_difference_rel"].items():
-            print(f"  {d}: {v:.3e} ({history['max_difference'][d]:.3e} of {history['peaks'][d]:.6e})")
+            peak, difference = history["peaks"][d], history["max_difference"][d]
+            print(f"  {d}: {v:.3e} ({difference:.3e} of {peak:.6e})")
 
 
 if __name__ == "__main__":
