@@ -98,21 +98,16 @@ ATHENA = Platform(10.0, np.diag([5.62, 5.62, 11.25]), [0.0, 0.0, 0.0])
 
 def read_model(path):
     """The platform and each strut's mass from a model file's [platform] and [legs.strut]
-    (the default mass model, the same for every leg), or a one-line exit naming what is not
-    supported here."""
+    (the default mass model, the same for every leg: per-leg masses fail the mass-matrix check),
+    or a one-line exit naming what is not supported here (other physics: the analysis's
+    `physics` list)."""
     with open(path, "rb") as f:
         model = tomllib.load(f)
-    if model.get("base", {}).get("kind", "fixed") != "fixed":
-        sys.exit(f"{path}: base.kind: only a fixed base is modelled here")
-    if "appendages" in model:
-        sys.exit(f"{path}: appendages: not modelled here")
     p = model["platform"]
     platform = Platform(p["mass"], p["inertia"], p.get("center_of_mass", [0.0, 0.0, 0.0]))
     strut = model.get("legs", {}).get("strut", {})
     if set(strut) - {"mass", "mass_ratio"}:
         sys.exit(f"{path}: legs.strut: only `mass` or `mass_ratio` (the default mass model)")
-    if "per_leg" in model.get("legs", {}) or "leg" in model:
-        sys.exit(f"{path}: per-leg properties: not modelled here")
     mass = strut.get("mass", strut.get("mass_ratio", 0.0) * platform.mass)
     if not mass > 0.0:
         sys.exit(f"{path}: legs.strut: this script needs strut bodies (mass or mass_ratio > 0)")
