@@ -344,9 +344,10 @@ def main():
         # Exudyn's Rotation output: Tait-Bryan angles; for rotations of 1e-6 rad they equal
         # the rotation vector to second order (1e-12 of the angle), below the differences sought.
         exu_dofs = np.hstack([data[0][:, 1:4], data[1][:, 1:4]])
-        # The CSV's samples fall on Exudyn's steps (its step a whole multiple of this one).
+        # The CSV's samples fall on Exudyn's steps (its step a whole multiple of this one);
+        # Exudyn's clock drifts by round-off (3e-11 s after 1e6 steps), so the nearest step.
         rows = np.clip(np.searchsorted(exu_t, times - 0.5 * step_s), 0, len(exu_t) - 1)
-        if np.abs(exu_t[rows] - times).max() > 1e-6 * step_s:
+        if np.abs(exu_t[rows] - times).max() > 0.25 * step_s:
             sys.exit(f"{args.compare}: its samples do not fall on steps of {step_s:e} s")
         theirs_dofs = exu_dofs[rows]
         ours = np.column_stack([table[d] for d in DOFS])
