@@ -35,10 +35,10 @@ its joints impose.
 Integrator: `SolveDynamic`'s default, generalised-alpha (index 3, spectral radius 0.9,
 Euler-parameter nodes, modified Newton), at a fixed step (adaptive step off), with Exudyn's
 EigenSparse linear solver (faster here than its default EXUdense, `--dense`) and Newton's
-absolute tolerance raised from 1e-10 to 1e-8 N (the residual's round-off floor is
-k (1 m) eps = 2e-9 N; at 1e-10 Newton stalls on a one-direction impulse). The step defaults to
-the benchmark's, 200 steps per period of the massless model's highest mode (399.7358 Hz);
-`--steps-per-period N` (of that frequency) or `--dt` changes it.
+absolute tolerance raised from 1e-10 N to ten times the residual's round-off floor,
+k |r| eps (3e-8 N for the paper's legs; at 1e-10 Newton stalls on a one-direction impulse).
+The step defaults to the benchmark's, 200 steps per period of the massless model's highest mode
+(399.7358 Hz); `--steps-per-period N` (of that frequency) or `--dt` changes it.
 
     printf '\\n[legs.strut]\\nmass_ratio = 0.01\\n' | cat examples/athena.toml - > struts.toml
     hexaflex analyze -q --json struts.toml > struts.json
@@ -198,7 +198,7 @@ def build(body, legs, nu, with_sensor):
                 initialVelocity=list(twist[:3]),
                 initialAngularVelocity=list(twist[3:]),
                 gravity=[0.0, 0.0, 0.0],
-                        show=False,
+                show=False,
             ))
         lower, upper = bodies
         x, y, z = leg.frame.T
@@ -228,17 +228,23 @@ def build(body, legs, nu, with_sensor):
     return mbs, platform, sensors
 
 
-def settings_for(steps, step_s, spectral_radius, sparse):
+def newton_tolerance(legs):
+    """Newton's absolute tolerance on the force residual (N): ten times its round-off floor,
+    k |r| eps (1e7 N/m * 1.3 m * 2.2e-16 = 3e-9 N for the paper's legs). Exudyn's default
+    1e-10 lies below the floor, and Newton stalls on a one-direction impulse; 3e-8 N is a
+    position error of 3e-15 m."""
+    size = max(1.0, max(np.abs(np.concatenate([leg.base, leg.platform])).max() for leg in legs))
+    return 10.0 * max(leg.stiffness for leg in legs) * size * np.finfo(float).eps
+
+
+def settings_for(steps, step_s, spectral_radius, sparse, absolute_tolerance):
     settings = exu.SimulationSettings()
     settings.timeIntegration.numberOfSteps = steps
     settings.timeIntegration.endTime = steps * step_s
     settings.timeIntegration.verboseMode = 0
     settings.timeIntegration.adaptiveStep = False  # a fixed step: the cost is per step
     settings.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
-    # The residual's round-off floor is k (1 m) eps = 1e7 * 2.2e-16 = 2e-9 N: Exudyn's default
-    # absolute tolerance 1e-10 is below it, and Newton stalls on a one-direction impulse. A
-    # force residual of 1e-8 N is a position error of 1e-15 m.
-    settings.timeIntegration.newton.absoluteTolerance = 1e-8
+    settings.timeIntegration.newton.absoluteTolerance = absolute_tolerance
     if sparse:
         settings.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     settings.solution.file.write = False  # no file output in the timing
@@ -302,6 +308,7 @@ def main():
         impulse = np.zeros(6)
         impulse[INPUTS.index(args.input)] = args.amplitude
     nu = np.linalg.solve(m, impulse)
+    tol = newton_tolerance(legs)
     step_s = args.dt if args.dt else 1.0 / (args.steps_per_period * HIGHEST_MASSLESS_HZ)
 
     # Linearised at rest at equilibrium (Exudyn linearises about the initial state, velocities
@@ -318,7 +325,7 @@ def main():
     best = None
     for _ in range(args.repeat):
         mbs, body, _ = build(platform, legs, nu, False)
-        settings = settings_for(args.steps, step_s, args.spectral_radius, not args.dense)
+        settings = settings_for(args.steps, step_s, args.spectral_radius, not args.dense, tol)
         start = time.perf_counter()
         mbs.SolveDynamic(settings)
         wall = time.perf_counter() - start
@@ -337,7 +344,7 @@ def main():
             sys.exit(f"{args.compare}: its last time {times[-1]} is not a whole number of steps")
         mbs, body, sensors = build(platform, legs, nu, True)
         start = time.perf_counter()
-        mbs.SolveDynamic(settings_for(steps, step_s, args.spectral_radius, not args.dense))
+        mbs.SolveDynamic(settings_for(steps, step_s, args.spectral_radius, not args.dense, tol))
         wall = time.perf_counter() - start
         data = [mbs.GetSensorStoredData(s) for s in sensors]
         exu_t = data[0][:, 0]
