@@ -5,7 +5,7 @@
 
 mod budget;
 mod cmd;
-mod finite;
+use hexaflex::finite;
 mod fmu;
 mod interrupt;
 mod load;

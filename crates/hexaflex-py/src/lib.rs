@@ -85,8 +85,11 @@ fn interruptible<T: Send + 'static>(
     }
 }
 
-/// A JSON-serialisable value as the Python object `json.loads` makes of it.
+/// A JSON-serialisable value as the Python object `json.loads` makes of it; `ModelError`
+/// naming the quantity if a number in it is NaN or infinite (the command's check,
+/// [`hexaflex::finite::check`]).
 fn to_python<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    hexaflex::finite::check(value).map_err(refused)?;
     let text = serde_json::to_string(value).map_err(refused)?;
     py.import("json")?.call_method1("loads", (text,))
 }
@@ -234,6 +237,7 @@ impl Model {
             hexaflex::summary::analyze::analyze(&loaded, impulse)
         })?
         .map_err(refused)?;
+        hexaflex::finite::check(&report).map_err(refused)?;
         Ok(Analysis { analysis, report })
     }
 

@@ -43,6 +43,7 @@ pub mod assembled;
 pub mod contributions;
 pub mod damping;
 pub mod fast;
+pub mod finite;
 pub mod freqresp;
 pub mod geometry;
 pub mod identify;

@@ -334,12 +334,12 @@ fn check_finite(s: &Summary) -> Result<()> {
         worst_frequencies_hz: Option<&'a [f64]>,
         worst_mode_shapes: Option<&'a [[f64; 6]; 6]>,
     }
-    crate::finite::check(&Checked {
+    Ok(crate::finite::check(&Checked {
         frequencies: &s.frequencies,
         nominal_frequencies_hz: &s.nominal_frequencies_hz,
         worst_frequencies_hz: s.worst.as_ref().map(|w| &w.result.frequencies_hz[..]),
         worst_mode_shapes: s.worst.as_ref().map(|w| &w.result.shapes),
-    })
+    })?)
 }
 
 /// One histogram panel per mode, from the run's histograms.

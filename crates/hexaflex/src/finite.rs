@@ -1,6 +1,7 @@
 //! The last check before a result leaves the program: no number in it is NaN or infinite.
 //!
-//! Every command's result is a `serde::Serialize` value (its JSON shape); [`check`] walks it
+//! Every command's result is a `serde::Serialize` value (its JSON shape); the `hexaflex` command
+//! and the Python package check it here before they show it. [`check`] walks it
 //! with a serializer that writes nothing and fails at the first non-finite `f32` or `f64`,
 //! naming its path in the JSON shape (`frequencies[2].mean_hz`). JSON has no NaN (serde_json
 //! would write `null`, silently) and a text table would print `NaN`: either is a wrong answer
@@ -15,7 +16,7 @@ use std::fmt::Display;
 use serde::Serialize;
 use serde::ser;
 
-/// The error: the path of the first non-finite number and its value.
+/// The error: the path of the first non-finite number and its value, on one line.
 #[derive(Debug)]
 pub struct NonFinite(String);
 
@@ -41,12 +42,12 @@ pub fn shows_non_finite(text: &str) -> bool {
 }
 
 /// Fails, naming the quantity, if any number in `value` is NaN or infinite.
-pub fn check<T: Serialize + ?Sized>(value: &T) -> anyhow::Result<()> {
+pub fn check<T: Serialize + ?Sized>(value: &T) -> Result<(), NonFinite> {
     let mut visitor = Visitor { path: Vec::new() };
     value.serialize(&mut visitor).map_err(|e| {
-        anyhow::anyhow!(
+        NonFinite(format!(
             "the result is not a finite number: {e} (a model value is outside the range this computation can represent)"
-        )
+        ))
     })
 }
 
