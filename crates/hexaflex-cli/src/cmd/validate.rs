@@ -5,15 +5,14 @@
 use std::fmt::Write;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
 use hexaflex::multibody::simulation::DEFAULT_STEPS_PER_PERIOD;
-use hexaflex::response::{INPUT_NAMES, TABLE_A2_IMPULSE};
+use hexaflex::response::TABLE_A2_IMPULSE;
+use hexaflex::summary::validate::{Options, Report, checks};
 use hexaflex::validation::{
-    DEFAULT_LEG_MASS_RATIOS, DEFAULT_SWEEP_TOLERANCE, PAPER_CRITERION, Step, SweepSettings,
-    ValidateSettings, Validation, validate,
+    DEFAULT_LEG_MASS_RATIOS, DEFAULT_SWEEP_TOLERANCE, PAPER_CRITERION, Validation,
 };
-use serde::Serialize;
 
 use crate::cmd::analyze::positive_f64;
 use crate::load::{Loaded, load};
@@ -60,51 +59,36 @@ pub struct Args {
     pub quiet: bool,
 }
 
+impl Args {
+    /// The options as the library takes them.
+    fn options(&self) -> Options {
+        Options {
+            impulse: self.impulse,
+            input: self.input.clone(),
+            tolerance: self.tolerance,
+            leg_mass_ratio: self.leg_mass_ratio.clone(),
+            steps_per_period: self.steps_per_period,
+            dt: self.dt,
+            duration: self.duration,
+            amplitude_sweep: self.amplitude_sweep,
+            sweep_tolerance: self.sweep_tolerance,
+        }
+    }
+}
+
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
     let loaded = load(args.model.as_deref(), args.quiet)?;
-    let inputs = match &args.input {
-        None => None,
-        Some(name) => Some(vec![
-            INPUT_NAMES.iter().position(|n| n == name).ok_or_else(|| {
-                anyhow!(
-                    "--input: `{name}` is not an input (one of {})",
-                    INPUT_NAMES.join(", ")
-                )
-            })?,
-        ]),
-    };
-    for &r in &args.leg_mass_ratio {
-        if !(r > 0.0 && r <= 1.0) {
-            bail!(
-                "--leg-mass-ratio: {r} must lie in (0, 1] (each strut weighs the ratio times the platform)"
-            );
-        }
-    }
-    let settings = ValidateSettings {
-        impulse: args.impulse,
-        inputs,
-        step: match args.dt {
-            Some(h) => Step::Seconds(h),
-            None => Step::PerPeriod(args.steps_per_period),
-        },
-        duration_s: args.duration,
-        tolerance: args.tolerance,
-        leg_mass_ratios: args.leg_mass_ratio.clone(),
-        sweep: args.amplitude_sweep.then(|| SweepSettings {
-            tolerance: args.sweep_tolerance,
-            ..SweepSettings::default()
-        }),
-        keep_series: false,
-    };
+    let options = args.options();
+    options.settings()?;
     let bar = crate::cmd::verify::spinner(
         args.quiet,
         "validate",
         "nonlinear multibody simulations and identification",
     );
-    let v = validate(&loaded.model, &settings);
+    let v = hexaflex::summary::validate::run(&loaded, &options);
     bar.finish_and_clear();
-    let v = v.with_context(|| format!("validate {}", loaded.origin()))?;
+    let v = v?;
     let report = Report::new(&loaded, &v);
     crate::finite::check(&report)?;
     let out = if args.json {
@@ -122,49 +106,6 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// `(passed, total)` terms over the impulse cases.
-fn checks(v: &Validation) -> (usize, usize) {
-    let terms = v
-        .impulse_cases
-        .iter()
-        .flat_map(|c| &c.outputs)
-        .flat_map(|o| &o.terms)
-        .filter(|t| t.checked);
-    terms.fold((0, 0), |(p, n), t| (p + usize::from(t.pass), n + 1))
-}
-
-/// The JSON shape of `validate --json`.
-#[derive(Serialize)]
-struct Report<'a> {
-    name: String,
-    source: String,
-    base: &'static str,
-    #[serde(flatten)]
-    validation: &'a Validation,
-    checks: usize,
-    passed: usize,
-    pass: bool,
-}
-
-impl<'a> Report<'a> {
-    fn new(loaded: &Loaded, v: &'a Validation) -> Self {
-        let (passed, checks) = checks(v);
-        Self {
-            name: loaded.model.name.clone(),
-            source: loaded.origin(),
-            base: if v.free_base {
-                "free (outputs relative to the base)"
-            } else {
-                "fixed"
-            },
-            validation: v,
-            checks,
-            passed,
-            pass: v.pass(),
-        }
-    }
 }
 
 fn opt(x: Option<f64>, f: impl Fn(f64) -> String) -> String {

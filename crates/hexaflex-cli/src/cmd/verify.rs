@@ -12,21 +12,15 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args as ClapArgs;
-use hexaflex::LinearSystem;
-use hexaflex::identify::Component;
-use hexaflex::model::Base;
 use hexaflex::response::TABLE_A2_IMPULSE;
 use hexaflex::sim::excitation::History;
-use hexaflex::sim::{
-    self, DEFAULT_PERIODS, DEFAULT_STEPS_PER_PERIOD, Duration, Excitation, Integrator, SimSettings,
-    StepSize, TimeSeries,
+use hexaflex::sim::{Integrator, TimeSeries};
+use hexaflex::summary::verify::{
+    ConvergenceReport, EXACT_LIMIT, ORDER_RANGE, Options, Report, base_name,
 };
 use hexaflex::verification::{
-    CONVERGENCE_STEPS_PER_PERIOD, Convergence, DECAY_RATE_TOLERANCE, EXACT_ABOVE_STEPS,
-    PAPER_TOLERANCE, RecordChoice, TermCheck, TermKind, Verification, VerifySettings, convergence,
-    input_name, verify_system_with,
+    DECAY_RATE_TOLERANCE, EXACT_ABOVE_STEPS, PAPER_TOLERANCE, RecordChoice, TermKind, Verification,
 };
-use serde::Serialize;
 
 use crate::load::{Loaded, load};
 use crate::output::emit;
@@ -50,12 +44,6 @@ pub fn progress_bar(quiet: bool, prefix: &str) -> indicatif::ProgressBar {
     bar.enable_steady_tick(std::time::Duration::from_millis(250));
     bar
 }
-
-/// The convergence study passes when RK4's observed order is within this range of 4.
-const ORDER_RANGE: std::ops::RangeInclusive<f64> = 3.5..=4.5;
-
-/// The exact discretisation must reach this relative error in the convergence study.
-const EXACT_LIMIT: f64 = 1e-9;
 
 /// Arguments of `hexaflex verify`.
 #[derive(ClapArgs)]
@@ -113,60 +101,28 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// A positive finite option value, or an error naming the option.
-fn positive(option: &str, value: f64) -> Result<f64> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        bail!("{option}: must be a positive finite number (got {value})")
-    }
-}
-
 impl Args {
-    fn sim_settings(&self) -> Result<SimSettings> {
-        let step = match (self.dt, self.steps_per_period) {
-            (Some(dt), _) => StepSize::Seconds(positive("--dt", dt)?),
-            (None, Some(n)) => StepSize::PerPeriod(positive("--steps-per-period", n)?),
-            (None, None) => StepSize::PerPeriod(DEFAULT_STEPS_PER_PERIOD),
-        };
-        let duration = match self.duration {
-            Some(t) => Duration::Seconds(positive("--duration", t)?),
-            None => Duration::SlowestPeriods(DEFAULT_PERIODS),
-        };
-        Ok(SimSettings {
-            integrator: self.integrator.unwrap_or(Integrator::Rk4),
-            step,
-            duration,
-            output_every: 1,
-        })
-    }
-
-    /// The options that set the step and span, for error messages.
-    fn step_options(&self) -> String {
-        let mut parts = vec![format!(
-            "--integrator {}",
-            self.integrator.unwrap_or(Integrator::Rk4)
-        )];
-        if let Some(dt) = self.dt {
-            parts.push(format!("--dt {dt:e}"));
+    /// The options as the library takes them.
+    fn options(&self) -> Options {
+        Options {
+            integrator: self.integrator,
+            steps_per_period: self.steps_per_period,
+            dt: self.dt,
+            duration: self.duration,
+            input: self.input.clone(),
+            impulse: self.impulse,
+            amplitude_tolerance: self.amplitude_tolerance,
+            frequency_tolerance: self.frequency_tolerance,
+            decay_rate_tolerance: self.decay_rate_tolerance,
+            keep_series: self.csv.is_some(),
         }
-        if let Some(n) = self.steps_per_period {
-            parts.push(format!("--steps-per-period {n}"));
-        }
-        if let Some(t) = self.duration {
-            parts.push(format!("--duration {t:e}"));
-        }
-        parts.join(" ")
     }
 }
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
-    let sim_settings = args.sim_settings()?;
-    positive("--impulse", args.impulse)?;
-    positive("--amplitude-tolerance", args.amplitude_tolerance)?;
-    positive("--frequency-tolerance", args.frequency_tolerance)?;
-    positive("--decay-rate-tolerance", args.decay_rate_tolerance)?;
+    let options = args.options();
+    options.check()?;
     // Read the history before anything runs, so a bad file stops everything.
     let history = match &args.history {
         Some(p) => {
@@ -176,64 +132,20 @@ pub fn run(args: &Args) -> Result<()> {
         None => None,
     };
     let loaded = load(args.model.as_deref(), args.quiet)?;
-    let system = LinearSystem::of_model(&loaded.model);
-    let inputs = match &args.input {
-        Some(name) => {
-            let i = (0..system.len())
-                .find(|&i| input_name(i) == *name)
-                .ok_or_else(|| {
-                    let names: Vec<String> = (0..system.len()).map(input_name).collect();
-                    anyhow!(
-                        "--input: unknown input `{name}` (expected one of {})",
-                        names.join(", ")
-                    )
-                })?;
-            Some(vec![i])
-        }
-        None => None,
-    };
-    let settings = VerifySettings {
-        sim: sim_settings,
-        impulse: args.impulse,
-        inputs,
-        amplitude_tolerance: args.amplitude_tolerance,
-        frequency_tolerance: args.frequency_tolerance,
-        decay_rate_tolerance: args.decay_rate_tolerance,
-        keep_series: args.csv.is_some(),
-        exact_above_steps: match args.integrator {
-            Some(_) => None,
-            None => Some(EXACT_ABOVE_STEPS),
-        },
-        ..VerifySettings::default()
-    };
-    let context = || args.step_options();
     if let Some(h) = history {
-        return run_history(args, &loaded, &system, h, &sim_settings);
+        return run_history(args, &options, &loaded, h);
     }
     if args.convergence {
-        let c =
-            convergence(&system, &settings, &CONVERGENCE_STEPS_PER_PERIOD).with_context(context)?;
-        let pass = convergence_passes(&c);
+        let report = hexaflex::summary::verify::convergence(&loaded, &options)?;
         if args.json {
-            let report = ConvergenceJson {
-                name: loaded.model.name.clone(),
-                source: loaded.origin(),
-                base: base_name(&loaded),
-                duration: "20 periods of the slowest mode, unless --duration",
-                errors: "largest relative errors of the primary oscillations over the cases",
-                convergence: c.rows.clone(),
-                observed_order: c.observed_order,
-                observed_amplitude_order: c.observed_amplitude_order,
-                pass,
-            };
             emit(None, &crate::output::json(&report)?)?;
         } else {
-            emit(None, &convergence_text(&loaded, &c))?;
+            emit(None, &convergence_text(&loaded, &report))?;
         }
-        if !pass {
+        if !report.pass {
             bail!(
                 "convergence check failed: observed order {:.2} (expected {}..{}) or exact method above {EXACT_LIMIT:e}",
-                c.observed_order,
+                report.observed_order,
                 ORDER_RANGE.start(),
                 ORDER_RANGE.end()
             );
@@ -241,11 +153,10 @@ pub fn run(args: &Args) -> Result<()> {
         return Ok(());
     }
     let bar = progress_bar(args.quiet, "verify");
-    let v = verify_system_with(&system, &settings, &mut |done, total| {
+    let v = hexaflex::summary::verify::run(&loaded, &options, &mut |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
-    })
-    .with_context(context)?;
+    })?;
     bar.finish_and_clear();
     // Build every output before writing any, so that nothing is half-written.
     let files: Vec<(PathBuf, String)> = match &args.csv {
@@ -280,20 +191,6 @@ pub fn run(args: &Args) -> Result<()> {
     Ok(())
 }
 
-fn convergence_passes(c: &Convergence) -> bool {
-    let exact_ok = c.rows.iter().filter(|r| r.integrator == "exact").all(|r| {
-        r.max_amplitude_rel_error < EXACT_LIMIT && r.max_frequency_rel_error < EXACT_LIMIT
-    });
-    ORDER_RANGE.contains(&c.observed_order) && exact_ok
-}
-
-fn base_name(loaded: &Loaded) -> &'static str {
-    match loaded.model.base {
-        Base::Fixed => "fixed",
-        Base::Free(_) => "free",
-    }
-}
-
 /// Creates `dir` and writes every file.
 fn write_files(dir: &Path, files: &[(PathBuf, String)]) -> Result<()> {
     std::fs::create_dir_all(dir)
@@ -320,206 +217,6 @@ fn series_csv(s: &TimeSeries) -> String {
         out.push('\n');
     }
     out
-}
-
-/// The JSON shape of `verify --json`.
-#[derive(Serialize)]
-struct Report {
-    name: String,
-    source: String,
-    base: &'static str,
-    dofs: Vec<String>,
-    damped: bool,
-    frequencies_hz: Vec<f64>,
-    integrator: &'static str,
-    step_s: f64,
-    steps_per_period: f64,
-    steps: u64,
-    switched_to_exact: bool,
-    sample_every: usize,
-    duration_s: f64,
-    record: RecordChoice,
-    slowest_periods: f64,
-    impulse: f64,
-    identification: &'static str,
-    min_term_ratio: f64,
-    below_floor: usize,
-    clusters: usize,
-    thresholds: Thresholds,
-    cases: Vec<CaseJson>,
-    checks: usize,
-    passed: usize,
-    pass: bool,
-}
-
-#[derive(Serialize)]
-struct Thresholds {
-    amplitude_rel: f64,
-    frequency_rel: f64,
-    /// Damped models only.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    decay_rate_rel: Option<f64>,
-}
-
-#[derive(Serialize)]
-struct CaseJson {
-    input: String,
-    largest: f64,
-    floor: f64,
-    outputs: Vec<OutputJson>,
-    silent_outputs: Vec<hexaflex::verification::SilentOutput>,
-    pass: bool,
-}
-
-#[derive(Serialize)]
-struct OutputJson {
-    dof: String,
-    terms: Vec<TermJson>,
-    unexpected_components: Vec<Component>,
-    residual_rms: f64,
-    below_floor: usize,
-    clusters: usize,
-    pass: bool,
-}
-
-#[derive(Serialize)]
-struct TermJson {
-    kind: TermKind,
-    expected_frequency_hz: f64,
-    identified_frequency_hz: Option<f64>,
-    expected_amplitude: f64,
-    identified_amplitude: Option<f64>,
-    frequency_rel_error: Option<f64>,
-    amplitude_rel_error: Option<f64>,
-    frequency_std_hz: Option<f64>,
-    amplitude_std: Option<f64>,
-    identified_phase_rad: Option<f64>,
-    expected_decay_rate_per_s: f64,
-    identified_decay_rate_per_s: Option<f64>,
-    /// Damped models: `|σ_id - σ| / σ` (or `|σ_id| / ω_d` where `σ = 0`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    decay_rate_rel_error: Option<f64>,
-    /// Damped models: the standard deviation of the identified decay rate (1/s).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    decay_rate_std_per_s: Option<f64>,
-    /// Damped models: the analytic `B` of `e^{-σt} B cos(ωt)` (non-zero with non-classical
-    /// damping); `expected_amplitude` is then the `A` of `A sin(ωt)`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    expected_cos_amplitude: Option<f64>,
-    /// Damped models: the identified cosine coefficient.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    identified_cos_amplitude: Option<f64>,
-    /// The analytic terms it stands for (a cluster's count, else 1).
-    members: usize,
-    /// Whether the amplitude takes part in the check (every checked term's does).
-    amplitude_checked: bool,
-    checked: bool,
-    pass: bool,
-}
-
-impl TermJson {
-    fn new(t: &TermCheck, damped: bool) -> Self {
-        let oscillation = (damped || t.kind == TermKind::Cluster) && t.kind != TermKind::Drift;
-        Self {
-            kind: t.kind,
-            expected_frequency_hz: t.expected.frequency_hz,
-            identified_frequency_hz: t.identified_frequency_hz,
-            expected_amplitude: t.expected.amplitude,
-            identified_amplitude: t.identified_amplitude,
-            frequency_rel_error: t.frequency_rel_error,
-            amplitude_rel_error: t.amplitude_rel_error,
-            frequency_std_hz: t.identified.map(|c| c.frequency_std_hz),
-            amplitude_std: t.amplitude_std,
-            identified_phase_rad: t.identified.map(|c| c.phase_rad),
-            expected_decay_rate_per_s: t.expected.decay_rate_per_s,
-            identified_decay_rate_per_s: t.identified.map(|c| c.decay_rate_per_s),
-            decay_rate_rel_error: t.decay_rate_rel_error,
-            decay_rate_std_per_s: t
-                .identified
-                .filter(|_| oscillation)
-                .map(|c| c.decay_rate_std_per_s),
-            expected_cos_amplitude: oscillation.then_some(t.expected.cos_amplitude),
-            identified_cos_amplitude: t.identified_cos_amplitude,
-            members: t.members,
-            amplitude_checked: t.checked,
-            checked: t.checked,
-            pass: t.pass,
-        }
-    }
-}
-
-impl Report {
-    fn new(loaded: &Loaded, v: &Verification) -> Self {
-        let (passed, checks) = v.checks();
-        Self {
-            name: loaded.model.name.clone(),
-            source: loaded.origin(),
-            base: base_name(loaded),
-            dofs: v.dofs.clone(),
-            damped: v.damped,
-            frequencies_hz: v.frequencies_hz.clone(),
-            integrator: v.integrator.name(),
-            step_s: v.step_s,
-            steps_per_period: v.steps_per_period,
-            steps: v.steps,
-            switched_to_exact: v.switched_to_exact,
-            sample_every: v.sample_every,
-            duration_s: v.duration_s,
-            record: v.record,
-            slowest_periods: v.slowest_periods,
-            impulse: v.impulse,
-            identification: "blind: Hann-windowed FFT seeds, variable-projection least squares",
-            min_term_ratio: v.min_term_ratio,
-            below_floor: v.below_floor_and_clusters().0,
-            clusters: v.below_floor_and_clusters().1,
-            thresholds: Thresholds {
-                amplitude_rel: v.amplitude_tolerance,
-                frequency_rel: v.frequency_tolerance,
-                decay_rate_rel: v.damped.then_some(v.decay_rate_tolerance),
-            },
-            cases: v
-                .cases
-                .iter()
-                .map(|c| CaseJson {
-                    input: c.input.clone(),
-                    largest: c.largest,
-                    floor: c.floor,
-                    outputs: c
-                        .outputs
-                        .iter()
-                        .map(|o| OutputJson {
-                            dof: o.dof.clone(),
-                            terms: o.terms.iter().map(|t| TermJson::new(t, v.damped)).collect(),
-                            unexpected_components: o.unexpected.clone(),
-                            residual_rms: o.residual_rms,
-                            below_floor: o.below_floor,
-                            clusters: o.clusters,
-                            pass: o.pass,
-                        })
-                        .collect(),
-                    silent_outputs: c.silent.clone(),
-                    pass: c.pass,
-                })
-                .collect(),
-            checks,
-            passed,
-            pass: v.pass(),
-        }
-    }
-}
-
-/// The JSON shape of `verify --convergence --json`.
-#[derive(Serialize)]
-struct ConvergenceJson {
-    name: String,
-    source: String,
-    base: &'static str,
-    duration: &'static str,
-    errors: &'static str,
-    convergence: Vec<hexaflex::verification::ConvergenceRow>,
-    observed_order: f64,
-    observed_amplitude_order: f64,
-    pass: bool,
 }
 
 /// A relative error for the text report.
@@ -757,7 +454,7 @@ pub fn record_text(r: &RecordChoice, duration_s: f64) -> String {
     }
 }
 
-fn convergence_text(loaded: &Loaded, c: &Convergence) -> String {
+fn convergence_text(loaded: &Loaded, c: &ConvergenceReport) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,
@@ -770,7 +467,7 @@ fn convergence_text(loaded: &Loaded, c: &Convergence) -> String {
         "  {:<10} {:>12} {:>12} {:>16} {:>16}",
         "integrator", "steps/period", "step s", "amplitude error", "frequency error"
     );
-    for r in &c.rows {
+    for r in &c.convergence {
         let _ = writeln!(
             o,
             "  {:<10} {:>12} {:>12.4e} {:>16.3e} {:>16.3e}",
@@ -789,100 +486,14 @@ fn convergence_text(loaded: &Loaded, c: &Convergence) -> String {
     o
 }
 
-/// The JSON shape of `verify --history --json`.
-#[derive(Serialize)]
-struct HistoryJson {
-    name: String,
-    source: String,
-    history: String,
-    integrator: &'static str,
-    step_s: f64,
-    steps: u64,
-    duration_s: f64,
-    outputs: Vec<HistoryOutput>,
-}
-
-#[derive(Serialize)]
-struct HistoryOutput {
-    dof: String,
-    peak: f64,
-    max_difference_from_exact: f64,
-    relative_difference: f64,
-}
-
 /// `--history`: the integrator against the exact discretisation at the same step.
-fn run_history(
-    args: &Args,
-    loaded: &Loaded,
-    system: &LinearSystem,
-    history: History,
-    settings: &SimSettings,
-) -> Result<()> {
+fn run_history(args: &Args, options: &Options, loaded: &Loaded, history: History) -> Result<()> {
     let path = args.history.as_deref().unwrap_or(Path::new("history"));
-    let mut settings = *settings;
-    if args.duration.is_none() {
-        let periods = sim::resolve(system, &settings)
-            .with_context(|| args.step_options())?
-            .duration_s;
-        let end = history.times_s().last().copied().unwrap_or(0.0);
-        settings.duration = Duration::Seconds(periods.max(end));
-    }
-    let excitation = Excitation::History(history);
-    let series = sim::simulate(system, &excitation, &settings)
-        .with_context(|| format!("{}: {}", path.display(), args.step_options()))?;
-    let reference = sim::simulate(
-        system,
-        &excitation,
-        &SimSettings {
-            integrator: Integrator::Exact,
-            ..settings
-        },
-    )
-    .with_context(|| format!("{}: exact reference", path.display()))?;
-    let largest = reference
-        .displacements
-        .iter()
-        .flatten()
-        .fold(0.0_f64, |a, x| a.max(x.abs()));
-    let outputs: Vec<HistoryOutput> = series
-        .dofs
-        .iter()
-        .enumerate()
-        .map(|(i, dof)| {
-            let peak = reference.displacements[i]
-                .iter()
-                .fold(0.0_f64, |a, x| a.max(x.abs()));
-            let diff = series.displacements[i]
-                .iter()
-                .zip(&reference.displacements[i])
-                .fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()));
-            HistoryOutput {
-                dof: dof.clone(),
-                peak,
-                max_difference_from_exact: diff,
-                // A DOF at round-off (below 1e-12 of the largest response) has no meaningful
-                // relative difference.
-                relative_difference: if peak > 1e-12 * largest {
-                    diff / peak
-                } else {
-                    0.0
-                },
-            }
-        })
-        .collect();
+    let (report, series) =
+        hexaflex::summary::verify::history(loaded, options, history, &path.display().to_string())?;
     if let Some(dir) = &args.csv {
         write_files(dir, &[(dir.join("history.csv"), series_csv(&series))])?;
     }
-    let report = HistoryJson {
-        name: loaded.model.name.clone(),
-        source: loaded.origin(),
-        history: path.display().to_string(),
-        integrator: series.integrator.name(),
-        step_s: series.step_s,
-        steps: series.steps,
-        duration_s: series.steps as f64 * series.step_s,
-        outputs,
-    };
     crate::finite::check(&report)?;
     if args.json {
         emit(None, &crate::output::json(&report)?)?;

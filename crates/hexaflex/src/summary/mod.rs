@@ -8,6 +8,8 @@ pub mod montecarlo;
 pub mod pose;
 pub mod sensitivity;
 pub mod sweep;
+pub mod validate;
+pub mod verify;
 
 use crate::Model;
 
