@@ -10,9 +10,10 @@
 //! with the command's message.
 //!
 //! Long calls run on a worker thread with the GIL released; the calling thread waits for it,
-//! checking for Ctrl-C ([`interruptible`]) every 50 ms: an interrupt raises
-//! `KeyboardInterrupt` at once and the abandoned computation ends in the background (the
-//! library has no cancellation point).
+//! checking for Ctrl-C ([`interruptible`]) every 50 ms. On an interrupt it asks the library to
+//! stop ([`hexaflex::cancel::request`]: the integrators, the Monte Carlo and the sweep poll
+//! it), waits for the computation to stop, withdraws the request and raises
+//! `KeyboardInterrupt`.
 
 use std::path::PathBuf;
 use std::sync::mpsc::{RecvTimeoutError, channel};
@@ -47,6 +48,9 @@ create_exception!(
     "A model or option the library refuses: the message names the key (and line) and the problem, as the hexaflex command says it."
 );
 
+/// How long an interrupted call waits for its computation to reach a cancellation point.
+const STOP_WAIT: Duration = Duration::from_secs(10);
+
 /// The most Monte Carlo samples one call takes: their frequencies fill 4.8 GB.
 const MAX_SAMPLES: u64 = 100_000_000;
 
@@ -55,7 +59,8 @@ fn refused(e: impl std::fmt::Display) -> PyErr {
     ModelError::new_err(e.to_string())
 }
 
-/// Runs `work` on a worker thread with the GIL released, checking for Ctrl-C while it runs.
+/// Runs `work` on a worker thread with the GIL released, checking for Ctrl-C while it runs;
+/// on Ctrl-C, stops it (module doc) and raises `KeyboardInterrupt`.
 fn interruptible<T: Send + 'static>(
     py: Python<'_>,
     work: impl FnOnce() -> T + Send + 'static,
@@ -75,7 +80,16 @@ fn interruptible<T: Send + 'static>(
         receive = back;
         match result {
             Ok(v) => return Ok(v),
-            Err(RecvTimeoutError::Timeout) => py.check_signals()?,
+            Err(RecvTimeoutError::Timeout) => {
+                if let Err(interrupt) = py.check_signals() {
+                    hexaflex::cancel::request();
+                    // Every long loop polls the request within milliseconds; the wait is
+                    // bounded all the same, and the request withdrawn either way.
+                    let _ = py.detach(move || receive.recv_timeout(STOP_WAIT));
+                    hexaflex::cancel::clear();
+                    return Err(interrupt);
+                }
+            }
             Err(RecvTimeoutError::Disconnected) => {
                 return Err(PyRuntimeError::new_err(
                     "the computation stopped without a result (a bug: please report it)",
@@ -92,6 +106,13 @@ fn to_python<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bo
     hexaflex::finite::check(value).map_err(refused)?;
     let text = serde_json::to_string(value).map_err(refused)?;
     py.import("json")?.call_method1("loads", (text,))
+}
+
+/// A result as a JSON value, on the worker thread: refused (naming the quantity) if a number in
+/// it is NaN or infinite, as [`to_python`] does (a `serde_json::Value` would hold `null`).
+fn json_value(value: &impl serde::Serialize) -> Result<serde_json::Value, SummaryError> {
+    hexaflex::finite::check(value).map_err(|e| SummaryError(e.to_string()))?;
+    serde_json::to_value(value).map_err(|e| SummaryError(e.to_string()))
 }
 
 /// A matrix as a 2-D NumPy array (row-major copy).
@@ -462,6 +483,129 @@ impl Model {
                 &s,
                 deviations.as_deref().map(|d| (d, tolerance)),
             )
+        })?
+        .map_err(refused)?;
+        to_python(py, &report)
+    }
+
+    /// The paper's verification (Section 4.3), as `hexaflex verify --json` with the same
+    /// options: each Table A2 impulse (`impulse`, N s or N m s; `input`: one case, `fx` ..
+    /// `tz`) integrated (`integrator`: `rk4`, `exact` or `newmark`; `steps_per_period` of the
+    /// highest mode or `dt` in s; `duration` in s, default 20 periods of the slowest mode), its
+    /// oscillations identified blind and compared with the analytic ones at the relative
+    /// tolerances. `convergence=True`: the RK4 convergence study (`verify --convergence`);
+    /// `history`: a wrench history CSV integrated and compared with the exact discretisation
+    /// (`verify --history`). A failed check does not raise: see `["pass"]`. Releases the GIL;
+    /// Ctrl-C stops it.
+    #[pyo3(signature = (
+        input = None, integrator = None, steps_per_period = None, dt = None, duration = None,
+        impulse = None, amplitude_tolerance = None, frequency_tolerance = None,
+        decay_rate_tolerance = None, convergence = false, history = None
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn verify<'py>(
+        &self,
+        py: Python<'py>,
+        input: Option<String>,
+        integrator: Option<&str>,
+        steps_per_period: Option<f64>,
+        dt: Option<f64>,
+        duration: Option<f64>,
+        impulse: Option<f64>,
+        amplitude_tolerance: Option<f64>,
+        frequency_tolerance: Option<f64>,
+        decay_rate_tolerance: Option<f64>,
+        convergence: bool,
+        history: Option<PathBuf>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        use hexaflex::summary::verify::{self as summary, Options};
+        let defaults = Options::default();
+        let options = Options {
+            integrator: integrator
+                .map(|s| {
+                    s.parse()
+                        .map_err(|e| ModelError::new_err(format!("integrator: {e}")))
+                })
+                .transpose()?,
+            steps_per_period,
+            dt,
+            duration,
+            input,
+            impulse: impulse.unwrap_or(defaults.impulse),
+            amplitude_tolerance: amplitude_tolerance.unwrap_or(defaults.amplitude_tolerance),
+            frequency_tolerance: frequency_tolerance.unwrap_or(defaults.frequency_tolerance),
+            decay_rate_tolerance: decay_rate_tolerance.unwrap_or(defaults.decay_rate_tolerance),
+            keep_series: false,
+        };
+        summary::check_study(&options, convergence, history.is_some()).map_err(refused)?;
+        let history = history
+            .map(|p| summary::read_history(&p).map(|h| (h, p.display().to_string())))
+            .transpose()
+            .map_err(refused)?;
+        let loaded = self.loaded.clone();
+        let report = interruptible(py, move || {
+            if let Some((h, path)) = history {
+                summary::history(&loaded, &options, h, &path).and_then(|(r, _)| json_value(&r))
+            } else if convergence {
+                summary::convergence(&loaded, &options).and_then(|r| json_value(&r))
+            } else {
+                summary::run(&loaded, &options, &mut |_, _| {})
+                    .and_then(|v| json_value(&summary::Report::new(&loaded, &v)))
+            }
+        })?
+        .map_err(refused)?;
+        to_python(py, &report)
+    }
+
+    /// The equivalent model against the nonlinear multibody hexapod (the paper's Section 4.4),
+    /// as `hexaflex validate --json` with the same options: the linearisation, each Table A2
+    /// impulse (`impulse`, N s or N m s; `input`: one case, `fx` .. `tz`) through the nonlinear
+    /// model at `steps_per_period` of the highest mode or `dt` (s) over `duration` (s), checked
+    /// at the relative `tolerance`; the strut-mass study at `leg_mass_ratio` (each in (0, 1]);
+    /// with `amplitude_sweep`, where linearity ends (relative drift `sweep_tolerance`). A
+    /// failed check does not raise: see `["pass"]`. Releases the GIL; Ctrl-C stops it.
+    #[pyo3(signature = (
+        input = None, impulse = None, tolerance = None, leg_mass_ratio = None,
+        steps_per_period = None, dt = None, duration = None, amplitude_sweep = false,
+        sweep_tolerance = None
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn validate<'py>(
+        &self,
+        py: Python<'py>,
+        input: Option<String>,
+        impulse: Option<f64>,
+        tolerance: Option<f64>,
+        leg_mass_ratio: Option<Vec<f64>>,
+        steps_per_period: Option<f64>,
+        dt: Option<f64>,
+        duration: Option<f64>,
+        amplitude_sweep: bool,
+        sweep_tolerance: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        use hexaflex::summary::validate::{self as summary, Options};
+        let defaults = Options::default();
+        if dt.is_some() && steps_per_period.is_some() {
+            return Err(ModelError::new_err(
+                "--dt: cannot be used with --steps-per-period (give the step one way)",
+            ));
+        }
+        let options = Options {
+            impulse: impulse.unwrap_or(defaults.impulse),
+            input,
+            tolerance: tolerance.unwrap_or(defaults.tolerance),
+            leg_mass_ratio: leg_mass_ratio.unwrap_or(defaults.leg_mass_ratio),
+            steps_per_period: steps_per_period.unwrap_or(defaults.steps_per_period),
+            dt,
+            duration,
+            amplitude_sweep,
+            sweep_tolerance: sweep_tolerance.unwrap_or(defaults.sweep_tolerance),
+        };
+        options.settings().map_err(refused)?;
+        let loaded = self.loaded.clone();
+        let report = interruptible(py, move || {
+            summary::run(&loaded, &options)
+                .and_then(|v| json_value(&summary::Report::new(&loaded, &v)))
         })?
         .map_err(refused)?;
         to_python(py, &report)

@@ -1,4 +1,5 @@
-"""Long calls release the GIL and Ctrl-C (SIGINT) interrupts them at once."""
+"""Long calls release the GIL; Ctrl-C (SIGINT) interrupts them at once and stops the
+computation (the library's cancellation request, polled by its long loops)."""
 
 import signal
 import subprocess
@@ -60,3 +61,33 @@ def test_the_gil_is_released_during_a_long_call():
 def test_too_many_samples_are_refused():
     with pytest.raises(hexaflex.ModelError, match="samples: at most"):
         hexaflex.Model.paper_case().montecarlo(10**9)
+
+
+@pytest.mark.parametrize(
+    "name,call",
+    [
+        ("montecarlo", lambda m: m.montecarlo(50_000_000, seed=3, threads=1)),
+        ("sweep", lambda m: m.sweep(["legs.youngs_modulus=60e9:80e9:400", "platform.mass=8:12:400"])),
+        ("verify", lambda m: m.verify(input="fx", integrator="rk4", steps_per_period=3000.0)),
+        ("validate", lambda m: m.validate(steps_per_period=3000.0)),
+    ],
+)
+def test_ctrl_c_stops_the_computation_and_the_next_call_runs(name, call):
+    m = hexaflex.Model.paper_case()
+    signalled = time.monotonic() + 0.5
+    timer = threading.Timer(0.5, signal.raise_signal, (signal.SIGINT,))
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call(m)
+        raised = time.monotonic()
+    finally:
+        timer.cancel()
+    assert raised - signalled < 3.0, f"{name}: KeyboardInterrupt after {raised - signalled:.1f} s"
+    # The computation stopped: the process is idle afterwards (an abandoned computation would
+    # keep a core busy, 0.6 CPU seconds over 0.6 s).
+    cpu = time.process_time()
+    time.sleep(0.6)
+    assert time.process_time() - cpu < 0.15, f"{name} runs on after KeyboardInterrupt"
+    # The cancellation was withdrawn: the next call runs to its end.
+    assert m.montecarlo(1000, seed=3, threads=1).frequencies_hz.shape == (1000, 6)

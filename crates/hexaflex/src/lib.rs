@@ -40,6 +40,7 @@
 
 pub mod analysis;
 pub mod assembled;
+pub mod cancel;
 pub mod contributions;
 pub mod damping;
 pub mod fast;

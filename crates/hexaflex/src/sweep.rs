@@ -44,6 +44,9 @@ pub enum SweepError {
     /// Not one or two axes, or one key twice.
     #[error("a sweep takes one or two different --param axes (got {0})")]
     Axes(String),
+    /// Stopped by a cancellation request ([`crate::cancel`]).
+    #[error(transparent)]
+    Cancelled(#[from] crate::cancel::Cancelled),
     /// Too many points.
     #[error("the grid has {points} points, more than {MAX_POINTS}")]
     TooLarge {
@@ -183,13 +186,15 @@ pub fn run_with(
     Ok(grid
         .into_par_iter()
         .map(|point| {
+            // A cancelled sweep skips its remaining points.
+            crate::cancel::check()?;
             let result = evaluate(file, axes, &point, resolve);
-            Point {
+            Ok(Point {
                 values: point,
                 result,
-            }
+            })
         })
-        .collect())
+        .collect::<Result<_, crate::cancel::Cancelled>>()?)
 }
 
 /// The model at one grid point.

@@ -10,7 +10,7 @@
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Context, Result, bail};
 use clap::Args as ClapArgs;
 use hexaflex::response::TABLE_A2_IMPULSE;
 use hexaflex::sim::excitation::History;
@@ -125,10 +125,7 @@ pub fn run(args: &Args) -> Result<()> {
     options.check()?;
     // Read the history before anything runs, so a bad file stops everything.
     let history = match &args.history {
-        Some(p) => {
-            let text = crate::load::read_text(p, "history file")?;
-            Some(History::from_csv_str(&text).map_err(|e| anyhow!("{}: {e}", p.display()))?)
-        }
+        Some(p) => Some(hexaflex::summary::verify::read_history(p)?),
         None => None,
     };
     let loaded = load(args.model.as_deref(), args.quiet)?;

@@ -85,7 +85,7 @@ class Model:
         massless_legs: bool = False,
     ) -> MonteCarloResult:
         """Monte Carlo over the model's ``[tolerances]`` (``hexaflex montecarlo``), at most
-        1e8 samples. Releases the GIL; Ctrl-C interrupts it."""
+        1e8 samples. Releases the GIL; Ctrl-C stops it."""
 
     def pose(
         self,
@@ -99,10 +99,54 @@ class Model:
         """``hexaflex check --json``: the ``[requirements]`` with margins; ``passed``."""
     def sweep(self, params: Sequence[str]) -> dict[str, Any]:
         """``hexaflex sweep --json``: each param an axis ``key=start:stop:count``. Releases
-        the GIL; Ctrl-C interrupts it."""
+        the GIL; Ctrl-C stops it."""
     def sensitivity(self, check: bool = False, tolerance: float = 1e-6) -> dict[str, Any]:
         """``hexaflex sensitivity --json [--check --tolerance T]``: (p / f) df/dp of every
         frequency to every numeric key. Releases the GIL; Ctrl-C interrupts it."""
+    def verify(
+        self,
+        input: str | None = None,
+        integrator: str | None = None,
+        steps_per_period: float | None = None,
+        dt: float | None = None,
+        duration: float | None = None,
+        impulse: float | None = None,
+        amplitude_tolerance: float | None = None,
+        frequency_tolerance: float | None = None,
+        decay_rate_tolerance: float | None = None,
+        convergence: bool = False,
+        history: str | PathLike[str] | None = None,
+    ) -> dict[str, Any]:
+        """``hexaflex verify --json`` with the same options (the paper's Section 4.3): each
+        Table A2 impulse (``impulse``: N s or N m s, default 0.01; ``input``: one case, fx..tz)
+        integrated (``integrator``: rk4, exact or newmark; ``steps_per_period`` of the highest
+        mode, default 100, or ``dt`` in s; ``duration`` in s, default 20 periods of the
+        slowest mode), identified blind and compared with the analytic terms at the relative
+        tolerances (amplitude and frequency 1e-5, decay rate 1e-4). ``convergence=True``:
+        ``verify --convergence``; ``history``: ``verify --history FILE`` (a wrench history
+        CSV). A failed check does not raise (see ``["pass"]``). Releases the GIL; Ctrl-C
+        stops it."""
+    def validate(
+        self,
+        input: str | None = None,
+        impulse: float | None = None,
+        tolerance: float | None = None,
+        leg_mass_ratio: Sequence[float] | None = None,
+        steps_per_period: float | None = None,
+        dt: float | None = None,
+        duration: float | None = None,
+        amplitude_sweep: bool = False,
+        sweep_tolerance: float | None = None,
+    ) -> dict[str, Any]:
+        """``hexaflex validate --json`` with the same options (the paper's Section 4.4): the
+        equivalent model against the nonlinear multibody hexapod; each Table A2 impulse
+        (``impulse``: N s or N m s; ``input``: one case, fx..tz) at ``steps_per_period`` of
+        the highest mode (default 200) or ``dt`` (s) over ``duration`` (s), checked at the
+        relative ``tolerance`` (default 0.1, the paper's); the strut-mass study at each
+        ``leg_mass_ratio`` (strut mass over platform mass, in (0, 1]; default 1e-4, 1e-3,
+        1e-2); ``amplitude_sweep``: where linearity ends (relative drift
+        ``sweep_tolerance``, default 1e-3). A failed check does not raise (see ``["pass"]``).
+        Releases the GIL; Ctrl-C stops it."""
 
 class Analysis:
     """The modal analysis of a model (``Model.analyze()``)."""

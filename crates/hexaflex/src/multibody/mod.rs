@@ -42,6 +42,9 @@ pub use simulation::{SimulationOptions, Trajectory, simulate};
 /// Why a multibody model cannot be built, linearised or simulated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MultibodyError {
+    /// Stopped by a cancellation request ([`crate::cancel`]).
+    #[error(transparent)]
+    Cancelled(#[from] crate::cancel::Cancelled),
     /// The legs' preloads leave a net wrench on the platform at the nominal pose.
     #[error(
         "leg preloads do not balance at the nominal pose (net force {force_n:.3e} N, net moment {moment_n_m:.3e} N m): it is not an equilibrium"

@@ -268,6 +268,7 @@ fn run<D: LieDynamics>(
             }
         }
         if (step as u64).is_multiple_of(crate::sim::linear::PROGRESS_EVERY) {
+            crate::cancel::check()?;
             progress(step, steps);
         }
     }

@@ -174,6 +174,7 @@ pub fn run_with(
             record((k + 1) as f64 * step_s, &q, &v);
         }
         if (k + 1).is_multiple_of(PROGRESS_EVERY) {
+            crate::cancel::check()?;
             progress(k + 1, steps);
         }
     }

@@ -161,6 +161,9 @@ impl Default for SimSettings {
 /// Why a simulation cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
+    /// Stopped by a cancellation request ([`crate::cancel`]).
+    #[error(transparent)]
+    Cancelled(#[from] crate::cancel::Cancelled),
     /// A step, duration or count is zero, negative or not finite.
     #[error("{what} must be a positive finite number (got {value})")]
     NotPositive {

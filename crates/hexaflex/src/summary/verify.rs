@@ -107,6 +107,11 @@ impl Options {
     /// Refuses every option value the command refuses before it loads the model, in the
     /// command's order: the step and span, the impulse, the tolerances.
     pub fn check(&self) -> Result<SimSettings, SummaryError> {
+        if self.dt.is_some() && self.steps_per_period.is_some() {
+            return Err(SummaryError(
+                "--dt: cannot be used with --steps-per-period (give the step one way)".into(),
+            ));
+        }
         let sim = self.sim_settings()?;
         positive("--impulse", self.impulse)?;
         positive("--amplitude-tolerance", self.amplitude_tolerance)?;
@@ -189,6 +194,38 @@ pub fn convergence(loaded: &Loaded, options: &Options) -> Result<ConvergenceRepo
     let c = crate::verification::convergence(&system, &settings, &CONVERGENCE_STEPS_PER_PERIOD)
         .map_err(|e| SummaryError::context(&options.step_options(), &e))?;
     Ok(ConvergenceReport::new(loaded, &c))
+}
+
+/// Refuses the options that cannot go together (the command's argument parser refuses them
+/// before this): `--convergence` sets its own steps and runs no history.
+pub fn check_study(
+    options: &Options,
+    convergence: bool,
+    history: bool,
+) -> Result<(), SummaryError> {
+    let with = if !convergence {
+        None
+    } else if options.dt.is_some() {
+        Some("--dt")
+    } else if options.steps_per_period.is_some() {
+        Some("--steps-per-period")
+    } else if history {
+        Some("--history")
+    } else {
+        None
+    };
+    match with {
+        Some(option) => Err(SummaryError(format!(
+            "--convergence: cannot be used with {option}"
+        ))),
+        None => options.check().map(|_| ()),
+    }
+}
+
+/// Reads the wrench history at `path` (CSV: `time,fx,fy,fz,tx,ty,tz[,base_fx..base_tz]`).
+pub fn read_history(path: &std::path::Path) -> Result<History, SummaryError> {
+    let text = crate::load::read_text(path, "history file").map_err(|e| SummaryError::of(&e))?;
+    History::from_csv_str(&text).map_err(|e| SummaryError(format!("{}: {e}", path.display())))
 }
 
 /// Whether the convergence study passes: RK4's observed order in [`ORDER_RANGE`] and the

@@ -81,6 +81,9 @@ pub const DEFAULT_PERCENTILES: [f64; 5] = [1.0, 5.0, 50.0, 95.0, 99.0];
 /// Why a Monte Carlo run cannot start or finish.
 #[derive(Debug, thiserror::Error)]
 pub enum UncertaintyError {
+    /// Stopped by a cancellation request ([`crate::cancel`]).
+    #[error(transparent)]
+    Cancelled(#[from] crate::cancel::Cancelled),
     /// The model has no fast path.
     #[error(transparent)]
     Model(#[from] FastModelError),
@@ -515,13 +518,15 @@ impl MonteCarlo {
                 .into_par_iter()
                 .enumerate()
                 .map(|(b, mut out)| {
+                    // A cancelled run skips its remaining blocks.
+                    crate::cancel::check()?;
                     let start = first + (b * BLOCK_SAMPLES) as u64;
                     let count = out[0].len();
                     let block = self.run_block(start, &mut out, nominal, keep);
                     progress(count as u64);
-                    block
+                    Ok(block)
                 })
-                .collect();
+                .collect::<Result<_, crate::cancel::Cancelled>>()?;
             consume(blocks, columns.each_ref().map(|c| &c[range.clone()]))?;
             wave_start = wave_end;
         }
