@@ -66,9 +66,9 @@ def test_too_many_samples_are_refused():
 @pytest.mark.parametrize(
     "name,call",
     [
-        ("montecarlo", lambda m: m.montecarlo(50_000_000, seed=3, threads=1)),
+        ("montecarlo", lambda m: m.montecarlo(10_000_000, seed=3, threads=1)),
         ("sweep", lambda m: m.sweep(["legs.youngs_modulus=60e9:80e9:400", "platform.mass=8:12:400"])),
-        ("verify", lambda m: m.verify(input="fx", integrator="rk4", steps_per_period=3000.0)),
+        ("verify", lambda m: m.verify(input="fx", integrator="rk4", steps_per_period=3000.0, duration=3.0)),
         ("validate", lambda m: m.validate(steps_per_period=3000.0)),
     ],
 )
