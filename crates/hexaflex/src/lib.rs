@@ -40,9 +40,11 @@
 
 pub mod analysis;
 pub mod assembled;
+pub mod cancel;
 pub mod contributions;
 pub mod damping;
 pub mod fast;
+pub mod finite;
 pub mod freqresp;
 pub mod geometry;
 pub mod identify;
