@@ -632,3 +632,83 @@ fn the_nonlinear_model_agrees_with_exudyn() {
         );
     }
 }
+
+#[test]
+fn the_strut_body_model_agrees_with_exudyn_s_constrained_model() {
+    // Exudyn builds the same hexapod with twelve strut bodies as a constrained multibody model
+    // (universal, prismatic and spherical joints; crates/hexaflex/benches/exudyn_hexapod_struts.py)
+    // and integrates it by generalised-alpha, a second-order method: its small-motion
+    // frequencies (by its own constraint projection) and its mass matrix must be the analysis's,
+    // and its histories must converge on `simulate --nonlinear`'s (RKMK4, whose error at this
+    // step is far below the others') at second order.
+    if !common::python_imports(
+        "the_strut_body_model_agrees_with_exudyn_s_constrained_model",
+        &["exudyn", "numpy"],
+        "exudyn numpy",
+    ) {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("struts.toml");
+    let athena = std::fs::read_to_string(common::example("athena.toml")).unwrap();
+    std::fs::write(&model, athena + "\n[legs.strut]\nmass_ratio = 0.01\n").unwrap();
+    let model = model.to_str().unwrap();
+    let analysis = dir.path().join("struts.json");
+    std::fs::write(&analysis, ok(&["analyze", "-q", "--json", model])).unwrap();
+    let step_s = 1.0 / (200.0 * 399.7358);
+    let history = dir.path().join("h.csv");
+    ok(&[
+        "simulate",
+        "-q",
+        "--nonlinear",
+        model,
+        "--input",
+        "tx",
+        "--dt",
+        &format!("{step_s:e}"),
+        "--duration",
+        &format!("{:e}", 1000.0 * step_s),
+        "--sample-every",
+        "10",
+        "--out",
+        history.to_str().unwrap(),
+    ]);
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../hexaflex/benches/exudyn_hexapod_struts.py");
+    let exudyn = |divisor: f64| -> Value {
+        let out = std::process::Command::new("python3")
+            .arg(&script)
+            .arg(&analysis)
+            .args([
+                "--model", model, "--input", "tx", "--steps", "10", "--repeat", "1",
+            ])
+            .args(["--dt", &format!("{:e}", step_s / divisor), "--json"])
+            .arg("--compare")
+            .arg(&history)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        // Exudyn prints its own lines on stdout: the JSON is the last one.
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        serde_json::from_str(stdout.lines().last().unwrap_or_default()).unwrap()
+    };
+    let (half, quarter) = (exudyn(2.0), exudyn(4.0));
+    assert!(num(&half["frequency_rel_to_analysis"]) < 1e-9, "{half}");
+    assert!(num(&half["mass_matrix_rel_to_analysis"]) < 1e-12, "{half}");
+    // y and rx ring after a tx impulse; the other DOFs stay at round-off.
+    for dof in ["y", "rx"] {
+        let (e2, e4) = (
+            num(&half["history"]["max_difference_rel"][dof]),
+            num(&quarter["history"]["max_difference_rel"][dof]),
+        );
+        assert!(e4 < 3e-4, "{dof}: {e4:e} of the peak at dt/4");
+        assert!(
+            (3.5..4.5).contains(&(e2 / e4)),
+            "{dof}: errors {e2:e} at dt/2, {e4:e} at dt/4: not second order"
+        );
+    }
+}
