@@ -26,6 +26,13 @@
 //!    linear coefficients `(a_j, b_j [, c₀, c₁])` are the least-squares solution (Householder
 //!    QR), and `θ` minimises the projected residual `‖(I - P(θ)) y‖²` by Levenberg-Marquardt
 //!    (Marquardt's diagonal scaling), at most [`IdentifyOptions::max_iterations`] iterations.
+//!    A damped search also seeds from ever shorter prefixes of the record (each
+//!    [`PREFIX_FACTOR`] shorter, down to [`MIN_PREFIX`] samples) weighted by the falling half
+//!    of a Hann window: a stiff, damped mode that dies out within the first percent of a record
+//!    sized for the slowest mode has no peak in the whole record's windowed spectrum, but
+//!    stands out in a prefix. A prefix's candidate is tried when the whole record's is not
+//!    accepted. A two-rate record ([`identify_two_rate`]) seeds from its sparse part, then its
+//!    dense part and the prefixes of that.
 //! 3. **Greedy search**: components are added one at a time from the residual's spectrum, all
 //!    refined jointly after each addition, while there are fewer than
 //!    [`IdentifyOptions::max_components`], the new peak lies at least
@@ -41,7 +48,9 @@
 //!    and `φ` to first order. It assumes white residuals: on noise-free simulated signals it is
 //!    a scale of the round-off and integration error, not a statistical bound.
 //!
-//! Frequencies are sought in `[1/T, 0.98 f_Nyquist]`, `T` the record length.
+//! Frequencies are sought in `[1/T, 0.98 f_Nyquist]`, `T` the record length (the window's).
+//! A component may decay by up to [`MAX_DECAY_PER_SAMPLE`] per sample, dying out well within
+//! the record.
 //!
 //! The basis is evaluated by a resynchronised rotation recurrence ([`damped_sin_cos`]) and the
 //! Jacobian of the refinement from the basis itself: the sines and cosines were most of the
@@ -238,10 +247,47 @@ pub fn identify(
     dt_s: f64,
     options: &IdentifyOptions,
 ) -> Result<Identification, IdentifyError> {
+    identify_two_rate(signal, dt_s, TwoRate::Uniform, options)
+}
+
+/// How a record is sampled: uniformly, or densely then sparsely ([`identify_two_rate`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum TwoRate {
+    /// Every sample `Δt` apart.
+    Uniform,
+    /// The first `dense` samples `Δt` apart (`t = k Δt`), the rest `every · Δt` apart from
+    /// `t = dense · Δt` on; `dense` is a multiple of `every`, so that every `every`-th sample
+    /// is one uniform record of the whole span.
+    Sparse {
+        /// Samples on the fine grid.
+        dense: usize,
+        /// The sparse interval in fine steps.
+        every: usize,
+    },
+}
+
+/// [`identify`] of a record sampled as `sampling` says, `dt_s` the fine interval: a
+/// least-squares fit needs no uniform grid, so a record whose fast components die out early
+/// keeps them sampled finely only while they live. The spectrum of the sparse part seeds the
+/// slow components, that of the dense part and its prefixes the fast ones.
+pub fn identify_two_rate(
+    signal: &[f64],
+    dt_s: f64,
+    sampling: TwoRate,
+    options: &IdentifyOptions,
+) -> Result<Identification, IdentifyError> {
     if !(dt_s.is_finite() && dt_s > 0.0) {
         return Err(IdentifyError::NotPositiveInterval(dt_s));
     }
     let m = signal.len();
+    let sampling = match sampling {
+        TwoRate::Sparse { dense, every }
+            if every > 1 && dense >= MIN_SAMPLES && dense < m && dense.is_multiple_of(every) =>
+        {
+            (dense, every)
+        }
+        _ => (m, 1),
+    };
     if m < MIN_SAMPLES {
         return Err(IdentifyError::TooShort {
             samples: m,
@@ -251,7 +297,7 @@ pub fn identify(
     if let Some((index, &value)) = signal.iter().enumerate().find(|(_, x)| !x.is_finite()) {
         return Err(IdentifyError::NotFinite { index, value });
     }
-    let problem = Problem::new(signal, dt_s, options);
+    let problem = Problem::new(signal, dt_s, sampling, options);
     let nyquist_hz = 0.5 / dt_s;
     let mut iterations = 0;
     let fit = if let Some(seeds) = &options.seed_frequencies_hz {
@@ -289,6 +335,9 @@ struct Problem {
     t: Vec<f64>,
     duration_s: f64,
     dt_s: f64,
+    /// Samples on the fine grid, and the sparse interval in fine steps (module doc).
+    dense: usize,
+    every: usize,
     damped: bool,
     trend: bool,
     max_iterations: usize,
@@ -323,6 +372,21 @@ const TOLERANCE: f64 = 1e-12;
 /// A basis whose QR diagonal spans more than this ratio is rank deficient.
 const RANK_TOLERANCE: f64 = 1e-12;
 
+/// The most a component may grow over the record, `-σ T` (its basis must stay finite).
+const MAX_GROWTH: f64 = 700.0;
+
+/// The most a component may decay per sample, `σ Δt`: one that falls faster lives in fewer
+/// samples than it has parameters. A component may die out well within the record (a stiff,
+/// damped mode in a record sized for the slowest one): its basis columns then underflow to 0
+/// harmlessly.
+pub const MAX_DECAY_PER_SAMPLE: f64 = 0.5;
+
+/// The shortest prefix of the record whose spectrum seeds a damped search (samples).
+pub const MIN_PREFIX: usize = 64;
+
+/// Each seeding prefix of a damped search is this factor shorter than the previous one.
+pub const PREFIX_FACTOR: usize = 8;
+
 /// Samples between two exact evaluations in [`damped_sin_cos`].
 const RESYNC: usize = 16;
 
@@ -331,12 +395,18 @@ const RESYNC: usize = 16;
 /// [`RESYNC`] samples, so that the round-off of the recurrence stays within a few ulps (and the
 /// cost is a few multiplications, not a `sin_cos`, per sample: the basis is evaluated at every
 /// Levenberg-Marquardt trial).
-fn damped_sin_cos(w: f64, s: f64, dt: f64, m: usize, mut f: impl FnMut(usize, f64, f64)) {
+fn damped_sin_cos(
+    w: f64,
+    s: f64,
+    (t0, dt): (f64, f64),
+    m: usize,
+    mut f: impl FnMut(usize, f64, f64),
+) {
     let (sd, cd) = (w * dt).sin_cos();
     let ed = if s == 0.0 { 1.0 } else { (-s * dt).exp() };
     let mut k = 0;
     while k < m {
-        let t = k as f64 * dt;
+        let t = t0 + k as f64 * dt;
         let (mut sn, mut cs) = (w * t).sin_cos();
         let mut e = if s == 0.0 { 1.0 } else { (-s * t).exp() };
         for i in k..(k + RESYNC).min(m) {
@@ -349,13 +419,29 @@ fn damped_sin_cos(w: f64, s: f64, dt: f64, m: usize, mut f: impl FnMut(usize, f6
 }
 
 impl Problem {
-    fn new(signal: &[f64], dt_s: f64, options: &IdentifyOptions) -> Self {
+    fn new(
+        signal: &[f64],
+        dt_s: f64,
+        (dense, every): (usize, usize),
+        options: &IdentifyOptions,
+    ) -> Self {
         let m = signal.len();
+        let t: Vec<f64> = (0..m)
+            .map(|k| {
+                if k < dense {
+                    k as f64 * dt_s
+                } else {
+                    (dense + (k - dense) * every) as f64 * dt_s
+                }
+            })
+            .collect();
         Self {
             y: DVector::from_column_slice(signal),
-            t: (0..m).map(|k| k as f64 * dt_s).collect(),
-            duration_s: (m - 1) as f64 * dt_s,
+            duration_s: t[m - 1],
+            t,
             dt_s,
+            dense,
+            every,
             damped: options.damped,
             trend: options.trend,
             max_iterations: options.max_iterations,
@@ -365,6 +451,36 @@ impl Problem {
 
     fn m(&self) -> usize {
         self.y.len()
+    }
+
+    /// Calls `f(k, e^{-σt} sin ωt, e^{-σt} cos ωt)` at every sample (by [`damped_sin_cos`] on
+    /// each uniform part).
+    fn each_sample(&self, w: f64, s: f64, mut f: impl FnMut(usize, f64, f64)) {
+        damped_sin_cos(w, s, (0.0, self.dt_s), self.dense, &mut f);
+        let rest = self.m() - self.dense;
+        if rest > 0 {
+            let t0 = self.dense as f64 * self.dt_s;
+            let dt = self.every as f64 * self.dt_s;
+            damped_sin_cos(w, s, (t0, dt), rest, |k, es, ec| f(self.dense + k, es, ec));
+        }
+    }
+
+    /// The record whose spectrum seeds the slow components, and its interval: the whole record
+    /// when it is uniform, else its sparse part (the dense part sampled coarsely would alias
+    /// the fast components that live there onto slow frequencies).
+    fn uniform_view(&self, r: &DVector<f64>) -> (Vec<f64>, f64) {
+        let r = r.as_slice();
+        let x = if self.m() - self.dense >= MIN_SAMPLES {
+            r[self.dense..].to_vec()
+        } else {
+            r.iter()
+                .take(self.dense)
+                .step_by(self.every)
+                .chain(&r[self.dense..])
+                .copied()
+                .collect()
+        };
+        (x, self.every as f64 * self.dt_s)
     }
 
     /// Linear plus nonlinear parameters for `k` components.
@@ -378,7 +494,7 @@ impl Problem {
         let p = 2 * theta.len() + if self.trend { 2 } else { 0 };
         let mut phi = DMatrix::zeros(m, p);
         for (j, &(w, s)) in theta.iter().enumerate() {
-            damped_sin_cos(w, s, self.dt_s, m, |k, es, ec| {
+            self.each_sample(w, s, |k, es, ec| {
                 phi[(k, 2 * j)] = es;
                 phi[(k, 2 * j + 1)] = ec;
             });
@@ -432,9 +548,13 @@ impl Problem {
     /// Whether the nonlinear parameters are admissible.
     fn admissible(&self, theta: &[(f64, f64)]) -> bool {
         let nyquist = std::f64::consts::PI / self.dt_s;
-        theta
-            .iter()
-            .all(|&(w, s)| w > 0.0 && w < nyquist && s.is_finite() && s * self.duration_s < 700.0)
+        theta.iter().all(|&(w, s)| {
+            w > 0.0
+                && w < nyquist
+                && s.is_finite()
+                && s * self.duration_s > -MAX_GROWTH
+                && s * self.dt_s < MAX_DECAY_PER_SAMPLE
+        })
     }
 
     /// Levenberg-Marquardt on the projected residual from `θ₀`; `None` if the basis is singular
@@ -528,20 +648,28 @@ impl Problem {
         })
     }
 
-    /// Spectral peaks of `r`: `(frequency Hz, amplitude estimate)`, largest first.
-    fn peaks(&self, r: &DVector<f64>) -> Vec<(f64, f64)> {
-        let m = self.m();
+    /// Spectral peaks of `r`, sampled every `dt_s`: `(frequency Hz, amplitude estimate)`,
+    /// largest first. A whole record is Hann-windowed; a prefix (`half`) is weighted by the
+    /// falling half of a Hann window (`1` at `t = 0`), which keeps the start of the record
+    /// where a fast-decaying component lives.
+    fn peaks(&self, r: &[f64], dt_s: f64, half: bool) -> Vec<(f64, f64)> {
+        let m = r.len();
         let n = m.next_power_of_two() * self.zero_padding;
         let mut buf: Vec<Complex<f64>> = vec![Complex::new(0.0, 0.0); n];
         let mut wsum = 0.0;
         for k in 0..m {
-            let w = 0.5 * (1.0 - (std::f64::consts::TAU * k as f64 / (m - 1) as f64).cos());
+            let x = k as f64 / (m - 1) as f64;
+            let w = if half {
+                0.5 * (1.0 + (std::f64::consts::PI * x).cos())
+            } else {
+                0.5 * (1.0 - (std::f64::consts::TAU * x).cos())
+            };
             wsum += w;
             buf[k] = Complex::new(w * r[k], 0.0);
         }
         FftPlanner::new().plan_fft_forward(n).process(&mut buf);
         let mag: Vec<f64> = buf[..n / 2 + 1].iter().map(|c| c.norm()).collect();
-        let df = 1.0 / (n as f64 * self.dt_s);
+        let df = 1.0 / (n as f64 * dt_s);
         let mut out = Vec::new();
         for j in 1..n / 2 {
             let (a, b, c) = (mag[j - 1], mag[j], mag[j + 1]);
@@ -566,7 +694,6 @@ impl Problem {
         let m = self.m();
         let resolution_hz = 1.0 / self.duration_s;
         let f_min = resolution_hz;
-        let f_max = 0.98 * 0.5 / self.dt_s;
         let threshold = 2.0 * (m as f64 / 2.0).ln() + options.detection_threshold;
         // The fit with no oscillation (the trend alone, or nothing).
         let mut current = match self.refine(Vec::new()) {
@@ -580,58 +707,88 @@ impl Problem {
                 converged: true,
             },
         };
+        // The windows whose spectra seed the search: the whole record, then (damped) ever
+        // shorter prefixes, where a component that dies out early stands above the rest.
+        // `None` is the whole record (on its sparse grid), `Some(n)` the first `n` samples.
+        let mut windows = vec![None];
+        let mut prefix = if self.dense < m {
+            self.dense
+        } else {
+            m / PREFIX_FACTOR
+        };
+        while (self.damped || self.dense < m) && prefix >= MIN_PREFIX {
+            windows.push(Some(prefix));
+            prefix /= PREFIX_FACTOR;
+        }
         let mut largest = 0.0_f64;
-        while current.theta.len() < options.max_components && current.rss > 0.0 {
+        'grow: while current.theta.len() < options.max_components && current.rss > 0.0 {
+            if m < 4 * self.parameter_count(current.theta.len() + 1) {
+                break;
+            }
             let found: Vec<f64> = current
                 .theta
                 .iter()
                 .map(|(w, _)| w / std::f64::consts::TAU)
                 .collect();
-            let candidate = self.peaks(&current.residual).into_iter().find(|&(f, _)| {
-                f >= f_min
-                    && f <= f_max
-                    && found
-                        .iter()
-                        .all(|g| (f - g).abs() >= options.min_separation * resolution_hz)
-            });
-            let Some((f, amplitude)) = candidate else {
-                break;
-            };
-            if amplitude <= 0.0 || amplitude < options.min_relative_amplitude * largest {
-                break;
+            for &window in &windows {
+                let (x, dt) = match window {
+                    None => self.uniform_view(&current.residual),
+                    Some(n) => (current.residual.as_slice()[..n].to_vec(), self.dt_s),
+                };
+                let low = f_min.max(1.0 / ((x.len() - 1) as f64 * dt));
+                let f_max = 0.98 * 0.5 / dt;
+                let candidate = self
+                    .peaks(&x, dt, window.is_some())
+                    .into_iter()
+                    .find(|&(f, _)| {
+                        f >= low
+                            && f <= f_max
+                            && found
+                                .iter()
+                                .all(|g| (f - g).abs() >= options.min_separation * resolution_hz)
+                    });
+                let Some((f, amplitude)) = candidate else {
+                    continue;
+                };
+                if amplitude <= 0.0 || amplitude < options.min_relative_amplitude * largest {
+                    continue;
+                }
+                let mut theta = current.theta.clone();
+                theta.push((std::f64::consts::TAU * f, 0.0));
+                let Some(trial) = self.refine(theta) else {
+                    continue;
+                };
+                *iterations += trial.iterations;
+                let dof = m
+                    .saturating_sub(self.parameter_count(trial.theta.len()))
+                    .max(1);
+                let sigma2 = trial.rss / dof as f64;
+                let gain = current.rss - trial.rss;
+                let significant = sigma2 == 0.0 && gain > 0.0 || gain >= threshold * sigma2;
+                let amplitudes: Vec<f64> = (0..trial.theta.len())
+                    .map(|j| trial.coeffs[2 * j].hypot(trial.coeffs[2 * j + 1]))
+                    .collect();
+                let top = amplitudes.iter().copied().fold(0.0, f64::max);
+                let all_real = amplitudes
+                    .iter()
+                    .all(|&a| a >= options.min_relative_amplitude * top);
+                let mut freqs: Vec<f64> = trial.theta.iter().map(|(w, _)| *w).collect();
+                freqs.sort_by(f64::total_cmp);
+                let distinct = freqs
+                    .windows(2)
+                    .all(|w| w[1] - w[0] > 1e-3 * std::f64::consts::TAU * resolution_hz);
+                // A component driven below the lowest frequency sought is no oscillation (a
+                // decaying exponential standing in for a trend).
+                let in_band = freqs
+                    .first()
+                    .is_none_or(|&w| w >= 0.5 * std::f64::consts::TAU * f_min);
+                if significant && all_real && distinct && in_band {
+                    largest = top;
+                    current = trial;
+                    continue 'grow;
+                }
             }
-            let mut theta = current.theta.clone();
-            theta.push((std::f64::consts::TAU * f, 0.0));
-            if m < 4 * self.parameter_count(theta.len()) {
-                break;
-            }
-            let Some(trial) = self.refine(theta) else {
-                break;
-            };
-            *iterations += trial.iterations;
-            let dof = m
-                .saturating_sub(self.parameter_count(trial.theta.len()))
-                .max(1);
-            let sigma2 = trial.rss / dof as f64;
-            let gain = current.rss - trial.rss;
-            let significant = sigma2 == 0.0 && gain > 0.0 || gain >= threshold * sigma2;
-            let amplitudes: Vec<f64> = (0..trial.theta.len())
-                .map(|j| trial.coeffs[2 * j].hypot(trial.coeffs[2 * j + 1]))
-                .collect();
-            let top = amplitudes.iter().copied().fold(0.0, f64::max);
-            let all_real = amplitudes
-                .iter()
-                .all(|&a| a >= options.min_relative_amplitude * top);
-            let mut freqs: Vec<f64> = trial.theta.iter().map(|(w, _)| *w).collect();
-            freqs.sort_by(f64::total_cmp);
-            let distinct = freqs
-                .windows(2)
-                .all(|w| w[1] - w[0] > 1e-3 * std::f64::consts::TAU * resolution_hz);
-            if !(significant && all_real && distinct) {
-                break;
-            }
-            largest = top;
-            current = trial;
+            break;
         }
         current
     }
@@ -649,7 +806,7 @@ impl Problem {
             let (a, b) = (fit.coeffs[2 * j], fit.coeffs[2 * j + 1]);
             let c0 = per * j;
             let t = &self.t;
-            damped_sin_cos(w, s, self.dt_s, m, |r, es, ec| {
+            self.each_sample(w, s, |r, es, ec| {
                 jac[(r, c0)] = t[r] * (a * ec - b * es);
                 let mut c = c0 + 1;
                 if self.damped {

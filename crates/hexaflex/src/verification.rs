@@ -15,6 +15,9 @@
 //!     damped frequency `ω_d = Im λ`, decay rate `σ = -Re λ`; `B = 0` for classical damping,
 //!     non-zero where the damping couples the undamped modes. An over-damped mode has no such
 //!     term and the verification refuses the model ([`VerifyError::Damping`]).
+//! * **Drifts** (a free base) are checked when their rate, weighted, reaches the case's floor
+//!   ratio of its largest weighted drift rate; a drift that symmetry makes zero (round-off,
+//!   1e-16 of the rate) is listed and counted below the floor.
 //! * **Outputs and floor**: the terms of every output are judged against the case's floor
 //!   ([`crate::matching`]): [`VerifySettings::min_term_ratio`] of the case's largest
 //!   oscillation (every output of the impulse, by `√(A² + B²)`), lifted to the analytic
@@ -32,6 +35,11 @@
 //!   would resolve the pair when it takes more). Where RK4 would need more than
 //!   [`EXACT_ABOVE_STEPS`] steps and the integrator was not chosen by the user, the exact
 //!   discretisation runs at [`EXACT_SAMPLES_PER_PERIOD`] steps per period of the highest mode.
+//!   On a damped model whose fast modes die out early, the exact discretisation runs a
+//!   two-rate record ([`TwoRateRecord`]): stepped and sampled at ten samples per period of the
+//!   highest mode until every faster term has decayed below [`FADE_FRACTION`] of its floor,
+//!   then stepped exactly at ten samples per period of the slower terms: far fewer steps (and
+//!   far less round-off carried from step to step), and far fewer samples to identify.
 //!   Records are decimated to about [`MAX_IDENTIFY_SAMPLES`] samples for the identification
 //!   (never under [`MIN_SAMPLES_PER_PERIOD`] per period of the highest mode), and a run above
 //!   [`MAX_CASE_STEPS`] steps per case is refused up front with its estimate.
@@ -58,7 +66,7 @@ use nalgebra::DVector;
 use rayon::prelude::*;
 
 use crate::damping::{DampedSystem, DampingError};
-use crate::identify::{Component, IdentifyError, IdentifyOptions, identify};
+use crate::identify::{Component, IdentifyError, IdentifyOptions, TwoRate, identify_two_rate};
 use crate::model::Model;
 use crate::modes::Modes;
 use crate::response::{INPUT_NAMES, ImpulseResponse, TABLE_A2_IMPULSE};
@@ -293,8 +301,14 @@ pub struct TermCheck {
     pub decay_rate_rel_error: Option<f64>,
     /// The analytic terms it stands for: 1, or the size of its cluster.
     pub members: usize,
-    /// Whether the term is checked (at or above the case's floor, [`CaseCheck::floor`]).
+    /// Whether the term is checked (at or above the case's floor, [`CaseCheck::floor`], and
+    /// not [`TermCheck::unresolvable`]).
     pub checked: bool,
+    /// A secondary term that was found, but whose amplitude the record determines only to
+    /// more than half the amplitude tolerance (the identification's own standard deviation,
+    /// from the residual of the simulated signal, over `|A|`): the record cannot verify it to
+    /// the tolerance, so it is not checked (and counted, [`Verification::unresolvable`]).
+    pub unresolvable: bool,
     /// Whether it is within the tolerances (true when not checked).
     pub pass: bool,
 }
@@ -390,6 +404,9 @@ pub struct Verification {
     pub steps: u64,
     /// Every how many steps a sample was kept for the identification.
     pub sample_every: usize,
+    /// The two-rate record, when one was run (then `step_s` is its fine step and `steps` its
+    /// fine and coarse steps together).
+    pub two_rate: Option<TwoRateRecord>,
     /// The simulated span (s).
     pub duration_s: f64,
     /// How the span was chosen.
@@ -438,6 +455,12 @@ impl Verification {
         self.terms()
             .filter(|t| t.checked)
             .fold((0, 0), |(p, n), t| (p + usize::from(t.pass), n + 1))
+    }
+
+    /// Found secondary terms that the record cannot verify to the tolerance
+    /// ([`TermCheck::unresolvable`]).
+    pub fn unresolvable(&self) -> usize {
+        self.terms().filter(|t| t.unresolvable).count()
     }
 
     /// Terms below their case's floor, and clusters, over every output.
@@ -508,6 +531,90 @@ pub struct Plan {
     pub sample_every: usize,
     /// How the span was chosen.
     pub record: RecordChoice,
+    /// The two-rate record, when the exact discretisation steps finely only while the fast
+    /// modes live ([`TwoRateRecord`]).
+    pub two_rate: Option<TwoRateRecord>,
+}
+
+/// A record stepped (exactly) and sampled finely while the modes above `above_hz` live, then
+/// at ten samples per period of `above_hz` ([`sim::linear::impulse_two_rate`],
+/// [`crate::identify::identify_two_rate`]): chosen where the exact discretisation replaces RK4
+/// and every term above `above_hz` decays below [`FADE_FRACTION`] of its output's floor by
+/// `until_s`, when it takes at most half the samples of one fine record.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TwoRateRecord {
+    /// The fine step (s).
+    pub step_s: f64,
+    /// Fine steps, from `t = 0` to `until_s`.
+    pub dense_steps: u64,
+    /// The coarse step in fine steps.
+    pub every: usize,
+    /// Coarse steps, to the end of the record.
+    pub sparse_steps: u64,
+    /// When the fine part ends (s).
+    pub until_s: f64,
+    /// The highest frequency of a term that lives beyond `until_s` (Hz).
+    pub above_hz: f64,
+}
+
+/// A fast term has died out when it is below this fraction of its output's floor: far below
+/// anything checked, so that its alias on the coarse grid biases nothing.
+pub const FADE_FRACTION: f64 = 1e-6;
+
+/// The two-rate record of the plan (see [`TwoRateRecord`]), or `None`.
+fn two_rate(cases: &[CaseTerms], dt: f64, duration_s: f64) -> Option<TwoRateRecord> {
+    let terms: Vec<(ExpectedTerm, f64)> = cases
+        .iter()
+        .flat_map(|(e, floors)| {
+            e.iter()
+                .zip(floors)
+                .flat_map(|(terms, &floor)| terms.iter().map(move |t| (*t, floor)))
+        })
+        .filter(|(t, _)| t.frequency_hz > 0.0)
+        .collect();
+    let fine = (duration_s / dt).ceil();
+    let mut best: Option<(f64, TwoRateRecord)> = None;
+    for &(slow, _) in &terms {
+        let above_hz = slow.frequency_hz;
+        let every = (1.0 / (MIN_SAMPLES_PER_PERIOD * above_hz * dt)).floor();
+        if every < 4.0 {
+            continue;
+        }
+        let until_s = terms
+            .iter()
+            .filter(|(t, _)| t.frequency_hz > above_hz)
+            .map(|(t, floor)| {
+                let fade = FADE_FRACTION * floor;
+                if t.magnitude() <= fade {
+                    0.0
+                } else if t.decay_rate_per_s > 0.0 {
+                    (t.magnitude() / fade).ln() / t.decay_rate_per_s
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .fold(0.0_f64, f64::max);
+        let dense = ((until_s / dt / every).ceil() * every).max(every);
+        if !(dense.is_finite() && dense < fine) {
+            continue;
+        }
+        let sparse = ((fine - dense) / every).ceil();
+        let cost = dense + sparse;
+        if best.as_ref().is_none_or(|b| cost < b.0) {
+            best = Some((
+                cost,
+                TwoRateRecord {
+                    step_s: dt,
+                    dense_steps: dense as u64,
+                    every: every as usize,
+                    sparse_steps: sparse as u64,
+                    until_s: dense * dt,
+                    above_hz,
+                },
+            ));
+        }
+    }
+    best.filter(|b| b.0 <= 0.5 * fine).map(|b| b.1)
 }
 
 /// One case's expected terms (`[dof]`) and each output's floor in its own unit.
@@ -620,12 +727,22 @@ fn plan_with(
     let by_count = (resolved.steps as f64 / MAX_IDENTIFY_SAMPLES as f64).ceil();
     let by_rate = (per_period / MIN_SAMPLES_PER_PERIOD).floor();
     let sample_every = by_count.min(by_rate).max(1.0) as usize;
+    let two_rate = if switched_to_exact && !system.is_undamped() {
+        two_rate(
+            cases,
+            resolved.step_s * sample_every as f64,
+            resolved.duration_s,
+        )
+    } else {
+        None
+    };
     Ok(Plan {
         integrator,
         switched_to_exact,
         resolved,
         sample_every,
         record,
+        two_rate,
     })
 }
 
@@ -648,6 +765,24 @@ pub fn verify_system_with(
     settings: &VerifySettings,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Verification, VerifyError> {
+    verify_simulated(system, system, settings, progress)
+}
+
+/// The verification of the analytic model of `system` against simulations of `simulated` (a
+/// system of the same DOFs): the same system for a verification, a perturbed one to show that
+/// a model error fails it.
+pub fn verify_simulated(
+    system: &LinearSystem,
+    simulated: &LinearSystem,
+    settings: &VerifySettings,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Verification, VerifyError> {
+    if simulated.len() != system.len() {
+        return Err(VerifyError::Sim(SimError::LoadSize {
+            expected: system.len(),
+            got: simulated.len(),
+        }));
+    }
     for (what, value) in [
         ("impulse", settings.impulse),
         ("amplitude tolerance", settings.amplitude_tolerance),
@@ -667,23 +802,51 @@ pub fn verify_system_with(
     let resolved = plan.resolved;
     let damped = !system.is_undamped();
     let free = modes.eigenvalues().iter().any(|&l| l == 0.0);
+    // Room for every distinct flexible frequency (a spacecraft's appendages add modes), plus
+    // the default margin: the identifier's capacity, not its answer.
+    let flexible = modes.frequencies_hz().iter().filter(|&&f| f > 0.0).count();
     let options = IdentifyOptions {
         damped,
         trend: free,
+        max_components: settings.identify.max_components.max(flexible + 2),
         ..settings.identify.clone()
     };
     let case = |(&input, (expected, floors)): (&usize, &CaseTerms)| {
         let mut load = DVector::zeros(n);
         load[input] = settings.impulse;
-        let series = sim::linear::run(
+        let (series, sampling) = match plan.two_rate {
+            Some(r) => (
+                sim::linear::impulse_two_rate(
+                    simulated,
+                    &load,
+                    r.step_s,
+                    (r.dense_steps, r.every, r.sparse_steps),
+                )?,
+                TwoRate::Sparse {
+                    dense: r.dense_steps as usize,
+                    every: r.every,
+                },
+            ),
+            None => (
+                sim::linear::run(
+                    simulated,
+                    &Excitation::Impulse { load: load.clone() },
+                    plan.integrator,
+                    resolved.step_s,
+                    resolved.steps,
+                    plan.sample_every,
+                )?,
+                TwoRate::Uniform,
+            ),
+        };
+        check_case(
             system,
-            &Excitation::Impulse { load: load.clone() },
-            plan.integrator,
-            resolved.step_s,
-            resolved.steps,
-            plan.sample_every,
-        )?;
-        check_case(system, settings, &options, input, expected, floors, series)
+            settings,
+            &options,
+            input,
+            (expected, floors),
+            (series, sampling),
+        )
     };
     // The inputs' cases are independent: simulated and identified in parallel, in order, the
     // progress reported here as each one ends.
@@ -712,13 +875,18 @@ pub fn verify_system_with(
             .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
     });
     let cases = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let (step_s, steps, sample_every) = match plan.two_rate {
+        Some(r) => (r.step_s, r.dense_steps + r.sparse_steps, 1),
+        None => (resolved.step_s, resolved.steps, plan.sample_every),
+    };
     Ok(Verification {
         integrator: plan.integrator,
         switched_to_exact: plan.switched_to_exact,
-        step_s: resolved.step_s,
-        steps_per_period: 1.0 / (resolved.step_s * resolved.highest_frequency_hz),
-        steps: resolved.steps,
-        sample_every: plan.sample_every,
+        step_s,
+        steps_per_period: 1.0 / (step_s * resolved.highest_frequency_hz),
+        steps,
+        sample_every,
+        two_rate: plan.two_rate,
         duration_s: resolved.duration_s,
         record: plan.record,
         slowest_periods: resolved.duration_s * resolved.lowest_frequency_hz,
@@ -742,14 +910,28 @@ fn check_case(
     settings: &VerifySettings,
     options: &IdentifyOptions,
     input: usize,
-    expected: &[Vec<ExpectedTerm>],
-    floors: &[f64],
-    series: TimeSeries,
+    (expected, floors): (&[Vec<ExpectedTerm>], &[f64]),
+    (series, sampling): (TimeSeries, TwoRate),
 ) -> Result<CaseCheck, VerifyError> {
     let name = input_name(input);
     let weights = crate::matching::dof_weights(system.mass());
     // The case's largest weighted oscillation (m); output i's in its unit is this over w_i.
     let largest_w = crate::matching::case_largest(expected, &weights);
+    // The drifts (a free base) have their own floor, the case's floor ratio times its largest
+    // weighted drift rate: a drift that symmetry makes zero is round-off (1e-16 of the rate
+    // the impulse gives), and is not checked.
+    let ratio = if largest_w > 0.0 {
+        floors.first().copied().unwrap_or(0.0) * weights.first().copied().unwrap_or(1.0) / largest_w
+    } else {
+        settings.min_term_ratio
+    };
+    let drift_floor_w = ratio
+        * expected
+            .iter()
+            .zip(&weights)
+            .flat_map(|(terms, w)| terms.iter().map(move |t| (t, w)))
+            .filter(|(t, _)| t.frequency_hz == 0.0)
+            .fold(0.0_f64, |a, (t, w)| a.max(w * t.magnitude()));
     let dt = series.sample_interval_s();
     let record_s = series.times_s.last().copied().unwrap_or(0.0);
     let mut outputs = Vec::new();
@@ -760,7 +942,10 @@ fn check_case(
         let floor = floors[dof];
         let largest = largest_w / weights[dof];
         let scale = if largest > 0.0 { largest } else { 1.0 };
-        let drifts = terms.iter().any(|t| t.frequency_hz == 0.0);
+        let drift_floor = drift_floor_w / weights[dof];
+        let drifts = terms
+            .iter()
+            .any(|t| t.frequency_hz == 0.0 && t.magnitude() >= drift_floor);
         if !drifts && terms.iter().all(|t| t.magnitude() < floor) {
             let peak = signal.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
             let allowed: f64 = terms.iter().map(ExpectedTerm::magnitude).sum();
@@ -779,10 +964,10 @@ fn check_case(
             dof: dof_name.clone(),
             source,
         };
-        let id = identify(signal, dt, options).map_err(identify_error)?;
+        let id = identify_two_rate(signal, dt, sampling, options).map_err(identify_error)?;
         let reference = || {
             let analytic = crate::matching::analytic_signal(terms, &series.times_s);
-            identify(&analytic, dt, options)
+            identify_two_rate(&analytic, dt, sampling, options)
                 .map(|r| r.components)
                 .map_err(identify_error)
         };
@@ -792,7 +977,7 @@ fn check_case(
             settings,
             options.damped,
             dof_name,
-            largest,
+            (largest, drift_floor),
             matched,
             &id,
         ));
@@ -812,12 +997,12 @@ fn check_case(
 
 /// Checks the matched targets of one output against the tolerances; `damped` selects the
 /// damped comparison (complex amplitude, decay rate; module doc), `case_largest` scales the
-/// unexpected components' bound.
+/// unexpected components' bound, and a drift below `drift_floor` is not checked.
 fn check_output(
     settings: &VerifySettings,
     damped: bool,
     dof: String,
-    case_largest: f64,
+    (case_largest, drift_floor): (f64, f64),
     matched: crate::matching::OutputMatch,
     id: &crate::identify::Identification,
 ) -> OutputCheck {
@@ -828,7 +1013,9 @@ fn check_output(
         let check = if m.kind == TermKind::Drift {
             let slope = id.trend.map(|t| (t.slope_per_s, t.slope_std_per_s));
             let amplitude_rel_error = slope.map(|(s, _)| rel(s, e.amplitude));
-            let pass = amplitude_rel_error.is_some_and(|x| x <= settings.amplitude_tolerance);
+            let checked = e.magnitude() >= drift_floor;
+            let pass =
+                !checked || amplitude_rel_error.is_some_and(|x| x <= settings.amplitude_tolerance);
             TermCheck {
                 kind: TermKind::Drift,
                 expected: e,
@@ -841,7 +1028,8 @@ fn check_output(
                 amplitude_rel_error,
                 decay_rate_rel_error: None,
                 members: 1,
-                checked: true,
+                checked,
+                unresolvable: false,
                 pass,
             }
         } else {
@@ -875,7 +1063,13 @@ fn check_output(
                 };
                 (c.decay_rate_per_s - e.decay_rate_per_s).abs() / scale
             });
-            let pass = !m.checked
+            let unresolvable = m.checked
+                && m.kind == TermKind::Secondary
+                && c.is_some_and(|c| {
+                    !(c.amplitude_std <= 0.5 * settings.amplitude_tolerance * e.magnitude())
+                });
+            let checked = m.checked && !unresolvable;
+            let pass = !checked
                 || (frequency_rel_error.is_some_and(|x| x <= settings.frequency_tolerance)
                     && amplitude_rel_error.is_some_and(|x| x <= settings.amplitude_tolerance)
                     && (!damped
@@ -893,7 +1087,8 @@ fn check_output(
                 amplitude_rel_error,
                 decay_rate_rel_error,
                 members: m.members,
-                checked: m.checked,
+                checked,
+                unresolvable,
                 pass,
             }
         };
@@ -904,12 +1099,16 @@ fn check_output(
         .iter()
         .all(|c| c.amplitude <= settings.amplitude_tolerance * case_largest);
     let pass = quiet && terms.iter().all(|t| t.pass);
+    let drifts_below = terms
+        .iter()
+        .filter(|t| t.kind == TermKind::Drift && !t.checked)
+        .count();
     OutputCheck {
         dof,
         terms,
         unexpected: matched.unexpected,
         residual_rms: id.residual_rms,
-        below_floor: matched.below_floor,
+        below_floor: matched.below_floor + drifts_below,
         clusters: matched.clusters,
         pass,
     }

@@ -217,3 +217,61 @@ fn one_input_can_be_run_alone_and_a_bad_one_is_refused() {
         VerifyError::Input { index: 6, dofs: 6 }
     );
 }
+
+const SPACECRAFT: &str = include_str!("../../../examples/spacecraft.toml");
+
+/// The example spacecraft (a free-floating base with damped solar arrays: rigid-body drift,
+/// modes from 0.9 Hz to 408 Hz, the stiff ones dying out within a second) passes: round-off
+/// drifts are below the case's floor, the fast damped terms are found, and the two-rate record
+/// keeps the run short.
+#[test]
+fn the_spacecraft_example_passes() {
+    let model = Model::from_toml_str(SPACECRAFT).unwrap().0;
+    let v = verify(&model, &VerifySettings::default()).unwrap();
+    let (passed, total) = v.checks();
+    assert!(v.pass(), "{passed} of {total}");
+    assert!(v.switched_to_exact && v.two_rate.is_some());
+    // Every flexible term of the fx case at the floor or above is checked, the 408 Hz one
+    // (decay rate 64 1/s) included.
+    let fx = &v.cases[0];
+    assert!(
+        fx.outputs
+            .iter()
+            .flat_map(|o| &o.terms)
+            .any(|t| t.checked && t.expected.frequency_hz > 400.0)
+    );
+    let (below, _) = v.below_floor_and_clusters();
+    assert!(
+        below > 0,
+        "the round-off drifts are counted below the floor"
+    );
+}
+
+/// An error in the model (the simulated stiffness 1e-4 stiffer than the analytic model's)
+/// fails the verification: the frequencies move by 5e-5, five times the tolerance.
+#[test]
+fn a_stiffness_error_fails_the_verification() {
+    for text in [ATHENA_TOML, SPACECRAFT] {
+        let model = Model::from_toml_str(text).unwrap().0;
+        let sys = LinearSystem::of_model(&model);
+        let wrong = LinearSystem::try_new(
+            sys.mass().clone(),
+            sys.damping().clone(),
+            sys.stiffness() * (1.0 + 1e-4),
+            sys.dofs().to_vec(),
+        )
+        .unwrap();
+        let settings = VerifySettings {
+            inputs: Some(vec![0]),
+            ..VerifySettings::default()
+        };
+        let right = hexaflex::verification::verify_simulated(&sys, &sys, &settings, &mut |_, _| {})
+            .unwrap();
+        assert!(right.pass());
+        let v = hexaflex::verification::verify_simulated(&sys, &wrong, &settings, &mut |_, _| {})
+            .unwrap();
+        assert!(!v.pass());
+        let (_, f) = v.max_errors(&[TermKind::Primary]).unwrap();
+        assert!(f > 4e-5 && f < 6e-5, "{f}");
+    }
+}

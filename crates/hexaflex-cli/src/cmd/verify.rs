@@ -575,6 +575,18 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
             "  integrator: exact discretisation, because RK4 at 100 steps per period would take more than {EXACT_ABOVE_STEPS} steps per case"
         );
     }
+    if let Some(r) = &v.two_rate {
+        let _ = writeln!(
+            o,
+            "  two-rate record: every {:.6e} s until {:.6} s (by then every term above {:.4} Hz has decayed below 1e-6 of its floor), every {:.6e} s after ({} + {} steps)",
+            r.step_s,
+            r.until_s,
+            r.above_hz,
+            r.step_s * r.every as f64,
+            r.dense_steps,
+            r.sparse_steps
+        );
+    }
     if v.sample_every > 1 {
         let _ = writeln!(
             o,
@@ -590,6 +602,13 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
         "  checked: terms of at least {:e} of each case's largest oscillation; {below} terms below that floor listed, not checked; {clusters} clusters of near-degenerate terms compared by their combined response",
         v.min_term_ratio
     );
+    if v.unresolvable() > 0 {
+        let _ = writeln!(
+            o,
+            "  unresolvable: {} secondary terms found but determined by the record only to more than half the amplitude tolerance (the identification's standard deviation), not checked",
+            v.unresolvable()
+        );
+    }
     if v.damped {
         let _ = writeln!(
             o,
@@ -644,7 +663,9 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
                 } else {
                     u.to_string()
                 };
-                let result = if !t.checked {
+                let result = if t.unresolvable {
+                    "unresolvable"
+                } else if !t.checked {
                     "below floor"
                 } else if t.pass {
                     "pass"

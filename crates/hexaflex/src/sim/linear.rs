@@ -189,6 +189,68 @@ pub fn run_with(
     })
 }
 
+/// The free response to the impulse `impulse` (N s, N m s) by the exact discretisation on two
+/// grids: `dense` steps of `step_s`, then `sparse` steps of `every · step_s`, every state kept.
+/// The exact discretisation is exact whatever its step, so a record whose fast modes have died
+/// out by `dense · step_s` need not be stepped finely after it: fewer steps, and less round-off
+/// carried from step to step.
+pub fn impulse_two_rate(
+    system: &LinearSystem,
+    impulse: &DVector<f64>,
+    step_s: f64,
+    (dense, every, sparse): (u64, usize, u64),
+) -> Result<TimeSeries, SimError> {
+    if !(step_s.is_finite() && step_s > 0.0) {
+        return Err(SimError::NotPositive {
+            what: "step",
+            value: step_s,
+        });
+    }
+    if dense.saturating_add(sparse) > MAX_STEPS || every == 0 {
+        return Err(SimError::TooManySteps {
+            steps: dense as f64 + sparse as f64,
+            limit: MAX_STEPS as f64,
+            min_step_s: step_s,
+        });
+    }
+    let n = system.len();
+    let (a, m_inv) = state_matrix(system)?;
+    let mut q = DVector::zeros(n);
+    let mut v = &m_inv * fit_load(n, impulse)?;
+    let samples = (dense + sparse + 1) as usize;
+    let mut times_s = Vec::with_capacity(samples);
+    let mut displacements = vec![Vec::with_capacity(samples); n];
+    let mut velocities = vec![Vec::with_capacity(samples); n];
+    let mut record = |t: f64, q: &DVector<f64>, v: &DVector<f64>| {
+        times_s.push(t);
+        for i in 0..n {
+            displacements[i].push(q[i]);
+            velocities[i].push(v[i]);
+        }
+    };
+    record(0.0, &q, &v);
+    let mut fine = Exact::new(&a, &m_inv, step_s, None);
+    for k in 0..dense {
+        fine.step(k as f64 * step_s, &mut q, &mut v);
+        record((k + 1) as f64 * step_s, &q, &v);
+    }
+    let mut coarse = Exact::new(&a, &m_inv, every as f64 * step_s, None);
+    for j in 0..sparse {
+        let t = (dense + j * every as u64) as f64 * step_s;
+        coarse.step(t, &mut q, &mut v);
+        record((dense + (j + 1) * every as u64) as f64 * step_s, &q, &v);
+    }
+    Ok(TimeSeries {
+        times_s,
+        displacements,
+        velocities,
+        dofs: system.dofs().to_vec(),
+        integrator: Integrator::Exact,
+        step_s,
+        steps: dense + sparse,
+    })
+}
+
 /// A load vector on `n` DOFs: as is when it has `n` entries, zero-padded when it is a platform
 /// wrench (6 entries) on a larger system, an error otherwise.
 pub fn fit_load(n: usize, load: &DVector<f64>) -> Result<DVector<f64>, SimError> {
