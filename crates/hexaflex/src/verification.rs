@@ -1066,7 +1066,8 @@ fn check_output(
             let unresolvable = m.checked
                 && m.kind == TermKind::Secondary
                 && c.is_some_and(|c| {
-                    !(c.amplitude_std <= 0.5 * settings.amplitude_tolerance * e.magnitude())
+                    let bound = 0.5 * settings.amplitude_tolerance * e.magnitude();
+                    c.amplitude_std.is_nan() || c.amplitude_std > bound
                 });
             let checked = m.checked && !unresolvable;
             let pass = !checked
