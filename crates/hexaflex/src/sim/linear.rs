@@ -234,12 +234,18 @@ pub fn impulse_two_rate(
     for k in 0..dense {
         fine.step(k as f64 * step_s, &mut q, &mut v);
         record((k + 1) as f64 * step_s, &q, &v);
+        if (k + 1).is_multiple_of(PROGRESS_EVERY) {
+            crate::cancel::check()?;
+        }
     }
     let mut coarse = Exact::new(&a, &m_inv, every as f64 * step_s, None);
     for j in 0..sparse {
         let t = (dense + j * every as u64) as f64 * step_s;
         coarse.step(t, &mut q, &mut v);
         record((dense + (j + 1) * every as u64) as f64 * step_s, &q, &v);
+        if (j + 1).is_multiple_of(PROGRESS_EVERY) {
+            crate::cancel::check()?;
+        }
     }
     Ok(TimeSeries {
         times_s,

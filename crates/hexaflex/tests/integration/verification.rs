@@ -218,7 +218,7 @@ fn one_input_can_be_run_alone_and_a_bad_one_is_refused() {
     );
 }
 
-const SPACECRAFT: &str = include_str!("../../../examples/spacecraft.toml");
+const SPACECRAFT: &str = include_str!("../../../../examples/spacecraft.toml");
 
 /// The example spacecraft (a free-floating base with damped solar arrays: rigid-body drift,
 /// modes from 0.9 Hz to 408 Hz, the stiff ones dying out within a second) passes: round-off
