@@ -11,8 +11,12 @@ import pytest
 
 import hexaflex
 
+# Python turns SIGINT into KeyboardInterrupt only when SIGINT was not ignored at its start, and
+# a shell without job control starts background commands with SIGINT ignored (a CI script run
+# with `&`): every test here installs Python's own handler first, as an interactive session has.
 LONG_SWEEP = """
-import sys, hexaflex
+import signal, sys, hexaflex
+signal.signal(signal.SIGINT, signal.default_int_handler)
 m = hexaflex.Model.paper_case()
 print("started", flush=True)
 try:
@@ -22,6 +26,13 @@ except KeyboardInterrupt:
     print("interrupted", flush=True)
     sys.exit(3)
 """
+
+
+@pytest.fixture(autouse=True)
+def python_handles_sigint():
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
 
 
 def test_ctrl_c_interrupts_a_long_sweep():

@@ -259,6 +259,9 @@ pub struct Report {
     pub steps_per_period: f64,
     pub steps: u64,
     pub switched_to_exact: bool,
+    /// The two-rate record, when one was run (then `step_s` is its fine step and `steps` its
+    /// fine and coarse steps together).
+    pub two_rate: Option<crate::verification::TwoRateRecord>,
     pub sample_every: usize,
     pub duration_s: f64,
     pub record: RecordChoice,
@@ -268,6 +271,9 @@ pub struct Report {
     pub min_term_ratio: f64,
     pub below_floor: usize,
     pub clusters: usize,
+    /// Secondary terms found but determined by the record only to more than half the
+    /// amplitude tolerance: not checked.
+    pub unresolvable: usize,
     pub thresholds: Thresholds,
     pub cases: Vec<CaseReport>,
     pub checks: usize,
@@ -341,6 +347,8 @@ pub struct TermReport {
     /// Whether the amplitude takes part in the check (every checked term's does).
     pub amplitude_checked: bool,
     pub checked: bool,
+    /// Found, but determined by the record only to more than half the amplitude tolerance.
+    pub unresolvable: bool,
     pub pass: bool,
 }
 
@@ -370,6 +378,7 @@ impl TermReport {
             members: t.members,
             amplitude_checked: t.checked,
             checked: t.checked,
+            unresolvable: t.unresolvable,
             pass: t.pass,
         }
     }
@@ -391,6 +400,7 @@ impl Report {
             steps_per_period: v.steps_per_period,
             steps: v.steps,
             switched_to_exact: v.switched_to_exact,
+            two_rate: v.two_rate,
             sample_every: v.sample_every,
             duration_s: v.duration_s,
             record: v.record,
@@ -400,6 +410,7 @@ impl Report {
             min_term_ratio: v.min_term_ratio,
             below_floor: v.below_floor_and_clusters().0,
             clusters: v.below_floor_and_clusters().1,
+            unresolvable: v.unresolvable(),
             thresholds: Thresholds {
                 amplitude_rel: v.amplitude_tolerance,
                 frequency_rel: v.frequency_tolerance,
