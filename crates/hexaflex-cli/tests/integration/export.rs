@@ -529,8 +529,6 @@ fn the_export_rebuilt_by_python_control_gives_hexaflex_bode_s_curve() {
     }
 }
 
-/// Whether `python3` can import SciPy and numpy.
-
 const LOADMAT: &str = r#"
 import json, sys
 import numpy as np
