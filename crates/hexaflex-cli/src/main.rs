@@ -7,16 +7,14 @@ mod budget;
 mod cmd;
 use hexaflex::finite;
 mod fmu;
-mod interrupt;
 mod load;
 mod matfile;
 mod npy;
-mod output;
-mod plot;
-mod report;
 mod samples_file;
 mod table;
 mod values;
+
+use hexaflex_report::{bode, interrupt, output, plot, report};
 
 use std::process::ExitCode;
 

@@ -4,17 +4,11 @@
 use std::fmt::Write;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
-use hexaflex::freqresp::{
-    FreqRespError, FrequencyResponse, avoiding_poles, log_grid, transfer_dofs, with_modal_damping,
-};
-use hexaflex::multibody::strut::with_leg_mass_ratio;
-use hexaflex::multibody::{Hexapod, MultibodyError, linearize};
-use hexaflex::system::LinearSystem;
-use hexaflex::validation::{DEFAULT_LEG_MASS_RATIOS, strut_mass_ratios};
-use serde::Serialize;
+use hexaflex::validation::DEFAULT_LEG_MASS_RATIOS;
 
+use crate::bode::{Report, Request, compute, unit};
 use crate::load::load;
 use crate::output::emit;
 
@@ -57,57 +51,6 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// The JSON shape of `bode --json`; also what `hexaflex plot bode` draws.
-#[derive(Serialize)]
-pub struct Report {
-    /// The input's name.
-    pub input: String,
-    /// The output's name.
-    pub output: String,
-    /// The grid (Hz), undamped poles stepped around.
-    pub frequencies_hz: Vec<f64>,
-    /// The equivalent model's curve first, then the multibody models'.
-    pub curves: Vec<Curve>,
-    /// Why curves are missing: the multibody curves of a model the multibody model cannot
-    /// carry are left out and this says why (the equivalent model's curve is always drawn).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub notes: Vec<String>,
-}
-
-/// One model's frequency response on the grid.
-#[derive(Serialize)]
-pub struct Curve {
-    /// The model (`equivalent model`, `multibody (leg mass ratio 0.01)`).
-    pub label: String,
-    /// Each strut's mass over the platform's (`None` for the equivalent model).
-    pub leg_mass_ratio: Option<f64>,
-    /// `|H|` (SI output per input).
-    pub magnitude: Vec<f64>,
-    /// `20 log10 |H|`.
-    pub magnitude_db: Vec<f64>,
-    /// `arg H` (deg).
-    pub phase_deg: Vec<f64>,
-}
-
-/// What to compute: the transfer from `input` to `output` of the equivalent model and of the
-/// linearised multibody model at each leg-mass ratio, on a log grid.
-pub struct Request<'a> {
-    /// A wrench component on the platform (`fx` ... `tz`) or a free base (`base_fx` ...).
-    pub input: &'a str,
-    /// An output DOF (`x` ... `rz`, `base_x` ...).
-    pub output: &'a str,
-    /// The leg-mass ratios.
-    pub leg_mass_ratios: &'a [f64],
-    /// Lowest frequency (Hz).
-    pub from_hz: f64,
-    /// Highest frequency (Hz).
-    pub to_hz: f64,
-    /// Log-grid points.
-    pub points: usize,
-    /// Modal damping added to every mode of every curve (`None`: the model's own).
-    pub damping_ratio: Option<f64>,
-}
-
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
     let loaded = load(args.model.as_deref(), args.quiet)?;
@@ -142,91 +85,6 @@ pub fn run(args: &Args) -> Result<()> {
     emit(None, &out)
 }
 
-/// The frequency responses of `request` (the one implementation behind `hexaflex bode` and the
-/// Bode figures).
-pub fn compute(model: &hexaflex::Model, request: &Request<'_>) -> Result<Report> {
-    let equivalent = LinearSystem::of_model(model);
-    let (input, output) =
-        transfer_dofs(&equivalent, request.input, request.output).map_err(|e| match e {
-            FreqRespError::UnknownInput { .. } => anyhow!("--input: {e}"),
-            _ => anyhow!("--output: {e}"),
-        })?;
-    let grid = log_grid(request.from_hz, request.to_hz, request.points)
-        .context("--from-hz/--to-hz/--points")?;
-    // The curves' systems: the equivalent model, the model's own struts when they weigh
-    // something, then each ratio.
-    let mut systems: Vec<(String, Option<f64>, LinearSystem)> =
-        vec![("equivalent model".into(), None, equivalent.clone())];
-    // Each ratio is checked first, so that a bad --leg-mass-ratio is refused on any model.
-    let massive = request
-        .leg_mass_ratios
-        .iter()
-        .map(|&r| with_leg_mass_ratio(model, r).map(|m| (r, m)))
-        .collect::<Result<Vec<_>, _>>()
-        .context("--leg-mass-ratio")?;
-    let mut notes = Vec::new();
-    match Hexapod::try_new(model) {
-        // The multibody curves where the multibody model applies; the equivalent one always.
-        Err(e @ MultibodyError::Unsupported(_)) => {
-            notes.push(format!("multibody curves not drawn: {e}"));
-        }
-        Err(e) => return Err(e).context("multibody model"),
-        Ok(hexapod) => {
-            let own = strut_mass_ratios(model);
-            if own.iter().any(|&r| r > 0.0) {
-                let lin = linearize(&hexapod).context("linearisation")?;
-                let mean = own.iter().sum::<f64>() / own.len() as f64;
-                systems.push((
-                    "multibody (model-file struts)".into(),
-                    Some(mean),
-                    lin.system().clone(),
-                ));
-            }
-            for (r, massive) in &massive {
-                let hexapod = Hexapod::try_new(massive).context("multibody model")?;
-                let lin = linearize(&hexapod).context("linearisation")?;
-                systems.push((
-                    format!("multibody (leg mass ratio {r})"),
-                    Some(*r),
-                    lin.system().clone(),
-                ));
-            }
-        }
-    }
-    if let Some(z) = request.damping_ratio {
-        for s in &mut systems {
-            s.2 = with_modal_damping(&s.2, z).context("--damping-ratio")?;
-        }
-    }
-    let mut poles = Vec::new();
-    for (label, _, s) in &systems {
-        if s.is_undamped() {
-            let f = s.modes().with_context(|| format!("{label}: modes"))?;
-            poles.extend(f.frequencies_hz().iter().copied());
-        }
-    }
-    let frequencies_hz = avoiding_poles(&grid, &poles);
-    let mut curves = Vec::new();
-    for (label, ratio, s) in &systems {
-        let h = FrequencyResponse::try_new(s, input, output, &frequencies_hz)
-            .with_context(|| label.clone())?;
-        curves.push(Curve {
-            label: label.clone(),
-            leg_mass_ratio: *ratio,
-            magnitude: h.magnitude(),
-            magnitude_db: h.magnitude_db(),
-            phase_deg: h.phase_deg(),
-        });
-    }
-    Ok(Report {
-        input: request.input.to_string(),
-        output: request.output.to_string(),
-        frequencies_hz,
-        curves,
-        notes,
-    })
-}
-
 /// A CSV field, quoted when it holds a comma or a quote.
 fn field(s: &str) -> String {
     if s.contains([',', '"']) {
@@ -257,18 +115,6 @@ fn csv(r: &Report) -> String {
         out.push('\n');
     }
     out
-}
-
-/// The unit of `|H|` for this input and output.
-pub fn unit(input: &str, output: &str) -> &'static str {
-    let torque = input.trim_start_matches("base_").starts_with('t');
-    let rotation = output.trim_start_matches("base_").starts_with('r');
-    match (rotation, torque) {
-        (false, false) => "m/N",
-        (true, false) => "rad/N",
-        (false, true) => "m/(N m)",
-        (true, true) => "rad/(N m)",
-    }
 }
 
 fn text(origin: &str, model: &hexaflex::Model, r: &Report) -> Result<String> {

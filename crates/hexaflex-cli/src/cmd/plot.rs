@@ -10,11 +10,11 @@ use hexaflex::analysis::to_dynamic;
 use hexaflex::modal_mass::ModalMass;
 use hexaflex::response::TABLE_A2_IMPULSE;
 use hexaflex::stiffness::DOF_NAMES;
-use hexaflex::system::LinearSystem;
 use hexaflex::validation::DEFAULT_LEG_MASS_RATIOS;
 use hexaflex::workspace::{NelderMead, WorkspaceMap};
 
 use super::workspace::PoseGrid;
+use crate::bode::{BodeRequest, bode_figure};
 use crate::load::load;
 use crate::plot::{self, Figure, Format};
 
@@ -110,10 +110,6 @@ pub struct Args {
     #[arg(long, short)]
     pub quiet: bool,
 }
-
-/// Half-width of the Bode zoom window, as a fraction of the mode's frequency: ±5%, wide enough
-/// for the few-percent shifts of strut mass, narrow enough to separate them.
-const ZOOM_HALF_WIDTH: f64 = 0.05;
 
 /// Periods of the slowest oscillation shown by default: enough to see the beating of two
 /// modes, few enough to see each period.
@@ -368,30 +364,6 @@ pub fn response_figure(name: &str, analysis: &Analysis, args: &ResponseRequest) 
     plot::response::figure(&plot)
 }
 
-/// Points of the zoom window's own log grid: 2001 over ±5%, a step of 5e-5 relative, half the
-/// frequency shift of the smallest strut mass studied (1e-4), so every curve's peak is resolved.
-pub const ZOOM_POINTS: usize = 2001;
-
-/// What a Bode figure shows.
-pub struct BodeRequest<'a> {
-    /// Input index (`fx` ... `tz`).
-    pub input: usize,
-    /// Output DOF index.
-    pub output: usize,
-    /// Lowest frequency (Hz).
-    pub from_hz: f64,
-    /// Highest frequency (Hz).
-    pub to_hz: f64,
-    /// Points of the log grid.
-    pub points: usize,
-    /// The frequency (Hz) of the mode to zoom on, if any.
-    pub zoom_hz: Option<f64>,
-    /// The leg-mass ratios of the multibody curves.
-    pub leg_mass_ratios: &'a [f64],
-    /// Modal damping added to every curve (`None`: the model's own).
-    pub damping_ratio: Option<f64>,
-}
-
 /// The zoom: the chosen mode's frequency, or the lowest mode this input moves this output with.
 fn zoom_frequency(analysis: &Analysis, args: &Args) -> Result<Option<f64>> {
     let freqs = analysis.modes.frequencies_hz();
@@ -405,81 +377,5 @@ fn zoom_frequency(analysis: &Analysis, args: &Args) -> Result<Option<f64>> {
             Some(freqs[j])
         }
         None => excited.first().map(|t| t.frequency_hz),
-    })
-}
-
-/// The zoom window around `centre_hz`: `centre (1 ∓ ZOOM_HALF_WIDTH)` (Hz).
-pub fn zoom_window(centre_hz: f64) -> (f64, f64) {
-    (
-        centre_hz * (1.0 - ZOOM_HALF_WIDTH),
-        centre_hz * (1.0 + ZOOM_HALF_WIDTH),
-    )
-}
-
-/// The Bode figure from `--input` to `--output`: the curves of `hexaflex bode` (the same
-/// computation, [`crate::cmd::bode::compute`]) on the log grid, and on the zoom window's own
-/// grid beside them.
-pub fn bode_figure(model: &hexaflex::Model, args: &BodeRequest<'_>) -> Result<Figure> {
-    let input = hexaflex::response::INPUT_NAMES[args.input];
-    let output = DOF_NAMES[args.output];
-    let request = |from_hz: f64, to_hz: f64, points: usize| crate::cmd::bode::Request {
-        input,
-        output,
-        leg_mass_ratios: args.leg_mass_ratios,
-        from_hz,
-        to_hz,
-        points,
-        damping_ratio: args.damping_ratio,
-    };
-    let main = crate::cmd::bode::compute(model, &request(args.from_hz, args.to_hz, args.points))?;
-    let zoom = match args
-        .zoom_hz
-        .filter(|f| *f > args.from_hz && *f < args.to_hz)
-    {
-        Some(centre_hz) => {
-            let (lo, hi) = zoom_window(centre_hz);
-            let z = crate::cmd::bode::compute(model, &request(lo, hi, ZOOM_POINTS))?;
-            Some(plot::bode::BodeZoom {
-                centre_hz,
-                frequencies_hz: z.frequencies_hz,
-                magnitudes: z.curves.into_iter().map(|c| c.magnitude).collect(),
-            })
-        }
-        None => None,
-    };
-    let damping = match args.damping_ratio {
-        Some(z) => format!("modal damping {z} on every mode"),
-        None if LinearSystem::of_model(model).is_undamped() => {
-            "undamped (poles stepped around by 1e-6 relative)".to_string()
-        }
-        None => "the model's damping".to_string(),
-    };
-    plot::bode::figure(&plot::bode::BodePlot {
-        title: format!("{}: {input} → {output} frequency response", model.name),
-        subtitle: if main.notes.is_empty() {
-            format!(
-                "H(jω) = e_outᵀ (K − ω²M + jωC)⁻¹ e_in of the equivalent model and the linearised multibody model per strut-mass ratio; {damping}; {} log-spaced frequencies",
-                args.points
-            )
-        } else {
-            format!(
-                "H(jω) = e_outᵀ (K − ω²M + jωC)⁻¹ e_in of the equivalent model; {damping}; {} log-spaced frequencies; {}",
-                args.points,
-                main.notes.join("; ")
-            )
-        },
-        frequencies_hz: main.frequencies_hz,
-        curves: main
-            .curves
-            .into_iter()
-            .map(|c| plot::bode::BodeCurve {
-                label: c.label,
-                magnitude: c.magnitude,
-                phase_deg: c.phase_deg,
-            })
-            .collect(),
-        unit: crate::cmd::bode::unit(input, output).to_string(),
-        zoom,
-        name: format!("bode-{input}-{output}"),
     })
 }

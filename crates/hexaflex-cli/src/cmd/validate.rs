@@ -135,7 +135,7 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
     let _ = writeln!(
         out,
         "{}",
-        crate::cmd::verify::record_text(&v.record, r.duration_s)
+        hexaflex_report::report::verification::record_text(&v.record, r.duration_s)
     );
     let (below, clusters) = v
         .impulse_cases

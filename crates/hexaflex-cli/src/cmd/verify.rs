@@ -19,7 +19,7 @@ use hexaflex::summary::verify::{
     ConvergenceReport, EXACT_LIMIT, ORDER_RANGE, Options, Report, base_name,
 };
 use hexaflex::verification::{
-    DECAY_RATE_TOLERANCE, EXACT_ABOVE_STEPS, PAPER_TOLERANCE, RecordChoice, TermKind, Verification,
+    DECAY_RATE_TOLERANCE, EXACT_ABOVE_STEPS, PAPER_TOLERANCE, TermKind, Verification,
 };
 
 use crate::load::{Loaded, load};
@@ -289,7 +289,11 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
             v.steps_per_period / v.sample_every as f64
         );
     }
-    let _ = writeln!(o, "{}", record_text(&v.record, v.duration_s));
+    let _ = writeln!(
+        o,
+        "{}",
+        hexaflex_report::report::verification::record_text(&v.record, v.duration_s)
+    );
     let (below, clusters) = v.below_floor_and_clusters();
     let _ = writeln!(
         o,
@@ -454,22 +458,6 @@ pub fn spinner(quiet: bool, prefix: &str, message: &str) -> indicatif::ProgressB
     bar.set_message(message.to_string());
     bar.enable_steady_tick(std::time::Duration::from_millis(250));
     bar
-}
-
-/// How the record length was chosen, in one line (shared with `validate`).
-pub fn record_text(r: &RecordChoice, duration_s: f64) -> String {
-    match (r.resolving_s, r.closest_pair_hz) {
-        (Some(t), Some((f1, f2))) if r.capped => format!(
-            "  record: {duration_s:.6} s; the closest checked pair, {f1:.4} and {f2:.4} Hz, needs {t:.4} s to be resolved (over the automatic limit): close pairs are compared as clusters; --duration {t:.4} would resolve them"
-        ),
-        (Some(t), Some((f1, f2))) if r.lengthened => format!(
-            "  record: {duration_s:.6} s, lengthened from {:.6} s to resolve the closest checked pair, {f1:.4} and {f2:.4} Hz ({t:.4} s needed)",
-            r.requested_s
-        ),
-        _ => {
-            format!("  record: {duration_s:.6} s, which resolves every pair of checked frequencies")
-        }
-    }
 }
 
 fn convergence_text(loaded: &Loaded, c: &ConvergenceReport) -> String {

@@ -604,8 +604,11 @@ fn curves_are_drawn_to_a_hundredth_of_a_pixel_and_the_png_is_the_svg_rendered() 
         // The PNG is the SVG rendered by resvg with the embedded font, at twice its size.
         let mut db = resvg::usvg::fontdb::Database::new();
         db.load_font_data(
-            std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("fonts/DejaVuSans.ttf"))
-                .unwrap(),
+            std::fs::read(
+                Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("../hexaflex-report/fonts/DejaVuSans.ttf"),
+            )
+            .unwrap(),
         );
         db.set_sans_serif_family("DejaVu Sans");
         let options = resvg::usvg::Options {
@@ -1027,8 +1030,10 @@ fn every_figure(model: &Path, dir: &Path) -> Vec<(String, String)> {
 
 #[test]
 fn no_text_overlaps_another_in_any_figure_of_any_example() {
-    let font =
-        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("fonts/DejaVuSans.ttf")).unwrap();
+    let font = std::fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../hexaflex-report/fonts/DejaVuSans.ttf"),
+    )
+    .unwrap();
     let face = ttf_parser::Face::parse(&font, 0).unwrap();
     let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
     let mut models: Vec<_> = std::fs::read_dir(&examples)
@@ -1076,8 +1081,10 @@ fn no_text_overlaps_another_in_any_figure_of_any_example() {
 #[test]
 fn the_overlap_check_sees_an_overprint() {
     // The check itself can fail: two labels at one place overlap, two far apart do not.
-    let font =
-        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("fonts/DejaVuSans.ttf")).unwrap();
+    let font = std::fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../hexaflex-report/fonts/DejaVuSans.ttf"),
+    )
+    .unwrap();
     let face = ttf_parser::Face::parse(&font, 0).unwrap();
     let svg = |x2: i32| {
         format!(

@@ -6,7 +6,7 @@
 
 use anyhow::{Context, Result};
 use hexaflex::Model;
-use hexaflex::verification::{Verification, VerifySettings, verify};
+use hexaflex::verification::{RecordChoice, Verification, VerifySettings, verify};
 
 use super::checks::Check;
 use super::html::{Page, fixed, sci};
@@ -97,7 +97,7 @@ pub fn section(body: &mut Page, v: &Verification) {
     let (below, clusters) = v.below_floor_and_clusters();
     body.p(&format!(
         "{} Terms of at least {} of each case's largest oscillation are checked; {below} terms below that floor are listed, not checked; {clusters} clusters of near-degenerate terms are compared by their combined response (a reference identification of the sampled analytic signal).{}",
-        crate::cmd::verify::record_text(&v.record, v.duration_s).trim(),
+        record_text(&v.record, v.duration_s).trim(),
         v.min_term_ratio,
         if v.switched_to_exact {
             " The exact discretisation replaced RK4, which would have needed too many steps."
@@ -148,4 +148,20 @@ pub fn section(body: &mut Page, v: &Verification) {
         ],
         &rows,
     );
+}
+
+/// How the record length was chosen, in one line (shared with `validate`).
+pub fn record_text(r: &RecordChoice, duration_s: f64) -> String {
+    match (r.resolving_s, r.closest_pair_hz) {
+        (Some(t), Some((f1, f2))) if r.capped => format!(
+            "  record: {duration_s:.6} s; the closest checked pair, {f1:.4} and {f2:.4} Hz, needs {t:.4} s to be resolved (over the automatic limit): close pairs are compared as clusters; --duration {t:.4} would resolve them"
+        ),
+        (Some(t), Some((f1, f2))) if r.lengthened => format!(
+            "  record: {duration_s:.6} s, lengthened from {:.6} s to resolve the closest checked pair, {f1:.4} and {f2:.4} Hz ({t:.4} s needed)",
+            r.requested_s
+        ),
+        _ => {
+            format!("  record: {duration_s:.6} s, which resolves every pair of checked frequencies")
+        }
+    }
 }

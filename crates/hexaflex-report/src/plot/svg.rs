@@ -107,7 +107,7 @@ fn non_finite_attribute(svg: &str) -> Option<&str> {
             .map_or(0, |i| i + 1);
         let value = &rest[at + 2..];
         let end = value.find('"').unwrap_or(value.len());
-        if crate::finite::shows_non_finite(&value[..end]) {
+        if hexaflex::finite::shows_non_finite(&value[..end]) {
             return Some(&rest[name_start..at]);
         }
         rest = &value[end.min(value.len())..];

@@ -3,7 +3,7 @@
 //!
 //! # The font
 //!
-//! DejaVu Sans (`crates/hexaflex-cli/fonts/DejaVuSans.ttf`, Bitstream Vera licence, DejaVu
+//! DejaVu Sans (`crates/hexaflex-report/fonts/DejaVuSans.ttf`, Bitstream Vera licence, DejaVu
 //! changes public domain; the licence is `fonts/LICENSE-DejaVu.txt`). It covers Latin, Greek and
 //! the mathematical signs the labels use (µ, ², −, ·, ω).
 //!

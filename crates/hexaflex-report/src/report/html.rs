@@ -7,7 +7,7 @@ use std::fmt::Write;
 
 use hexaflex::math::Mat6;
 
-use crate::finite::shows_non_finite;
+use hexaflex::finite::shows_non_finite;
 
 /// Escapes text for HTML content and attribute values (the five XML entities, which HTML5
 /// knows too).

@@ -10,7 +10,7 @@
 //!   /dev/null` or a link to `/proc/self/fd/1` never becomes a regular file.
 //! * **Interruptible.** Each temporary is registered with [`crate::interrupt`] while it
 //!   exists, so SIGINT and SIGTERM remove it.
-//! * **Finite.** [`json`] refuses a result holding NaN or an infinity (see [`crate::finite`]).
+//! * **Finite.** [`json`] refuses a result holding NaN or an infinity (see [`hexaflex::finite`]).
 //! * **Terminal-safe.** Text for a terminal goes through [`terminal_safe`]: control characters
 //!   and bidirectional overrides, which could come from a model's text, are shown escaped.
 
@@ -118,7 +118,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
 
 /// Serialises a result as pretty JSON with a final newline, refusing non-finite numbers.
 pub fn json<T: Serialize + ?Sized>(value: &T) -> Result<String> {
-    crate::finite::check(value)?;
+    hexaflex::finite::check(value)?;
     Ok(serde_json::to_string_pretty(value)? + "\n")
 }
 

@@ -51,7 +51,8 @@ pub struct Figure {
 }
 
 /// An output format, from a file's extension (or `--format`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Format {
     /// SVG (vector, the figure as drawn).
     Svg,

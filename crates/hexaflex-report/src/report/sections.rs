@@ -15,8 +15,8 @@ use hexaflex::{Analysis, Model};
 use super::checks::{self, Check, Relation};
 use super::html::{Page, esc, fixed, sci};
 use super::{FIGURES_DIR, Report, sha256_hex};
-use crate::load::Loaded;
 use crate::plot::{self, Figure};
+use hexaflex::load::Loaded;
 
 /// Reports progress while the report is built (a progress bar, or nothing).
 pub trait Progress {
@@ -168,9 +168,9 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     };
     let mut bodes: Vec<(String, Option<f64>)> = Vec::new();
     for (tag, zoom_hz) in zooms {
-        let mut fig = crate::cmd::plot::bode_figure(
+        let mut fig = crate::bode::bode_figure(
             model,
-            &crate::cmd::plot::BodeRequest {
+            &crate::bode::BodeRequest {
                 input: bode_in,
                 output: bode_out,
                 from_hz: BODE_FROM_HZ,
