@@ -611,6 +611,62 @@ impl Model {
         to_python(py, &report)
     }
 
+    /// Writes the whole study as one self-contained HTML report, as `hexaflex report`:
+    /// `out_dir/index.html` with its figures in `out_dir/figures/` (SVG). `out_dir` must not
+    /// exist (its parent must), or be empty, or `force=True` given (then only the report's own
+    /// files in it are replaced, all together). `figures`: also write every figure as
+    /// `figures/NAME.svg` into that existing directory. `impulse`: of each Table A2 case (N s,
+    /// N m s). Returns a dict: `index` (the page's path), `figures` (file names), `passed`,
+    /// `failed`, `not_applicable` and `checks` (each with `section`, `name`, `outcome`,
+    /// `value`, `relation`, `threshold` and, where it does not apply, `reason`). A failed check
+    /// does not raise. Releases the GIL; Ctrl-C stops it and writes nothing.
+    #[pyo3(signature = (out_dir, force = false, impulse = hexaflex::response::TABLE_A2_IMPULSE, figures = None))]
+    fn report<'py>(
+        &self,
+        py: Python<'py>,
+        out_dir: PathBuf,
+        force: bool,
+        impulse: f64,
+        figures: Option<PathBuf>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        use hexaflex_report::report::{self, sections};
+        if !(impulse.is_finite() && impulse > 0.0) {
+            return Err(ModelError::new_err(format!(
+                "--impulse {impulse}: must be a positive number"
+            )));
+        }
+        if let Some(dir) = &figures
+            && !dir.is_dir()
+        {
+            return Err(ModelError::new_err(format!(
+                "--figures {}: not an existing directory",
+                dir.display()
+            )));
+        }
+        /// No progress display: the caller waits in Python.
+        struct Silent;
+        impl sections::Progress for Silent {
+            fn step(&mut self, _: &str) {}
+        }
+        let loaded = self.loaded.clone();
+        let summary = interruptible(py, move || -> anyhow::Result<report::Summary> {
+            let inputs = sections::Inputs {
+                loaded: &loaded,
+                text: &loaded.text,
+                impulse,
+            };
+            let built = report::build(&inputs, &mut Silent)?;
+            hexaflex::cancel::check()?;
+            report::write_dir(&built, &out_dir, force)?;
+            if let Some(dir) = &figures {
+                report::write_figures(&built, dir)?;
+            }
+            Ok(built.summary(&out_dir))
+        })?
+        .map_err(|e| refused(format!("{e:#}").replace('\n', " ")))?;
+        to_python(py, &summary)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "hexaflex.Model({:?}, source={:?})",

@@ -85,21 +85,16 @@ pub fn run(args: &Args) -> Result<()> {
         report::write_figures(&built, dir)?;
     }
     progress.0.finish_and_clear();
-    let failed = built.checks.iter().filter(|c| c.failed()).count();
-    let na = built
-        .checks
-        .iter()
-        .filter(|c| c.not_applicable.is_some())
-        .count();
     if !args.quiet {
+        let s = built.summary(&args.out);
         eprintln!(
             "wrote {} ({} figures; {} of {} checks passed{})",
-            args.out.join("index.html").display(),
-            built.figures.len(),
-            built.checks.len() - na - failed,
-            built.checks.len() - na,
-            if na > 0 {
-                format!(", {na} not applicable")
+            s.index,
+            s.figures.len(),
+            s.passed,
+            s.passed + s.failed,
+            if s.not_applicable > 0 {
+                format!(", {} not applicable", s.not_applicable)
             } else {
                 String::new()
             }

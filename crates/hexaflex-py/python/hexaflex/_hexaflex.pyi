@@ -148,6 +148,25 @@ class Model:
         ``sweep_tolerance``, default 1e-3). A failed check does not raise (see ``["pass"]``).
         Releases the GIL; Ctrl-C stops it."""
 
+    def report(
+        self,
+        out_dir: str | PathLike[str],
+        force: bool = False,
+        impulse: float = 0.01,
+        figures: str | PathLike[str] | None = None,
+    ) -> dict[str, Any]:
+        """``hexaflex report --out OUT_DIR`` with the same options: the whole study as one
+        self-contained HTML page, ``out_dir/index.html``, with its SVG figures in
+        ``out_dir/figures/``. ``out_dir`` must not exist (its parent must), or be empty, or
+        ``force=True`` given (then only the report's own files there are replaced, all
+        together). ``figures``: also write every figure as ``NAME.svg`` into that existing
+        directory. ``impulse``: of each Table A2 case (N s, N m s). Returns ``index`` (the
+        page's path), ``figures`` (file names), ``passed``, ``failed``, ``not_applicable``
+        and ``checks`` (each: ``section``, ``name``, ``outcome`` "pass", "fail" or "not
+        applicable", ``value``, ``relation`` "<=" or ">", ``threshold``, and ``reason`` where
+        it does not apply). A failed check does not raise. Releases the GIL; Ctrl-C stops it
+        and writes nothing."""
+
 class Analysis:
     """The modal analysis of a model (``Model.analyze()``)."""
 

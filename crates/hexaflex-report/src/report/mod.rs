@@ -45,6 +45,89 @@ pub struct Report {
 
 pub use sections::build;
 
+/// What a written report holds, for a program (`hexaflex.Model.report` returns it as a dict)
+/// and the command's closing line: where its page is, its figures, and every check's outcome.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Summary {
+    /// The page, `DIR/index.html`.
+    pub index: String,
+    /// The figures' file names, under `DIR/figures/`.
+    pub figures: Vec<String>,
+    /// Checks that passed.
+    pub passed: usize,
+    /// Checks that failed.
+    pub failed: usize,
+    /// Checks that do not apply to this model (neither passed nor failed).
+    pub not_applicable: usize,
+    /// Every check, in the page's order.
+    pub checks: Vec<CheckOutcome>,
+}
+
+/// One check of a [`Summary`].
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CheckOutcome {
+    /// The report section.
+    pub section: &'static str,
+    /// What is checked.
+    pub name: String,
+    /// `pass`, `fail` or `not applicable`.
+    pub outcome: &'static str,
+    /// The measured discrepancy or quantity (`None` where the check does not apply, or where
+    /// the computation gave no finite number, which fails).
+    pub value: Option<f64>,
+    /// `<=` or `>`.
+    pub relation: &'static str,
+    /// The threshold (`None` where the check does not apply).
+    pub threshold: Option<f64>,
+    /// Why the check does not apply.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+}
+
+impl Report {
+    /// The summary of this report written as `out`.
+    pub fn summary(&self, out: &Path) -> Summary {
+        let checks: Vec<CheckOutcome> = self
+            .checks
+            .iter()
+            .map(|c| {
+                let applies = c.not_applicable.is_none();
+                CheckOutcome {
+                    section: c.section,
+                    name: c.name.clone(),
+                    outcome: if !applies {
+                        "not applicable"
+                    } else if c.passed() {
+                        "pass"
+                    } else {
+                        "fail"
+                    },
+                    value: Some(c.value).filter(|v| applies && v.is_finite()),
+                    relation: match c.relation {
+                        checks::Relation::AtMost => "<=",
+                        checks::Relation::Above => ">",
+                    },
+                    threshold: Some(c.threshold).filter(|_| applies),
+                    reason: c.not_applicable.clone(),
+                }
+            })
+            .collect();
+        let count = |o: &str| checks.iter().filter(|c| c.outcome == o).count();
+        Summary {
+            index: out.join("index.html").display().to_string(),
+            figures: self
+                .figures
+                .iter()
+                .map(|f| format!("{}.svg", f.name))
+                .collect(),
+            passed: count("pass"),
+            failed: count("fail"),
+            not_applicable: count("not applicable"),
+            checks,
+        }
+    }
+}
+
 /// The directory (inside the report) that holds the figures.
 pub const FIGURES_DIR: &str = "figures";
 

@@ -24,6 +24,14 @@ pub trait Progress {
     fn step(&mut self, what: &str);
 }
 
+/// Starts a step, or stops the build if a cancellation is requested ([`hexaflex::cancel`]:
+/// Ctrl-C in the Python package), so that nothing is written after an interruption.
+fn step(progress: &mut dyn Progress, what: &str) -> Result<()> {
+    hexaflex::cancel::check()?;
+    progress.step(what);
+    Ok(())
+}
+
 /// What the report is built from.
 pub struct Inputs<'a> {
     /// The model and where it came from.
@@ -41,11 +49,11 @@ fn unit_of(dof: usize) -> &'static str {
 /// Builds the whole report.
 pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report> {
     let model: &Model = &inputs.loaded.model;
-    progress.step("core model");
+    step(progress, "core model")?;
     let analysis = Analysis::try_new(model, inputs.impulse).context("modal analysis")?;
     let paper_case = inputs.text == ATHENA_TOML;
     let mut checks = checks::core(&analysis, paper_case);
-    progress.step("verification simulations");
+    step(progress, "verification simulations")?;
     let verification = super::verification::run(model, inputs.impulse, None);
     match &verification {
         Ok(v) => checks.extend(super::verification::checks(v)),
@@ -57,7 +65,10 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
             0.5,
         )),
     }
-    progress.step("validation simulations (nonlinear multibody model)");
+    step(
+        progress,
+        "validation simulations (nonlinear multibody model)",
+    )?;
     let validation = super::validation::run(model, inputs.impulse, None, &DEFAULT_LEG_MASS_RATIOS);
     // A model the multibody hexapod cannot represent is not validated, and the page says why;
     // a validation that applies and fails to run is a failed check.
@@ -86,9 +97,9 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     let mut body = Page::new();
     let mut nav: Vec<(String, String)> = Vec::new();
 
-    progress.step("geometry figure");
+    step(progress, "geometry figure")?;
     figures.push(plot::geometry::figure(model, None)?);
-    progress.step("mode figures");
+    step(progress, "mode figures")?;
     let mass = ModalMass::new(&analysis.modes, &to_dynamic(&analysis.mass_matrix));
     figures.push(plot::modes::figure(
         &model.name,
@@ -109,7 +120,7 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         )?);
     }
 
-    progress.step("workspace map");
+    step(progress, "workspace map")?;
     let span_m = WORKSPACE_SPAN_OF_LEG
         * model
             .geometry
@@ -136,7 +147,7 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         figures.push(plot::workspace::figure(&model.name, map)?);
     }
 
-    progress.step("time-response figures");
+    step(progress, "time-response figures")?;
     let sims = super::response::Simulations {
         verification: verification.as_ref().ok(),
         validation: validation.as_ref().ok(),
@@ -152,7 +163,7 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         }
     }
 
-    progress.step("frequency responses");
+    step(progress, "frequency responses")?;
     let (bode_in, bode_out) = BODE_CASE;
     let excited: Vec<f64> = analysis.table_a2[bode_in]
         .terms(bode_out)
@@ -188,7 +199,7 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         figures.push(fig);
     }
 
-    progress.step("writing the page");
+    step(progress, "writing the page")?;
     let hash = sha256_hex(inputs.text.as_bytes());
     let version = env!("CARGO_PKG_VERSION");
     body.raw(&format!("<h1>{}</h1>", esc(&model.name)));
