@@ -106,4 +106,13 @@ ax.hist(mc.frequencies_hz[:, 0], bins=60)
 ax.set_xlabel("first frequency (Hz)")
 fig.savefig(FIGURES / "montecarlo_mode1.png", dpi=120)
 
+# %% [markdown]
+# ## The reviewer's report
+
+# %%
+report = paper.report(FIGURES / "paper-report", force=True)
+print(f"{report['index']}: {report['passed']} checks passed, {report['failed']} failed, "
+      f"{report['not_applicable']} not applicable, {len(report['figures'])} figures")
+assert report["failed"] == 0
+
 print("figures in", FIGURES)

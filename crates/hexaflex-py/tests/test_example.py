@@ -21,3 +21,4 @@ def test_the_notebook_example_runs(tmp_path):
     assert p.returncode == 0, p.stderr
     for name in ["bode_fx_x.png", "first_frequency.png", "montecarlo_mode1.png"]:
         assert (tmp_path / name).stat().st_size > 1000, name
+    assert (tmp_path / "paper-report" / "index.html").stat().st_size > 10000

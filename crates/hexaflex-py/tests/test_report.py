@@ -1,5 +1,6 @@
 """Model.report: the command's report, page for page, and its refusals."""
 
+import html
 import re
 from pathlib import Path
 
@@ -51,9 +52,9 @@ def test_report_is_the_commands(cli, tmp_path, path):
         else:
             assert c["outcome"] != "not applicable" or c["reason"]
     # Every check the page shows is in the summary (by name).
-    page = (ours / "index.html").read_text()
+    page = html.unescape((ours / "index.html").read_text())
     for c in d["checks"]:
-        assert c["name"].replace("&", "&amp;").replace("<", "&lt;") in page, c["name"]
+        assert c["name"] in page, c["name"]
 
 
 def test_report_options_and_force(tmp_path):
