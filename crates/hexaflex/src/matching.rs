@@ -106,6 +106,48 @@ impl ExpectedTerm {
     }
 }
 
+/// An identified component against the term it was matched to: the numbers the verification
+/// and the validation check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Comparison {
+    /// `|f_id - f| / f`.
+    pub frequency_rel_error: f64,
+    /// The identified amplitude of `sin(ωt)`: the sine coefficient when `complex`, else the
+    /// signed amplitude ([`Component::signed_amplitude`]).
+    pub amplitude: f64,
+    /// The identified cosine coefficient, when `complex`.
+    pub cos_amplitude: Option<f64>,
+    /// `complex`: `|(A_id - A, B_id - B)| / |(A, B)|` (the complex amplitude's error); else
+    /// `|A_id - A| / |A|`.
+    pub amplitude_rel_error: f64,
+}
+
+impl Comparison {
+    /// `c` against `expected`; `complex` for a damped model's terms and for clusters, whose
+    /// phase is part of the amplitude.
+    pub fn new(expected: &ExpectedTerm, c: &Component, complex: bool) -> Self {
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        let frequency_rel_error = rel(c.frequency_hz, expected.frequency_hz);
+        if complex {
+            Self {
+                frequency_rel_error,
+                amplitude: c.sine_coefficient(),
+                cos_amplitude: Some(c.cosine_coefficient()),
+                amplitude_rel_error: (c.sine_coefficient() - expected.amplitude)
+                    .hypot(c.cosine_coefficient() - expected.cos_amplitude)
+                    / expected.magnitude(),
+            }
+        } else {
+            Self {
+                frequency_rel_error,
+                amplitude: c.signed_amplitude(),
+                cos_amplitude: None,
+                amplitude_rel_error: rel(c.signed_amplitude(), expected.amplitude),
+            }
+        }
+    }
+}
+
 /// The role of a target in its output.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]

@@ -44,7 +44,7 @@ use rayon::prelude::*;
 
 use crate::geometry::LEG_COUNT;
 use crate::identify::{Component, IdentifyError, IdentifyOptions, identify};
-use crate::matching::{ExpectedTerm, TermKind};
+use crate::matching::{Comparison, ExpectedTerm, TermKind};
 use crate::math::max_abs;
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};
@@ -639,7 +639,6 @@ pub fn check_output(
         )
     };
     let m = crate::matching::match_output(expected, identified, floor, record_s, reference)?;
-    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     let amplitudes_exact = !damped;
     let terms = m
         .terms
@@ -649,16 +648,9 @@ pub fn check_output(
             let cluster = t.kind == TermKind::Cluster;
             let e = t.expected;
             let c = t.identified;
-            let frequency_rel_error = c.map(|c| rel(c.frequency_hz, e.frequency_hz));
-            let amplitude_rel_error = c.map(|c| {
-                if cluster {
-                    (c.sine_coefficient() - e.amplitude)
-                        .hypot(c.cosine_coefficient() - e.cos_amplitude)
-                        / e.magnitude()
-                } else {
-                    rel(c.signed_amplitude(), e.amplitude)
-                }
-            });
+            let cmp = c.map(|c| Comparison::new(&e, &c, cluster));
+            let frequency_rel_error = cmp.map(|x| x.frequency_rel_error);
+            let amplitude_rel_error = cmp.map(|x| x.amplitude_rel_error);
             TermReport {
                 kind: match t.kind {
                     TermKind::Primary => "primary",
@@ -668,13 +660,7 @@ pub fn check_output(
                 expected_frequency_hz: e.frequency_hz,
                 identified_frequency_hz: c.map(|c| c.frequency_hz),
                 expected_amplitude: e.amplitude,
-                identified_amplitude: c.map(|c| {
-                    if cluster {
-                        c.sine_coefficient()
-                    } else {
-                        c.signed_amplitude()
-                    }
-                }),
+                identified_amplitude: cmp.map(|x| x.amplitude),
                 frequency_rel_error,
                 amplitude_rel_error,
                 checked: t.checked,

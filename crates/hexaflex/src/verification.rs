@@ -95,6 +95,7 @@ pub const UNDAMPED_DECAY_RATIO: f64 = 1e-12;
 /// that still resolves the highest mode well (10) upwards by halvings.
 pub const CONVERGENCE_STEPS_PER_PERIOD: [f64; 5] = [10.0, 20.0, 40.0, 80.0, 160.0];
 
+use crate::matching::Comparison;
 pub use crate::matching::{ExpectedTerm, MATCH_WINDOW, TermKind};
 
 /// Above this many RK4 steps per case, a verification whose integrator was not chosen by the
@@ -1035,24 +1036,9 @@ fn check_output(
         } else {
             let c = m.identified;
             let complex = damped || m.kind == TermKind::Cluster;
-            let frequency_rel_error = c.map(|c| rel(c.frequency_hz, e.frequency_hz));
-            let (identified_amplitude, identified_cos_amplitude, amplitude_rel_error) = if complex {
-                (
-                    c.map(|c| c.sine_coefficient()),
-                    c.map(|c| c.cosine_coefficient()),
-                    c.map(|c| {
-                        (c.sine_coefficient() - e.amplitude)
-                            .hypot(c.cosine_coefficient() - e.cos_amplitude)
-                            / e.magnitude()
-                    }),
-                )
-            } else {
-                (
-                    c.map(|c| c.signed_amplitude()),
-                    None,
-                    c.map(|c| rel(c.signed_amplitude(), e.amplitude)),
-                )
-            };
+            let cmp = c.map(|c| Comparison::new(&e, &c, complex));
+            let frequency_rel_error = cmp.map(|x| x.frequency_rel_error);
+            let amplitude_rel_error = cmp.map(|x| x.amplitude_rel_error);
             let decay_rate_rel_error = c.filter(|_| damped).map(|c| {
                 let scale = if e.decay_rate_per_s.abs()
                     > UNDAMPED_DECAY_RATIO * std::f64::consts::TAU * e.frequency_hz
@@ -1081,8 +1067,8 @@ fn check_output(
                 expected: e,
                 identified: c,
                 identified_frequency_hz: c.map(|c| c.frequency_hz),
-                identified_amplitude,
-                identified_cos_amplitude,
+                identified_amplitude: cmp.map(|x| x.amplitude),
+                identified_cos_amplitude: cmp.and_then(|x| x.cos_amplitude),
                 amplitude_std: c.map(|c| c.amplitude_std),
                 frequency_rel_error,
                 amplitude_rel_error,

@@ -147,31 +147,13 @@ pub fn run_with(
     let samples = usize::try_from(steps / output_every as u64)
         .unwrap_or(usize::MAX)
         .saturating_add(1);
-    // The output buffers, reserved before the run: a size beyond the memory is an error.
-    let too_large = || SimError::OutOfMemory {
-        bytes: (samples as f64) * (1 + 2 * n) as f64 * 8.0,
-    };
-    let buffer = || -> Result<Vec<f64>, SimError> {
-        let mut b = Vec::new();
-        b.try_reserve_exact(samples).map_err(|_| too_large())?;
-        Ok(b)
-    };
-    let mut times_s = buffer()?;
-    let mut displacements = (0..n).map(|_| buffer()).collect::<Result<Vec<_>, _>>()?;
-    let mut velocities = (0..n).map(|_| buffer()).collect::<Result<Vec<_>, _>>()?;
-    let mut record = |t: f64, q: &DVector<f64>, v: &DVector<f64>| {
-        times_s.push(t);
-        for i in 0..n {
-            displacements[i].push(q[i]);
-            velocities[i].push(v[i]);
-        }
-    };
-    record(0.0, &q, &v);
+    let mut record = Record::reserve(n, samples)?;
+    record.push(0.0, &q, &v);
     progress(0, steps);
     for k in 0..steps {
         stepper.step(k as f64 * step_s, &mut q, &mut v);
         if (k + 1) % output_every as u64 == 0 {
-            record((k + 1) as f64 * step_s, &q, &v);
+            record.push((k + 1) as f64 * step_s, &q, &v);
         }
         if (k + 1).is_multiple_of(PROGRESS_EVERY) {
             crate::cancel::check()?;
@@ -179,15 +161,7 @@ pub fn run_with(
         }
     }
     progress(steps, steps);
-    Ok(TimeSeries {
-        times_s,
-        displacements,
-        velocities,
-        dofs: system.dofs().to_vec(),
-        integrator,
-        step_s,
-        steps,
-    })
+    Ok(record.finish(system, integrator, step_s, steps))
 }
 
 /// The free response to the impulse `impulse` (N s, N m s) by the exact discretisation on two
@@ -218,44 +192,106 @@ pub fn impulse_two_rate(
     let (a, m_inv) = state_matrix(system)?;
     let mut q = DVector::zeros(n);
     let mut v = &m_inv * fit_load(n, impulse)?;
-    let samples = (dense + sparse + 1) as usize;
-    let mut times_s = Vec::with_capacity(samples);
-    let mut displacements = vec![Vec::with_capacity(samples); n];
-    let mut velocities = vec![Vec::with_capacity(samples); n];
-    let mut record = |t: f64, q: &DVector<f64>, v: &DVector<f64>| {
-        times_s.push(t);
-        for i in 0..n {
-            displacements[i].push(q[i]);
-            velocities[i].push(v[i]);
-        }
-    };
-    record(0.0, &q, &v);
+    let samples = usize::try_from(dense.saturating_add(sparse))
+        .unwrap_or(usize::MAX)
+        .saturating_add(1);
+    let mut record = Record::reserve(n, samples)?;
+    record.push(0.0, &q, &v);
     let mut fine = Exact::new(&a, &m_inv, step_s, None);
-    for k in 0..dense {
-        fine.step(k as f64 * step_s, &mut q, &mut v);
-        record((k + 1) as f64 * step_s, &q, &v);
+    march(
+        &mut fine,
+        dense,
+        |k| k as f64 * step_s,
+        &mut q,
+        &mut v,
+        &mut record,
+    )?;
+    let mut coarse = Exact::new(&a, &m_inv, every as f64 * step_s, None);
+    let sparse_time = |j: u64| (dense + j * every as u64) as f64 * step_s;
+    march(
+        &mut coarse,
+        sparse,
+        sparse_time,
+        &mut q,
+        &mut v,
+        &mut record,
+    )?;
+    Ok(record.finish(system, Integrator::Exact, step_s, dense + sparse))
+}
+
+/// `steps` steps of `stepper`, the state before step `k` at `time_of(k)` s, each state after
+/// a step recorded; the cancellation polled every [`PROGRESS_EVERY`] steps.
+fn march(
+    stepper: &mut dyn Stepper,
+    steps: u64,
+    time_of: impl Fn(u64) -> f64,
+    q: &mut DVector<f64>,
+    v: &mut DVector<f64>,
+    record: &mut Record,
+) -> Result<(), SimError> {
+    for k in 0..steps {
+        stepper.step(time_of(k), q, v);
+        record.push(time_of(k + 1), q, v);
         if (k + 1).is_multiple_of(PROGRESS_EVERY) {
             crate::cancel::check()?;
         }
     }
-    let mut coarse = Exact::new(&a, &m_inv, every as f64 * step_s, None);
-    for j in 0..sparse {
-        let t = (dense + j * every as u64) as f64 * step_s;
-        coarse.step(t, &mut q, &mut v);
-        record((dense + (j + 1) * every as u64) as f64 * step_s, &q, &v);
-        if (j + 1).is_multiple_of(PROGRESS_EVERY) {
-            crate::cancel::check()?;
+    Ok(())
+}
+
+/// The kept states of a run, its buffers reserved before the run starts: a size beyond the
+/// memory is an error, not an abort.
+struct Record {
+    times_s: Vec<f64>,
+    displacements: Vec<Vec<f64>>,
+    velocities: Vec<Vec<f64>>,
+}
+
+impl Record {
+    /// Room for `samples` states of `n` DOFs.
+    fn reserve(n: usize, samples: usize) -> Result<Self, SimError> {
+        let buffer = || -> Result<Vec<f64>, SimError> {
+            let mut b = Vec::new();
+            b.try_reserve_exact(samples)
+                .map_err(|_| SimError::OutOfMemory {
+                    bytes: (samples as f64) * (1 + 2 * n) as f64 * 8.0,
+                })?;
+            Ok(b)
+        };
+        Ok(Self {
+            times_s: buffer()?,
+            displacements: (0..n).map(|_| buffer()).collect::<Result<_, _>>()?,
+            velocities: (0..n).map(|_| buffer()).collect::<Result<_, _>>()?,
+        })
+    }
+
+    /// Keeps the state `(q, v)` at `t` s.
+    fn push(&mut self, t: f64, q: &DVector<f64>, v: &DVector<f64>) {
+        self.times_s.push(t);
+        for i in 0..q.len() {
+            self.displacements[i].push(q[i]);
+            self.velocities[i].push(v[i]);
         }
     }
-    Ok(TimeSeries {
-        times_s,
-        displacements,
-        velocities,
-        dofs: system.dofs().to_vec(),
-        integrator: Integrator::Exact,
-        step_s,
-        steps: dense + sparse,
-    })
+
+    /// The time series of `steps` steps of `step_s` by `integrator`.
+    fn finish(
+        self,
+        system: &LinearSystem,
+        integrator: Integrator,
+        step_s: f64,
+        steps: u64,
+    ) -> TimeSeries {
+        TimeSeries {
+            times_s: self.times_s,
+            displacements: self.displacements,
+            velocities: self.velocities,
+            dofs: system.dofs().to_vec(),
+            integrator,
+            step_s,
+            steps,
+        }
+    }
 }
 
 /// A load vector on `n` DOFs: as is when it has `n` entries, zero-padded when it is a platform
