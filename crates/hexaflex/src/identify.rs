@@ -23,8 +23,8 @@
 //!    Gasior and Gonzalez, CERN-AB-2004-023), its amplitude estimated as `2|X| / Σ w`.
 //! 2. **Refinement** by variable projection (Golub and Pereyra, SIAM J. Numer. Anal. 10 (1973);
 //!    Kaufman's Jacobian, BIT 15 (1975)): for the nonlinear parameters `θ = (ω_j [, σ_j])` the
-//!    linear coefficients `(a_j, b_j [, c₀, c₁])` are the least-squares solution (Householder
-//!    QR), and `θ` minimises the projected residual `‖(I - P(θ)) y‖²` by Levenberg-Marquardt
+//!    linear coefficients `(a_j, b_j [, c₀, c₁])` are the least-squares solution (a thin QR
+//!    by reorthogonalised Gram-Schmidt, [`thin_qr`]), and `θ` minimises the projected residual `‖(I - P(θ)) y‖²` by Levenberg-Marquardt
 //!    (Marquardt's diagonal scaling), at most [`IdentifyOptions::max_iterations`] iterations.
 //!    A damped search also seeds from ever shorter prefixes of the record (each
 //!    [`PREFIX_FACTOR`] shorter, down to [`MIN_PREFIX`] samples) weighted by the falling half
@@ -372,6 +372,70 @@ const TOLERANCE: f64 = 1e-12;
 /// A basis whose QR diagonal spans more than this ratio is rank deficient.
 const RANK_TOLERANCE: f64 = 1e-12;
 
+/// The thin QR factorisation `A = Q R` of a tall `m × p` matrix by classical Gram-Schmidt with
+/// one reorthogonalisation ("twice is enough": Giraud, Langou and Rozložník, Comput. Math.
+/// Appl. 50 (2005)): `Q` (`m × p`) has orthonormal columns to round-off for any numerically
+/// full-rank `A`, and `R` (`p × p`) is upper triangular with a positive diagonal. `None` when
+/// a diagonal entry is NaN or below [`RANK_TOLERANCE`] times the largest (rank deficient).
+///
+/// Written here rather than nalgebra's Householder QR: the basis is tall (up to a few hundred
+/// thousand samples by a few dozen columns) and is factorised at every trial step of the
+/// refinement, where the explicit thin `Q` is needed; the column-wise dot products and updates
+/// on contiguous columns below run several times faster than reflecting column by column and
+/// then forming `Q` from the reflectors.
+fn thin_qr(a: &DMatrix<f64>) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    let (m, p) = a.shape();
+    let mut q = a.clone();
+    let mut r = DMatrix::zeros(p, p);
+    let mut c = vec![0.0; p];
+    for j in 0..p {
+        let (done, rest) = q.as_mut_slice().split_at_mut(j * m);
+        let v = &mut rest[..m];
+        for _ in 0..2 {
+            for (i, ci) in c.iter_mut().take(j).enumerate() {
+                *ci = dot(&done[i * m..(i + 1) * m], v);
+            }
+            for (i, &ci) in c.iter().take(j).enumerate() {
+                for (x, &qi) in v.iter_mut().zip(&done[i * m..(i + 1) * m]) {
+                    *x -= ci * qi;
+                }
+                r[(i, j)] += ci;
+            }
+        }
+        let norm = dot(v, v).sqrt();
+        r[(j, j)] = norm;
+        if norm > 0.0 {
+            v.iter_mut().for_each(|x| *x /= norm);
+        }
+    }
+    let (lo, hi) = r
+        .diagonal()
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(a, b), &x| (a.min(x), b.max(x)));
+    if lo.is_nan() || lo <= RANK_TOLERANCE * hi {
+        return None;
+    }
+    Some((q, r))
+}
+
+/// `Σ aᵢ bᵢ` with four running sums (vectorisable; the order is fixed, so deterministic).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut s = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            s[k] += x[k] * y[k];
+        }
+    }
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
+}
+
 /// The most a component may grow over the record, `-σ T` (its basis must stay finite).
 const MAX_GROWTH: f64 = 700.0;
 
@@ -522,16 +586,7 @@ impl Problem {
                 rss,
             });
         }
-        let qr = phi.clone().qr();
-        let r = qr.r();
-        let diag: Vec<f64> = r.diagonal().iter().map(|x| x.abs()).collect();
-        let (lo, hi) = diag
-            .iter()
-            .fold((f64::INFINITY, 0.0_f64), |(a, b), &x| (a.min(x), b.max(x)));
-        if lo.is_nan() || lo <= RANK_TOLERANCE * hi {
-            return None;
-        }
-        let q = qr.q();
+        let (q, r) = thin_qr(&phi)?;
         let qty = q.tr_mul(&self.y);
         let coeffs = r.solve_upper_triangular(&qty)?;
         let residual = &self.y - &q * &qty;
@@ -915,6 +970,51 @@ fn covariance(mut jac: DMatrix<f64>, sigma2: f64) -> Option<DMatrix<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn thin_qr_is_a_qr_with_orthonormal_columns_even_for_a_close_pair() {
+        // Sines and cosines of two frequencies 1e-4 apart over 5000 samples (an ill-conditioned
+        // basis, as a close pair gives), a decaying pair and a constant column.
+        let m = 5000;
+        let dt = 1e-4;
+        let cols: Vec<Box<dyn Fn(f64) -> f64>> = vec![
+            Box::new(|t: f64| (std::f64::consts::TAU * 100.0 * t).sin()),
+            Box::new(|t: f64| (std::f64::consts::TAU * 100.0 * t).cos()),
+            Box::new(|t: f64| (std::f64::consts::TAU * 100.01 * t).sin()),
+            Box::new(|t: f64| (std::f64::consts::TAU * 100.01 * t).cos()),
+            Box::new(|t: f64| (-3.0 * t).exp() * (std::f64::consts::TAU * 731.0 * t).sin()),
+            Box::new(|_| 1.0),
+        ];
+        let a = DMatrix::from_fn(m, cols.len(), |k, j| cols[j](k as f64 * dt));
+        let (q, r) = thin_qr(&a).expect("full rank");
+        let p = cols.len();
+        let orthonormality = (q.tr_mul(&q) - DMatrix::identity(p, p)).abs().max();
+        assert!(orthonormality < 1e-14, "{orthonormality:e}");
+        let reconstruction = (&q * &r - &a).abs().max() / a.abs().max();
+        assert!(reconstruction < 1e-14, "{reconstruction:e}");
+        for i in 0..p {
+            assert!(r[(i, i)] > 0.0);
+            for j in 0..i {
+                assert_eq!(r[(i, j)], 0.0);
+            }
+        }
+        // The same R, up to the signs of its rows, as nalgebra's Householder QR.
+        let householder = a.clone().qr().r();
+        for i in 0..p {
+            let sign = householder[(i, i)].signum();
+            for j in i..p {
+                let diff = (sign * householder[(i, j)] - r[(i, j)]).abs();
+                assert!(
+                    diff < 1e-9 * r[(j, j)].max(r[(i, i)]),
+                    "R[{i},{j}]: {diff:e}"
+                );
+            }
+        }
+        // A repeated column is rank deficient.
+        let mut b = a.clone();
+        b.set_column(5, &a.column(0).clone_owned());
+        assert!(thin_qr(&b).is_none());
+    }
 
     #[test]
     fn one_sinusoid_is_recovered_exactly() {

@@ -26,10 +26,6 @@ fn examples() -> Vec<PathBuf> {
     out
 }
 
-/// Examples whose report does not pass yet (a check of the cubic mirror's report fails):
-/// left out of the report run, by name, with the reason printed, until it is understood.
-const REPORT_NOT_YET_PASSING: [&str; 1] = ["cubic_secondary_mirror"];
-
 /// The examples the runs below check; prints the ones left out.
 fn bounded_examples() -> Vec<PathBuf> {
     examples()
@@ -100,11 +96,6 @@ fn every_example_validates_or_is_refused_with_the_feature_named() {
 fn every_example_gets_a_whole_report_that_passes() {
     let tmp = tempfile::tempdir().unwrap();
     for ex in bounded_examples() {
-        let stem = ex.file_stem().unwrap().to_string_lossy();
-        if REPORT_NOT_YET_PASSING.contains(&stem.as_ref()) {
-            println!("SKIPPED {stem}'s report: one of its checks fails (open)");
-            continue;
-        }
         let path = ex.to_str().unwrap();
         let out = tmp.path().join(ex.file_stem().unwrap());
         let (code, _, stderr) = run(&["report", "-q", path, "--out", out.to_str().unwrap()]);

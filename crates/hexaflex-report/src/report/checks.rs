@@ -16,7 +16,11 @@
 //!   eigensolver loses about `n ε κ(M)` in orthogonality, and the spread amplifies it in `Λ`.
 //! * Analytic response meets its initial conditions: for each Table A2 impulse `w`,
 //!   `x(0) = 0` and `M ẋ(0⁺) = w` from the sums of sines (relative to `|w|`, threshold 1e-9:
-//!   terms below 1e-12 of the largest are dropped by design).
+//!   terms below 1e-12 of the largest are dropped by design), plus what the merge of a
+//!   repeated frequency's terms changes: the response moves each merged term to its group's
+//!   first frequency `ω₁`, which changes `ẋ_i(0⁺)` by `Σ_j Φ_ij u_j (ω₁/ω_j − 1)`, `u = Φᵀ w`,
+//!   so the threshold adds `s ‖M‖ ‖a‖ / |w|`, `a_i = Σ_j |Φ_ij u_j|`, `s` the largest
+//!   `|ω₁/ω_j − 1|` merged (below 1e-9; zero when no frequency repeats).
 //! * The paper's case only (the model file is the built-in one): `K` against Eq. 28's
 //!   magnitudes to their four printed digits (relative 5e-4 of the largest entry's scale), and
 //!   the frequencies against Eq. 30 to its printed integers (0.5 Hz).
@@ -27,7 +31,8 @@
 use hexaflex::Analysis;
 use hexaflex::analysis::to_dynamic;
 use hexaflex::modal_mass::ModalMass;
-use nalgebra::DMatrix;
+use hexaflex::modes::repeated;
+use nalgebra::{DMatrix, DVector};
 
 /// One check's outcome.
 #[derive(Debug, Clone)]
@@ -152,6 +157,25 @@ pub fn modal_threshold(mass: &DMatrix<f64>, eigenvalues: &[f64]) -> f64 {
     (1e3 * n * f64::EPSILON * kappa_m * spread).max(1e-10)
 }
 
+/// The largest `|ω_first / ω_j − 1|` over the modes `j` whose terms the analytic response
+/// merges into a repeated frequency's first (`hexaflex::modes::repeated`, consecutive in the
+/// sorted frequencies); 0 when no frequency repeats.
+fn merged_split(omegas: &[f64]) -> f64 {
+    let mut split = 0.0_f64;
+    let mut first = None;
+    for &w in omegas {
+        match first {
+            Some(f) if repeated(f, w) => {
+                if w > 0.0 {
+                    split = split.max((f / w - 1.0).abs());
+                }
+            }
+            _ => first = Some(w),
+        }
+    }
+    split
+}
+
 fn max_abs(m: &DMatrix<f64>) -> f64 {
     m.iter().fold(0.0_f64, |a, v| a.max(v.abs()))
 }
@@ -203,6 +227,13 @@ pub fn core(analysis: &Analysis, paper_case: bool) -> Vec<Check> {
         modal,
     ));
     let mut ic_error = 0.0_f64;
+    let mut merge_allowance = 0.0_f64;
+    let split = merged_split(analysis.modes.angular_frequencies().as_slice());
+    let m_norm = m
+        .clone()
+        .symmetric_eigenvalues()
+        .iter()
+        .fold(0.0_f64, |a, v| a.max(v.abs()));
     for response in &analysis.table_a2 {
         let w = response.impulse();
         let scale = w.norm().max(f64::MIN_POSITIVE);
@@ -210,12 +241,15 @@ pub fn core(analysis: &Analysis, paper_case: bool) -> Vec<Check> {
         let p0 = &m * response.velocity(0.0);
         let mx = x0.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
         ic_error = ic_error.max(mx).max((p0 - w).norm() / scale);
+        let u = phi.transpose() * w;
+        let a = DVector::from_fn(n, |i, _| (0..n).map(|j| (phi[(i, j)] * u[j]).abs()).sum());
+        merge_allowance = merge_allowance.max(split * m_norm * a.norm() / scale);
     }
     out.push(Check::at_most(
         S,
         "Table A2 responses start from rest with momentum M ẋ(0⁺) = w: max relative error",
         ic_error,
-        1e-9,
+        1e-9 + merge_allowance,
     ));
     if paper_case {
         let scale = 1e7;
