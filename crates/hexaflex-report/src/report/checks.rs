@@ -242,7 +242,9 @@ pub fn core(analysis: &Analysis, paper_case: bool) -> Vec<Check> {
         let mx = x0.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
         ic_error = ic_error.max(mx).max((p0 - w).norm() / scale);
         let u = phi.transpose() * w;
-        let a = DVector::from_fn(n, |i, _| (0..n).map(|j| (phi[(i, j)] * u[j]).abs()).sum());
+        let a = DVector::from_fn(n, |i, _| {
+            (0..n).map(|j| (phi[(i, j)] * u[j]).abs()).sum::<f64>()
+        });
         merge_allowance = merge_allowance.max(split * m_norm * a.norm() / scale);
     }
     out.push(Check::at_most(
