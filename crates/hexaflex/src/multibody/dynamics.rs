@@ -42,15 +42,31 @@
 //! ```text
 //! ω̇ = R I⁻¹ Rᵀ (Q_m - ρ × Q_f),     v̇ = Q_f / m + ρ × ω̇          (I⁻¹ computed once)
 //! ```
+//!
+//! # Strut bodies on a fixed base
+//!
+//! A strut on a fixed base moves with its platform point alone, so its bodies' terms reduce to
+//! the point's three speeds, `M_s` and `F_s` ([`super::strut`], "On a fixed base"), and enter
+//! through `G_i = ∂v_P,i/∂ν = [1, -[ρ_i]×]`:
+//!
+//! ```text
+//! M = M_platform + Σ_i G_iᵀ M_s,i G_i,    G_iᵀ M_s G_i = [ M_s       -M_s [ρ_i]×        ]
+//!                                                       [ [ρ_i]× M_s  -[ρ_i]× M_s [ρ_i]× ]
+//! Q = Q_platform + Σ_i [F_i; ρ_i × F_i],   F_i = F_s,i - f_i u_i
+//! ```
+//!
+//! with `M_platform`, `Q_platform` the closed form above; `ν̇` then takes a Cholesky solve of
+//! the 6x6 `M`. All on fixed-size arrays, nothing allocated; [`Hexapod::assemble_generic`]
+//! agrees to round-off (tested). A free base takes the generic assembly.
 
 use nalgebra::{Cholesky, SMatrix, SVector, UnitQuaternion};
 
 use super::MultibodyError;
 use super::body::{BodyInertia, MassMatrix, PointMotion, Speeds};
 use super::rotation;
-use super::strut::{Strut, StrutPoseError, direction_on_free_body};
+use super::strut::{JointInertia, Strut, StrutPose, StrutPoseError, direction_on_free_body};
 use crate::geometry::LEG_COUNT;
-use crate::math::{Mat3, Vec3, Vec6, skew};
+use crate::math::{Mat3, Mat6, Vec3, Vec6, skew};
 use crate::model::{Base, Model};
 
 /// Relative size of the net preload wrench (to `Σ|T_i|`, moments over the length scale)
@@ -138,17 +154,24 @@ pub struct Hexapod {
     reference_m: Vec3,
     /// Massless struts on a fixed base: the closed form applies (module doc).
     rigid: bool,
+    /// Struts with bodies on a fixed base: their terms reduce to their platform points (module
+    /// doc).
+    fixed_base_struts: bool,
+    /// Each strut's bodies about their joints (`None`: massless), for the fixed-base reduction.
+    joint_inertias: [Option<JointInertia>; LEG_COUNT],
     /// The platform's inverse inertia in body axes, when it is positive definite (constant:
     /// `I_w⁻¹ = R I⁻¹ Rᵀ`).
     platform_inverse_inertia: Option<Mat3>,
 }
 
-/// The closed-form terms of a rigid platform on massless struts (module doc).
-struct RigidTerms {
+/// The closed-form terms of a platform on a fixed base (module doc).
+struct PlatformTerms {
     rotation: Mat3,
     /// `ρ = R c` (m).
     rho: Vec3,
     forces: Vec6,
+    /// `Σ_i G_iᵀ M_s,i G_i`: the strut bodies' mass matrix (zero for massless struts).
+    strut_mass: Mat6,
     kinetic_j: f64,
     potential_j: f64,
     dissipation_w: f64,
@@ -213,6 +236,8 @@ impl Hexapod {
             platform_inverse_inertia: Cholesky::new(model.platform.inertia_kg_m2)
                 .map(|c| c.inverse()),
             rigid: base.is_none() && struts.iter().all(|s| !s.is_massive()),
+            fixed_base_struts: base.is_none() && struts.iter().any(Strut::is_massive),
+            joint_inertias: struts.map(|s| s.joint_inertia()),
             base,
             struts,
             reference_m: o,
@@ -259,22 +284,15 @@ impl Hexapod {
     }
 
     /// Assembles `M`, `Q`, the energies and the leg lengths at `state` (module doc): in closed
-    /// form for massless struts on a fixed base, else by [`Self::assemble_generic`].
+    /// form on a fixed base, else by [`Self::assemble_generic`].
     pub fn assemble(&self, state: &State) -> Result<Assembly, DynamicsError> {
-        if !self.rigid {
+        if self.base.is_some() {
             return self.assemble_generic(state);
         }
-        let t = self.rigid_terms(state)?;
-        let m = self.platform.mass_kg;
-        let inertia = self.platform.world_inertia(&t.rotation);
-        let s = skew(&t.rho);
+        let t = self.platform_terms(state)?;
         let mut mass = MassMatrix::zeros();
-        mass.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&(Mat3::identity() * m));
-        mass.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-m * s));
-        mass.fixed_view_mut::<3, 3>(3, 0).copy_from(&(m * s));
-        mass.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(inertia - m * s * s));
+        mass.fixed_view_mut::<6, 6>(0, 0)
+            .copy_from(&(self.platform_mass(&t) + t.strut_mass));
         let mut forces = Speeds::zeros();
         forces.fixed_rows_mut::<6>(0).copy_from(&t.forces);
         Ok(Assembly {
@@ -288,8 +306,24 @@ impl Hexapod {
         })
     }
 
-    /// The closed form of a rigid platform on massless struts (module doc).
-    fn rigid_terms(&self, state: &State) -> Result<RigidTerms, DynamicsError> {
+    /// The platform's own mass matrix `[[m 1, -m [ρ]×], [m [ρ]×, I_w - m [ρ]×²]]` (module doc).
+    fn platform_mass(&self, t: &PlatformTerms) -> Mat6 {
+        let m = self.platform.mass_kg;
+        let inertia = self.platform.world_inertia(&t.rotation);
+        let s = skew(&t.rho);
+        let mut mass = Mat6::zeros();
+        mass.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Mat3::identity() * m));
+        mass.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-m * s));
+        mass.fixed_view_mut::<3, 3>(3, 0).copy_from(&(m * s));
+        mass.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(inertia - m * s * s));
+        mass
+    }
+
+    /// The closed form of a platform on a fixed base, its struts' bodies reduced to their
+    /// platform points (module doc).
+    fn platform_terms(&self, state: &State) -> Result<PlatformTerms, DynamicsError> {
         let nu = &state.speeds;
         let pose = &state.poses[0];
         let r: Mat3 = pose.rotation.to_rotation_matrix().into_inner();
@@ -304,7 +338,8 @@ impl Hexapod {
         let moment = rho.cross(&a) + w.cross(&iw);
         let mut forces = Vec6::new(-a.x, -a.y, -a.z, -moment.x, -moment.y, -moment.z);
         let v_c = v + w.cross(&rho);
-        let kinetic_j = 0.5 * m * v_c.norm_squared() + 0.5 * w.dot(&iw);
+        let mut kinetic_j = 0.5 * m * v_c.norm_squared() + 0.5 * w.dot(&iw);
+        let mut strut_mass = Mat6::zeros();
         let mut potential_j = 0.0;
         let mut dissipation_w = 0.0;
         let mut lengths_m = [0.0; LEG_COUNT];
@@ -334,16 +369,49 @@ impl Hexapod {
             let ru = rho_i.cross(&u);
             let rate = u.dot(&v) + ru.dot(&w);
             let f = strut.tension_n(length, rate);
-            forces -= Vec6::new(u.x, u.y, u.z, ru.x, ru.y, ru.z) * f;
+            if let Some(inertia) = &self.joint_inertias[i] {
+                let base = self.reference_m + strut.base_point_m;
+                let pose = StrutPose::try_new(
+                    strut,
+                    &base,
+                    &(base + d),
+                    &strut.joint_axis,
+                    &Mat3::identity(),
+                )
+                .map_err(|e| leg_error(i, e))?;
+                let terms = inertia.platform_point_terms(
+                    &pose,
+                    &(v + w.cross(&rho_i)),
+                    &w.cross(&w.cross(&rho_i)),
+                );
+                // Gᵀ M_s G and Gᵀ F with G = [1, -S], S = [ρ_i]× (module doc).
+                let s = skew(&rho_i);
+                let ms = terms.mass_kg * s;
+                let mut block = strut_mass.fixed_view_mut::<3, 3>(0, 0);
+                block += terms.mass_kg;
+                let mut block = strut_mass.fixed_view_mut::<3, 3>(0, 3);
+                block -= ms;
+                let mut block = strut_mass.fixed_view_mut::<3, 3>(3, 0);
+                block -= ms.transpose();
+                let mut block = strut_mass.fixed_view_mut::<3, 3>(3, 3);
+                block -= s * ms;
+                let force = terms.force_n - f * u;
+                let moment = rho_i.cross(&force);
+                forces += Vec6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z);
+                kinetic_j += terms.kinetic_j;
+            } else {
+                forces -= Vec6::new(u.x, u.y, u.z, ru.x, ru.y, ru.z) * f;
+            }
             potential_j += strut.potential_j(length);
             dissipation_w += strut.damping_n_s_per_m * rate * rate;
             lengths_m[i] = length;
             length_rates_m_per_s[i] = rate;
         }
-        Ok(RigidTerms {
+        Ok(PlatformTerms {
             rotation: r,
             rho,
             forces,
+            strut_mass,
             kinetic_j,
             potential_j,
             dissipation_w,
@@ -403,14 +471,7 @@ impl Hexapod {
             };
             let motion = strut
                 .motion(&base_point, &platform_point, &axis, &r_b, nu)
-                .map_err(|e| match e {
-                    StrutPoseError::Collapsed { length_m, turned } => DynamicsError::LegCollapsed {
-                        leg: i + 1,
-                        length_m,
-                        turned,
-                    },
-                    StrutPoseError::JointSingular => DynamicsError::JointSingular { leg: i + 1 },
-                })?;
+                .map_err(|e| leg_error(i, e))?;
             let length = motion.pose.length_m;
             let rate = motion.length_rate_m_per_s;
             lengths_m[i] = length;
@@ -452,10 +513,19 @@ impl Hexapod {
         state: &State,
         load: &Speeds,
     ) -> Result<(Speeds, f64), DynamicsError> {
+        if self.fixed_base_struts {
+            let t = self.platform_terms(state)?;
+            let mass = self.platform_mass(&t) + t.strut_mass;
+            let chol = Cholesky::new(mass).ok_or(DynamicsError::MassNotPositiveDefinite)?;
+            let mut out = Speeds::zeros();
+            out.fixed_rows_mut::<6>(0)
+                .copy_from(&chol.solve(&(t.forces + load.fixed_rows::<6>(0))));
+            return Ok((out, t.dissipation_w));
+        }
         if self.rigid {
             // M⁻¹ = J⁻¹ diag(1/m, I_w⁻¹) J⁻ᵀ with J = [[1, -[ρ]×], [0, 1]], J⁻¹ = [[1, [ρ]×],
             // [0, 1]]: Newton-Euler at the centre of mass, no factorisation.
-            let t = self.rigid_terms(state)?;
+            let t = self.platform_terms(state)?;
             let inverse = self
                 .platform_inverse_inertia
                 .ok_or(DynamicsError::MassNotPositiveDefinite)?;
@@ -589,11 +659,129 @@ impl Hexapod {
     }
 }
 
+/// The dynamics' error for leg `i` (from 0) whose configuration does not exist.
+fn leg_error(i: usize, e: StrutPoseError) -> DynamicsError {
+    match e {
+        StrutPoseError::Collapsed { length_m, turned } => DynamicsError::LegCollapsed {
+            leg: i + 1,
+            length_m,
+            turned,
+        },
+        StrutPoseError::JointSingular => DynamicsError::JointSingular { leg: i + 1 },
+    }
+}
+
 impl Default for Pose {
     fn default() -> Self {
         Self {
             position_m: Vec3::zeros(),
             rotation: UnitQuaternion::identity(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::leg::{StrutBody, StrutMass};
+    use approx::assert_relative_eq;
+
+    /// Fixed-base hexapods with strut bodies under an off-centre platform with dampers: the
+    /// default rods, and unequal general bodies (off-axis centres of mass, full inertia tensors).
+    fn models() -> Vec<Model> {
+        let mut model = Model::athena();
+        model.platform.center_of_mass_m += Vec3::new(0.03, -0.02, 0.05);
+        for leg in &mut model.legs {
+            leg.damping_n_s_per_m = 150.0;
+        }
+        let rods = super::super::strut::with_leg_mass_ratio(&model, 0.05).unwrap();
+        let mut general = model;
+        for (i, leg) in general.legs.iter_mut().enumerate() {
+            let k = i as f64;
+            let inertia =
+                |a: f64| Mat3::new(a, 1e-4, 2e-4, 1e-4, 1.2 * a, -1e-4, 2e-4, -1e-4, 0.3 * a);
+            leg.strut = StrutMass::Bodies {
+                lower: StrutBody {
+                    mass_kg: 0.08 + 0.01 * k,
+                    inertia_kg_m2: inertia(2e-3),
+                    center_of_mass_m: Vec3::new(0.01, -0.005, 0.15),
+                },
+                upper: StrutBody {
+                    mass_kg: 0.05 + 0.02 * k,
+                    inertia_kg_m2: inertia(1e-3 * (1.0 + k)),
+                    center_of_mass_m: Vec3::new(-0.004, 0.006, -0.2),
+                },
+            };
+        }
+        vec![rods, general]
+    }
+
+    #[test]
+    fn strut_bodies_on_a_fixed_base_reduce_to_the_generic_assembly() {
+        // Near equilibrium, and swung far enough that the universal joints' spin (κ = a·u /
+        // |a × u|) is not small.
+        for (model, scale) in models()
+            .into_iter()
+            .flat_map(|m| [(m.clone(), 0.02), (m, 0.2)])
+        {
+            let hexapod = Hexapod::try_new(&model).unwrap();
+            assert!(hexapod.fixed_base_struts && !hexapod.rigid);
+            let q = Speeds::from_fn(|i, _| {
+                if i < 6 {
+                    scale * ((i as f64) * 1.7 + 0.3).sin()
+                } else {
+                    0.0
+                }
+            });
+            let nu = Speeds::from_fn(|i, _| {
+                if i < 6 {
+                    0.9 * ((i as f64) * 2.3 + 1.1).cos()
+                } else {
+                    0.0
+                }
+            });
+            let state = hexapod.state_at(&q, &nu);
+            let fast = hexapod.assemble(&state).unwrap();
+            let generic = hexapod.assemble_generic(&state).unwrap();
+            assert!((fast.mass - generic.mass).amax() < 1e-13 * generic.mass.amax());
+            assert!((fast.forces - generic.forces).amax() < 1e-11 * generic.forces.amax());
+            // The velocity products alone, the legs' forces (which dominate Q) removed.
+            let mut springless = hexapod.clone();
+            for strut in &mut springless.struts {
+                strut.stiffness_n_per_m = 0.0;
+                strut.preload_n = 0.0;
+                strut.damping_n_s_per_m = 0.0;
+            }
+            let fast_vp = springless.assemble(&state).unwrap().forces;
+            let generic_vp = springless.assemble_generic(&state).unwrap().forces;
+            assert!(generic_vp.amax() > 1.0, "velocity products {generic_vp}");
+            assert!((fast_vp - generic_vp).amax() < 1e-13 * generic_vp.amax());
+            assert_relative_eq!(fast.kinetic_j, generic.kinetic_j, max_relative = 1e-13);
+            assert_relative_eq!(fast.potential_j, generic.potential_j, max_relative = 1e-11);
+            assert_relative_eq!(
+                fast.dissipation_w,
+                generic.dissipation_w,
+                max_relative = 1e-12
+            );
+            for i in 0..LEG_COUNT {
+                assert_relative_eq!(
+                    fast.lengths_m[i],
+                    generic.lengths_m[i],
+                    max_relative = 1e-15
+                );
+                assert_relative_eq!(
+                    fast.length_rates_m_per_s[i],
+                    generic.length_rates_m_per_s[i],
+                    max_relative = 1e-12
+                );
+            }
+            let load = Speeds::from_fn(|i, _| if i < 6 { 3.0 - i as f64 } else { 0.0 });
+            let (a, p) = hexapod.accelerations_under(&state, &load).unwrap();
+            let expected = hexapod
+                .solve(&generic.mass, &(generic.forces + load))
+                .unwrap();
+            assert!((a - expected).amax() < 1e-11 * expected.amax());
+            assert_relative_eq!(p, generic.dissipation_w, max_relative = 1e-12);
         }
     }
 }

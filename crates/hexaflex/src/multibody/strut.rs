@@ -42,6 +42,37 @@
 //! one hanging from the platform joint (centre of mass `l/4` below it), each with inertia
 //! `(m/2)(l/2)²/12 = m l²/96` about its centre across the leg and none about the leg.
 //!
+//! # On a fixed base: the strut seen from its platform point
+//!
+//! With the base fixed, `B` and `a` are constant and the strut's whole motion is a function of
+//! its platform point `P` alone. In the strut frame (primes: `v' = R_sᵀ v`) `u = e_z` and
+//! `a' = (0, |n|, a·u)` (`x ⊥ a`), and the rates above reduce to
+//!
+//! ```text
+//! ω' = W v'_P,   W = (1/L) [0 -1 0; 1 0 0; κ 0 0],   κ = (a·u) / |a × u|     (s = κ ω'_y)
+//! α' = ( -(v̇'_y - v'_y L̇/L)/L,  (v̇'_x - v'_x L̇/L)/L,  κ̇ v'_x/L + κ α'_y )
+//! v̇' = a'_P - ω' × v'_P,   L̇ = v'_z,   κ̇ = (1 + κ²) v'_y / L
+//! ```
+//!
+//! (`α = R_s α'`: the frame turns at `ω`; `a_P` is the point's velocity-product acceleration).
+//! The lower body turns about the fixed base joint, the upper one moves with `P` and turns about
+//! it, so with `m_u` and `c` the upper body's mass and centre of mass from `P`, and
+//! `I_j = Σ_b (I_b - m_b [c_b]×²)` both bodies' inertia about their joints (constant in the
+//! strut frame, computed once: [`JointInertia`]), the two bodies' kinetic energy and Kane terms
+//! (see [`super::body`]) collapse onto the point's three speeds:
+//!
+//! ```text
+//! T_s = ½ m_u |v'|² + m_u v'·(ω' × c) + ½ ω'ᵀ I_j ω' = ½ v'ᵀ M' v'
+//! M'  = m_u 1 - m_u ([c]× W + ([c]× W)ᵀ) + Wᵀ I_j W
+//! F'  = -f - Wᵀ n,   f = m_u (a'_P + α' × c + ω' × (ω' × c)),   n = I_j α' + ω' × I_j ω' + m_u c × a'_P
+//! M_s = R_s M' R_sᵀ,   F_s = R_s F'
+//! ```
+//!
+//! (`f` is the upper body's inertial force, `n` both bodies' inertial moment about their joints).
+//! They enter the platform's equations through `G = ∂v_P/∂ν = [1, -[ρ_P]×]` as `Gᵀ M_s G` and
+//! `Gᵀ F_s` ([`super::dynamics`]): the terms the generic assembly forms from 12-column
+//! Jacobians, at 3x3 cost.
+//!
 //! # Small motions
 //!
 //! [`Strut::small_motion_mass_matrix`] gives the strut's exact contribution to the mass matrix
@@ -430,6 +461,95 @@ impl Strut {
             lower,
             upper,
         })
+    }
+}
+
+/// A strut's bodies' Kane terms on a fixed base, reduced to its platform point's velocity
+/// (module doc, "On a fixed base").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointTerms {
+    /// `M_s` (kg): the bodies' kinetic energy is `½ v_Pᵀ M_s v_P`.
+    pub mass_kg: Mat3,
+    /// `F_s` (N): the bodies' velocity-product forces, conjugate to `v_P`.
+    pub force_n: Vec3,
+    /// The bodies' kinetic energy (J).
+    pub kinetic_j: f64,
+}
+
+/// A strut's two bodies as one inertia about their joints, constant in the strut frame (module
+/// doc, "On a fixed base").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointInertia {
+    /// The upper body's mass `m_u` (kg).
+    pub upper_mass_kg: f64,
+    /// The upper body's centre of mass from the platform joint `c`, strut frame (m).
+    pub upper_center_m: Vec3,
+    /// `I_j = Σ_b (I_b - m_b [c_b]×²)`: both bodies' inertia about their joints, strut frame
+    /// (kg m²).
+    pub inertia_kg_m2: Mat3,
+}
+
+impl Strut {
+    /// The strut's bodies as one inertia about their joints; `None` for a massless strut.
+    pub fn joint_inertia(&self) -> Option<JointInertia> {
+        if !self.is_massive() {
+            return None;
+        }
+        let about_joint = |b: &BodyInertia| {
+            let c = skew(&b.center_of_mass_m);
+            b.inertia_kg_m2 - b.mass_kg * c * c
+        };
+        Some(JointInertia {
+            upper_mass_kg: self.upper.map_or(0.0, |b| b.mass_kg),
+            upper_center_m: self.upper.map_or(Vec3::zeros(), |b| b.center_of_mass_m),
+            inertia_kg_m2: self.lower.as_ref().map_or(Mat3::zeros(), about_joint)
+                + self.upper.as_ref().map_or(Mat3::zeros(), about_joint),
+        })
+    }
+}
+
+impl JointInertia {
+    /// The Kane terms of the strut's bodies on a fixed base (module doc), at the configuration
+    /// `pose`, with the platform point moving at `velocity` (m/s) with the velocity-product
+    /// acceleration `bias` (m/s²), world axes.
+    pub fn platform_point_terms(
+        &self,
+        pose: &StrutPose,
+        velocity: &Vec3,
+        bias: &Vec3,
+    ) -> PointTerms {
+        let r = &pose.frame;
+        let l = pose.length_m;
+        let kappa = pose.axis.dot(&pose.unit) / pose.cross_norm;
+        let v = r.tr_mul(velocity);
+        let a_p = r.tr_mul(bias);
+        let w = Mat3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, kappa, 0.0, 0.0) / l;
+        let omega = w * v;
+        let v_rate = a_p - omega.cross(&v);
+        let l_rate = v.z;
+        let kappa_rate = (1.0 + kappa * kappa) * v.y / l;
+        let alpha_y = (v_rate.x - v.x * l_rate / l) / l;
+        let alpha = Vec3::new(
+            -(v_rate.y - v.y * l_rate / l) / l,
+            alpha_y,
+            kappa_rate * v.x / l + kappa * alpha_y,
+        );
+        let m = self.upper_mass_kg;
+        let c = self.upper_center_m;
+        let inertia = &self.inertia_kg_m2;
+        let cw = m * skew(&c) * w;
+        let mass = Mat3::from_diagonal_element(m) - cw - cw.transpose() + w.tr_mul(&(inertia * w));
+        let f = m * (a_p + alpha.cross(&c) + omega.cross(&omega.cross(&c)));
+        let i_omega = inertia * omega;
+        let n = inertia * alpha + omega.cross(&i_omega) + m * c.cross(&a_p);
+        let force = -(f + w.tr_mul(&n));
+        PointTerms {
+            mass_kg: r * mass * r.transpose(),
+            force_n: r * force,
+            kinetic_j: 0.5 * m * v.norm_squared()
+                + m * v.dot(&omega.cross(&c))
+                + 0.5 * omega.dot(&i_omega),
+        }
     }
 }
 
