@@ -1,10 +1,11 @@
 //! Microseconds per step of the nonlinear multibody hexapod: one RKMK4 step (four evaluations of
 //! `M(q) ν̇ = Q(q, ν)`) of the paper's hexapod ringing after a Table A2 impulse in every
 //! direction, with massless struts (a rigid platform on six spring-dampers: the model Exudyn's
-//! RK44 runs at 33 us/step on the project's machine, by the issue's figure) and with strut bodies
-//! (1% of the platform each, two bodies per strut); and a whole run with the energy watched
-//! every tenth step (`hexaflex validate`'s sampling). Criterion's time per iteration is the time
-//! per step.
+//! RK44 runs, `exudyn_hexapod.py`) and with strut bodies (1% of the platform each, two bodies per
+//! strut: the model Exudyn's constrained generalised-alpha runs, `exudyn_hexapod_struts.py`); and
+//! a whole run with the energy watched every tenth step (`hexaflex validate`'s sampling).
+//! Criterion's time per iteration is the time per step; the README's "Speed of the nonlinear
+//! model" gives the numbers side by side.
 //!
 //! `cargo bench -p hexaflex --bench multibody_step -- --warm-up-time 1 --measurement-time 3`
 
