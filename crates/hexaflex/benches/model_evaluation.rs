@@ -78,9 +78,22 @@ fn modal(c: &mut Criterion) {
     g.finish();
 }
 
+/// The paper's case with its legs as clamped Timoshenko beams (`fast::full`'s kernel), with
+/// the same tolerances as the axial case.
+fn beam_legs() -> MonteCarlo {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/athena_clamped_beams.toml"
+    ))
+    .unwrap();
+    let beams = Model::from_toml_str(&text).unwrap().0;
+    MonteCarlo::try_new(&beams, tolerances(), 1).unwrap()
+}
+
 fn monte_carlo(c: &mut Criterion) {
     let model = Model::athena();
     let mc = MonteCarlo::try_new(&model, tolerances(), 1).unwrap();
+    let beams = beam_legs();
     let fast = FastModel::try_new(&model).unwrap();
     let mut g = c.benchmark_group("monte_carlo");
     g.throughput(Throughput::Elements(1));
@@ -109,17 +122,34 @@ fn monte_carlo(c: &mut Criterion) {
             BatchSize::SmallInput,
         )
     });
+    for (name, mc) in [
+        ("one_batch_of_8_samples_run_axial_legs", &mc),
+        ("one_batch_of_8_samples_run_beam_legs", &beams),
+    ] {
+        let mut start = 0u64;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                start += LANES as u64;
+                let fast = mc.fast_model();
+                let parts: Vec<_> = (0..LANES as u64)
+                    .map(|i| mc.sampler().draw(start + i).0)
+                    .collect();
+                fast.solve_lanes(std::array::from_fn(|l| Some(&parts[l])))
+            })
+        });
+    }
     g.finish();
     let samples = 1u64 << 20;
     let mut g = c.benchmark_group("monte_carlo_throughput");
     g.throughput(Throughput::Elements(samples));
     g.sample_size(10);
     g.measurement_time(Duration::from_secs(8));
-    for threads in [None, Some(1)] {
-        let name = match threads {
-            None => "all_cores".to_string(),
-            Some(t) => format!("{t}_thread"),
-        };
+    for (mc, threads, name) in [
+        (&mc, None, "all_cores"),
+        (&mc, Some(1), "1_thread"),
+        (&beams, None, "beam_legs_all_cores"),
+        (&beams, Some(1), "beam_legs_1_thread"),
+    ] {
         let options = RunOptions {
             samples,
             threads,

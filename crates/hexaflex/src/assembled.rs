@@ -154,28 +154,8 @@ pub fn assemble(input: &AssemblyInput<'_>) -> AssembledModel {
             sum
         };
     }
-    let weight = input.gravity_m_per_s2 * input.platform.mass_kg;
-    let loaded = weight != Vec3::zeros() || input.legs.iter().any(|l| l.preload_n != 0.0);
-    let weight_tensions = crate::preload::weight_tensions_n(
-        input.geometry,
-        &weight,
-        &input.platform.center_of_mass_m,
-        &o,
-    )
-    .unwrap_or([0.0; LEG_COUNT]);
-    let tensions_n = std::array::from_fn(|i| input.legs[i].preload_n + weight_tensions[i]);
-    let geometric = if loaded {
-        crate::preload::geometric_stiffness(
-            input.geometry,
-            input.legs,
-            &tensions_n,
-            &weight,
-            &input.platform.center_of_mass_m,
-            &o,
-        )
-    } else {
-        Mat6::zeros()
-    };
+    let (geometric, tensions_n) = geometric_stiffness_of(input);
+    let loaded = geometric != Mat6::zeros();
     let stiffness = if loaded { elastic + geometric } else { elastic };
     let platform_mass = input.platform.mass_matrix_at(&o);
     let strut_mass = strut_mass_matrix(input.geometry, input.legs, &o);
@@ -199,6 +179,36 @@ pub fn assemble(input: &AssemblyInput<'_>) -> AssembledModel {
         strut_mass,
         mass,
     }
+}
+
+/// The geometric stiffness `K_G` of the legs' axial forces and of the weight (zero, exactly,
+/// when nothing loads the model), and the legs' axial forces (N, tension positive): each leg's
+/// preload plus its share of the platform's weight ([`crate::preload`]).
+pub fn geometric_stiffness_of(input: &AssemblyInput<'_>) -> (Mat6, [f64; LEG_COUNT]) {
+    let o = input.reference_m;
+    let weight = input.gravity_m_per_s2 * input.platform.mass_kg;
+    let loaded = weight != Vec3::zeros() || input.legs.iter().any(|l| l.preload_n != 0.0);
+    let weight_tensions = crate::preload::weight_tensions_n(
+        input.geometry,
+        &weight,
+        &input.platform.center_of_mass_m,
+        &o,
+    )
+    .unwrap_or([0.0; LEG_COUNT]);
+    let tensions_n = std::array::from_fn(|i| input.legs[i].preload_n + weight_tensions[i]);
+    let geometric = if loaded {
+        crate::preload::geometric_stiffness(
+            input.geometry,
+            input.legs,
+            &tensions_n,
+            &weight,
+            &input.platform.center_of_mass_m,
+            &o,
+        )
+    } else {
+        Mat6::zeros()
+    };
+    (geometric, tensions_n)
 }
 
 /// The struts' small-motion mass matrix at `reference_m`, reduced to the platform's twist with

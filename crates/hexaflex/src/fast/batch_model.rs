@@ -31,6 +31,9 @@
 //! eigen-solver did not converge.
 
 use super::batch_eigen::{SymLanes, jacobi, order_and_signs, unpack_vectors};
+use super::full::{
+    FullLanes, FullTerms, add_scalar_terms, elastic_stiffness, reduction, solve_reduced,
+};
 use super::kinematics::{FK_TOLERANCE, KinematicsInput, assemble};
 use super::lanes::{Backend, LANES, Lanes, dispatch, madd, rsqrt, unroll6};
 use crate::geometry::LEG_COUNT;
@@ -121,6 +124,8 @@ pub struct FastModel {
     y0: [[f64; 6]; 6],
     assembly_tolerance_m: f64,
     backend: Backend,
+    /// The terms beyond the axial legs ([`super::full`]), for a model that has any.
+    full: Option<Box<FullTerms>>,
 }
 
 impl FastModel {
@@ -197,7 +202,32 @@ impl FastModel {
                     .length_scale_m(&Vec3::zeros())
                     .max(f64::MIN_POSITIVE),
             backend: Backend::detect(),
+            full: if model.is_axial_only() {
+                None
+            } else {
+                Some(Box::new(FullTerms::new(model).ok_or(
+                    FastModelError::Degenerate("mass matrix not positive definite"),
+                )?))
+            },
         })
+    }
+
+    /// The same model on the full kernel ([`super::full`]) even when its nominal model is the
+    /// paper's: for samples that have terms the nominal model lacks (a preload tolerance on
+    /// unloaded legs).
+    pub fn with_full_kernel(mut self, model: &Model) -> Result<Self, FastModelError> {
+        if self.full.is_none() {
+            self.full = Some(Box::new(FullTerms::new(model).ok_or(
+                FastModelError::Degenerate("mass matrix not positive definite"),
+            )?));
+        }
+        Ok(self)
+    }
+
+    /// Whether the batches solve the whole model's terms ([`super::full`]) rather than the
+    /// axial legs' alone (the model has terms beyond them).
+    pub fn is_full(&self) -> bool {
+        self.full.is_some()
     }
 
     /// The nominal parameters.
@@ -233,12 +263,8 @@ impl FastModel {
             samples.len() <= LANES && out.len() == samples.len(),
             "a batch holds at most {LANES} samples, one solution each"
         );
-        let mut soa = SoaInput::default();
-        for l in 0..LANES {
-            soa.set_lane(l, samples.get(l).unwrap_or(&self.nominal));
-        }
-        let mut result = SoaOutput::default();
-        solve_dispatch(self.backend, self, &soa, &mut result);
+        let lanes = std::array::from_fn(|l| samples.get(l));
+        let Batch(result) = self.solve_lanes(lanes);
         for (l, o) in out.iter_mut().enumerate() {
             *o = result.lane(l);
         }
@@ -248,11 +274,16 @@ impl FastModel {
     /// keeping the results in lanes: unpack only what is needed ([`Batch`]).
     pub fn solve_lanes(&self, samples: [Option<&SampleParameters>; LANES]) -> Batch {
         let mut soa = SoaInput::default();
-        for (l, s) in samples.iter().enumerate() {
-            soa.set_lane(l, s.unwrap_or(&self.nominal));
+        let parts: [&SampleParameters; LANES] =
+            std::array::from_fn(|l| samples[l].unwrap_or(&self.nominal));
+        for (l, s) in parts.iter().enumerate() {
+            soa.set_lane(l, s);
         }
         let mut result = SoaOutput::default();
-        solve_dispatch(self.backend, self, &soa, &mut result);
+        match &self.full {
+            None => solve_dispatch(self.backend, self, &soa, &mut result),
+            Some(full) => solve_full_dispatch(self.backend, self, full, &soa, &parts, &mut result),
+        }
         Batch(result)
     }
 
@@ -336,6 +367,16 @@ struct SoaInput {
     mass: Lanes,
     inertia: [Lanes; 6],
     com: [Lanes; 3],
+    scales: FullLanes,
+}
+
+impl Default for FullLanes {
+    fn default() -> Self {
+        Self {
+            bending: [[1.0; LANES]; 6],
+            joints: [[1.0; LANES]; 6],
+        }
+    }
 }
 
 impl SoaInput {
@@ -347,6 +388,8 @@ impl SoaInput {
             }
             self.lengths[i][l] = s.leg_lengths_m[i];
             self.stiffness[i][l] = s.leg_stiffness_n_per_m[i];
+            self.scales.bending[i][l] = s.bending_scale[i];
+            self.scales.joints[i][l] = s.joint_scale[i];
         }
         self.mass[l] = s.mass_kg;
         for k in 0..6 {
@@ -415,6 +458,63 @@ impl SoaOutput {
 dispatch!(
     fn solve_dispatch => solve_kernel(model: &FastModel, x: &SoaInput, out: &mut SoaOutput)
 );
+
+dispatch!(
+    fn solve_full_dispatch => solve_full_kernel(
+        model: &FastModel,
+        full: &FullTerms,
+        x: &SoaInput,
+        samples: &[&SampleParameters; LANES],
+        out: &mut SoaOutput,
+    )
+);
+
+/// The whole model's terms on one batch ([`super::full`]): `K` and `M` at the reference point,
+/// `M`'s Cholesky reduction, the batched Jacobi.
+#[inline(always)]
+fn solve_full_kernel<const FMA: bool>(
+    model: &FastModel,
+    full: &FullTerms,
+    x: &SoaInput,
+    samples: &[&SampleParameters; LANES],
+    out: &mut SoaOutput,
+) {
+    let fk = assemble::<FMA>(
+        KinematicsInput {
+            platform_points: &x.platform,
+            base_points: &x.base,
+            lengths: &x.lengths,
+        },
+        &model.j0_inv,
+        model.assembly_tolerance_m,
+    );
+    let mut k = elastic_stiffness::<FMA>(full, &fk.legs, &x.platform, &x.stiffness, &x.scales);
+    unroll6!(a => {
+        unroll6!(b => {
+            if b < a {
+                k[a][b] = k[b][a];
+            }
+        });
+    });
+    let mut assembled = fk.converged;
+    let strut = add_scalar_terms(full, samples, &fk.legs, &mut k, &mut assembled);
+    out.assembled = assembled;
+    out.residual_m = fk.residual_m;
+    let g = reduction::<FMA>(full, &x.mass, &x.inertia, &x.com, &strut);
+    let (lambda, shapes, order, sign, converged) = solve_reduced::<FMA>(&k, &g);
+    out.lambda = lambda;
+    out.shapes = shapes;
+    out.order = order;
+    out.sign = sign;
+    out.converged = converged;
+    unroll6!(j => {
+        for l in 0..LANES {
+            let lambda = out.lambda[j][l];
+            let clamped = if lambda > 0.0 { lambda } else { 0.0 };
+            out.frequencies_hz[j][l] = clamped.sqrt() * (1.0 / std::f64::consts::TAU);
+        }
+    });
+}
 
 /// The whole per-sample model on one batch (see the module doc). Loops around lane loops are
 /// unrolled ([`unroll6`]) so that every lane loop vectorises across lanes.

@@ -8,7 +8,9 @@
 //!
 //! * [`kinematics`]: where a hexapod built from toleranced parts settles (chord iteration);
 //! * [`batch_model`]: `K` assembled directly at the centre of mass, `M`'s Cholesky factor in
-//!   closed form, both rotated into the nominal model's modal basis;
+//!   closed form, both rotated into the nominal model's modal basis (the paper's axial legs);
+//! * [`full`]: the whole model's terms (leg bending, joints, leg matrices, geometric stiffness,
+//!   strut masses) at the reference point, with `M`'s Cholesky factor computed per lane;
 //! * [`batch_eigen`]: the batched cyclic Jacobi eigen-solver, and why it is hand-written;
 //! * [`lanes`]: the SIMD conventions and the run-time choice of AVX-512, AVX2 or portable code.
 //!
@@ -21,6 +23,7 @@
 
 pub mod batch_eigen;
 pub mod batch_model;
+pub mod full;
 pub mod kinematics;
 pub mod lanes;
 

@@ -1,29 +1,26 @@
 //! The general path of a Monte Carlo sample: the whole as-built model, assembled like the
-//! nominal one ([`crate::assembled`]), for models whose terms the fast path does not carry.
-//!
-//! The fast path ([`crate::fast`]) solves `K = Σ kᵢ Jᵢᵀ Jᵢ` with the platform's own `M`: the
-//! paper's axial legs, unloaded, with massless struts. A model with leg bending, flexure joints,
-//! a leg matrix, a preload, gravity or strut masses runs each sample here instead, never through
-//! a simpler model:
+//! nominal one ([`crate::assembled`]) and solved by [`crate::modes::Modes`]. It is the
+//! reference the fast path ([`crate::fast`]) is tested against, and it solves the samples the
+//! fast path cannot carry:
 //!
 //! 1. the parts are assembled by the fast path's kinematics ([`FastModel::assemble_lanes`]):
 //!    the platform stays in `{P}`, the base settles so that every as-built leg spans its
 //!    as-built points; the as-built geometry is `bᵢ' = pᵢ - Lᵢ`, `pᵢ`;
-//! 2. each leg keeps its model with the sample's axial stiffness `kᵢ` (a leg matrix's axial term
-//!    scaled to it), its bending and joint terms scaled by the sample's factors, its preload and
-//!    its strut mass scaled; the platform gets the sample's mass, inertia and centre of mass;
-//!    gravity keeps its platform-frame value;
+//! 2. each leg keeps its model with the sample's axial stiffness `kᵢ` (given directly for an
+//!    axial leg, as a factor on the axial term of a chain or a leg matrix), its bending and
+//!    joint terms scaled by the sample's factors, its preload and its strut mass scaled
+//!    ([`crate::fast::full::sample_legs`], shared with the fast path); the platform gets the
+//!    sample's mass, inertia and centre of mass; gravity keeps its platform-frame value;
 //! 3. `K` (every term, at the as-built geometry) and `M` (platform and struts) are assembled
 //!    ([`crate::assembled::assemble`]) and solved ([`crate::modes::Modes`]).
 //!
 //! For the nominal parts this is the nominal model, to round-off.
 
-use super::sampler::inertia_matrix;
-use crate::assembled::{AssemblyInput, LegScales, assemble};
+use crate::assembled::{AssemblyInput, assemble};
+use crate::fast::full::{sample_legs, sample_platform};
 use crate::fast::{FastModel, LANES, SampleParameters, SampleSolution, SolveFailure};
 use crate::geometry::{Geometry, LEG_COUNT};
-use crate::inertia::RigidBody;
-use crate::leg::{AxialStiffness, LegElastic, LegProperties};
+use crate::leg::LegProperties;
 use crate::math::{Vec3, to_dynamic};
 use crate::model::Model;
 use crate::modes::Modes;
@@ -68,28 +65,9 @@ impl GeneralPath {
         let Ok(geometry) = Geometry::try_from_points(base, platform_points) else {
             return failed(SolveFailure::Unassembled { residual_m: 0.0 });
         };
-        let mut props = self.legs;
-        let mut scales = LegScales {
-            bending: s.bending_scale,
-            joints: s.joint_scale,
-            ..LegScales::default()
-        };
-        for (i, p) in props.iter_mut().enumerate() {
-            let k = s.leg_stiffness_n_per_m[i];
-            if let LegElastic::Matrix { matrix, .. } = &p.elastic {
-                scales.axial[i] = k / matrix.axial_stiffness_n_per_m();
-            }
-            p.axial = AxialStiffness::Direct {
-                stiffness_n_per_m: k,
-            };
-            p.preload_n = s.preload_n[i];
-            p.strut = p.strut.scaled(s.strut_mass_scale[i]);
-        }
-        let platform = RigidBody {
-            mass_kg: s.mass_kg,
-            inertia_kg_m2: inertia_matrix(&s.inertia_kg_m2),
-            center_of_mass_m: Vec3::from(s.center_of_mass_m),
-        };
+        let lengths = geometry.legs().map(|l| l.length_m);
+        let (props, scales) = sample_legs(&self.legs, s, &lengths);
+        let platform = sample_platform(s);
         let a = assemble(&AssemblyInput {
             geometry: &geometry,
             legs: &props,

@@ -9,11 +9,15 @@
 //!          ──statistics──▶ per-mode mean, std, min, max, percentiles; the worst sample
 //! ```
 //!
-//! Each sample solves the full model: no quantity is linearised about the nominal design. A
-//! model of axial legs, unloaded, with massless struts (the paper's) runs on the fast path
-//! ([`crate::fast`]); any other runs every sample on the general path ([`general`]), which
-//! assembles the whole as-built model ([`crate::assembled`]). A free base is refused (the fast
-//! path's kinematics hold the base; the coupled spacecraft is `hexaflex spacecraft`'s).
+//! Each sample solves the full model: no quantity is linearised about the nominal design. Every
+//! fixed-base model runs on the fast path ([`crate::fast`]): the paper's axial legs on its
+//! axial kernel, any other (beam legs, flexure joints, leg matrices, preload, gravity, strut
+//! masses) on its full kernel ([`crate::fast::full`]). A sample the fast path cannot carry (its
+//! eigen-solver did not converge) goes through the general path ([`general`]), which assembles
+//! the whole as-built model ([`crate::assembled`]) and solves it with `modes.rs`; never through
+//! a simpler model. [`MonteCarlo::with_general_path`] runs every sample there (the reference
+//! the tests hold the fast path to). A free base is refused (the fast path's kinematics hold
+//! the base; the coupled spacecraft is `hexaflex spacecraft`'s).
 //!
 //! # Determinism
 //!
@@ -202,7 +206,10 @@ pub struct Summary {
 pub struct MonteCarlo {
     fast: FastModel,
     sampler: Sampler,
-    general: Option<general::GeneralPath>,
+    /// The general path: every sample with [`Self::with_general_path`], else only the samples
+    /// the fast path cannot carry.
+    general: general::GeneralPath,
+    force_general: bool,
 }
 
 /// What [`MonteCarlo::waves`] hands over after each wave: its blocks and its frequencies.
@@ -224,13 +231,18 @@ impl MonteCarlo {
         tolerances: Tolerances,
         seed: u64,
     ) -> Result<Self, UncertaintyError> {
-        let fast = FastModel::try_new(model)?;
+        let mut fast = FastModel::try_new(model)?;
+        if tolerances.preload_n != 0.0 {
+            // Sampled preloads load legs that the nominal model leaves unloaded.
+            fast = fast.with_full_kernel(model)?;
+        }
         let sampler = Sampler::new(model, fast.nominal(), tolerances, seed);
-        let general = (!model.is_axial_only()).then(|| general::GeneralPath::new(model));
+        let general = general::GeneralPath::new(model);
         Ok(Self {
             fast,
             sampler,
             general,
+            force_general: false,
         })
     }
 
@@ -239,30 +251,50 @@ impl MonteCarlo {
         &self.fast
     }
 
-    /// Whether the samples run on the general path (module doc).
+    /// Whether the samples run on the general path (module doc): only when asked for
+    /// ([`Self::with_general_path`]).
     pub fn is_general(&self) -> bool {
-        self.general.is_some()
+        self.force_general
     }
 
-    /// Solves up to [`LANES`] samples on the model's path (`None`: an idle lane).
+    /// The same run with every sample on the general path (the reference the fast path is
+    /// checked against; far slower).
+    pub fn with_general_path(mut self) -> Self {
+        self.force_general = true;
+        self
+    }
+
+    /// Solves up to [`LANES`] samples on the model's path (`None`: an idle lane). A sample the
+    /// fast path cannot carry (its eigen-solver did not converge) goes through the general
+    /// path.
     fn solve_lanes(&self, lanes: [Option<&SampleParameters>; LANES]) -> LaneResults {
-        match &self.general {
-            Some(g) => LaneResults::General(g.solve_lanes(&self.fast, lanes)),
-            None => LaneResults::Fast(self.fast.solve_lanes(lanes)),
+        if self.force_general {
+            return LaneResults::General(self.general.solve_lanes(&self.fast, lanes));
         }
+        let batch = self.fast.solve_lanes(lanes);
+        let retry =
+            |l: usize| lanes[l].is_some() && batch.status(l) == Err(SolveFailure::NotConverged);
+        if !(0..LANES).any(retry) {
+            return LaneResults::Fast(batch);
+        }
+        let again = self.general.solve_lanes(
+            &self.fast,
+            std::array::from_fn(|l| lanes[l].filter(|_| retry(l))),
+        );
+        LaneResults::General(std::array::from_fn(|l| {
+            if retry(l) {
+                again[l]
+            } else {
+                batch.solution(l)
+            }
+        }))
     }
 
     /// One sample on the model's path.
     fn solve(&self, parameters: &SampleParameters) -> SampleSolution {
-        match &self.general {
-            Some(g) => {
-                let mut lanes = [None; LANES];
-                lanes[0] = Some(parameters);
-                let [first, ..] = g.solve_lanes(&self.fast, lanes);
-                first
-            }
-            None => self.fast.solve(parameters),
-        }
+        let mut lanes = [None; LANES];
+        lanes[0] = Some(parameters);
+        self.solve_lanes(lanes).solution(0)
     }
 
     /// The sampler (tolerances, seed, streams).
@@ -630,6 +662,13 @@ impl LaneResults {
         match self {
             Self::Fast(b) => b.frequencies_hz(l),
             Self::General(s) => s[l].frequencies_hz,
+        }
+    }
+
+    fn solution(&self, l: usize) -> SampleSolution {
+        match self {
+            Self::Fast(b) => b.solution(l),
+            Self::General(s) => s[l],
         }
     }
 }

@@ -17,8 +17,9 @@
 //! | `preload_n` | N, per leg | `T_i += σ z` |
 //!
 //! The last four apply to the whole model's terms ([`crate::assembled`]); a model that has any
-//! of those terms (or gravity, or a preload) runs every sample through the general path
-//! ([`crate::uncertainty`]).
+//! of those terms (or gravity, or a preload) runs on the fast path's full kernel
+//! ([`crate::fast::full`]), which evaluates them per sample. The axial stiffness of a chain leg
+//! (a beam, or a rigid strut between joints) is the sampled `k_i`, like an axial leg's.
 //!
 //! The hexapod is then assembled from its as-built parts: the platform settles where every
 //! as-built leg spans its as-built points (see [`crate::fast::kinematics`]), so point and

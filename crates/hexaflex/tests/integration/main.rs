@@ -13,6 +13,7 @@ mod integrators;
 mod kinematics;
 mod leg_physics;
 mod monte_carlo;
+mod monte_carlo_full_physics;
 mod multibody;
 mod paper_case;
 mod properties;

@@ -62,7 +62,7 @@ fn a_run_beyond_its_table_streams_to_the_same_statistics_bit_for_bit() {
         assert_eq!((h.edges[0], *h.edges.last().unwrap()), (f.min_hz, f.max_hz));
         assert!(h.counts.len() >= 10, "{} bins", h.counts.len());
     }
-    // A model on the general path (clamped beam legs) streams in one partial wave.
+    // A model on the full kernel (clamped beam legs) streams in one partial wave.
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../examples/athena_clamped_beams.toml"
@@ -70,7 +70,7 @@ fn a_run_beyond_its_table_streams_to_the_same_statistics_bit_for_bit() {
     .unwrap();
     let beams = Model::from_toml_str(&text).unwrap().0;
     let mc = MonteCarlo::try_new(&beams, athena_tolerances(), 7).unwrap();
-    assert!(mc.is_general());
+    assert!(mc.fast_model().is_full() && !mc.is_general());
     assert_eq!(run(&mc, 3000, 2), run_with_table(&mc, 3000, 2, 100));
 }
 
