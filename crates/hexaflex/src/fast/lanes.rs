@@ -114,34 +114,29 @@ impl Backend {
 /// AVX-512 cost model vectorises them across rows with gathers and scatters instead of across
 /// lanes (seen in the disassembly), which is slower than the AVX2 code.
 macro_rules! unroll6 {
-    ($i:ident => $body:block) => {{
-        {
-            let $i: usize = 0;
-            $body
-        }
-        {
-            let $i: usize = 1;
-            $body
-        }
-        {
-            let $i: usize = 2;
-            $body
-        }
-        {
-            let $i: usize = 3;
-            $body
-        }
-        {
-            let $i: usize = 4;
-            $body
-        }
-        {
-            let $i: usize = 5;
-            $body
-        }
-    }};
+    ($i:ident => $body:block) => {
+        $crate::fast::lanes::unroll6_with(
+            #[inline(always)]
+            |$i: usize| $body,
+        )
+    };
 }
 pub(crate) use unroll6;
+
+/// Calls `f(0)`, ..., `f(5)`: the expansion of [`unroll6!`]. The body is one closure, so the
+/// compiler type- and borrow-checks it once rather than six times per level of nesting (the
+/// copies written out made borrow checking a third of the library's build time); being
+/// `#[inline(always)]`, it is inlined at each call with its index a constant, and the machine
+/// code is that of the written-out copies.
+#[inline(always)]
+pub fn unroll6_with<F: FnMut(usize)>(mut f: F) {
+    f(0);
+    f(1);
+    f(2);
+    f(3);
+    f(4);
+    f(5);
+}
 
 /// Defines `$name(backend, args...)`, which runs the `#[inline(always)]` generic kernel
 /// `$kernel::<FMA>(args...)` compiled for the chosen backend.
