@@ -602,37 +602,7 @@ fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaO
         });
     }
 
-    // A = G K Gᵀ: H = G K, then the upper triangle of H Gᵀ (Jacobi reads and writes both
-    // triangles, so it is mirrored).
-    let mut amat = [[[0.0; LANES]; 6]; 6];
-    unroll6!(j => {
-        let mut h = [[0.0; LANES]; 6];
-        unroll6!(b => {
-            unroll6!(a => {
-                for l in 0..LANES {
-                    h[b][l] = madd::<FMA>(g[j][a][l], k[a][b][l], h[b][l]);
-                }
-            });
-        });
-        unroll6!(m => {
-            if m >= j {
-                let mut s = [0.0; LANES];
-                unroll6!(b => {
-                    for l in 0..LANES {
-                        s[l] = madd::<FMA>(h[b][l], g[m][b][l], s[l]);
-                    }
-                });
-                amat[j][m] = s;
-                amat[m][j] = s;
-            }
-        });
-    });
-
-    let mut v = [[[0.0; LANES]; 6]; 6];
-    unroll6!(i => {
-        v[i][i] = [1.0; LANES];
-    });
-    let (converged, _) = jacobi::<FMA>(&mut amat, &mut v);
+    let (amat, v, converged) = reduced_eigen::<FMA>(&g, &k);
     out.converged = converged;
 
     // Φ_c = Gᵀ V, then Φ_o = T(o - c) Φ_c: translation += θ × (o - c).
@@ -672,4 +642,45 @@ fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaO
             out.frequencies_hz[j][l] = clamped.sqrt() * (1.0 / std::f64::consts::TAU);
         }
     });
+}
+
+/// The eigen-decomposition of the reduced stiffness `A = G K Gᵀ` (`K` symmetric): `H = G K`,
+/// then the upper triangle of `H Gᵀ`, mirrored (Jacobi reads and writes both triangles),
+/// diagonalised by [`jacobi`] from `V = I`. Returns the rotated `A` (its diagonal the
+/// eigenvalues, unsorted), `V` (its columns the eigenvectors of `A`) and, per lane, whether
+/// Jacobi converged.
+#[inline(always)]
+pub(super) fn reduced_eigen<const FMA: bool>(
+    g: &SymLanes,
+    k: &SymLanes,
+) -> (SymLanes, SymLanes, [bool; LANES]) {
+    let mut amat = [[[0.0; LANES]; 6]; 6];
+    unroll6!(j => {
+        let mut h = [[0.0; LANES]; 6];
+        unroll6!(b => {
+            unroll6!(a => {
+                for l in 0..LANES {
+                    h[b][l] = madd::<FMA>(g[j][a][l], k[a][b][l], h[b][l]);
+                }
+            });
+        });
+        unroll6!(m => {
+            if m >= j {
+                let mut s = [0.0; LANES];
+                unroll6!(b => {
+                    for l in 0..LANES {
+                        s[l] = madd::<FMA>(h[b][l], g[m][b][l], s[l]);
+                    }
+                });
+                amat[j][m] = s;
+                amat[m][j] = s;
+            }
+        });
+    });
+    let mut v = [[[0.0; LANES]; 6]; 6];
+    unroll6!(i => {
+        v[i][i] = [1.0; LANES];
+    });
+    let (converged, _) = jacobi::<FMA>(&mut amat, &mut v);
+    (amat, v, converged)
 }

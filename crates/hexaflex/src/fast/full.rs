@@ -49,7 +49,7 @@
 //!
 //! so that `K Φ = M Φ Λ` and `Φᵀ M Φ = I` at `o`.
 
-use super::batch_eigen::{SymLanes, jacobi, order_and_signs};
+use super::batch_eigen::{SymLanes, order_and_signs};
 use super::lanes::{LANES, Lanes, madd, rsqrt, unroll6};
 use crate::assembled::{AssemblyInput, LegScales, strut_mass_matrix};
 use crate::geometry::{Geometry, LEG_COUNT};
@@ -59,7 +59,7 @@ use crate::leg::{AxialStiffness, LegElastic, LegProperties, Strut};
 use crate::math::{Mat6, Vec3};
 use crate::model::Model;
 
-use super::batch_model::SampleParameters;
+use super::batch_model::{SampleParameters, reduced_eigen};
 
 /// A leg's elastic term, prepared for lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -629,34 +629,7 @@ pub(super) fn solve_reduced<const FMA: bool>(
     k: &SymLanes,
     g: &SymLanes,
 ) -> ([Lanes; 6], SymLanes, [Lanes; 6], [Lanes; 6], [bool; LANES]) {
-    let mut amat = [[[0.0; LANES]; 6]; 6];
-    unroll6!(j => {
-        let mut h = [[0.0; LANES]; 6];
-        unroll6!(b => {
-            unroll6!(a => {
-                for l in 0..LANES {
-                    h[b][l] = madd::<FMA>(g[j][a][l], k[a][b][l], h[b][l]);
-                }
-            });
-        });
-        unroll6!(m => {
-            if m >= j {
-                let mut s = [0.0; LANES];
-                unroll6!(b => {
-                    for l in 0..LANES {
-                        s[l] = madd::<FMA>(h[b][l], g[m][b][l], s[l]);
-                    }
-                });
-                amat[j][m] = s;
-                amat[m][j] = s;
-            }
-        });
-    });
-    let mut v = [[[0.0; LANES]; 6]; 6];
-    unroll6!(i => {
-        v[i][i] = [1.0; LANES];
-    });
-    let (converged, _) = jacobi::<FMA>(&mut amat, &mut v);
+    let (amat, v, converged) = reduced_eigen::<FMA>(g, k);
     let mut shapes = [[[0.0; LANES]; 6]; 6];
     unroll6!(mode => {
         unroll6!(a => {
