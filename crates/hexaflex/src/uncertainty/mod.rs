@@ -51,7 +51,9 @@
 pub mod general;
 pub mod sampler;
 pub mod statistics;
+pub mod streams;
 pub mod tolerances;
+mod ziggurat_table;
 
 use rayon::prelude::*;
 
@@ -589,9 +591,8 @@ impl MonteCarlo {
         while offset < count {
             let width = (count - offset).min(LANES);
             let first = start + offset as u64;
-            for l in 0..width {
-                (parts[l], checks[l]) = self.sampler.draw(first + l as u64);
-            }
+            // Lanes past `width` (the block's last batch) are drawn and not used.
+            self.sampler.draw_batch(first, &mut parts, &mut checks);
             // Impossible parts (and idle lanes) run as the nominal model, so they cannot slow
             // the batch down.
             let lanes: [Option<&SampleParameters>; LANES] =

@@ -38,7 +38,9 @@ use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution as _, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
+use super::streams::Streams;
 use super::tolerances::Tolerances;
+use crate::fast::LANES;
 use crate::fast::SampleParameters;
 use crate::geometry::LEG_COUNT;
 use crate::inertia::{InertiaError, TRIANGLE_TOLERANCE, check_inertia};
@@ -63,10 +65,14 @@ pub fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The key of sample `index` of `seed`, `key(S, i)` above.
+pub fn stream_key(seed: u64, index: u64) -> u64 {
+    mix64(mix64(seed).wrapping_add(GAMMA.wrapping_mul(index.wrapping_add(1))))
+}
+
 /// The generator of sample `index` of `seed`.
 pub fn sample_stream(seed: u64, index: u64) -> Xoshiro256PlusPlus {
-    let key = mix64(mix64(seed).wrapping_add(GAMMA.wrapping_mul(index.wrapping_add(1))));
-    Xoshiro256PlusPlus::seed_from_u64(key)
+    Xoshiro256PlusPlus::seed_from_u64(stream_key(seed, index))
 }
 
 /// Why a sample's parts are physically impossible.
@@ -236,7 +242,7 @@ impl Sampler {
         let mut z = [0.0; DRAWS];
         self.fill(&mut rng, &mut z);
         let mut more = [0.0; LEG_TERM_DRAWS];
-        if self.tolerances.leg_term_values().iter().any(|&t| t != 0.0) {
+        if self.has_leg_terms() {
             self.fill(&mut rng, &mut more);
         }
         (z, more)
@@ -262,8 +268,53 @@ impl Sampler {
     /// Sample `index`'s as-built parts, and the first reason they are impossible, if any.
     pub fn draw(&self, index: u64) -> (SampleParameters, Result<(), SampleFailure>) {
         let (z, more) = self.all_deviates(index);
-        let t = &self.tolerances;
         let mut s = self.nominal;
+        let check = self.build(&z, &more, &mut s);
+        (s, check)
+    }
+
+    /// Samples `first .. first + LANES` at once: lane `l` gets what [`Self::draw`] gives for
+    /// sample `first + l` (the same numbers, drawn side by side by [`Streams`]).
+    pub fn draw_batch(
+        &self,
+        first: u64,
+        parts: &mut [SampleParameters; LANES],
+        checks: &mut [Result<(), SampleFailure>; LANES],
+    ) {
+        let keys = std::array::from_fn(|l| stream_key(self.seed, first.wrapping_add(l as u64)));
+        let mut streams = Streams::from_keys(keys);
+        let mut z = [[0.0; LANES]; DRAWS + LEG_TERM_DRAWS];
+        let rows = if self.has_leg_terms() {
+            DRAWS + LEG_TERM_DRAWS
+        } else {
+            DRAWS
+        };
+        match self.tolerances.distribution {
+            Distribution::Normal => streams.normals(&mut z[..rows]),
+            Distribution::Uniform => streams.uniforms(&mut z[..rows]),
+        }
+        for (l, (s, check)) in parts.iter_mut().zip(checks.iter_mut()).enumerate() {
+            let first: [f64; DRAWS] = std::array::from_fn(|d| z[d][l]);
+            let more: [f64; LEG_TERM_DRAWS] = std::array::from_fn(|d| z[DRAWS + d][l]);
+            *s = self.nominal;
+            *check = self.build(&first, &more, s);
+        }
+    }
+
+    /// Whether any leg-term tolerance is set (and so [`LEG_TERM_DRAWS`] more are drawn).
+    fn has_leg_terms(&self) -> bool {
+        self.tolerances.leg_term_values().iter().any(|&t| t != 0.0)
+    }
+
+    /// The as-built parts of the deviates `z` and `more`, from the nominal ones in `s`, and
+    /// the first reason they are impossible, if any.
+    fn build(
+        &self,
+        z: &[f64; DRAWS],
+        more: &[f64; LEG_TERM_DRAWS],
+        s: &mut SampleParameters,
+    ) -> Result<(), SampleFailure> {
+        let t = &self.tolerances;
         for e in 0..2 * LEG_COUNT {
             let o = self.owner[e];
             let (leg, base) = (e % LEG_COUNT, e < LEG_COUNT);
@@ -342,7 +393,7 @@ impl Sampler {
                 failure = Some(SampleFailure::Inertia(e));
             }
         }
-        (s, failure.map_or(Ok(()), Err))
+        failure.map_or(Ok(()), Err)
     }
 }
 
@@ -458,6 +509,43 @@ mod tests {
                 check_inertia(&inertia_matrix(&c)).is_ok(),
                 "{c:?}"
             );
+        }
+    }
+
+    /// The batched draw is the one-sample draw, lane by lane, with and without leg terms,
+    /// for both distributions, and with impossible parts among them.
+    #[test]
+    fn a_batch_draws_what_each_sample_draws() {
+        for distribution in [Distribution::Normal, Distribution::Uniform] {
+            for leg_terms in [0.0, 0.1] {
+                let t = Tolerances {
+                    leg_stiffness_rel: 0.05,
+                    attachment_point_m: 1e-4,
+                    leg_length_m: 1e-4,
+                    mass_rel: 0.8,
+                    inertia_rel: 0.05,
+                    center_of_mass_m: 1e-3,
+                    bending_stiffness_rel: leg_terms,
+                    joint_stiffness_rel: leg_terms,
+                    strut_mass_rel: leg_terms,
+                    preload_n: 10.0 * leg_terms,
+                    distribution,
+                };
+                let s = sampler(t, 11);
+                let mut parts = [s.nominal; LANES];
+                let mut checks = std::array::from_fn(|_| Ok(()));
+                let mut failures = 0;
+                for first in (0..400).step_by(LANES) {
+                    s.draw_batch(first, &mut parts, &mut checks);
+                    for l in 0..LANES {
+                        let (one, check) = s.draw(first + l as u64);
+                        assert_eq!(parts[l], one, "{distribution:?} sample {}", first + l as u64);
+                        assert_eq!(checks[l], check);
+                        failures += usize::from(check.is_err());
+                    }
+                }
+                assert!(failures > 0, "{distribution:?}: no impossible part was met");
+            }
         }
     }
 
