@@ -45,7 +45,7 @@
 //!   Within an exactly repeated eigenvalue the basis is the one the rotations produced; it is
 //!   not re-aligned with the coordinate axes as in `modes.rs`.
 
-use super::lanes::{LANES, Lanes, madd, rsqrt, unroll6};
+use super::lanes::{LANES, Lanes, loop6, madd, rsqrt, unroll6};
 
 /// Relative off-diagonal tolerance `ε` of the rotation criterion: 1e-14, a few hundred units
 /// of round-off, far below the 1e-12 relative accuracy promised for the frequencies.
@@ -72,10 +72,16 @@ pub const ROUNDS: [[(usize, usize); 3]; 5] = [
 ];
 
 /// Diagonalises each lane's symmetric matrix `a` in place (`a ← Vᵀ a V`), accumulating the
-/// rotations into `v` (`v ← v V`; pass the identity for the eigenvectors themselves). Returns,
-/// per lane, whether it converged, and the number of sweeps run.
+/// rotations into `v` (`v ← v V`; pass the identity for the eigenvectors themselves) when
+/// `vectors` is set (else `v` is left as it is: the eigenvalues do not depend on it, so they
+/// are the same bit for bit). Returns, per lane, whether it converged, and the number of
+/// sweeps run.
 #[inline(always)]
-pub fn jacobi<const FMA: bool>(a: &mut SymLanes, v: &mut SymLanes) -> ([bool; LANES], usize) {
+pub fn jacobi<const FMA: bool>(
+    a: &mut SymLanes,
+    v: &mut SymLanes,
+    vectors: bool,
+) -> ([bool; LANES], usize) {
     let eps2 = JACOBI_TOLERANCE * JACOBI_TOLERANCE;
     let mut floor2 = [0.0; LANES];
     for (i, row) in a.iter().enumerate() {
@@ -92,7 +98,7 @@ pub fn jacobi<const FMA: bool>(a: &mut SymLanes, v: &mut SymLanes) -> ([bool; LA
         rotated = [0.0; LANES];
         // The five rounds of ROUNDS, with their indices as constants (so that the compiler
         // keeps the lane arrays in registers and sees no aliasing).
-        let t = (eps2, &floor2);
+        let t = (eps2, &floor2, vectors);
         let mut any = round::<FMA, 0, 1, 2, 3, 4, 5>(a, v, t, &mut rotated);
         any |= round::<FMA, 0, 2, 1, 4, 3, 5>(a, v, t, &mut rotated);
         any |= round::<FMA, 0, 3, 1, 5, 2, 4>(a, v, t, &mut rotated);
@@ -113,7 +119,7 @@ fn needs_rotation<const FMA: bool>(
     a: &SymLanes,
     p: usize,
     q: usize,
-    (eps2, floor2): (f64, &Lanes),
+    (eps2, floor2, _): (f64, &Lanes, bool),
 ) -> Lanes {
     let mut m = [0.0; LANES];
     for l in 0..LANES {
@@ -198,7 +204,7 @@ fn round<
 >(
     a: &mut SymLanes,
     v: &mut SymLanes,
-    tolerance: (f64, &Lanes),
+    tolerance: (f64, &Lanes, bool),
     rotated: &mut Lanes,
 ) -> bool {
     let m0 = needs_rotation::<FMA>(a, P0, Q0, tolerance);
@@ -220,6 +226,9 @@ fn round<
     rotate_block::<FMA>(a, (P0, Q0), (P1, Q1), (&c0, &s0), (&c1, &s1));
     rotate_block::<FMA>(a, (P0, Q0), (P2, Q2), (&c0, &s0), (&c2, &s2));
     rotate_block::<FMA>(a, (P1, Q1), (P2, Q2), (&c1, &s1), (&c2, &s2));
+    if !tolerance.2 {
+        return true;
+    }
     unroll6!(r => {
         let row = &mut v[r];
         for l in 0..LANES {
@@ -272,12 +281,16 @@ fn compare_exchange<const I: usize, const J: usize>(
 }
 
 /// The order and signs of each lane's eigenpairs, applied when the lanes are unpacked: sorts
-/// `lambda` ascending and returns `order` (`order[j]`: the column, as a number, of the `j`-th
-/// smallest eigenvalue; equal eigenvalues keep their order) and `sign` (`±1` per column of
-/// `vectors`, making its largest-magnitude component positive, the first one within `1e-9` of
-/// the largest deciding).
+/// `lambda` ascending and returns `order` ([`ascending`]) and `sign` ([`signs`]).
 #[inline(always)]
 pub fn order_and_signs(lambda: &mut [Lanes; 6], vectors: &SymLanes) -> ([Lanes; 6], [Lanes; 6]) {
+    (ascending(lambda), signs(vectors))
+}
+
+/// Sorts each lane's `lambda` ascending and returns `order` (`order[j]`: the column, as a
+/// number, of the `j`-th smallest eigenvalue; equal eigenvalues keep their order).
+#[inline(always)]
+pub fn ascending(lambda: &mut [Lanes; 6]) -> [Lanes; 6] {
     let mut order = [[0.0; LANES]; 6];
     unroll6!(j => {
         order[j] = [j as f64; LANES];
@@ -295,8 +308,15 @@ pub fn order_and_signs(lambda: &mut [Lanes; 6], vectors: &SymLanes) -> ([Lanes; 
     compare_exchange::<4, 5>(lambda, &mut order);
     compare_exchange::<1, 2>(lambda, &mut order);
     compare_exchange::<3, 4>(lambda, &mut order);
+    order
+}
+
+/// `±1` per column of `vectors`, making its largest-magnitude component positive (the first
+/// one within `1e-9` of the largest deciding).
+#[inline(always)]
+pub fn signs(vectors: &SymLanes) -> [Lanes; 6] {
     let mut sign = [[1.0; LANES]; 6];
-    unroll6!(col => {
+    loop6!(col => {
         let mut max = [0.0_f64; LANES];
         unroll6!(row => {
             for l in 0..LANES {
@@ -317,7 +337,7 @@ pub fn order_and_signs(lambda: &mut [Lanes; 6], vectors: &SymLanes) -> ([Lanes; 
             sign[col][l] = if pick[l] < 0.0 { -1.0 } else { 1.0 };
         }
     });
-    (order, sign)
+    sign
 }
 
 /// Lane `l`'s eigenvectors as `out[j][dof]`, in the order and with the signs of
@@ -396,7 +416,7 @@ impl Default for EigenWork {
 
 #[inline(always)]
 fn eigen_kernel<const FMA: bool>(w: &mut EigenWork) {
-    let (c, _) = jacobi::<FMA>(&mut w.a, &mut w.v);
+    let (c, _) = jacobi::<FMA>(&mut w.a, &mut w.v, true);
     w.converged = c;
     unroll6!(j => {
         w.lambda[j] = w.a[j][j];

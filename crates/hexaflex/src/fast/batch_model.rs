@@ -30,7 +30,7 @@
 //! singular (`λ_min ≤` [`crate::stiffness::SINGULAR_TOLERANCE`] `· λ_max`) or when the
 //! eigen-solver did not converge.
 
-use super::batch_eigen::{SymLanes, jacobi, order_and_signs, unpack_vectors};
+use super::batch_eigen::{SymLanes, ascending, jacobi, signs, unpack_vectors};
 use super::full::{
     FullLanes, FullTerms, add_scalar_terms, elastic_stiffness, reduction, solve_reduced,
 };
@@ -273,6 +273,18 @@ impl FastModel {
     /// Solves one batch given lane by lane (`None`: an idle lane, running the nominal model),
     /// keeping the results in lanes: unpack only what is needed ([`Batch`]).
     pub fn solve_lanes(&self, samples: [Option<&SampleParameters>; LANES]) -> Batch {
+        self.run_lanes(samples, true)
+    }
+
+    /// [`Self::solve_lanes`] without the mode shapes (NaN in [`Batch::solution`]): the
+    /// eigenvectors are neither accumulated nor transformed, and the frequencies and statuses
+    /// are those of [`Self::solve_lanes`] bit for bit (Jacobi's rotations of `A` do not depend
+    /// on `V`). The Monte Carlo's statistics need nothing else.
+    pub fn frequencies_lanes(&self, samples: [Option<&SampleParameters>; LANES]) -> Batch {
+        self.run_lanes(samples, false)
+    }
+
+    fn run_lanes(&self, samples: [Option<&SampleParameters>; LANES], shapes: bool) -> Batch {
         let mut soa = SoaInput::default();
         let parts: [&SampleParameters; LANES] =
             std::array::from_fn(|l| samples[l].unwrap_or(&self.nominal));
@@ -281,8 +293,10 @@ impl FastModel {
         }
         let mut result = SoaOutput::default();
         match &self.full {
-            None => solve_dispatch(self.backend, self, &soa, &mut result),
-            Some(full) => solve_full_dispatch(self.backend, self, full, &soa, &parts, &mut result),
+            None => solve_dispatch(self.backend, self, &soa, shapes, &mut result),
+            Some(full) => {
+                solve_full_dispatch(self.backend, self, full, &soa, &parts, shapes, &mut result)
+            }
         }
         Batch(result)
     }
@@ -402,16 +416,17 @@ impl SoaInput {
 }
 
 /// A batch's outputs, structure of arrays.
+/// Shapes left uncomputed (a frequencies-only solve) are NaN.
 #[derive(Debug, Clone, Copy)]
-struct SoaOutput {
-    lambda: [Lanes; 6],
+pub(super) struct SoaOutput {
+    pub(super) lambda: [Lanes; 6],
     frequencies_hz: [Lanes; 6],
-    shapes: SymLanes,
-    order: [Lanes; 6],
-    sign: [Lanes; 6],
+    pub(super) shapes: SymLanes,
+    pub(super) order: [Lanes; 6],
+    pub(super) sign: [Lanes; 6],
     assembled: [bool; LANES],
     residual_m: Lanes,
-    converged: [bool; LANES],
+    pub(super) converged: [bool; LANES],
 }
 
 impl Default for SoaOutput {
@@ -419,7 +434,7 @@ impl Default for SoaOutput {
         Self {
             lambda: [[0.0; LANES]; 6],
             frequencies_hz: [[0.0; LANES]; 6],
-            shapes: [[[0.0; LANES]; 6]; 6],
+            shapes: [[[f64::NAN; LANES]; 6]; 6],
             order: [[0.0; LANES]; 6],
             sign: [[1.0; LANES]; 6],
             assembled: [false; LANES],
@@ -456,7 +471,12 @@ impl SoaOutput {
 }
 
 dispatch!(
-    fn solve_dispatch => solve_kernel(model: &FastModel, x: &SoaInput, out: &mut SoaOutput)
+    fn solve_dispatch => solve_kernel(
+        model: &FastModel,
+        x: &SoaInput,
+        shapes: bool,
+        out: &mut SoaOutput,
+    )
 );
 
 dispatch!(
@@ -465,6 +485,7 @@ dispatch!(
         full: &FullTerms,
         x: &SoaInput,
         samples: &[&SampleParameters; LANES],
+        shapes: bool,
         out: &mut SoaOutput,
     )
 );
@@ -477,6 +498,7 @@ fn solve_full_kernel<const FMA: bool>(
     full: &FullTerms,
     x: &SoaInput,
     samples: &[&SampleParameters; LANES],
+    shapes: bool,
     out: &mut SoaOutput,
 ) {
     let fk = assemble::<FMA>(
@@ -501,12 +523,7 @@ fn solve_full_kernel<const FMA: bool>(
     out.assembled = assembled;
     out.residual_m = fk.residual_m;
     let g = reduction::<FMA>(full, &x.mass, &x.inertia, &x.com, &strut);
-    let (lambda, shapes, order, sign, converged) = solve_reduced::<FMA>(&k, &g);
-    out.lambda = lambda;
-    out.shapes = shapes;
-    out.order = order;
-    out.sign = sign;
-    out.converged = converged;
+    solve_reduced::<FMA>(&k, &g, shapes, out);
     unroll6!(j => {
         for l in 0..LANES {
             let lambda = out.lambda[j][l];
@@ -519,7 +536,12 @@ fn solve_full_kernel<const FMA: bool>(
 /// The whole per-sample model on one batch (see the module doc). Loops around lane loops are
 /// unrolled ([`unroll6`]) so that every lane loop vectorises across lanes.
 #[inline(always)]
-fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaOutput) {
+fn solve_kernel<const FMA: bool>(
+    model: &FastModel,
+    x: &SoaInput,
+    shapes: bool,
+    out: &mut SoaOutput,
+) {
     let fk = assemble::<FMA>(
         KinematicsInput {
             platform_points: &x.platform,
@@ -602,8 +624,22 @@ fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaO
         });
     }
 
-    let (amat, v, converged) = reduced_eigen::<FMA>(&g, &k);
+    let (amat, v, converged) = reduced_eigen::<FMA>(&g, &k, shapes);
     out.converged = converged;
+    unroll6!(j => {
+        out.lambda[j] = amat[j][j];
+    });
+    out.order = ascending(&mut out.lambda);
+    unroll6!(j => {
+        for l in 0..LANES {
+            let lambda = out.lambda[j][l];
+            let clamped = if lambda > 0.0 { lambda } else { 0.0 };
+            out.frequencies_hz[j][l] = clamped.sqrt() * (1.0 / std::f64::consts::TAU);
+        }
+    });
+    if !shapes {
+        return;
+    }
 
     // Φ_c = Gᵀ V, then Φ_o = T(o - c) Φ_c: translation += θ × (o - c).
     let o = model.reference_m;
@@ -629,30 +665,19 @@ fn solve_kernel<const FMA: bool>(model: &FastModel, x: &SoaInput, out: &mut SoaO
             out.shapes[dof][mode] = phi[dof];
         });
     });
-    unroll6!(j => {
-        out.lambda[j] = amat[j][j];
-    });
-    let (order, sign) = order_and_signs(&mut out.lambda, &out.shapes);
-    out.order = order;
-    out.sign = sign;
-    unroll6!(j => {
-        for l in 0..LANES {
-            let lambda = out.lambda[j][l];
-            let clamped = if lambda > 0.0 { lambda } else { 0.0 };
-            out.frequencies_hz[j][l] = clamped.sqrt() * (1.0 / std::f64::consts::TAU);
-        }
-    });
+    out.sign = signs(&out.shapes);
 }
 
 /// The eigen-decomposition of the reduced stiffness `A = G K Gᵀ` (`K` symmetric): `H = G K`,
 /// then the upper triangle of `H Gᵀ`, mirrored (Jacobi reads and writes both triangles),
 /// diagonalised by [`jacobi`] from `V = I`. Returns the rotated `A` (its diagonal the
-/// eigenvalues, unsorted), `V` (its columns the eigenvectors of `A`) and, per lane, whether
-/// Jacobi converged.
+/// eigenvalues, unsorted), `V` (its columns the eigenvectors of `A`; the identity unless
+/// `vectors`) and, per lane, whether Jacobi converged.
 #[inline(always)]
 pub(super) fn reduced_eigen<const FMA: bool>(
     g: &SymLanes,
     k: &SymLanes,
+    vectors: bool,
 ) -> (SymLanes, SymLanes, [bool; LANES]) {
     let mut amat = [[[0.0; LANES]; 6]; 6];
     unroll6!(j => {
@@ -681,6 +706,6 @@ pub(super) fn reduced_eigen<const FMA: bool>(
     unroll6!(i => {
         v[i][i] = [1.0; LANES];
     });
-    let (converged, _) = jacobi::<FMA>(&mut amat, &mut v);
+    let (converged, _) = jacobi::<FMA>(&mut amat, &mut v, vectors);
     (amat, v, converged)
 }

@@ -49,8 +49,8 @@
 //!
 //! so that `K Φ = M Φ Λ` and `Φᵀ M Φ = I` at `o`.
 
-use super::batch_eigen::{SymLanes, order_and_signs};
-use super::lanes::{LANES, Lanes, madd, rsqrt, unroll6};
+use super::batch_eigen::{SymLanes, ascending, signs};
+use super::lanes::{LANES, Lanes, loop6, madd, rsqrt, unroll6};
 use crate::assembled::{AssemblyInput, LegScales, strut_mass_matrix};
 use crate::geometry::{Geometry, LEG_COUNT};
 use crate::inertia::RigidBody;
@@ -59,7 +59,7 @@ use crate::leg::{AxialStiffness, LegElastic, LegProperties, Strut};
 use crate::math::{Mat6, Vec3};
 use crate::model::Model;
 
-use super::batch_model::{SampleParameters, reduced_eigen};
+use super::batch_model::{SampleParameters, SoaOutput, reduced_eigen};
 
 /// A leg's elastic term, prepared for lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -396,7 +396,7 @@ pub(super) fn elastic_stiffness<const FMA: bool>(
 ) -> SymLanes {
     let o = full.reference_m;
     let mut out = [[[0.0; LANES]; 6]; 6];
-    unroll6!(i => {
+    loop6!(i => {
         let leg = &legs[i];
         let p = &platform[i];
         let term = &full.terms[i];
@@ -469,7 +469,7 @@ pub(super) fn elastic_stiffness<const FMA: bool>(
             }
         }
         // h_e = Σ_d K_L[d][e] w_d, then K += Σ_e h_e w_eᵀ (upper triangle).
-        unroll6!(e => {
+        loop6!(e => {
             if pattern.iter().any(|row| row[e]) {
                 let mut h = [[0.0; LANES]; 6];
                 unroll6!(d => {
@@ -567,7 +567,7 @@ pub(super) fn reduction<const FMA: bool>(
     // Cholesky, lower: L[j][j] = √d, L[i][j] = (M[i][j] - Σ L[i][k] L[j][k]) / L[j][j].
     let mut lo = [[[0.0; LANES]; 6]; 6];
     let mut inv_diag = [[0.0; LANES]; 6];
-    unroll6!(j => {
+    loop6!(j => {
         for l in 0..LANES {
             let mut d = m[j][j][l];
             for kk in 0..j {
@@ -591,7 +591,7 @@ pub(super) fn reduction<const FMA: bool>(
     });
     // L⁻¹, lower: X[i][i] = 1 / L[i][i], X[i][j] = -(Σ_{k=j}^{i-1} L[i][k] X[k][j]) / L[i][i].
     let mut x = [[[0.0; LANES]; 6]; 6];
-    unroll6!(i => {
+    loop6!(i => {
         x[i][i] = inv_diag[i];
         unroll6!(j => {
             if j < i {
@@ -608,7 +608,7 @@ pub(super) fn reduction<const FMA: bool>(
     // G[j][a] = Σ_{b ≥ a} Y₀[b][j] X[b][a].
     let y0 = &full.y0;
     let mut g = [[[0.0; LANES]; 6]; 6];
-    unroll6!(j => {
+    loop6!(j => {
         unroll6!(a => {
             for l in 0..LANES {
                 let mut v = 0.0;
@@ -622,16 +622,26 @@ pub(super) fn reduction<const FMA: bool>(
     g
 }
 
-/// The eigen-solve of `K` with the reduction `G` (module doc): eigenvalues, shapes `Φ = Gᵀ V`
-/// at `o`, order and signs, convergence.
+/// The eigen-solve of `K` with the reduction `G` (module doc) into `out`: eigenvalues
+/// ascending (their order), convergence and, when `shapes`, the shapes `Φ = Gᵀ V` at `o` and
+/// their signs.
 #[inline(always)]
 pub(super) fn solve_reduced<const FMA: bool>(
     k: &SymLanes,
     g: &SymLanes,
-) -> ([Lanes; 6], SymLanes, [Lanes; 6], [Lanes; 6], [bool; LANES]) {
-    let (amat, v, converged) = reduced_eigen::<FMA>(g, k);
-    let mut shapes = [[[0.0; LANES]; 6]; 6];
-    unroll6!(mode => {
+    shapes: bool,
+    out: &mut SoaOutput,
+) {
+    let (amat, v, converged) = reduced_eigen::<FMA>(g, k, shapes);
+    out.converged = converged;
+    unroll6!(j => {
+        out.lambda[j] = amat[j][j];
+    });
+    out.order = ascending(&mut out.lambda);
+    if !shapes {
+        return;
+    }
+    loop6!(mode => {
         unroll6!(a => {
             let mut phi = [0.0; LANES];
             unroll6!(j => {
@@ -639,13 +649,8 @@ pub(super) fn solve_reduced<const FMA: bool>(
                     phi[l] = madd::<FMA>(g[j][a][l], v[j][mode][l], phi[l]);
                 }
             });
-            shapes[a][mode] = phi;
+            out.shapes[a][mode] = phi;
         });
     });
-    let mut lambda = [[0.0; LANES]; 6];
-    unroll6!(j => {
-        lambda[j] = amat[j][j];
-    });
-    let (order, sign) = order_and_signs(&mut lambda, &shapes);
-    (lambda, shapes, order, sign, converged)
+    out.sign = signs(&out.shapes);
 }

@@ -44,7 +44,7 @@
 //!   residual is not finite or stops contracting (after the second iteration, a step that does
 //!   not halve it), or after [`FK_MAX_ITERATIONS`].
 
-use super::lanes::{LANES, Lanes, madd, rsqrt, unroll6};
+use super::lanes::{LANES, Lanes, loop6, madd, rsqrt, unroll6};
 
 /// Residual tolerance relative to the model's length scale: 1e-13, a few hundred units of
 /// round-off on the attachment points' coordinates.
@@ -109,7 +109,7 @@ pub fn assemble<const FMA: bool>(
     loop {
         // Evaluate the residual at (R, s).
         let mut rho = [[0.0; LANES]; 6];
-        unroll6!(i => {
+        loop6!(i => {
             let b = &input.base_points[i];
             let p = &input.platform_points[i];
             for l in 0..LANES {
@@ -166,7 +166,7 @@ pub fn assemble<const FMA: bool>(
         // with J(x) rows [L_iᵀ, ((R b_i) × L_i)ᵀ] / l_i.
         let z = apply::<FMA>(j0_inv, &rho);
         let mut w = [[0.0; LANES]; 6];
-        unroll6!(i => {
+        loop6!(i => {
             let (leg, b) = (&legs[i], &turned[i]);
             for l in 0..LANES {
                 let (lx, ly, lz) = (leg[0][l], leg[1][l], leg[2][l]);

@@ -123,6 +123,22 @@ macro_rules! unroll6 {
 }
 pub(crate) use unroll6;
 
+/// `loop6!(i => { ... })`: the block as a loop over `i` = 0, ..., 5 that stays a loop. Used
+/// for the outermost loops over legs, modes or rows whose bodies are large: unrolled, they
+/// made the kernels hundreds of kilobytes of straight-line code, fetched from L2 on every
+/// batch (and compiled for minutes). The index passes through `black_box`, so that LLVM
+/// neither unrolls the loop nor vectorises it across its iterations (see [`unroll6!`]); the
+/// lane loops inside still vectorise across lanes.
+macro_rules! loop6 {
+    ($i:ident => $body:block) => {
+        for $i in 0..6usize {
+            let $i = std::hint::black_box($i);
+            $body
+        }
+    };
+}
+pub(crate) use loop6;
+
 /// Calls `f(0)`, ..., `f(5)`: the expansion of [`unroll6!`]. The body is one closure, so the
 /// compiler type- and borrow-checks it once rather than six times per level of nesting (the
 /// copies written out made borrow checking a third of the library's build time); being

@@ -266,14 +266,18 @@ impl MonteCarlo {
         self
     }
 
-    /// Solves up to [`LANES`] samples on the model's path (`None`: an idle lane). A sample the
-    /// fast path cannot carry (its eigen-solver did not converge) goes through the general
-    /// path.
-    fn solve_lanes(&self, lanes: [Option<&SampleParameters>; LANES]) -> LaneResults {
+    /// Solves up to [`LANES`] samples on the model's path (`None`: an idle lane), with their
+    /// mode shapes when `shapes` (else the fast path's are NaN). A sample the fast path
+    /// cannot carry (its eigen-solver did not converge) goes through the general path.
+    fn solve_lanes(&self, lanes: [Option<&SampleParameters>; LANES], shapes: bool) -> LaneResults {
         if self.force_general {
             return LaneResults::General(self.general.solve_lanes(&self.fast, lanes));
         }
-        let batch = self.fast.solve_lanes(lanes);
+        let batch = if shapes {
+            self.fast.solve_lanes(lanes)
+        } else {
+            self.fast.frequencies_lanes(lanes)
+        };
         let retry =
             |l: usize| lanes[l].is_some() && batch.status(l) == Err(SolveFailure::NotConverged);
         if !(0..LANES).any(retry) {
@@ -296,7 +300,7 @@ impl MonteCarlo {
     fn solve(&self, parameters: &SampleParameters) -> SampleSolution {
         let mut lanes = [None; LANES];
         lanes[0] = Some(parameters);
-        self.solve_lanes(lanes).solution(0)
+        self.solve_lanes(lanes, true).solution(0)
     }
 
     /// The sampler (tolerances, seed, streams).
@@ -597,7 +601,7 @@ impl MonteCarlo {
             // the batch down.
             let lanes: [Option<&SampleParameters>; LANES] =
                 std::array::from_fn(|l| (l < width && checks[l].is_ok()).then_some(&parts[l]));
-            let batch = self.solve_lanes(lanes);
+            let batch = self.solve_lanes(lanes, false);
             for l in 0..width {
                 let index = first + l as u64;
                 let outcome = match &checks[l] {

@@ -539,7 +539,12 @@ mod tests {
                     s.draw_batch(first, &mut parts, &mut checks);
                     for l in 0..LANES {
                         let (one, check) = s.draw(first + l as u64);
-                        assert_eq!(parts[l], one, "{distribution:?} sample {}", first + l as u64);
+                        assert_eq!(
+                            parts[l],
+                            one,
+                            "{distribution:?} sample {}",
+                            first + l as u64
+                        );
                         assert_eq!(checks[l], check);
                         failures += usize::from(check.is_err());
                     }

@@ -218,7 +218,10 @@ mod tests {
                 }
             }
         }
-        assert!(rejections > 1000 && tails > 5, "{rejections} rejections, {tails} tails");
+        assert!(
+            rejections > 1000 && tails > 5,
+            "{rejections} rejections, {tails} tails"
+        );
     }
 
     #[test]

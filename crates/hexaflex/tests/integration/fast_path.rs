@@ -177,6 +177,30 @@ fn each_lane_is_independent_of_its_batch_and_of_the_backend() {
     }
 }
 
+/// The frequencies-only solve (the Monte Carlo's) gives the full solve's frequencies and
+/// statuses bit for bit, on every backend, and NaN shapes.
+#[test]
+fn a_solve_without_shapes_has_the_same_frequencies_bit_for_bit() {
+    let nominal = *athena().nominal();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
+    let backends = [Backend::Avx512, Backend::Avx2, Backend::Portable];
+    for backend in backends.into_iter().filter(|b| b.is_supported()) {
+        let model = athena().with_backend(backend);
+        for _ in 0..30 {
+            let parts: [SampleParameters; LANES] =
+                std::array::from_fn(|_| perturbed(&nominal, 2e-4, &mut rng));
+            let lanes = std::array::from_fn(|l| (l != 3).then_some(&parts[l]));
+            let (full, quick) = (model.solve_lanes(lanes), model.frequencies_lanes(lanes));
+            for l in 0..LANES {
+                assert_eq!(quick.status(l), full.status(l));
+                let (q, f) = (quick.frequencies_hz(l), full.frequencies_hz(l));
+                assert_eq!(q.map(f64::to_bits), f.map(f64::to_bits), "{backend:?}");
+                assert!(quick.solution(l).shapes.iter().flatten().all(|x| x.is_nan()));
+            }
+        }
+    }
+}
+
 #[test]
 fn parts_that_cannot_be_assembled_are_reported() {
     let model = athena();
