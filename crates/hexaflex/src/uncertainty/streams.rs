@@ -10,9 +10,10 @@
 //!   Softw.* 5, 2000, with 256 layers). One output `b` gives the layer `i = b & 255` and
 //!   `u ∈ [-1, 1)` from its top 52 bits; `x = u x_i` is accepted when `|x| < x_{i+1}`
 //!   (about 99% of draws). That common case is computed here for every lane, from a copy of the
-//!   table ([`super::ziggurat_table`]). A lane whose draw is not accepted is rewound by its one
-//!   step and handed to `rand_distr::StandardNormal`, which draws the same output again and
-//!   goes on (the base strip's tail, the wedges, the retries) as it always does;
+//!   table ([`super::ziggurat_table`]). A lane whose draw is not accepted is handed to
+//!   `rand_distr::StandardNormal` as a generator whose next output is the one just drawn, so
+//!   that it draws that output again and goes on (the base strip's tail, the wedges, the
+//!   retries) as it always does;
 //! * **uniform**: `√3 (2u - 1)`, `u` the top 53 bits of one output over `2^53`.
 //!
 //! A lane's numbers are therefore bit for bit those of `StandardNormal.sample(&mut rng)` (or
@@ -83,7 +84,6 @@ impl Streams {
     /// Fills `out[d][l]` with lane `l`'s next standard normal deviates, `d` in order.
     pub fn normals(&mut self, out: &mut [Lanes]) {
         for row in out.iter_mut() {
-            let before = self.s;
             let bits = self.step();
             let mut accepted = [true; LANES];
             for l in 0..LANES {
@@ -93,12 +93,10 @@ impl Streams {
                 accepted[l] = row[l].abs() < ZIG_NORM_X[i + 1];
             }
             for l in (0..LANES).filter(|&l| !accepted[l]) {
-                for (word, old) in self.s.iter_mut().zip(&before) {
-                    word[l] = old[l];
-                }
                 row[l] = StandardNormal.sample(&mut Lane {
                     streams: self,
                     lane: l,
+                    pending: Some(bits[l]),
                 });
             }
         }
@@ -117,14 +115,19 @@ impl Streams {
     }
 }
 
-/// One lane of [`Streams`] as a generator of its own (for `rand_distr`'s slow paths).
+/// One lane of [`Streams`] as a generator of its own (for `rand_distr`'s slow paths), its
+/// first output `pending` when set (an output already taken from the lane).
 struct Lane<'a> {
     streams: &'a mut Streams,
     lane: usize,
+    pending: Option<u64>,
 }
 
 impl Lane<'_> {
     fn next(&mut self) -> u64 {
+        if let Some(bits) = self.pending.take() {
+            return bits;
+        }
         let l = self.lane;
         let [s0, s1, s2, s3] = &mut self.streams.s;
         let out = s0[l]
