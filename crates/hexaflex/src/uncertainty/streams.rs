@@ -31,8 +31,7 @@ use rand::TryRng;
 use rand_distr::{Distribution as _, StandardNormal};
 
 use super::ziggurat_table::ZIG_NORM_X;
-use crate::fast::LANES;
-use crate::fast::lanes::Lanes;
+use crate::fast::lanes::{Backend, LANES, Lanes, dispatch};
 
 /// SplitMix64's increment (as in `rand_xoshiro::SplitMix64`).
 const PHI: u64 = 0x9E37_79B9_7F4A_7C15;
@@ -83,23 +82,7 @@ impl Streams {
 
     /// Fills `out[d][l]` with lane `l`'s next standard normal deviates, `d` in order.
     pub fn normals(&mut self, out: &mut [Lanes]) {
-        for row in out.iter_mut() {
-            let bits = self.step();
-            let mut accepted = [true; LANES];
-            for l in 0..LANES {
-                let i = (bits[l] & 0xff) as usize;
-                let u = f64::from_bits((bits[l] >> 12) | 0x4000_0000_0000_0000) - 3.0;
-                row[l] = u * ZIG_NORM_X[i];
-                accepted[l] = row[l].abs() < ZIG_NORM_X[i + 1];
-            }
-            for l in (0..LANES).filter(|&l| !accepted[l]) {
-                row[l] = StandardNormal.sample(&mut Lane {
-                    streams: self,
-                    lane: l,
-                    pending: Some(bits[l]),
-                });
-            }
-        }
+        normals_dispatch(Backend::detect(), self, out);
     }
 
     /// Fills `out[d][l]` with lane `l`'s next unit-variance uniform deviates `√3 (2u - 1)`.
@@ -114,6 +97,35 @@ impl Streams {
         }
     }
 }
+
+/// [`Streams::normals`], compiled per instruction set ([`dispatch`]: the generators' 64-bit
+/// integer steps and the table look-ups vectorise with AVX2; the numbers do not depend on the
+/// instruction set, there being no floating-point operation but one correctly rounded
+/// product).
+#[inline(always)]
+fn normals_kernel<const FMA: bool>(streams: &mut Streams, out: &mut [Lanes]) {
+    for row in out.iter_mut() {
+        let bits = streams.step();
+        let mut rejected = 0u32;
+        for l in 0..LANES {
+            let i = (bits[l] & 0xff) as usize;
+            let u = f64::from_bits((bits[l] >> 12) | 0x4000_0000_0000_0000) - 3.0;
+            row[l] = u * ZIG_NORM_X[i];
+            rejected |= u32::from(row[l].abs() >= ZIG_NORM_X[i + 1]) << l;
+        }
+        while rejected != 0 {
+            let l = rejected.trailing_zeros() as usize;
+            rejected &= rejected - 1;
+            row[l] = StandardNormal.sample(&mut Lane {
+                streams,
+                lane: l,
+                pending: Some(bits[l]),
+            });
+        }
+    }
+}
+
+dispatch!(fn normals_dispatch => normals_kernel(streams: &mut Streams, out: &mut [Lanes]));
 
 /// One lane of [`Streams`] as a generator of its own (for `rand_distr`'s slow paths), its
 /// first output `pending` when set (an output already taken from the lane).
