@@ -257,7 +257,23 @@ impl ModelFile {
     /// Parses TOML text into the raw schema: syntax, unknown keys, missing keys, types and
     /// non-finite numbers are checked here.
     pub fn from_toml_str(source: &str) -> Result<Self, ModelError> {
-        parse_toml(source)
+        parse_toml(source).map_err(|e| {
+            // A leg's modal summary given where a model is expected: say what it is.
+            let table = toml::from_str::<toml::Table>(source).ok();
+            let is_summary = table.is_some_and(|t| {
+                t.contains_key("mass_matrix") && t.contains_key("modes") && !t.contains_key("geometry")
+            });
+            if is_summary {
+                ModelError::new(
+                    "",
+                    Problem::Schema(
+                        "this is a leg's modal summary, not a model: name it in a model's [legs] table (kind = \"modal-summary\", modal_summary = \"<this file>\")".into(),
+                    ),
+                )
+            } else {
+                e
+            }
+        })
     }
 }
 

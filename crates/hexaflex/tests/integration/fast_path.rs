@@ -195,7 +195,14 @@ fn a_solve_without_shapes_has_the_same_frequencies_bit_for_bit() {
                 assert_eq!(quick.status(l), full.status(l));
                 let (q, f) = (quick.frequencies_hz(l), full.frequencies_hz(l));
                 assert_eq!(q.map(f64::to_bits), f.map(f64::to_bits), "{backend:?}");
-                assert!(quick.solution(l).shapes.iter().flatten().all(|x| x.is_nan()));
+                assert!(
+                    quick
+                        .solution(l)
+                        .shapes
+                        .iter()
+                        .flatten()
+                        .all(|x| x.is_nan())
+                );
             }
         }
     }

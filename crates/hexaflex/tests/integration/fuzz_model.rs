@@ -282,3 +282,13 @@ fn the_number_scanner_finds_numbers_and_not_names() {
     let found: Vec<&str> = numbers(text).iter().map(|&(a, b)| &text[a..b]).collect();
     assert_eq!(found, ["1.5e-3", "-2", "3_000"]);
 }
+
+/// A leg's modal summary read as a model gets one line that says what the file is.
+#[test]
+fn a_modal_summary_given_as_a_model_is_named_as_such() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/athena_leg_modes.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let err = Model::from_toml_str(&text).unwrap_err().to_string();
+    assert!(err.contains("leg's modal summary, not a model"), "{err}");
+    assert!(!err.contains('\n'));
+}

@@ -182,7 +182,14 @@ fn every_sample_agrees_with_the_general_path_to_1e_12() {
                 assert_eq!(quick.status(l), got.status(l), "{name}");
                 let (q, f) = (quick.frequencies_hz(l), got.frequencies_hz(l));
                 assert_eq!(q.map(f64::to_bits), f.map(f64::to_bits), "{name}");
-                assert!(quick.solution(l).shapes.iter().flatten().all(|x| x.is_nan()));
+                assert!(
+                    quick
+                        .solution(l)
+                        .shapes
+                        .iter()
+                        .flatten()
+                        .all(|x| x.is_nan())
+                );
                 assert_eq!(got.status(l), Ok(()), "{name}: sample {batch}/{l}");
                 assert_eq!(want[l].status, Ok(()), "{name}: sample {batch}/{l}");
                 let (f, g) = (got.frequencies_hz(l), want[l].frequencies_hz);
