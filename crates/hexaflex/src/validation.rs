@@ -207,8 +207,14 @@ pub struct MassStudyRow {
     pub relative_shift: Vec<f64>,
     /// The largest `|f_lin - f_exact| / f_exact`.
     pub linearized_rel_error: f64,
-    /// The largest `|f_id - f_exact| / f_exact` (`None` if a mode was not identified).
+    /// The largest `|f_id - f_exact| / f_exact` (`None` if a mode was not identified), with
+    /// `f_exact` the exact model's damped frequency when the legs have dampers; for a mode in a
+    /// cluster, against the same identification of the exact model's analytic response.
     pub identified_rel_error: Option<f64>,
+    /// Modes whose exact frequencies are distinct but closer than the record resolves
+    /// ([`crate::matching::RESOLUTION_FACTOR`] resolutions `1/T`, after the record is
+    /// lengthened within [`MAX_AUTO_RECORD_STEPS`]): each such cluster rings as one component.
+    pub clustered_modes: usize,
     /// The simulation's energy balance.
     pub energy_relative_drift: f64,
 }
@@ -387,6 +393,7 @@ pub fn mass_study_linear(
             relative_shift,
             linearized_rel_error,
             identified_rel_error: None,
+            clustered_modes: 0,
             energy_relative_drift: 0.0,
         },
     ))
@@ -589,6 +596,10 @@ pub const MIN_TERM_RATIO: f64 = 1e-4;
 /// more is compared as a cluster over the default span, and the output says which `--duration`
 /// would resolve it.
 pub const MAX_AUTO_RECORD_STEPS: usize = 300_000;
+
+/// Frequencies within this fraction of each other are one repeated frequency (a symmetric
+/// hexapod's pairs, split by round-off only), which rings as one: no pair to resolve.
+pub const DEGENERATE_RELATIVE: f64 = 1e-9;
 
 /// Identifies the oscillations of one sampled output blind ([`crate::identify`], default
 /// options: up to eight components, a trend only when asked for, decay rates when the model is
@@ -850,7 +861,26 @@ pub fn mass_study(
             "the model has no flexible mode".into(),
         ));
     };
-    let run = run_parameters(settings, highest, lowest)?;
+    let mut run = run_parameters(settings, highest, lowest)?;
+    let exact = row.exact_frequencies_hz.clone();
+    let distinct = |lo: f64, hi: f64| hi - lo > DEGENERATE_RELATIVE * hi;
+    if settings.duration_s.is_none() {
+        // Lengthened to resolve every distinct pair that the record cap allows (as the impulse
+        // cases' record); the pairs beyond it stay clusters.
+        let cap = (MAX_AUTO_RECORD_STEPS as f64 * run.step_s).max(run.duration_s);
+        let need = exact
+            .windows(2)
+            .filter(|w| distinct(w[0], w[1]))
+            .map(|w| {
+                crate::matching::RESOLVE_MARGIN * crate::matching::RESOLUTION_FACTOR / (w[1] - w[0])
+            })
+            .filter(|&t| t <= cap)
+            .fold(run.duration_s, f64::max);
+        if need > run.duration_s {
+            run.duration_s = need;
+            run.steps = step_count(run.step_s, need).map_err(multibody("settings"))?;
+        }
+    }
     let w = [settings.impulse; 6];
     let damped = hexapod.struts().iter().any(|s| s.damping_n_s_per_m != 0.0);
     let t =
@@ -868,24 +898,102 @@ pub fn mass_study(
             ),
         )?);
     }
-    let rel = |a: f64, b: f64| (a - b).abs() / b;
-    row.identified_frequencies_hz = row
-        .frequencies_hz
-        .iter()
-        .map(|&f| {
-            // The component of this frequency with the largest amplitude over the outputs.
-            found
+    // Each mode's cluster span: adjacent exact frequencies closer than the record resolves
+    // are chained into one (an exactly repeated frequency rings as one, and is no cluster).
+    let resolution_hz = crate::matching::RESOLUTION_FACTOR / run.duration_s;
+    let mut spans: Vec<(f64, f64)> = Vec::with_capacity(exact.len());
+    let mut first = 0;
+    for j in 0..exact.len() {
+        if j + 1 == exact.len() || exact[j + 1] - exact[j] >= resolution_hz {
+            spans.extend((first..=j).map(|_| (exact[first], exact[j])));
+            first = j + 1;
+        }
+    }
+    row.clustered_modes = spans.iter().filter(|(lo, hi)| distinct(*lo, *hi)).count();
+    let distance = |f: f64, (lo, hi): (f64, f64)| (lo - f).max(f - hi).max(0.0);
+    // The component of a mode (or of its cluster) with the largest amplitude over the outputs.
+    let strongest = |components: &[Component], span: (f64, f64), f: f64| {
+        components
+            .iter()
+            .filter(|c| distance(c.frequency_hz, span) <= MATCH_WINDOW * f)
+            .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+            .map(|c| c.frequency_hz)
+    };
+    // The exact small-motion model's damped frequencies (what a damped simulation rings at)
+    // and, for the clusters, which ring as one component whose fitted frequency depends on the
+    // record, the same identification of its analytic response sampled as the simulation was
+    // (as the impulse cases compare their clusters).
+    let mut reference = Vec::new();
+    let mut damped_hz: Vec<(f64, f64)> = Vec::new();
+    if damped || row.clustered_modes > 0 {
+        let context = format!("leg mass ratio {ratio}, exact small-motion model");
+        let massive = with_leg_mass_ratio(model, ratio).map_err(multibody(context.clone()))?;
+        let exact_system = exact_small_motion_system(&massive, &hexapod);
+        let modes = modes_of(&exact_system, &context)?;
+        let setting = |e: &dyn std::fmt::Display| ValidateError::Setting(format!("{context}: {e}"));
+        if damped {
+            let system = crate::damping::DampedSystem::try_new(&modes, exact_system.damping())
+                .map_err(|e| setting(&e))?;
+            damped_hz = system
+                .modes()
                 .iter()
-                .filter(|c| rel(c.frequency_hz, f) <= MATCH_WINDOW)
-                .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
-                .map(|c| c.frequency_hz)
-        })
+                .map(|m| (m.natural_frequency_hz, m.frequency_hz))
+                .collect();
+        }
+        if row.clustered_modes > 0 {
+            let impulse =
+                DVector::from_fn(exact_system.len(), |i, _| if i < 6 { w[i] } else { 0.0 });
+            let response = crate::verification::analytic_response(&exact_system, &modes, &impulse)
+                .map_err(|e| setting(&e))?;
+            let samples: Vec<DVector<f64>> = (0..t.displacements.len())
+                .map(|k| response.displacement(k as f64 * t.sample_interval_s))
+                .collect();
+            for dof in 0..6 {
+                // With a free base the outputs are the platform's motion relative to the base.
+                let signal: Vec<f64> = samples
+                    .iter()
+                    .map(|x| {
+                        if x.len() > 6 {
+                            x[dof] - x[6 + dof]
+                        } else {
+                            x[dof]
+                        }
+                    })
+                    .collect();
+                reference.extend(identify_signal(
+                    &signal,
+                    t.sample_interval_s,
+                    false,
+                    damped,
+                    &context,
+                )?);
+            }
+        }
+    }
+    // The frequency a mode of natural frequency `f` rings at.
+    let ringing = |f: f64| {
+        damped_hz
+            .iter()
+            .min_by(|a, b| (a.0 - f).abs().total_cmp(&(b.0 - f).abs()))
+            .map_or(f, |&(_, d)| d)
+    };
+    row.identified_frequencies_hz = spans
+        .iter()
+        .zip(&exact)
+        .map(|(&span, &f)| strongest(&found, span, f))
         .collect();
     row.identified_rel_error = row
         .identified_frequencies_hz
         .iter()
-        .zip(&row.exact_frequencies_hz)
-        .map(|(a, b)| a.map(|a| rel(a, *b)))
+        .zip(spans.iter().zip(&exact))
+        .map(|(id, (&span, &f))| {
+            let want = if distinct(span.0, span.1) {
+                strongest(&reference, span, f)?
+            } else {
+                ringing(f)
+            };
+            id.map(|id| (id - want).abs() / f)
+        })
         .try_fold(0.0_f64, |m, e| e.map(|e| m.max(e)));
     row.energy_relative_drift = t.energy_relative_drift;
     Ok(row)

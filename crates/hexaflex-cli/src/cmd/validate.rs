@@ -230,10 +230,16 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
     for row in &v.mass_study {
         let _ = writeln!(
             out,
-            "  r = {}: linearised vs exact small-motion {:.1e}, identified vs exact {}, energy {:.1e}",
+            "  r = {}: linearised vs exact small-motion {:.1e}, identified vs exact {}{}, energy {:.1e}",
             row.leg_mass_ratio,
             row.linearized_rel_error,
             opt(row.identified_rel_error, |x| format!("{x:.1e}")),
+            match row.clustered_modes {
+                0 => String::new(),
+                n => format!(
+                    " ({n} modes closer than the record resolves: as clusters, against the exact model's response identified alike)"
+                ),
+            },
             row.energy_relative_drift
         );
         let _ = writeln!(

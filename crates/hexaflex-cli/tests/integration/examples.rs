@@ -1,6 +1,6 @@
 //! The example corpus: `verify`, `validate` and `report` on every model in `examples/`, each
 //! expected to pass. A model the nonlinear multibody model cannot carry (appendages, bending
-//! or joint stiffness, gravity, modal or hysteretic damping) is refused by `validate` with the
+//! or joint stiffness, modal or hysteretic damping) is refused by `validate` with the
 //! feature named, and its report says "not applicable, because ..." in the validation and
 //! strut-mass sections and counts those checks as not applicable.
 
@@ -42,8 +42,7 @@ fn bounded_examples() -> Vec<PathBuf> {
 }
 
 /// What `validate` says of a model the multibody model cannot carry.
-const NOT_CARRIED: &str =
-    "multibody model (axial spring-damper struts, no gravity) cannot represent";
+const NOT_CARRIED: &str = "multibody model (axial spring-damper struts) cannot represent";
 
 #[test]
 fn the_corpus_holds_the_issue_s_hexapods() {

@@ -326,18 +326,32 @@ fn bad_validate_options_fail_cleanly() {
 
 #[test]
 fn what_the_multibody_model_cannot_carry_is_refused() {
-    let text = format!("{ATHENA}\n[environment]\ngravity = [0.0, 0.0, -9.81]\n");
+    let text =
+        format!("{ATHENA}\n[damping]\nmodal_ratios = [0.005, 0.005, 0.01, 0.01, 0.02, 0.02]\n");
     assert_fails(
         Some(&text),
         &["validate", "-q"],
-        &["cannot represent gravity"],
+        &["cannot represent given modal damping ratios"],
     );
     // bode draws the equivalent model's curve and says why the multibody curves are left out.
     let (code, stdout, stderr) = run(Some(&text), &["bode", "-q", "--json"]);
     assert_eq!(code, 0, "{stderr}");
     assert!(
         stdout.contains("multibody curves not drawn")
-            && stdout.contains("cannot represent gravity"),
+            && stdout.contains("cannot represent given modal damping ratios"),
+        "{stdout}"
+    );
+}
+
+/// Gravity is carried (the nominal pose the loaded equilibrium): the paper's hexapod in 1 g
+/// validates, its multibody `K` the equivalent model's loaded one.
+#[test]
+fn a_hexapod_under_gravity_validates() {
+    let text = format!("{ATHENA}\n[environment]\ngravity = [0.3, -0.2, -9.81]\n");
+    let (code, stdout, stderr) = run(Some(&text), &["validate", "-q"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("PASS") && !stdout.contains("FAIL"),
         "{stdout}"
     );
 }

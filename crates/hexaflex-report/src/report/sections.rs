@@ -647,15 +647,14 @@ const WORKSPACE_COUNT: usize = 15;
 fn not_applicable_reason(e: &anyhow::Error) -> Option<String> {
     use hexaflex::multibody::MultibodyError;
     use hexaflex::validation::ValidateError;
-    e.chain().find_map(|c| match c.downcast_ref::<ValidateError>() {
-        Some(ValidateError::Multibody {
-            error: MultibodyError::Unsupported(what),
-            ..
-        }) => Some(format!(
-            "the multibody model (axial spring-damper struts, no gravity) cannot represent {what}"
-        )),
-        _ => None,
-    })
+    e.chain()
+        .find_map(|c| match c.downcast_ref::<ValidateError>() {
+            Some(ValidateError::Multibody {
+                error: error @ MultibodyError::Unsupported(_),
+                ..
+            }) => Some(error.to_string()),
+            _ => None,
+        })
 }
 
 fn fig_src(name: &str) -> String {

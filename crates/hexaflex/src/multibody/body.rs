@@ -152,6 +152,11 @@ impl BodyInertia {
         }
     }
 
+    /// The weight's potential `-m g · x_c` (J, from the world origin).
+    pub fn weight_potential_j(&self, motion: &BodyMotion, gravity: &Vec3) -> f64 {
+        -self.mass_kg * gravity.dot(&motion.center_of_mass_m)
+    }
+
     /// Kinetic energy `½ m |v_c|² + ½ ωᵀ I ω` (J).
     pub fn kinetic_energy_j(&self, motion: &BodyMotion) -> f64 {
         let v = motion.twist.fixed_rows::<3>(0);
@@ -160,16 +165,23 @@ impl BodyInertia {
             + 0.5 * w.dot(&(self.world_inertia(&motion.rotation) * w))
     }
 
-    /// Adds the body's projected Newton-Euler terms (module doc) to `mass` and `forces`, with
-    /// no applied wrench on the body itself (applied forces enter as generalised forces).
-    pub fn accumulate(&self, motion: &BodyMotion, mass: &mut MassMatrix, forces: &mut Speeds) {
+    /// Adds the body's projected Newton-Euler terms (module doc) to `mass` and `forces`, its
+    /// weight `m g` at the centre of mass included (`gravity` in m/s², world axes; the other
+    /// applied forces enter as generalised forces).
+    pub fn accumulate(
+        &self,
+        motion: &BodyMotion,
+        gravity: &Vec3,
+        mass: &mut MassMatrix,
+        forces: &mut Speeds,
+    ) {
         // Jᵀ diag(m, I) J = m J_vᵀ J_v + J_ωᵀ I J_ω, and Jᵀ (diag(m, I) a + [0; ω × I ω]) with
         // J = [J_v; J_ω]: the 6x6 body mass matrix is never formed.
         let inertia = self.world_inertia(&motion.rotation);
         let omega = motion.twist.fixed_rows::<3>(3).into_owned();
         let a_c = motion.bias.fixed_rows::<3>(0).into_owned();
         let alpha = motion.bias.fixed_rows::<3>(3).into_owned();
-        let inertial_force = self.mass_kg * a_c;
+        let inertial_force = self.mass_kg * (a_c - gravity);
         let inertial_moment = inertia * alpha + omega.cross(&(inertia * omega));
         // A body that moves with the platform alone (a fixed base) has no base columns: the
         // leading 6x6 block is all there is, at a third of the cost.
@@ -210,7 +222,7 @@ mod tests {
         let motion = body.free_motion(Vec3::zeros(), Mat3::identity(), 0, &Speeds::zeros());
         let mut mass = MassMatrix::zeros();
         let mut forces = Speeds::zeros();
-        body.accumulate(&motion, &mut mass, &mut forces);
+        body.accumulate(&motion, &Vec3::zeros(), &mut mass, &mut forces);
         let expected = crate::inertia::RigidBody {
             mass_kg: body.mass_kg,
             inertia_kg_m2: body.inertia_kg_m2,

@@ -16,12 +16,14 @@
 //!
 //! ```text
 //! M = Σ_b J_bᵀ diag(m_b, I_b) J_b
-//! Q = Σ_b J_bᵀ (-diag(m_b, I_b) a_b - [0; ω_b × I_b ω_b])  -  Σ_i f_i ∂L̇_i/∂ν
+//! Q = Σ_b J_bᵀ (diag(m_b, I_b) ([g; 0] - a_b) - [0; ω_b × I_b ω_b])  -  Σ_i f_i ∂L̇_i/∂ν
 //! ```
 //!
+//! (`g` the gravity field, zero unless the model has one).
+//!
 //! Nothing here is specific to one geometry: the same code runs any six attachment points, any
-//! strut bodies, a fixed or a free base. Energy: `E = ½ νᵀ M ν + Σ_i V_i(L_i)`; the dampers
-//! dissipate `Σ_i c_i L̇_i²` (W).
+//! strut bodies, a fixed or a free base. Energy: `E = ½ νᵀ M ν + Σ_i V_i(L_i) - Σ_b m_b g · x_b`
+//! (the last from the nominal pose); the dampers dissipate `Σ_i c_i L̇_i²` (W).
 //!
 //! # The rigid platform in closed form
 //!
@@ -32,9 +34,11 @@
 //! the centre of mass from `o`, `I_w = R I Rᵀ`, `v`, `ω` the speeds:
 //!
 //! ```text
-//! M = [ m 1      -m [ρ]×         ]      Q = -[ a ; ρ × a + ω × I_w ω ] - Σ_i f_i [u_i ; ρ_i × u_i]
+//! M = [ m 1      -m [ρ]×         ]      Q = [W - a ; ρ × (W - a) - ω × I_w ω] - Σ_i f_i [u_i ; ρ_i × u_i]
 //!     [ m [ρ]×   I_w - m [ρ]×²   ]      a = m ω × (ω × ρ),   ρ_i = R (p_i - o),   L̇_i = u_i·v + (ρ_i × u_i)·ω
 //! ```
+//!
+//! (`W = m g`, the weight). Strut bodies under gravity take the generic assembly.
 //!
 //! and `M = Jᵀ diag(m, I_w) J` with `J = [[1, -[ρ]×], [0, 1]]`, so the rates need no
 //! factorisation: `ν̇ = M⁻¹ Q` is Newton-Euler at the centre of mass,
@@ -162,6 +166,11 @@ pub struct Hexapod {
     /// The platform's inverse inertia in body axes, when it is positive definite (constant:
     /// `I_w⁻¹ = R I⁻¹ Rᵀ`).
     platform_inverse_inertia: Option<Mat3>,
+    /// The uniform gravity field `g` (m/s², world axes; zero without gravity).
+    gravity: Vec3,
+    /// The strut bodies' weight potential `-Σ m_b g · x_b` at the nominal pose (J), subtracted so
+    /// that the potential is zero there.
+    potential_offset_j: f64,
 }
 
 /// The closed-form terms of a platform on a fixed base (module doc).
@@ -187,8 +196,9 @@ impl Hexapod {
         if !model.appendages.is_empty() {
             return unsupported("flexible appendages ([[appendages]])".into());
         }
-        if model.gravity_m_per_s2 != Vec3::zeros() {
-            return unsupported("gravity ([environment] gravity)".into());
+        let gravity = model.gravity_m_per_s2;
+        if gravity != Vec3::zeros() && matches!(model.base, Base::Free(_)) {
+            return unsupported("gravity on a free base ([environment] gravity)".into());
         }
         if model.modal_damping.is_some() {
             return unsupported("given modal damping ratios".into());
@@ -231,17 +241,69 @@ impl Hexapod {
             Base::Fixed => None,
             Base::Free(b) => Some(body(b)),
         };
-        Ok(Self {
+        let massive = struts.iter().any(Strut::is_massive);
+        let mut hexapod = Self {
             platform: body(&model.platform),
             platform_inverse_inertia: Cholesky::new(model.platform.inertia_kg_m2)
                 .map(|c| c.inverse()),
-            rigid: base.is_none() && struts.iter().all(|s| !s.is_massive()),
-            fixed_base_struts: base.is_none() && struts.iter().any(Strut::is_massive),
+            rigid: base.is_none() && !massive,
+            // The closed form of strut bodies carries no weight: with gravity they take the
+            // generic assembly.
+            fixed_base_struts: base.is_none() && massive && gravity == Vec3::zeros(),
             joint_inertias: struts.map(|s| s.joint_inertia()),
             base,
             struts,
             reference_m: o,
-        })
+            gravity,
+            potential_offset_j: 0.0,
+        };
+        if gravity != Vec3::zeros() {
+            hexapod.carry_the_weight()?;
+        }
+        Ok(hexapod)
+    }
+
+    /// Adds to each leg's tension at the nominal pose its share of the bodies' weight, so that
+    /// the nominal pose is the loaded equilibrium (module doc of [`super`]): with the tensions
+    /// of the given preloads taken out, the generalised force at rest is the weights' `Q_w`
+    /// alone, and the tensions `t` with `Σ_i t_i J_i = Q_w` (`J_i = ∂L̇_i/∂ν = [u_i; ρ_i × u_i]`,
+    /// six legs, statically determinate) balance it. The potential is then measured from the
+    /// nominal pose.
+    fn carry_the_weight(&mut self) -> Result<(), MultibodyError> {
+        let given = self.struts.each_ref().map(|s| s.preload_n);
+        for s in &mut self.struts {
+            s.preload_n = 0.0;
+        }
+        let rest = self.assemble_generic(&self.equilibrium())?;
+        let q_w: Vec6 = rest.forces.fixed_rows::<6>(0).into_owned();
+        let j = Mat6::from_fn(|r, i| {
+            let s = &self.struts[i];
+            let u = s.equilibrium_unit;
+            if r < 3 {
+                u[r]
+            } else {
+                s.platform_point_m.cross(&u)[r - 3]
+            }
+        });
+        let t = j.lu().solve(&q_w).ok_or_else(|| {
+            MultibodyError::Unsupported(
+                "gravity on legs whose axes cannot carry the weight (singular statics)".into(),
+            )
+        })?;
+        for (i, s) in self.struts.iter_mut().enumerate() {
+            s.preload_n = given[i] + t[i];
+        }
+        self.potential_offset_j = self.assemble_generic(&self.equilibrium())?.potential_j;
+        Ok(())
+    }
+
+    /// The elastic energy of a round-off motion, `½ Σ_i k_i (10⁻⁹ L_i)²` (J): energies below it
+    /// are not resolved.
+    pub fn round_off_energy_j(&self) -> f64 {
+        self.struts
+            .iter()
+            .map(|s| 0.5 * s.stiffness_n_per_m * (1e-9 * s.equilibrium_length_m).powi(2))
+            .sum()
     }
 
     /// The number of generalised speeds: 6 (fixed base) or 12 (free base).
@@ -286,7 +348,7 @@ impl Hexapod {
     /// Assembles `M`, `Q`, the energies and the leg lengths at `state` (module doc): in closed
     /// form on a fixed base, else by [`Self::assemble_generic`].
     pub fn assemble(&self, state: &State) -> Result<Assembly, DynamicsError> {
-        if self.base.is_some() {
+        if !(self.rigid || self.fixed_base_struts) {
             return self.assemble_generic(state);
         }
         let t = self.platform_terms(state)?;
@@ -304,6 +366,23 @@ impl Hexapod {
             lengths_m: t.lengths_m,
             length_rates_m_per_s: t.length_rates_m_per_s,
         })
+    }
+
+    /// The platform weight's potential from the nominal pose, `-W · (δ + (R - 1) c)` (J, `c`
+    /// the centre of mass from `o`), with `(R - 1) c = 2 (w (q × c) + q × (q × c))` from the
+    /// quaternion `(w, q)`: accurate to round-off relative to the motion, where `-W · x_c`
+    /// less its nominal value would lose the digits of an oscillation's energy to those of the
+    /// weight's.
+    fn platform_weight_potential_j(&self, pose: &Pose) -> f64 {
+        if self.gravity == Vec3::zeros() {
+            return 0.0;
+        }
+        let c = &self.platform.center_of_mass_m;
+        let (w, q) = (pose.rotation.w, pose.rotation.imag());
+        let qc = q.cross(c);
+        let turn = 2.0 * (w * qc + q.cross(&qc));
+        let delta = pose.position_m - self.reference_m;
+        -self.platform.mass_kg * self.gravity.dot(&(delta + turn))
     }
 
     /// The platform's own mass matrix `[[m 1, -m [ρ]×], [m [ρ]×, I_w - m [ρ]×²]]` (module doc).
@@ -336,11 +415,20 @@ impl Hexapod {
         // I_w ω = R I Rᵀ ω.
         let iw = r * (body.inertia_kg_m2 * r.tr_mul(&w));
         let moment = rho.cross(&a) + w.cross(&iw);
-        let mut forces = Vec6::new(-a.x, -a.y, -a.z, -moment.x, -moment.y, -moment.z);
+        let weight = m * self.gravity;
+        let weight_moment = rho.cross(&weight);
+        let mut forces = Vec6::new(
+            weight.x - a.x,
+            weight.y - a.y,
+            weight.z - a.z,
+            weight_moment.x - moment.x,
+            weight_moment.y - moment.y,
+            weight_moment.z - moment.z,
+        );
         let v_c = v + w.cross(&rho);
         let mut kinetic_j = 0.5 * m * v_c.norm_squared() + 0.5 * w.dot(&iw);
         let mut strut_mass = Mat6::zeros();
-        let mut potential_j = 0.0;
+        let mut potential_j = self.platform_weight_potential_j(pose);
         let mut dissipation_w = 0.0;
         let mut lengths_m = [0.0; LEG_COUNT];
         let mut length_rates_m_per_s = [0.0; LEG_COUNT];
@@ -435,7 +523,10 @@ impl Hexapod {
         let mut forces = Speeds::zeros();
         let mut kinetic_j = 0.0;
         let platform = self.platform.free_motion(p_pose.position_m, r_p, 0, nu);
-        self.platform.accumulate(&platform, &mut mass, &mut forces);
+        let g = &self.gravity;
+        self.platform
+            .accumulate(&platform, g, &mut mass, &mut forces);
+        let mut potential_j = self.platform_weight_potential_j(p_pose) - self.potential_offset_j;
         if energy {
             kinetic_j += self.platform.kinetic_energy_j(&platform);
         }
@@ -443,7 +534,7 @@ impl Hexapod {
             Some(base) => {
                 let r_b = b_pose.rotation.to_rotation_matrix().into_inner();
                 let motion = base.free_motion(b_pose.position_m, r_b, 6, nu);
-                base.accumulate(&motion, &mut mass, &mut forces);
+                base.accumulate(&motion, g, &mut mass, &mut forces);
                 if energy {
                     kinetic_j += base.kinetic_energy_j(&motion);
                 }
@@ -451,7 +542,6 @@ impl Hexapod {
             }
             None => Mat3::identity(),
         };
-        let mut potential_j = 0.0;
         let mut dissipation_w = 0.0;
         let mut lengths_m = [0.0; LEG_COUNT];
         let mut length_rates_m_per_s = [0.0; LEG_COUNT];
@@ -483,7 +573,8 @@ impl Hexapod {
                 [(&strut.lower, &motion.lower), (&strut.upper, &motion.upper)]
             {
                 if let (Some(body), Some(body_motion)) = (body, body_motion) {
-                    body.accumulate(body_motion, &mut mass, &mut forces);
+                    body.accumulate(body_motion, g, &mut mass, &mut forces);
+                    potential_j += body.weight_potential_j(body_motion, g);
                     if energy {
                         kinetic_j += body.kinetic_energy_j(body_motion);
                     }

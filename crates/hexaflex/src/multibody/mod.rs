@@ -14,7 +14,14 @@
 //!   acts along the current leg line, `f_i = T_i + k_i (L_i - L_i,eq) + c_i L̇_i` (tension
 //!   positive; the free length is the equilibrium length `L_i,eq` less `T_i/k_i`). A strut may
 //!   have mass: two bodies on a universal, a prismatic and a spherical joint.
-//! * No gravity (a space observatory); external loads are impulses at `t = 0`.
+//! * Gravity, where the model has it (`[environment] gravity = g`, platform axes, which are the
+//!   world's at equilibrium), on a fixed base with massless struts: the platform's weight
+//!   `W = m g` acts at its centre of mass (generalised force `[W; ρ × W]`, potential
+//!   `-W · x_c`). The nominal pose is the loaded equilibrium, as in the equivalent model
+//!   ([`crate::preload`]): the legs' tensions there carry the weight, from this model's own
+//!   statics `Σ_i T_i [u_i; ρ_i × u_i] = [W; ρ_c × W]`, and [`Hexapod::try_new`] checks the
+//!   balance. Gravity on strut bodies or on a free base is refused by name.
+//! * External loads are impulses at `t = 0` (or load histories, [`simulation`]).
 //!
 //! The generalised speeds `ν` are the free bodies' twists `[v; ω]` (world axes, at `o`), so
 //! the platform's DOF order is `[x, y, z, rx, ry, rz]` as everywhere in hexaflex; with a free base
@@ -56,8 +63,8 @@ pub enum MultibodyError {
         moment_n_m: f64,
     },
     /// The model holds something the multibody model does not carry (appendages, bending or
-    /// joint stiffness, hysteretic or modal damping, gravity).
-    #[error("the multibody model (axial spring-damper struts, no gravity) cannot represent {0}")]
+    /// joint stiffness, hysteretic or modal damping, gravity on strut bodies or a free base).
+    #[error("the multibody model (axial spring-damper struts) cannot represent {0}")]
     Unsupported(String),
     /// A leg-mass ratio outside `(0, 1]`.
     #[error(

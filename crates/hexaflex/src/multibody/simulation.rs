@@ -212,8 +212,9 @@ fn run<D: LieDynamics>(
         .map_err(|e| stop(initial, 0, e.into()))?;
     let initial_energy_j = first.kinetic_j + first.potential_j;
     on_sample(initial, &first);
-    // The balance's scale: E(0), or the largest energy seen in a run from rest.
-    let mut scale_j = initial_energy_j;
+    // The balance's scale: E(0), or the largest energy seen in a run from rest, and never less
+    // than the energy of round-off motions (a run that stays at rest has nothing to balance).
+    let mut scale_j = initial_energy_j.max(hexapod.round_off_energy_j());
     let mut state = *initial;
     let mut drift = 0.0_f64;
     progress(0, steps);

@@ -34,7 +34,7 @@ impl LieDynamics for FreeBody {
             .free_motion(state.poses[0].position_m, r, 0, &state.speeds);
         let mut m = MassMatrix::zeros();
         let mut q = Speeds::zeros();
-        self.0.accumulate(&motion, &mut m, &mut q);
+        self.0.accumulate(&motion, &Vec3::zeros(), &mut m, &mut q);
         let m6 = m.fixed_view::<6, 6>(0, 0).into_owned();
         let q6 = q.fixed_rows::<6>(0).into_owned();
         let mut out = Speeds::zeros();
@@ -431,6 +431,7 @@ fn the_assembled_mass_matrix_and_velocity_products_match_the_kinetic_energy() {
         let platform = hexapod.platform();
         platform.accumulate(
             &platform.free_motion(s.poses[0].position_m, rp, 0, &s.speeds),
+            &Vec3::zeros(),
             &mut free,
             &mut dummy,
         );
@@ -452,6 +453,7 @@ fn the_assembled_mass_matrix_and_velocity_products_match_the_kinetic_energy() {
             };
             base.accumulate(
                 &base.free_motion(s.poses[1].position_m, rb, 6, &s.speeds),
+                &Vec3::zeros(),
                 &mut base_only,
                 &mut dummy,
             );
@@ -719,6 +721,7 @@ fn the_closed_form_rigid_platform_is_the_generic_assembly() {
     // that balance (the 6-6 mount's symmetric legs all carrying one tension would not).
     let mut model = Model::athena();
     model.platform.center_of_mass_m = Vec3::new(0.03, -0.02, 0.05);
+    model.gravity_m_per_s2 = Vec3::new(0.5, -1.0, -9.81);
     for leg in &mut model.legs {
         leg.damping_n_s_per_m = 150.0;
     }
@@ -757,4 +760,95 @@ fn the_closed_form_rigid_platform_is_the_generic_assembly() {
         .unwrap();
     assert!((a - expected).amax() < 1e-11 * expected.amax());
     assert_relative_eq!(p, generic.dissipation_w, max_relative = 1e-12);
+}
+
+/// The heavy-payload rig on soft legs (1e5 N/m: the weight's geometric stiffness is 0.5% of
+/// `K`), a tilted field and an off-centre payload; without `[environment]` when `gravity` is
+/// false.
+fn soft_rig(gravity: bool) -> Model {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/heavy_payload_rig.toml"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut text = text
+        .replace("stiffness = 6.0e7", "stiffness = 1.0e5")
+        .replace(
+            "center_of_mass = [0.0, 0.0, 0.35]",
+            "center_of_mass = [0.03, -0.02, 0.35]",
+        )
+        .replace(
+            "gravity = [0.0, 0.0, -9.81]",
+            "gravity = [1.5, -2.0, -9.81]",
+        );
+    if !gravity {
+        let at = text.find("[environment]").unwrap();
+        text.truncate(at);
+    }
+    Model::from_toml_str(&text).unwrap().0
+}
+
+/// Under gravity the multibody model finds the legs' tensions from its own statics, and its
+/// linearisation about the loaded pose is the equivalent model's `K` with the geometric terms
+/// of `preload.rs` (string terms, the rotation of the lever arms, the weight's own), which an
+/// unloaded `K` is not.
+#[test]
+fn under_gravity_the_linearisation_is_the_loaded_k() {
+    let loaded = soft_rig(true);
+    let lin = linearize(&Hexapod::try_new(&loaded).unwrap()).unwrap();
+    let k = lin.system().stiffness();
+    let relative = |m: &Model| {
+        let expected = LinearSystem::of_model(m);
+        hexaflex::math::max_abs(&(k - expected.stiffness()))
+            / hexaflex::math::max_abs(expected.stiffness())
+    };
+    let (err, unloaded) = (relative(&loaded), relative(&soft_rig(false)));
+    eprintln!("loaded K: relative error {err:e}; against the unloaded K {unloaded:e}");
+    assert!(err < 1e-8, "K relative error {err:e}");
+    assert!(unloaded > 1e-3, "gravity changed K by only {unloaded:e}");
+}
+
+/// Left at rest at the nominal pose under gravity, the platform stays there (the weights of the
+/// platform and of the strut bodies are carried), and an impulse under gravity keeps the total
+/// energy (kinetic, elastic and the weights' potential).
+#[test]
+fn under_gravity_rest_is_an_equilibrium_and_energy_is_kept() {
+    let massless = soft_rig(true);
+    for model in [
+        massless.clone(),
+        with_leg_mass_ratio(&massless, 0.01).unwrap(),
+    ] {
+        let hexapod = Hexapod::try_new(&model).unwrap();
+        let rest = hexapod.assemble(&hexapod.equilibrium()).unwrap();
+        let weight = model.platform.mass_kg * 9.81;
+        assert!(
+            rest.forces.amax() < 1e-10 * weight,
+            "net force at rest {:e} N",
+            rest.forces.amax()
+        );
+        let t = simulate(
+            &hexapod,
+            &hexapod.impulse_state(&Speeds::zeros()).unwrap(),
+            &SimulationOptions {
+                step_s: 1e-4,
+                duration_s: 0.05,
+                sample_every: 10,
+            },
+        )
+        .unwrap();
+        let drift = t.displacements.iter().map(|x| x.amax()).fold(0.0, f64::max);
+        assert!(drift < 1e-12, "the platform moved {drift:e} from rest");
+        let (_, t, _) = run_athena(&model, [30.0, 0.0, -50.0, 0.0, 8.0, 0.0], 0.05, 200);
+        let peak = t.displacements.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        eprintln!(
+            "under gravity: drift {:e}, peak {peak:e}",
+            t.energy_relative_drift
+        );
+        assert!(
+            t.energy_relative_drift < 1e-7,
+            "drift {:e}",
+            t.energy_relative_drift
+        );
+        assert!(peak > 1e-3, "amplitude {peak}");
+    }
 }
