@@ -9,12 +9,6 @@ use std::path::{Path, PathBuf};
 use assert_cmd::Command;
 use quick_xml::events::Event;
 
-/// Examples whose verification is not yet bounded in time (the identification of their long,
-/// beating records takes minutes): left out of the example runs and of the figure test's
-/// report (whose figures are drawn one by one instead), by name, with the reason printed, until
-/// the identification is made faster. They are still in the corpus.
-pub const NOT_YET_BOUNDED: [&str; 2] = ["as_built_asymmetric", "spacecraft"];
-
 /// The `hexaflex` binary.
 pub fn hexaflex() -> Command {
     Command::cargo_bin("hexaflex").expect("the hexaflex binary is built")

@@ -26,21 +26,6 @@ fn examples() -> Vec<PathBuf> {
     out
 }
 
-/// The examples the runs below check; prints the ones left out.
-fn bounded_examples() -> Vec<PathBuf> {
-    examples()
-        .into_iter()
-        .filter(|p| {
-            let stem = p.file_stem().unwrap().to_string_lossy();
-            let skip = common::NOT_YET_BOUNDED.contains(&stem.as_ref());
-            if skip {
-                println!("SKIPPED {stem}: its verification takes minutes (not yet bounded)");
-            }
-            !skip
-        })
-        .collect()
-}
-
 /// What `validate` says of a model the multibody model cannot carry.
 const NOT_CARRIED: &str = "multibody model (axial spring-damper struts) cannot represent";
 
@@ -62,7 +47,7 @@ fn the_corpus_holds_the_issue_s_hexapods() {
 
 #[test]
 fn every_example_verifies() {
-    for ex in bounded_examples() {
+    for ex in examples() {
         let path = ex.to_str().unwrap();
         let (code, stdout, stderr) = run(&["verify", "-q", path]);
         assert_eq!(code, 0, "{path}: {stderr}\n{stdout}");
@@ -76,7 +61,7 @@ fn every_example_verifies() {
 
 #[test]
 fn every_example_validates_or_is_refused_with_the_feature_named() {
-    for ex in bounded_examples() {
+    for ex in examples() {
         let path = ex.to_str().unwrap();
         let (code, stdout, stderr) = run(&["validate", "-q", path]);
         if code == 0 {
@@ -94,7 +79,7 @@ fn every_example_validates_or_is_refused_with_the_feature_named() {
 #[test]
 fn every_example_gets_a_whole_report_that_passes() {
     let tmp = tempfile::tempdir().unwrap();
-    for ex in bounded_examples() {
+    for ex in examples() {
         let path = ex.to_str().unwrap();
         let out = tmp.path().join(ex.file_stem().unwrap());
         let (code, _, stderr) = run(&["report", "-q", path, "--out", out.to_str().unwrap()]);

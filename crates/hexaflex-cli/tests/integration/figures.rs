@@ -913,64 +913,21 @@ fn overlapping_texts(svg: &str, face: &ttf_parser::Face<'_>) -> Vec<String> {
 fn every_figure(model: &Path, dir: &Path) -> Vec<(String, String)> {
     let figures = dir.join("figures");
     std::fs::create_dir_all(&figures).unwrap();
-    let stem = model.file_stem().unwrap().to_string_lossy();
-    let bounded = !common::NOT_YET_BOUNDED.contains(&stem.as_ref());
-    let report = bounded.then(|| {
-        hexaflex()
-            .args(["report", "--quiet", "--out"])
-            .arg(dir.join("report"))
-            .arg("--figures")
-            .arg(&figures)
-            .arg(model)
-            .output()
-            .unwrap()
-    });
-    if !report.is_some_and(|r| r.status.success()) {
-        // A model the report refuses (one the multibody model cannot represent), or one whose
-        // verification is not yet bounded in time: its figures one by one.
-        for (k, args) in [
-            &["geometry"][..],
-            &["modes"],
-            &["bode", "--input", "fx", "--output", "ry"],
-            &["response", "--analytic-only"],
-            &["workspace", "--x", "-0.01:0.01:5", "--y", "-0.01:0.01:5"],
-        ]
-        .iter()
-        .enumerate()
-        {
-            let run = hexaflex()
-                .arg("plot")
-                .args(*args)
-                .arg("--quiet")
-                .arg("--out")
-                .arg(figures.join(format!("plot-{k}.svg")))
-                .arg(model)
-                .output()
-                .unwrap();
-            // The Bode diagram's multibody curves need what the report needed.
-            let stderr = String::from_utf8_lossy(&run.stderr);
-            assert!(
-                run.status.success() || stderr.contains("cannot represent"),
-                "{}: {args:?}: {stderr}",
-                model.display()
-            );
-        }
-        for m in 1..=6 {
-            hexaflex()
-                .args([
-                    "plot",
-                    "geometry",
-                    "--quiet",
-                    "--mode",
-                    &m.to_string(),
-                    "--out",
-                ])
-                .arg(figures.join(format!("mode-shape-{m}.svg")))
-                .arg(model)
-                .assert()
-                .success();
-        }
-    }
+    // The report always comes out for a valid model; its figures are all of this one's.
+    let report = hexaflex()
+        .args(["report", "--quiet", "--out"])
+        .arg(dir.join("report"))
+        .arg("--figures")
+        .arg(&figures)
+        .arg(model)
+        .output()
+        .unwrap();
+    assert!(
+        report.status.success(),
+        "{}: {}",
+        model.display(),
+        String::from_utf8_lossy(&report.stderr)
+    );
     let runs: [&[&str]; 3] = [
         &["sweep", "--param", "platform.mass=5:40:15", "--plot"],
         &[
