@@ -100,12 +100,15 @@ def test_ctrl_c_stops_a_report_and_writes_nothing(tmp_path):
     import threading
     import time
 
+    # A report that takes seconds (the paper case's now takes less than the timer): the
+    # as-built hexapod's long, beating records.
+    model = hexaflex.Model.from_file("examples/as_built_asymmetric.toml")
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, signal.raise_signal, (signal.SIGINT,))
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            hexaflex.Model.paper_case().report(tmp_path / "r")
+            model.report(tmp_path / "r")
     finally:
         timer.cancel()
         signal.signal(signal.SIGINT, previous)
