@@ -276,6 +276,12 @@ pub fn clusters(terms: &[ExpectedTerm], floor: f64, record_s: f64) -> Vec<Vec<us
     out
 }
 
+/// The record length (s) that resolves two frequencies `df` apart (Hz):
+/// [`RESOLVE_MARGIN`]` · `[`RESOLUTION_FACTOR`]` / df`.
+pub fn resolving_record_s(df: f64) -> f64 {
+    RESOLVE_MARGIN * RESOLUTION_FACTOR / df
+}
+
 /// The record length (s) that resolves every pair of adjacent checked terms of the outputs
 /// (both at least their output's floor, `floors[i]`): [`RESOLVE_MARGIN`]` · `[`RESOLUTION_FACTOR`]`
 /// / Δf` for the closest pair, with the pair `(f₁, f₂)`; `None` when no output has two distinct
@@ -292,7 +298,7 @@ pub fn required_record_s(outputs: &[Vec<ExpectedTerm>], floors: &[f64]) -> Optio
         for w in f.windows(2) {
             let df = w[1] - w[0];
             if df > 0.0 {
-                let t = RESOLVE_MARGIN * RESOLUTION_FACTOR / df;
+                let t = resolving_record_s(df);
                 if best.is_none_or(|b| t > b.0) {
                     best = Some((t, w[0], w[1]));
                 }

@@ -364,15 +364,22 @@ pub fn mass_study_linear(
     model: &Model,
     ratio: f64,
 ) -> Result<(Hexapod, MassStudyRow), ValidateError> {
+    mass_study_parts(model, ratio).map(|(hexapod, row, _)| (hexapod, row))
+}
+
+/// [`mass_study_linear`], with the exact small-motion model and its modes.
+fn mass_study_parts(
+    model: &Model,
+    ratio: f64,
+) -> Result<(Hexapod, MassStudyRow, (LinearSystem, Modes)), ValidateError> {
     let context = format!("leg mass ratio {ratio}");
     let massive = with_leg_mass_ratio(model, ratio).map_err(multibody(context.clone()))?;
     let hexapod = Hexapod::try_new(&massive).map_err(multibody(context.clone()))?;
     let lin = linearize(&hexapod).map_err(multibody(context.clone()))?;
     let f = flexible_frequencies_hz(&modes_of(lin.system(), &context)?);
-    let exact = flexible_frequencies_hz(&modes_of(
-        &exact_small_motion_system(&massive, &hexapod),
-        &context,
-    )?);
+    let exact_system = exact_small_motion_system(&massive, &hexapod);
+    let exact_modes = modes_of(&exact_system, &context)?;
+    let exact = flexible_frequencies_hz(&exact_modes);
     let f0 = flexible_frequencies_hz(&modes_of(
         &LinearSystem::of_model(&model.with_massless_legs()),
         "equivalent model",
@@ -396,6 +403,7 @@ pub fn mass_study_linear(
             clustered_modes: 0,
             energy_relative_drift: 0.0,
         },
+        (exact_system, exact_modes),
     ))
 }
 
@@ -807,6 +815,12 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
     })
 }
 
+/// The longest record the defaults lengthen to: [`MAX_AUTO_RECORD_STEPS`] steps, or the span
+/// already chosen if longer (s).
+fn auto_record_cap_s(run: &RunParameters) -> f64 {
+    (MAX_AUTO_RECORD_STEPS as f64 * run.step_s).max(run.duration_s)
+}
+
 /// Lengthens the default span to resolve the closest pair of checked terms when that takes at
 /// most [`MAX_AUTO_RECORD_STEPS`] steps; says what was chosen.
 fn choose_record(
@@ -832,7 +846,7 @@ fn choose_record(
             if settings.duration_s.is_none() {
                 // A record that cannot resolve the pair anyway is not lengthened: the pair is
                 // compared as a cluster over the default span.
-                let cap = (MAX_AUTO_RECORD_STEPS as f64 * run.step_s).max(run.duration_s);
+                let cap = auto_record_cap_s(run);
                 record.capped = t > cap;
                 if !record.capped {
                     record.lengthened = true;
@@ -854,7 +868,7 @@ pub fn mass_study(
     ratio: f64,
     settings: &ValidateSettings,
 ) -> Result<MassStudyRow, ValidateError> {
-    let (hexapod, mut row) = mass_study_linear(model, ratio)?;
+    let (hexapod, mut row, (exact_system, modes)) = mass_study_parts(model, ratio)?;
     let (Some(&lowest), Some(&highest)) = (row.frequencies_hz.first(), row.frequencies_hz.last())
     else {
         return Err(ValidateError::Setting(
@@ -867,13 +881,11 @@ pub fn mass_study(
     if settings.duration_s.is_none() {
         // Lengthened to resolve every distinct pair that the record cap allows (as the impulse
         // cases' record); the pairs beyond it stay clusters.
-        let cap = (MAX_AUTO_RECORD_STEPS as f64 * run.step_s).max(run.duration_s);
+        let cap = auto_record_cap_s(&run);
         let need = exact
             .windows(2)
             .filter(|w| distinct(w[0], w[1]))
-            .map(|w| {
-                crate::matching::RESOLVE_MARGIN * crate::matching::RESOLUTION_FACTOR / (w[1] - w[0])
-            })
+            .map(|w| crate::matching::resolving_record_s(w[1] - w[0]))
             .filter(|&t| t <= cap)
             .fold(run.duration_s, f64::max);
         if need > run.duration_s {
@@ -927,9 +939,6 @@ pub fn mass_study(
     let mut damped_hz: Vec<(f64, f64)> = Vec::new();
     if damped || row.clustered_modes > 0 {
         let context = format!("leg mass ratio {ratio}, exact small-motion model");
-        let massive = with_leg_mass_ratio(model, ratio).map_err(multibody(context.clone()))?;
-        let exact_system = exact_small_motion_system(&massive, &hexapod);
-        let modes = modes_of(&exact_system, &context)?;
         let setting = |e: &dyn std::fmt::Display| ValidateError::Setting(format!("{context}: {e}"));
         if damped {
             let system = crate::damping::DampedSystem::try_new(&modes, exact_system.damping())

@@ -98,12 +98,12 @@ pub fn jacobi<const FMA: bool>(
         rotated = [0.0; LANES];
         // The five rounds of ROUNDS, with their indices as constants (so that the compiler
         // keeps the lane arrays in registers and sees no aliasing).
-        let t = (eps2, &floor2, vectors);
-        let mut any = round::<FMA, 0, 1, 2, 3, 4, 5>(a, v, t, &mut rotated);
-        any |= round::<FMA, 0, 2, 1, 4, 3, 5>(a, v, t, &mut rotated);
-        any |= round::<FMA, 0, 3, 1, 5, 2, 4>(a, v, t, &mut rotated);
-        any |= round::<FMA, 0, 4, 1, 3, 2, 5>(a, v, t, &mut rotated);
-        any |= round::<FMA, 0, 5, 1, 2, 3, 4>(a, v, t, &mut rotated);
+        let t = (eps2, &floor2);
+        let mut any = round::<FMA, 0, 1, 2, 3, 4, 5>(a, v, vectors, t, &mut rotated);
+        any |= round::<FMA, 0, 2, 1, 4, 3, 5>(a, v, vectors, t, &mut rotated);
+        any |= round::<FMA, 0, 3, 1, 5, 2, 4>(a, v, vectors, t, &mut rotated);
+        any |= round::<FMA, 0, 4, 1, 3, 2, 5>(a, v, vectors, t, &mut rotated);
+        any |= round::<FMA, 0, 5, 1, 2, 3, 4>(a, v, vectors, t, &mut rotated);
         if !any {
             break;
         }
@@ -119,7 +119,7 @@ fn needs_rotation<const FMA: bool>(
     a: &SymLanes,
     p: usize,
     q: usize,
-    (eps2, floor2, _): (f64, &Lanes, bool),
+    (eps2, floor2): (f64, &Lanes),
 ) -> Lanes {
     let mut m = [0.0; LANES];
     for l in 0..LANES {
@@ -190,7 +190,7 @@ fn rotate_block<const FMA: bool>(
 }
 
 /// One round of three disjoint rotations `(P0, Q0)`, `(P1, Q1)`, `(P2, Q2)` (a partition of
-/// 0..6). Returns whether any lane rotated.
+/// 0..6), accumulated into `v` when `vectors`. Returns whether any lane rotated.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn round<
@@ -204,7 +204,8 @@ fn round<
 >(
     a: &mut SymLanes,
     v: &mut SymLanes,
-    tolerance: (f64, &Lanes, bool),
+    vectors: bool,
+    tolerance: (f64, &Lanes),
     rotated: &mut Lanes,
 ) -> bool {
     let m0 = needs_rotation::<FMA>(a, P0, Q0, tolerance);
@@ -226,7 +227,7 @@ fn round<
     rotate_block::<FMA>(a, (P0, Q0), (P1, Q1), (&c0, &s0), (&c1, &s1));
     rotate_block::<FMA>(a, (P0, Q0), (P2, Q2), (&c0, &s0), (&c2, &s2));
     rotate_block::<FMA>(a, (P1, Q1), (P2, Q2), (&c1, &s1), (&c2, &s2));
-    if !tolerance.2 {
+    if !vectors {
         return true;
     }
     unroll6!(r => {

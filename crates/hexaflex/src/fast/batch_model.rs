@@ -524,13 +524,6 @@ fn solve_full_kernel<const FMA: bool>(
     out.residual_m = fk.residual_m;
     let g = reduction::<FMA>(full, &x.mass, &x.inertia, &x.com, &strut);
     solve_reduced::<FMA>(&k, &g, shapes, out);
-    unroll6!(j => {
-        for l in 0..LANES {
-            let lambda = out.lambda[j][l];
-            let clamped = if lambda > 0.0 { lambda } else { 0.0 };
-            out.frequencies_hz[j][l] = clamped.sqrt() * (1.0 / std::f64::consts::TAU);
-        }
-    });
 }
 
 /// The whole per-sample model on one batch (see the module doc). Loops around lane loops are
@@ -626,17 +619,7 @@ fn solve_kernel<const FMA: bool>(
 
     let (amat, v, converged) = reduced_eigen::<FMA>(&g, &k, shapes);
     out.converged = converged;
-    unroll6!(j => {
-        out.lambda[j] = amat[j][j];
-    });
-    out.order = ascending(&mut out.lambda);
-    unroll6!(j => {
-        for l in 0..LANES {
-            let lambda = out.lambda[j][l];
-            let clamped = if lambda > 0.0 { lambda } else { 0.0 };
-            out.frequencies_hz[j][l] = clamped.sqrt() * (1.0 / std::f64::consts::TAU);
-        }
-    });
+    eigenvalues_into(&amat, out);
     if !shapes {
         return;
     }
@@ -666,6 +649,23 @@ fn solve_kernel<const FMA: bool>(
         });
     });
     out.sign = signs(&out.shapes);
+}
+
+/// Each lane's eigenvalues from the diagonal of the diagonalised `A`, sorted ascending (their
+/// order kept), and the frequencies `√max(λ, 0) / 2π` (Hz).
+#[inline(always)]
+pub(super) fn eigenvalues_into(amat: &SymLanes, out: &mut SoaOutput) {
+    unroll6!(j => {
+        out.lambda[j] = amat[j][j];
+    });
+    out.order = ascending(&mut out.lambda);
+    unroll6!(j => {
+        for l in 0..LANES {
+            let lambda = out.lambda[j][l];
+            let clamped = if lambda > 0.0 { lambda } else { 0.0 };
+            out.frequencies_hz[j][l] = clamped.sqrt() * (1.0 / std::f64::consts::TAU);
+        }
+    });
 }
 
 /// The eigen-decomposition of the reduced stiffness `A = G K Gᵀ` (`K` symmetric): `H = G K`,

@@ -49,7 +49,7 @@
 //!
 //! so that `K Φ = M Φ Λ` and `Φᵀ M Φ = I` at `o`.
 
-use super::batch_eigen::{SymLanes, ascending, signs};
+use super::batch_eigen::{SymLanes, signs};
 use super::lanes::{LANES, Lanes, loop6, madd, rsqrt, unroll6};
 use crate::assembled::{AssemblyInput, LegScales, strut_mass_matrix};
 use crate::geometry::{Geometry, LEG_COUNT};
@@ -59,7 +59,7 @@ use crate::leg::{AxialStiffness, LegElastic, LegProperties, Strut};
 use crate::math::{Mat6, Vec3};
 use crate::model::Model;
 
-use super::batch_model::{SampleParameters, SoaOutput, reduced_eigen};
+use super::batch_model::{SampleParameters, SoaOutput, eigenvalues_into, reduced_eigen};
 
 /// A leg's elastic term, prepared for lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -623,8 +623,8 @@ pub(super) fn reduction<const FMA: bool>(
 }
 
 /// The eigen-solve of `K` with the reduction `G` (module doc) into `out`: eigenvalues
-/// ascending (their order), convergence and, when `shapes`, the shapes `Φ = Gᵀ V` at `o` and
-/// their signs.
+/// ascending (their order), frequencies, convergence and, when `shapes`, the shapes `Φ = Gᵀ V`
+/// at `o` and their signs.
 #[inline(always)]
 pub(super) fn solve_reduced<const FMA: bool>(
     k: &SymLanes,
@@ -634,10 +634,7 @@ pub(super) fn solve_reduced<const FMA: bool>(
 ) {
     let (amat, v, converged) = reduced_eigen::<FMA>(g, k, shapes);
     out.converged = converged;
-    unroll6!(j => {
-        out.lambda[j] = amat[j][j];
-    });
-    out.order = ascending(&mut out.lambda);
+    eigenvalues_into(&amat, out);
     if !shapes {
         return;
     }

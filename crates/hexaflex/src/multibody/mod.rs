@@ -15,12 +15,13 @@
 //!   positive; the free length is the equilibrium length `L_i,eq` less `T_i/k_i`). A strut may
 //!   have mass: two bodies on a universal, a prismatic and a spherical joint.
 //! * Gravity, where the model has it (`[environment] gravity = g`, platform axes, which are the
-//!   world's at equilibrium), on a fixed base with massless struts: the platform's weight
-//!   `W = m g` acts at its centre of mass (generalised force `[W; ρ × W]`, potential
-//!   `-W · x_c`). The nominal pose is the loaded equilibrium, as in the equivalent model
-//!   ([`crate::preload`]): the legs' tensions there carry the weight, from this model's own
-//!   statics `Σ_i T_i [u_i; ρ_i × u_i] = [W; ρ_c × W]`, and [`Hexapod::try_new`] checks the
-//!   balance. Gravity on strut bodies or on a free base is refused by name.
+//!   world's at equilibrium), on a fixed base: each body's weight `m g` acts at its centre of
+//!   mass (the platform's generalised force `[W; ρ × W]`, potential `-W · x_c`; the strut
+//!   bodies' through their Jacobians). The nominal pose is the loaded equilibrium, as in the
+//!   equivalent model ([`crate::preload`]): the legs' tensions there carry the weights, from
+//!   this model's own statics `Σ_i T_i [u_i; ρ_i × u_i] = Q_w` (`Q_w` the weights' generalised
+//!   force at rest; `[W; ρ_c × W]` with massless struts). Gravity on a free base is refused by
+//!   name.
 //! * External loads are impulses at `t = 0` (or load histories, [`simulation`]).
 //!
 //! The generalised speeds `ν` are the free bodies' twists `[v; ω]` (world axes, at `o`), so

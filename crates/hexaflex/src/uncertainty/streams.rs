@@ -62,21 +62,24 @@ impl Streams {
     /// One output of every lane (xoshiro256++'s step).
     #[inline(always)]
     fn step(&mut self) -> [u64; LANES] {
+        std::array::from_fn(|l| self.step_lane(l))
+    }
+
+    /// One output of lane `l` (xoshiro256++'s step on its four words).
+    #[inline(always)]
+    fn step_lane(&mut self, l: usize) -> u64 {
         let [s0, s1, s2, s3] = &mut self.s;
-        let mut out = [0; LANES];
-        for l in 0..LANES {
-            out[l] = s0[l]
-                .wrapping_add(s3[l])
-                .rotate_left(23)
-                .wrapping_add(s0[l]);
-            let t = s1[l] << 17;
-            s2[l] ^= s0[l];
-            s3[l] ^= s1[l];
-            s1[l] ^= s2[l];
-            s0[l] ^= s3[l];
-            s2[l] ^= t;
-            s3[l] = s3[l].rotate_left(45);
-        }
+        let out = s0[l]
+            .wrapping_add(s3[l])
+            .rotate_left(23)
+            .wrapping_add(s0[l]);
+        let t = s1[l] << 17;
+        s2[l] ^= s0[l];
+        s3[l] ^= s1[l];
+        s1[l] ^= s2[l];
+        s0[l] ^= s3[l];
+        s2[l] ^= t;
+        s3[l] = s3[l].rotate_left(45);
         out
     }
 
@@ -140,20 +143,7 @@ impl Lane<'_> {
         if let Some(bits) = self.pending.take() {
             return bits;
         }
-        let l = self.lane;
-        let [s0, s1, s2, s3] = &mut self.streams.s;
-        let out = s0[l]
-            .wrapping_add(s3[l])
-            .rotate_left(23)
-            .wrapping_add(s0[l]);
-        let t = s1[l] << 17;
-        s2[l] ^= s0[l];
-        s3[l] ^= s1[l];
-        s1[l] ^= s2[l];
-        s0[l] ^= s3[l];
-        s2[l] ^= t;
-        s3[l] = s3[l].rotate_left(45);
-        out
+        self.streams.step_lane(self.lane)
     }
 }
 

@@ -4,7 +4,7 @@
 #![allow(dead_code)]
 
 use hexaflex::analysis::to_dynamic;
-use hexaflex::fast::SampleParameters;
+use hexaflex::fast::{Batch, SampleParameters};
 use hexaflex::geometry::Geometry;
 use hexaflex::inertia::RigidBody;
 use hexaflex::math::{Mat3, Mat6, Vec3, Vec6};
@@ -65,4 +65,19 @@ pub fn reference_frequencies(s: &SampleParameters, reference: Vec3) -> [f64; 6] 
     let modes = Modes::try_new(&to_dynamic(&k), &to_dynamic(&m)).unwrap();
     let f = modes.frequencies_hz();
     std::array::from_fn(|j| f[j])
+}
+
+/// Lane `l` of a frequencies-only solve (`quick`) against the full solve of the same batch: the
+/// same status and frequencies bit for bit, and NaN shapes.
+pub fn assert_same_frequencies_without_shapes(
+    quick: &Batch,
+    full: &Batch,
+    l: usize,
+    context: &str,
+) {
+    assert_eq!(quick.status(l), full.status(l), "{context}");
+    let (q, f) = (quick.frequencies_hz(l), full.frequencies_hz(l));
+    assert_eq!(q.map(f64::to_bits), f.map(f64::to_bits), "{context}");
+    let shapes = quick.solution(l).shapes;
+    assert!(shapes.iter().flatten().all(|x| x.is_nan()), "{context}");
 }

@@ -192,17 +192,8 @@ fn a_solve_without_shapes_has_the_same_frequencies_bit_for_bit() {
             let lanes = std::array::from_fn(|l| (l != 3).then_some(&parts[l]));
             let (full, quick) = (model.solve_lanes(lanes), model.frequencies_lanes(lanes));
             for l in 0..LANES {
-                assert_eq!(quick.status(l), full.status(l));
-                let (q, f) = (quick.frequencies_hz(l), full.frequencies_hz(l));
-                assert_eq!(q.map(f64::to_bits), f.map(f64::to_bits), "{backend:?}");
-                assert!(
-                    quick
-                        .solution(l)
-                        .shapes
-                        .iter()
-                        .flatten()
-                        .all(|x| x.is_nan())
-                );
+                let context = format!("{backend:?}");
+                common::assert_same_frequencies_without_shapes(&quick, &full, l, &context);
             }
         }
     }

@@ -178,18 +178,7 @@ fn every_sample_agrees_with_the_general_path_to_1e_12() {
                 if lanes[l].is_none() {
                     continue;
                 }
-                // Without the shapes: the same frequencies and status bit for bit.
-                assert_eq!(quick.status(l), got.status(l), "{name}");
-                let (q, f) = (quick.frequencies_hz(l), got.frequencies_hz(l));
-                assert_eq!(q.map(f64::to_bits), f.map(f64::to_bits), "{name}");
-                assert!(
-                    quick
-                        .solution(l)
-                        .shapes
-                        .iter()
-                        .flatten()
-                        .all(|x| x.is_nan())
-                );
+                crate::common::assert_same_frequencies_without_shapes(&quick, &got, l, name);
                 assert_eq!(got.status(l), Ok(()), "{name}: sample {batch}/{l}");
                 assert_eq!(want[l].status, Ok(()), "{name}: sample {batch}/{l}");
                 let (f, g) = (got.frequencies_hz(l), want[l].frequencies_hz);
