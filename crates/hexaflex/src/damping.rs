@@ -516,15 +516,17 @@ impl Model {
     pub fn damping_matrix(&self) -> Mat6 {
         let c = std::array::from_fn(|i| self.legs[i].damping_n_s_per_m);
         let legs = hexapod_stiffness(&self.geometry, &c, &self.reference_m).matrix;
-        let Some(ratios) = self.modal_damping_ratios() else {
-            return legs;
-        };
+        legs + self.modal_damping_matrix().unwrap_or_else(Mat6::zeros)
+    }
+
+    /// The classical damping matrix of [`Self::modal_damping_ratios`] at the reference point
+    /// (module doc); `None` without modal damping or loss factors.
+    pub fn modal_damping_matrix(&self) -> Option<Mat6> {
+        let ratios = self.modal_damping_ratios()?;
         let m = to_dynamic(&self.mass_matrix());
-        let Ok(modes) = Modes::try_new(&to_dynamic(&self.stiffness().matrix), &m) else {
-            return legs;
-        };
+        let modes = Modes::try_new(&to_dynamic(&self.stiffness().matrix), &m).ok()?;
         let modal = modal_damping_matrix(&m, &modes, &ratios);
-        legs + Mat6::from_fn(|i, j| modal[(i, j)])
+        Some(Mat6::from_fn(|i, j| modal[(i, j)]))
     }
 }
 

@@ -180,6 +180,9 @@ pub enum ValidateError {
 pub struct LinearizationCheck {
     /// `max|K_lin - K| / max|K|`.
     pub stiffness_rel_error: f64,
+    /// `max|C_lin - C| / max|C|` (`None` for an undamped model): the legs' dampers and the
+    /// modal damping taken over as a viscous link.
+    pub damping_rel_error: Option<f64>,
     /// The finite differences' own error estimate.
     pub fd_error_estimate: f64,
     /// The finite-difference steps (m, rad).
@@ -310,9 +313,11 @@ pub fn run_impulse(
 }
 
 /// The exact small-motion model of `model`'s strut bodies: the equivalent `K` with
-/// `M + Σ M_strut` (each strut's from its kinetic energy).
+/// `M + Σ M_strut` (each strut's from its kinetic energy), and the model's `C` (its modal
+/// damping on the modes with the struts' mass, as the multibody model takes it).
 pub fn exact_small_motion_system(model: &Model, hexapod: &Hexapod) -> LinearSystem {
     let equivalent = LinearSystem::of_model(&model.with_massless_legs());
+    let damping = LinearSystem::of_model(model).damping().clone();
     let n = equivalent.len();
     let struts: MassMatrix = hexapod
         .struts()
@@ -322,7 +327,7 @@ pub fn exact_small_motion_system(model: &Model, hexapod: &Hexapod) -> LinearSyst
     let mass = equivalent.mass() + nalgebra::DMatrix::from_fn(n, n, |i, j| struts[(i, j)]);
     match LinearSystem::try_new(
         mass,
-        equivalent.damping().clone(),
+        damping,
         equivalent.stiffness().clone(),
         equivalent.dofs().to_vec(),
     ) {
@@ -340,6 +345,9 @@ pub fn check_linearization(
     let lin = linearize(hexapod).map_err(multibody("linearisation"))?;
     let stiffness_rel_error = max_abs(&(lin.system().stiffness() - equivalent.stiffness()))
         / max_abs(equivalent.stiffness());
+    let damping_rel_error = (!equivalent.is_undamped()).then(|| {
+        max_abs(&(lin.system().damping() - equivalent.damping())) / max_abs(equivalent.damping())
+    });
     let f0 = flexible_frequencies_hz(&modes_of(&equivalent, "equivalent model")?);
     let f = flexible_frequencies_hz(&modes_of(lin.system(), "linearised multibody model")?);
     let max_frequency_rel_error = f
@@ -350,6 +358,7 @@ pub fn check_linearization(
     let (h_t, h_r) = lin.steps();
     Ok(LinearizationCheck {
         stiffness_rel_error,
+        damping_rel_error,
         fd_error_estimate: lin.stiffness_fd_error(),
         fd_steps: [h_t, h_r],
         equivalent_frequencies_hz: f0,
@@ -894,7 +903,7 @@ pub fn mass_study(
         }
     }
     let w = [settings.impulse; 6];
-    let damped = hexapod.struts().iter().any(|s| s.damping_n_s_per_m != 0.0);
+    let damped = hexapod.is_damped();
     let t =
         run_impulse(&hexapod, &w, &run).map_err(multibody(format!("leg mass ratio {ratio}")))?;
     let mut found: Vec<Component> = Vec::new();

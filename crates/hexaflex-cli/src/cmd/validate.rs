@@ -157,6 +157,9 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
         "  K against the equivalent model: {:.2e} relative (finite-difference estimate {:.2e})",
         l.stiffness_rel_error, l.fd_error_estimate
     );
+    if let Some(c) = l.damping_rel_error {
+        let _ = writeln!(out, "  C against the equivalent model: {c:.2e} relative");
+    }
     let _ = writeln!(
         out,
         "  {:>4} {:>14} {:>14} {:>11}",

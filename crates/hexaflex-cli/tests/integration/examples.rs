@@ -1,6 +1,6 @@
 //! The example corpus: `verify`, `validate` and `report` on every model in `examples/`, each
-//! expected to pass. A model the nonlinear multibody model cannot carry (appendages, bending
-//! or joint stiffness, modal or hysteretic damping) is refused by `validate` with the
+//! expected to pass. A model the nonlinear multibody model cannot carry (appendages, hysteretic
+//! damping) is refused by `validate` with the
 //! feature named, and its report says "not applicable, because ..." in the validation and
 //! strut-mass sections and counts those checks as not applicable.
 
@@ -27,7 +27,7 @@ fn examples() -> Vec<PathBuf> {
 }
 
 /// What `validate` says of a model the multibody model cannot carry.
-const NOT_CARRIED: &str = "multibody model (axial spring-damper struts) cannot represent";
+const NOT_CARRIED: &str = "the multibody model cannot represent";
 
 #[test]
 fn the_corpus_holds_the_issue_s_hexapods() {
@@ -68,6 +68,11 @@ fn every_example_validates_or_is_refused_with_the_feature_named() {
             assert!(stdout.contains("PASS"), "{path}:\n{stdout}");
             assert!(!stdout.contains(" NO"), "{path}:\n{stdout}");
         } else {
+            // Only the flexible appendages are beyond the multibody model.
+            assert!(
+                path.ends_with("spacecraft.toml"),
+                "{path} refused: {stderr}"
+            );
             assert!(stdout.is_empty(), "{path}: {stdout}");
             let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
             assert_eq!(errors.len(), 1, "{path}: {stderr}");

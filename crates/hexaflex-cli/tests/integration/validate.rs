@@ -326,19 +326,29 @@ fn bad_validate_options_fail_cleanly() {
 
 #[test]
 fn what_the_multibody_model_cannot_carry_is_refused() {
-    let text =
-        format!("{ATHENA}\n[damping]\nmodal_ratios = [0.005, 0.005, 0.01, 0.01, 0.02, 0.02]\n");
-    assert_fails(
-        Some(&text),
-        &["validate", "-q"],
-        &["cannot represent given modal damping ratios"],
-    );
+    let text = ATHENA.replacen("cross_section", "loss_factor = 0.02\ncross_section", 1);
+    let why = "cannot represent leg 1's hysteretic loss factor";
+    assert_fails(Some(&text), &["validate", "-q"], &[why]);
     // bode draws the equivalent model's curve and says why the multibody curves are left out.
     let (code, stdout, stderr) = run(Some(&text), &["bode", "-q", "--json"]);
     assert_eq!(code, 0, "{stderr}");
     assert!(
-        stdout.contains("multibody curves not drawn")
-            && stdout.contains("cannot represent given modal damping ratios"),
+        stdout.contains("multibody curves not drawn") && stdout.contains(why),
+        "{stdout}"
+    );
+}
+
+/// Given modal damping is carried as the equivalent model's classical damping matrix between
+/// base and platform: the paper's hexapod with unequal ratios validates, its identified decay
+/// rates those of the damped modes.
+#[test]
+fn modal_damping_is_carried_as_a_viscous_link() {
+    let text =
+        format!("{ATHENA}\n[damping]\nmodal_ratios = [0.005, 0.005, 0.01, 0.01, 0.02, 0.02]\n");
+    let (code, stdout, stderr) = run(Some(&text), &["validate", "-q"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("PASS") && !stdout.contains("FAIL"),
         "{stdout}"
     );
 }

@@ -103,6 +103,16 @@ pub fn checks(model: &Model, v: &Validation, paper_case: bool) -> Vec<Check> {
             v.linearization.stiffness_rel_error,
             LINEARIZATION_TOLERANCE,
         ),
+    ];
+    if let Some(c) = v.linearization.damping_rel_error {
+        out.push(Check::at_most(
+            S,
+            "Linearised multibody C against the equivalent C: max |ΔC| / max |C|",
+            c,
+            LINEARIZATION_TOLERANCE,
+        ));
+    }
+    out.extend([
         Check::at_most(
             S,
             format!(
@@ -111,7 +121,7 @@ pub fn checks(model: &Model, v: &Validation, paper_case: bool) -> Vec<Check> {
             freq,
             v.tolerance,
         ),
-    ];
+    ]);
     if amplitudes_exact {
         out.push(Check::at_most(
             S,
@@ -230,6 +240,12 @@ pub fn section(body: &mut Page, v: &Validation) {
         sci(l.stiffness_rel_error, 2),
         sci(l.fd_error_estimate, 2)
     ));
+    if let Some(c) = l.damping_rel_error {
+        body.p_html(&format!(
+            "C (the legs' dampers and the modal damping, a viscous link between base and platform in the multibody model) against the equivalent model: {} relative.",
+            sci(c, 2)
+        ));
+    }
     let rows: Vec<Vec<String>> = l
         .equivalent_frequencies_hz
         .iter()

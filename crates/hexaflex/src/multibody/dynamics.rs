@@ -67,6 +67,7 @@ use nalgebra::{Cholesky, SMatrix, SVector, UnitQuaternion};
 
 use super::MultibodyError;
 use super::body::{BodyInertia, MassMatrix, PointMotion, Speeds};
+use super::link::{LegElasticity, ModalDamper};
 use super::rotation;
 use super::strut::{JointInertia, Strut, StrutPose, StrutPoseError, direction_on_free_body};
 use crate::geometry::LEG_COUNT;
@@ -171,6 +172,10 @@ pub struct Hexapod {
     /// The strut bodies' weight potential `-Σ m_b g · x_b` at the nominal pose (J), subtracted so
     /// that the potential is zero there.
     potential_offset_j: f64,
+    /// Each leg's elasticity beyond its axial strut (`None`: the strut is the whole leg).
+    elastic: [Option<LegElasticity>; LEG_COUNT],
+    /// The given modal damping, as a viscous link between base and platform.
+    modal_damper: Option<ModalDamper>,
 }
 
 /// The closed-form terms of a platform on a fixed base (module doc).
@@ -200,13 +205,7 @@ impl Hexapod {
         if gravity != Vec3::zeros() && matches!(model.base, Base::Free(_)) {
             return unsupported("gravity on a free base ([environment] gravity)".into());
         }
-        if model.modal_damping.is_some() {
-            return unsupported("given modal damping ratios".into());
-        }
         for (i, leg) in model.legs.iter().enumerate() {
-            if leg.elastic != crate::leg::LegElastic::AxialOnly {
-                return unsupported(format!("leg {}'s bending or joint stiffness", i + 1));
-            }
             if leg.loss_factor != 0.0 {
                 return unsupported(format!("leg {}'s hysteretic loss factor", i + 1));
             }
@@ -256,10 +255,24 @@ impl Hexapod {
             reference_m: o,
             gravity,
             potential_offset_j: 0.0,
+            elastic: Default::default(),
+            modal_damper: model.modal_damping_matrix().and_then(ModalDamper::new),
         };
         if gravity != Vec3::zeros() {
             hexapod.carry_the_weight()?;
         }
+        // Unloaded at the nominal pose, the elements leave the statics above as they are; their
+        // beam-column part takes the tensions found there.
+        hexapod.elastic = std::array::from_fn(|i| {
+            let s = &hexapod.struts[i];
+            LegElasticity::new(
+                &model.geometry.legs()[i],
+                &model.legs[i],
+                s.stiffness_n_per_m,
+                s.preload_n,
+                &o,
+            )
+        });
         Ok(hexapod)
     }
 
@@ -309,6 +322,11 @@ impl Hexapod {
     /// The number of generalised speeds: 6 (fixed base) or 12 (free base).
     pub fn speeds_len(&self) -> usize {
         if self.base.is_some() { 12 } else { 6 }
+    }
+
+    /// Whether anything dissipates: a leg's damper or the modal damping.
+    pub fn is_damped(&self) -> bool {
+        self.modal_damper.is_some() || self.struts.iter().any(|s| s.damping_n_s_per_m != 0.0)
     }
 
     /// Whether the base is a free body.
@@ -495,6 +513,18 @@ impl Hexapod {
             lengths_m[i] = length;
             length_rates_m_per_s[i] = rate;
         }
+        let base = self.equilibrium().poses[1];
+        for e in self.elastic.iter().flatten() {
+            let terms = e.terms(pose, &base);
+            forces += terms.platform;
+            potential_j += terms.potential_j;
+        }
+        if let Some(damper) = &self.modal_damper {
+            let twist = Vec6::new(v.x, v.y, v.z, w.x, w.y, w.z);
+            let (on_platform, _, power) = damper.terms(pose, &base, &twist, &Vec6::zeros());
+            forces += on_platform;
+            dissipation_w += power;
+        }
         Ok(PlatformTerms {
             rotation: r,
             rho,
@@ -580,6 +610,29 @@ impl Hexapod {
                     }
                 }
             }
+        }
+        // The links act on the platform and, with a free base, on the base.
+        let free = self.base.is_some();
+        let mut link = |on_platform: Vec6, on_base: Vec6| {
+            let mut platform = forces.fixed_rows_mut::<6>(0);
+            platform += on_platform;
+            if free {
+                let mut base = forces.fixed_rows_mut::<6>(6);
+                base += on_base;
+            }
+        };
+        for e in self.elastic.iter().flatten() {
+            let terms = e.terms(p_pose, b_pose);
+            link(terms.platform, terms.base);
+            potential_j += terms.potential_j;
+        }
+        if let Some(damper) = &self.modal_damper {
+            let twist = |k: usize| Vec6::from_fn(|r, _| nu[6 * k + r]);
+            let base_twist = if free { twist(1) } else { Vec6::zeros() };
+            let (on_platform, on_base, power) =
+                damper.terms(p_pose, b_pose, &twist(0), &base_twist);
+            link(on_platform, on_base);
+            dissipation_w += power;
         }
         Ok(Assembly {
             mass,

@@ -97,7 +97,7 @@ pub fn linearize(hexapod: &Hexapod) -> Result<Linearization, MultibodyError> {
     let check = jacobian(2.0, false)?;
     let stiffness_fd_error =
         max_abs(&(&stiffness - &check)) / max_abs(&stiffness).max(f64::MIN_POSITIVE);
-    let damped = hexapod.struts().iter().any(|s| s.damping_n_s_per_m != 0.0);
+    let damped = hexapod.is_damped();
     let damping = if damped {
         jacobian(1.0, true)?
     } else {

@@ -38,6 +38,7 @@ pub mod body;
 pub mod dynamics;
 pub mod integrator;
 pub mod linearize;
+pub mod link;
 pub mod rotation;
 pub mod simulation;
 pub mod strut;
@@ -63,9 +64,9 @@ pub enum MultibodyError {
         /// `|Σ r_i × T_i u_i|` (N m).
         moment_n_m: f64,
     },
-    /// The model holds something the multibody model does not carry (appendages, bending or
-    /// joint stiffness, hysteretic or modal damping, gravity on strut bodies or a free base).
-    #[error("the multibody model (axial spring-damper struts) cannot represent {0}")]
+    /// The model holds something the multibody model does not carry (appendages, hysteretic
+    /// damping, gravity on a free base).
+    #[error("the multibody model cannot represent {0}")]
     Unsupported(String),
     /// A leg-mass ratio outside `(0, 1]`.
     #[error(

@@ -15,6 +15,7 @@ mod leg_physics;
 mod monte_carlo;
 mod monte_carlo_full_physics;
 mod multibody;
+mod multibody_legs;
 mod paper_case;
 mod properties;
 mod sensitivity;
