@@ -218,9 +218,18 @@ fn the_response_figure_overlays_both_simulations_and_their_residuals() {
 
 #[test]
 fn a_model_the_multibody_model_cannot_represent_draws_the_verification_alone() {
-    let model =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/athena_modal_damping.toml");
+    // Hysteretic loss factors have no time-domain counterpart in the multibody model.
+    let athena = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/athena.toml"),
+    )
+    .unwrap();
     let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("lossy.toml");
+    std::fs::write(
+        &model,
+        athena.replacen("cross_section", "loss_factor = 0.02\ncross_section", 1),
+    )
+    .unwrap();
     let out = dir.path().join("r.svg");
     let run = hexaflex()
         .args([

@@ -544,11 +544,15 @@ fn bad_options_get_one_line_naming_the_option() {
         &["--out"],
     );
     // The multibody model refuses what it cannot carry, by name.
-    let modal =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/athena_modal_damping.toml");
+    let spacecraft = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/spacecraft.toml");
     assert_fails(
-        &["simulate", modal.to_str().unwrap(), "--nonlinear", "-q"],
-        &["--nonlinear", "modal damping"],
+        &[
+            "simulate",
+            spacecraft.to_str().unwrap(),
+            "--nonlinear",
+            "-q",
+        ],
+        &["--nonlinear", "appendages"],
     );
     let (code, stdout, _) = run(&[
         "simulate",

@@ -19,11 +19,14 @@
 //! Q = Σ_b J_bᵀ (diag(m_b, I_b) ([g; 0] - a_b) - [0; ω_b × I_b ω_b])  -  Σ_i f_i ∂L̇_i/∂ν
 //! ```
 //!
-//! (`g` the gravity field, zero unless the model has one).
+//! (`g` the gravity field, zero unless the model has one), plus the links' generalised forces
+//! ([`super::link`]: the legs' elastic elements and the modal damping, on the platform and, with
+//! a free base, on the base).
 //!
 //! Nothing here is specific to one geometry: the same code runs any six attachment points, any
-//! strut bodies, a fixed or a free base. Energy: `E = ½ νᵀ M ν + Σ_i V_i(L_i) - Σ_b m_b g · x_b`
-//! (the last from the nominal pose); the dampers dissipate `Σ_i c_i L̇_i²` (W).
+//! strut bodies, a fixed or a free base. Energy: `E = ½ νᵀ M ν + Σ_i V_i(L_i) + Σ_i ½ e_iᵀ K_e,i e_i
+//! - Σ_b m_b g · x_b` (the links' strain energy, then the weights' from the nominal pose); the
+//! dampers dissipate `Σ_i c_i L̇_i²` and the modal damping `ν_rᵀ C_m ν_r` (W).
 //!
 //! # The rigid platform in closed form
 //!

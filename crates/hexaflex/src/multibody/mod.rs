@@ -14,6 +14,10 @@
 //!   acts along the current leg line, `f_i = T_i + k_i (L_i - L_i,eq) + c_i L̇_i` (tension
 //!   positive; the free length is the equilibrium length `L_i,eq` less `T_i/k_i`). A strut may
 //!   have mass: two bodies on a universal, a prismatic and a spherical joint.
+//! * What a leg has beyond its axial strut (a beam's bending, shear and torsion, flexure joints,
+//!   a given leg matrix, a beam's beam-column terms under tension) is a finite-motion elastic
+//!   link between base and platform, and given modal damping a viscous link carrying the
+//!   equivalent model's classical `C` ([`link`]).
 //! * Gravity, where the model has it (`[environment] gravity = g`, platform axes, which are the
 //!   world's at equilibrium), on a fixed base: each body's weight `m g` acts at its centre of
 //!   mass (the platform's generalised force `[W; ρ × W]`, potential `-W · x_c`; the strut
