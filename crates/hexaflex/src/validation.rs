@@ -561,6 +561,58 @@ pub struct Validation {
     pub mass_study: Vec<MassStudyRow>,
     /// The amplitude sweep, when asked for.
     pub amplitude_sweep: Option<AmplitudeSweep>,
+    /// The discretised-strut study, when a leg is a beam strut.
+    pub segmented_struts: Option<Vec<SegmentedRow>>,
+}
+
+/// The segment counts of the discretised-strut study: doubling, to an error below
+/// [`SEGMENTED_TOLERANCE`] on the corpus' beam legs.
+pub const SEGMENT_COUNTS: [usize; 7] = [8, 16, 32, 64, 128, 256, 512];
+
+/// What the finest discretisation must reach: the linearised `K` within this of the
+/// equivalent model's, relative to its largest entry.
+pub const SEGMENTED_TOLERANCE: f64 = 1e-8;
+
+/// One discretisation of the beam struts (module doc of [`crate::multibody::segmented`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SegmentedRow {
+    /// Rigid segments per strut.
+    pub segments: usize,
+    /// `max|K_lin - K| / max|K|` of the multibody model with these struts, linearised.
+    pub stiffness_rel_error: f64,
+    /// `log2(e(n/2) / e(n))` against the previous row.
+    pub observed_order: Option<f64>,
+}
+
+/// The multibody model with each beam strut discretised into [`SEGMENT_COUNTS`] rigid
+/// segments, linearised against the equivalent model's `K` (the beam's closed form): the error
+/// and its observed order. `None` when no leg is a beam strut.
+pub fn segmented_study(model: &Model) -> Result<Option<Vec<SegmentedRow>>, ValidateError> {
+    let beam = |l: &crate::leg::LegProperties| matches!(&l.elastic, crate::leg::LegElastic::Chain(c) if matches!(c.strut(), crate::leg::Strut::Beam(_)));
+    if !model.legs.iter().any(beam) {
+        return Ok(None);
+    }
+    let equivalent = LinearSystem::of_model(model);
+    let scale = max_abs(equivalent.stiffness());
+    let mut rows: Vec<SegmentedRow> = Vec::with_capacity(SEGMENT_COUNTS.len());
+    for segments in SEGMENT_COUNTS {
+        let context = format!("{segments} segments per strut");
+        crate::cancel::check().map_err(|e| multibody(context.clone())(MultibodyError::from(e)))?;
+        let hexapod =
+            Hexapod::try_new_segmented(model, segments).map_err(multibody(context.clone()))?;
+        let lin = linearize(&hexapod).map_err(multibody(context))?;
+        let error = max_abs(&(lin.system().stiffness() - equivalent.stiffness())) / scale;
+        let observed_order = rows
+            .last()
+            .map(|r| (r.stiffness_rel_error / error).log2())
+            .filter(|o| o.is_finite());
+        rows.push(SegmentedRow {
+            segments,
+            stiffness_rel_error: error,
+            observed_order,
+        });
+    }
+    Ok(Some(rows))
 }
 
 /// One level of the amplitude sweep.
@@ -821,6 +873,7 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
         impulse_cases,
         mass_study,
         amplitude_sweep,
+        segmented_struts: segmented_study(model)?,
     })
 }
 

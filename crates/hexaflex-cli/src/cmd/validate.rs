@@ -178,6 +178,27 @@ fn text(loaded: &Loaded, v: &Validation) -> String {
             (b - a).abs() / a
         );
     }
+    if let Some(rows) = &v.segmented_struts {
+        let _ = writeln!(
+            out,
+            "\nBeam struts discretised (rigid segments joined by the section's springs), linearised against the equivalent K (goal {:e} at the finest)",
+            hexaflex::validation::SEGMENTED_TOLERANCE
+        );
+        let _ = writeln!(
+            out,
+            "  {:>8} {:>12} {:>8}",
+            "segments", "K rel. err", "order"
+        );
+        for r in rows {
+            let _ = writeln!(
+                out,
+                "  {:>8} {:>12.3e} {:>8}",
+                r.segments,
+                r.stiffness_rel_error,
+                opt(r.observed_order, |o| format!("{o:.3}"))
+            );
+        }
+    }
     let _ = writeln!(
         out,
         "\nTable A2 impulses ({} N s / N m s) through the nonlinear model, identified blind; tolerance {}",

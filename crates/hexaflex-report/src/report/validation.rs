@@ -19,6 +19,10 @@ use super::html::{Page, fixed, sci};
 /// issue's number (central differences reach about 1e-10).
 pub const LINEARIZATION_TOLERANCE: f64 = 1e-8;
 
+/// The discretised beam struts' observed order of convergence may differ from the midpoint
+/// rule's 2 by this much.
+pub const ORDER_TOLERANCE: f64 = 0.1;
+
 /// The largest energy departure of a run, `max |E + W_d - E(0)| / E(0)`: 1e-6, the validation
 /// issue's bound for 0.5 s at the default step (the runs here are shorter).
 pub const ENERGY_TOLERANCE: f64 = 1e-6;
@@ -110,6 +114,28 @@ pub fn checks(model: &Model, v: &Validation, paper_case: bool) -> Vec<Check> {
             "Linearised multibody C against the equivalent C: max |ΔC| / max |C|",
             c,
             LINEARIZATION_TOLERANCE,
+        ));
+    }
+    if let Some(rows) = &v.segmented_struts
+        && let (Some(first), Some(last)) = (rows.get(1), rows.last())
+    {
+        out.push(Check::at_most(
+            S,
+            format!(
+                "Beam struts as {} rigid segments: linearised K against the equivalent K, max |ΔK| / max |K|",
+                last.segments
+            ),
+            last.stiffness_rel_error,
+            hexaflex::validation::SEGMENTED_TOLERANCE,
+        ));
+        out.push(Check::at_most(
+            S,
+            format!(
+                "Beam struts discretised: observed order of the K error from {} to {} segments, its distance from 2",
+                rows[0].segments, first.segments
+            ),
+            first.observed_order.map_or(f64::INFINITY, |o| (o - 2.0).abs()),
+            ORDER_TOLERANCE,
         ));
     }
     out.extend([
@@ -245,6 +271,24 @@ pub fn section(body: &mut Page, v: &Validation) {
             "C (the legs' dampers and the modal damping, a viscous link between base and platform in the multibody model) against the equivalent model: {} relative.",
             sci(c, 2)
         ));
+    }
+    if let Some(segmented) = &v.segmented_struts {
+        let rows: Vec<Vec<String>> = segmented
+            .iter()
+            .map(|r| {
+                vec![
+                    format!("{}", r.segments),
+                    sci(r.stiffness_rel_error, 3),
+                    opt(r.observed_order, |o| fixed(o, 3)),
+                ]
+            })
+            .collect();
+        body.table(
+            "validation-segmented",
+            "Validation: the multibody model with each beam strut as rigid segments joined by the section's springs (a Hencky chain with shear, no beam formula), linearised against the equivalent K",
+            &["segments", "K rel. error", "observed order"],
+            &rows,
+        );
     }
     let rows: Vec<Vec<String>> = l
         .equivalent_frequencies_hz

@@ -72,6 +72,7 @@ use super::MultibodyError;
 use super::body::{BodyInertia, MassMatrix, PointMotion, Speeds};
 use super::link::{LegElasticity, ModalDamper};
 use super::rotation;
+use super::segmented::segmented_leg_stiffness;
 use super::strut::{JointInertia, Strut, StrutPose, StrutPoseError, direction_on_free_body};
 use crate::geometry::LEG_COUNT;
 use crate::math::{Mat3, Mat6, Vec3, Vec6, skew};
@@ -200,6 +201,17 @@ impl Hexapod {
     /// The multibody model of a validated [`Model`]: its geometry, legs (with their strut
     /// masses), platform and base.
     pub fn try_new(model: &Model) -> Result<Self, MultibodyError> {
+        Self::build(model, None)
+    }
+
+    /// [`Self::try_new`] with each beam strut's stiffness from its discretisation into
+    /// `segments` rigid segments ([`super::segmented`]) instead of the beam's closed form: its
+    /// linearisation converges to the equivalent model's `K` as `segments` grows.
+    pub fn try_new_segmented(model: &Model, segments: usize) -> Result<Self, MultibodyError> {
+        Self::build(model, Some(segments.max(1)))
+    }
+
+    fn build(model: &Model, segments: Option<usize>) -> Result<Self, MultibodyError> {
         let unsupported = |what: String| Err(MultibodyError::Unsupported(what));
         if !model.appendages.is_empty() {
             return unsupported("flexible appendages ([[appendages]])".into());
@@ -267,14 +279,18 @@ impl Hexapod {
         // Unloaded at the nominal pose, the elements leave the statics above as they are; their
         // beam-column part takes the tensions found there.
         hexapod.elastic = std::array::from_fn(|i| {
-            let s = &hexapod.struts[i];
-            LegElasticity::new(
+            let (s, leg, props) = (
+                &hexapod.struts[i],
                 &model.geometry.legs()[i],
                 &model.legs[i],
-                s.stiffness_n_per_m,
-                s.preload_n,
-                &o,
-            )
+            );
+            let (k, t) = (s.stiffness_n_per_m, s.preload_n);
+            match segments.and_then(|n| segmented_leg_stiffness(props, leg.length_m, t, n)) {
+                Some((stiffness, geometric)) => {
+                    LegElasticity::of_leg_matrices(leg, &stiffness, &geometric, k, t, &o)
+                }
+                None => LegElasticity::new(leg, props, k, t, &o),
+            }
         });
         Ok(hexapod)
     }

@@ -143,10 +143,28 @@ impl LegElasticity {
         reference_m: &Vec3,
     ) -> Option<Self> {
         let l = leg.length_m;
-        let string = tension_n / l;
-        let stiffness = properties.leg_frame_stiffness(l)
-            - axial_leg_frame_stiffness(k_axial_n_per_m)
-            + leg_geometric_stiffness(properties, l, tension_n)
+        Self::of_leg_matrices(
+            leg,
+            &properties.leg_frame_stiffness(l),
+            &leg_geometric_stiffness(properties, l, tension_n),
+            k_axial_n_per_m,
+            tension_n,
+            reference_m,
+        )
+    }
+
+    /// [`Self::new`] for a leg whose `K_L` and geometric stiffness `G_L(T)` (leg frame, at the
+    /// platform point) come from elsewhere (a discretised strut, [`super::segmented`]).
+    pub fn of_leg_matrices(
+        leg: &LegGeometry,
+        stiffness_l: &Mat6,
+        geometric_l: &Mat6,
+        k_axial_n_per_m: f64,
+        tension_n: f64,
+        reference_m: &Vec3,
+    ) -> Option<Self> {
+        let string = tension_n / leg.length_m;
+        let stiffness = stiffness_l - axial_leg_frame_stiffness(k_axial_n_per_m) + geometric_l
             - Mat6::from_diagonal(&Vec6::new(string, string, 0.0, 0.0, 0.0, 0.0));
         if stiffness == Mat6::zeros() {
             return None;

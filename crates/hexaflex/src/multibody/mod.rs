@@ -44,6 +44,7 @@ pub mod integrator;
 pub mod linearize;
 pub mod link;
 pub mod rotation;
+pub mod segmented;
 pub mod simulation;
 pub mod strut;
 
