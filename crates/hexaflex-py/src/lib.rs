@@ -33,7 +33,7 @@ use hexaflex::sweep::{self, Axis};
 use hexaflex::two_port::{TwoPortStiffness, base_centroid_m};
 use hexaflex::uncertainty::{DEFAULT_PERCENTILES, MonteCarlo, RunOptions, Tolerances};
 use hexaflex::{Analysis as RustAnalysis, LinearSystem};
-use nalgebra::{Dyn, Matrix, RawStorage};
+use nalgebra::{DMatrix, Matrix, RawStorage};
 use numpy::ndarray::Array2;
 use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2};
 use pyo3::create_exception;
@@ -712,12 +712,15 @@ impl Analysis {
         PyArray1::from_slice(py, &self.report.frequencies_hz)
     }
 
-    /// The mass-normalised mode shapes Phi (6 x modes): column j is mode j in DOF order,
-    /// Phi^T M Phi = I.
+    /// The mass-normalised mode shapes Phi (DOFs x modes) of `frequencies_hz`: column j is
+    /// mode j in the order of `to_dict()["dofs"]` (the platform's six; with a free base the
+    /// whole model's DOFs, its rigid-body modes left out), Phi^T M Phi = I.
     #[getter]
     fn mode_shapes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let shapes: &Matrix<f64, Dyn, Dyn, _> = self.analysis.modes.shapes();
-        array2(py, shapes)
+        let shapes = &self.report.mode_shapes;
+        let n = shapes.first().map_or(0, Vec::len);
+        let phi = DMatrix::from_fn(n, shapes.len(), |i, j| shapes[j][i]);
+        array2(py, &phi)
     }
 
     /// The whole analysis as `hexaflex analyze --json` prints it.

@@ -56,7 +56,18 @@ pub enum PoseError {
     /// The eigenproblem failed.
     #[error(transparent)]
     Modes(#[from] ModesError),
+    /// The model holds what the posed hexapod cannot carry ([`POSED_CANNOT_CARRY`]).
+    #[error(transparent)]
+    Unsupported(#[from] crate::assembled::Unsupported),
 }
+
+/// What the posed hexapod (the platform on its legs, base held) cannot carry: the whole
+/// model of a free base and its appendages (`hexaflex analyze` and `spacecraft` give it at the
+/// nominal pose).
+pub const POSED_CANNOT_CARRY: &[crate::assembled::Physics] = &[
+    crate::assembled::Physics::FreeBase,
+    crate::assembled::Physics::Appendages,
+];
 
 // Manual conversions: the messages above already include the inner error, so it is not also
 // given as the error's source (which would print it twice in a chain).
@@ -111,6 +122,7 @@ pub struct PoseAnalysis {
 impl PoseAnalysis {
     /// The model commanded to `pose`: kinematics, limits, stiffness, modes.
     pub fn try_new(model: &Model, pose: &Pose) -> Result<Self, PoseError> {
+        model.refuse("pose", POSED_CANNOT_CARRY)?;
         if !(pose.translation_m.iter().all(|v| v.is_finite())
             && pose.rotation.coords.iter().all(|v| v.is_finite()))
         {

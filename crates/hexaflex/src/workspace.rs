@@ -28,7 +28,7 @@ use crate::geometry::LEG_COUNT;
 use crate::kinematics::Pose;
 use crate::math::Vec3;
 use crate::model::Model;
-use crate::pose::{PoseAnalysis, PoseError};
+use crate::pose::{POSED_CANNOT_CARRY, PoseAnalysis, PoseError};
 
 /// The largest grid the map accepts: a million poses (each a kinematic solution and a 6x6
 /// eigenproblem, about 0.6 ms in a debug build) is already a long run, and a typo in a count
@@ -74,6 +74,9 @@ pub enum WorkspaceError {
         /// Why the first pose is not.
         reason: String,
     },
+    /// The model holds what the posed hexapod cannot carry (a free base, appendages).
+    #[error(transparent)]
+    Unsupported(#[from] crate::assembled::Unsupported),
 }
 
 /// One grid axis: `count` values from `min` to `max` (`count = 1`: the single value `min`).
@@ -251,6 +254,7 @@ impl WorkspaceMap {
         mode: usize,
         search: &NelderMead,
     ) -> Result<Self, WorkspaceError> {
+        model.refuse("workspace", POSED_CANNOT_CARRY)?;
         if !(1..=LEG_COUNT).contains(&mode) {
             return Err(WorkspaceError::NoSuchMode { mode });
         }

@@ -171,18 +171,29 @@ fn text(loaded: &Loaded, r: &Report) -> String {
         "\nMass matrix M at the reference point (kg, kg m, kg m^2)"
     );
     o.push_str(&matrix6(&cleaned(&r.mass_matrix), &DOF_NAMES));
+    let (hexapod_hz, hexapod_shapes) = r
+        .held_base
+        .as_ref()
+        .map_or((&r.frequencies_hz, &r.mode_shapes), |h| {
+            (&h.frequencies_hz, &h.mode_shapes)
+        });
     let _ = writeln!(
         o,
-        "\nNatural modes (mass-normalised shapes, columns in DOF order)"
+        "\nNatural modes{} (mass-normalised shapes, columns in DOF order)",
+        if r.held_base.is_some() {
+            " of the hexapod on a held base (the whole model's below)"
+        } else {
+            ""
+        }
     );
     let _ = write!(o, "  mode  frequency Hz");
     for d in DOF_NAMES {
         let _ = write!(o, "{d:>12}");
     }
     o.push('\n');
-    for (j, f) in r.frequencies_hz.iter().enumerate() {
+    for (j, f) in hexapod_hz.iter().enumerate() {
         let _ = write!(o, "  {:>4} {:>13.4}", j + 1, f);
-        let shape = &r.mode_shapes[j];
+        let shape = &hexapod_shapes[j];
         let max = shape.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
         for v in shape {
             o.push_str(&sci(if v.abs() < SHOW_AS_ZERO * max {
@@ -193,6 +204,7 @@ fn text(loaded: &Loaded, r: &Report) -> String {
         }
         o.push('\n');
     }
+    whole_model_text(&mut o, r);
     strut_mass_text(&mut o, r);
     contributions_text(&mut o, r);
     gravity_text(&mut o, r);
@@ -207,7 +219,8 @@ fn text(loaded: &Loaded, r: &Report) -> String {
     if r.damped_modes.is_none() {
         let _ = writeln!(
             o,
-            "\nImpulse responses (Table A2): x_i(t) = sum of amplitude * sin(2 pi f t); impulse {impulse} N s or N m s"
+            "\nImpulse responses (Table A2{}): x_i(t) = sum of amplitude * sin(2 pi f t); impulse {impulse} N s or N m s",
+            held_base(r)
         );
         let _ = writeln!(
             o,
@@ -217,7 +230,8 @@ fn text(loaded: &Loaded, r: &Report) -> String {
     } else if with_cos {
         let _ = writeln!(
             o,
-            "\nImpulse responses (Table A2): x_i(t) = sum of exp(-decay t) (amplitude sin(2 pi f t) + cos amplitude cos(2 pi f t)); impulse {impulse} N s or N m s"
+            "\nImpulse responses (Table A2{}): x_i(t) = sum of exp(-decay t) (amplitude sin(2 pi f t) + cos amplitude cos(2 pi f t)); impulse {impulse} N s or N m s",
+            held_base(r)
         );
         let _ = writeln!(
             o,
@@ -227,7 +241,8 @@ fn text(loaded: &Loaded, r: &Report) -> String {
     } else {
         let _ = writeln!(
             o,
-            "\nImpulse responses (Table A2): x_i(t) = sum of amplitude * exp(-decay t) sin(2 pi f t); impulse {impulse} N s or N m s"
+            "\nImpulse responses (Table A2{}): x_i(t) = sum of amplitude * exp(-decay t) sin(2 pi f t); impulse {impulse} N s or N m s",
+            held_base(r)
         );
         let _ = writeln!(
             o,
@@ -298,6 +313,38 @@ fn leg_physics_text(o: &mut String, loaded: &Loaded, r: &Report) {
     }
 }
 
+/// What a section describes with a free base: the hexapod on a held base.
+fn held_base(r: &Report) -> &'static str {
+    if r.held_base.is_some() {
+        ", the hexapod on a held base"
+    } else {
+        ""
+    }
+}
+
+/// With a free base, the whole model's flexible modes, each with the DOF of its largest
+/// mass-normalised shape entry.
+fn whole_model_text(o: &mut String, r: &Report) {
+    let Some(rigid) = r.rigid_body_modes else {
+        return;
+    };
+    let _ = writeln!(
+        o,
+        "\nNatural modes of the whole model ({}): {} DOFs, {rigid} rigid-body modes left out",
+        r.physics.join(", "),
+        r.dofs.len()
+    );
+    let _ = writeln!(o, "  mode  frequency Hz  largest DOF");
+    for (j, (f, shape)) in r.frequencies_hz.iter().zip(&r.mode_shapes).enumerate() {
+        let largest = shape
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+            .map_or("", |(i, _)| r.dofs[i].as_str());
+        let _ = writeln!(o, "  {:>4} {:>13.4}  {largest}", j + 1, f);
+    }
+}
+
 /// The massless-leg (paper's) against the with-strut frequencies, when the struts have mass.
 fn strut_mass_text(o: &mut String, r: &Report) {
     let Some(f0) = &r.massless_leg_frequencies_hz else {
@@ -312,7 +359,11 @@ fn strut_mass_text(o: &mut String, r: &Report) {
         "  mode  {:>16} {:>16} {:>12}",
         "massless Hz", "with struts Hz", "change"
     );
-    for (j, (a, b)) in f0.iter().zip(&r.frequencies_hz).enumerate() {
+    let with = r
+        .held_base
+        .as_ref()
+        .map_or(&r.frequencies_hz, |h| &h.frequencies_hz);
+    for (j, (a, b)) in f0.iter().zip(with).enumerate() {
         let _ = writeln!(
             o,
             "  {:>4}  {:>16.4} {:>16.4} {:>+11.4}%",
@@ -368,7 +419,8 @@ fn contributions_text(o: &mut String, r: &Report) {
     }
     let _ = writeln!(
         o,
-        "\nStiffness contributions to the natural frequencies (Hz; parts added in turn)"
+        "\nStiffness contributions to the natural frequencies{} (Hz; parts added in turn)",
+        held_base(r)
     );
     let _ = writeln!(
         o,
@@ -406,7 +458,11 @@ fn damping_text(o: &mut String, r: &Report) {
         "\nDamping matrix C at the reference point (N s/m, N s/rad, N m s/rad)"
     );
     o.push_str(&matrix6(&cleaned(c), &DOF_NAMES));
-    let _ = writeln!(o, "\nDamped modes (in the order of the natural modes)");
+    let _ = writeln!(
+        o,
+        "\nDamped modes{} (in the order of the natural modes)",
+        held_base(r)
+    );
     let _ = writeln!(
         o,
         "  mode {:>13} {:>13} {:>14} {:>12}",

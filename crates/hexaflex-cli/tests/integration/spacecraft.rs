@@ -247,3 +247,46 @@ fn the_spacecraft_report_needs_a_free_base() {
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert!(stderr.contains("the base is fixed"), "{stderr}");
 }
+
+/// One model, one answer: `analyze` on a free-base model gives the whole model's flexible
+/// frequencies (the ones `spacecraft` couples), with the hexapod on a held base beside them
+/// (the ones `spacecraft` calls fixed-base), and its mode shapes span the whole model's DOFs.
+#[test]
+fn analyze_gives_the_whole_model_s_frequencies_and_the_held_base_beside_them() {
+    let json = |args: &[&str]| -> Value {
+        let (code, stdout, stderr) = run_on(SPACECRAFT, args);
+        assert_eq!(code, 0, "{stderr}");
+        serde_json::from_str(&stdout).unwrap()
+    };
+    let analyze = json(&["analyze", "--json", "-q"]);
+    let coupled = json(&["spacecraft", "--json", "-q"]);
+    let numbers = |v: &Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let flexible: Vec<f64> = coupled["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .filter(|&f| f > 0.0)
+        .collect();
+    let whole = numbers(&analyze["frequencies_hz"]);
+    assert_eq!(whole.len(), flexible.len());
+    for (a, b) in whole.iter().zip(&flexible) {
+        assert!((a - b).abs() <= 1e-9 * b, "analyze {a} vs spacecraft {b}");
+    }
+    let held = numbers(&analyze["held_base"]["frequencies_hz"]);
+    for (a, b) in held.iter().zip(&numbers(&coupled["fixed_base_hz"])) {
+        assert!((a - b).abs() <= 1e-9 * b, "held base {a} vs fixed base {b}");
+    }
+    let dofs = analyze["dofs"].as_array().unwrap().len();
+    assert_eq!(dofs, coupled["dofs"].as_array().unwrap().len());
+    assert_eq!(analyze["rigid_body_modes"].as_u64(), Some(6));
+    for shape in analyze["mode_shapes"].as_array().unwrap() {
+        assert_eq!(shape.as_array().unwrap().len(), dofs);
+    }
+}

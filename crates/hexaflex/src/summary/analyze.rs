@@ -39,12 +39,29 @@ pub struct Report {
     pub leg_stiffness_n_per_m: [f64; 6],
     pub stiffness: [[f64; 6]; 6],
     pub mass_matrix: [[f64; 6]; 6],
+    /// The model's natural frequencies (Hz), ascending: with a free base, the whole model's
+    /// flexible modes (the hexapod between the platform and the free base, with the
+    /// appendages; its rigid-body modes left out), else the platform's six on its legs.
     pub frequencies_hz: Vec<f64>,
-    /// The frequencies with massless struts (the paper's equivalent model), when the struts
-    /// have mass.
+    /// The hexapod's frequencies with massless struts (the paper's equivalent model), when the
+    /// struts have mass (on a held base, with a free base).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub massless_leg_frequencies_hz: Option<Vec<f64>>,
+    /// The DOFs of `mode_shapes`: the platform's six, then with a free base the base's and the
+    /// appendages' modal coordinates.
+    pub dofs: Vec<String>,
+    /// Mass-normalised shapes of the `frequencies_hz` modes, one vector per mode in `dofs`
+    /// order.
     pub mode_shapes: Vec<Vec<f64>>,
+    /// With a free base: the rigid-body modes of the whole model that `frequencies_hz` leaves
+    /// out.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rigid_body_modes: Option<usize>,
+    /// With a free base: the hexapod with its base held, which `stiffness`, `mass_matrix`,
+    /// `impulse_responses`, `frequency_contributions`, `damping_matrix` and `damped_modes`
+    /// describe (the paper's equivalent model of the mechanism itself).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub held_base: Option<HeldBaseReport>,
     pub impulse_responses: Vec<ImpulseReport>,
     /// Each leg's model beyond the axial term, its axial force, damper and loss factor.
     pub leg_physics: Vec<LegReport>,
@@ -59,6 +76,14 @@ pub struct Report {
     /// The damped modes in the order of the natural frequencies, when the model is damped.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub damped_modes: Option<Vec<DampedMode>>,
+}
+
+/// The hexapod on a held base, in a free-base model's report.
+#[derive(Debug, Clone, Serialize)]
+pub struct HeldBaseReport {
+    pub frequencies_hz: Vec<f64>,
+    /// Mass-normalised, one vector per mode in the platform's DOF order.
+    pub mode_shapes: Vec<Vec<f64>>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -305,6 +330,46 @@ impl Report {
         } else {
             None
         };
+        let shapes = |m: &crate::modes::Modes, keep: &dyn Fn(usize) -> bool| -> Vec<Vec<f64>> {
+            m.shapes()
+                .column_iter()
+                .enumerate()
+                .filter(|(j, _)| keep(*j))
+                .map(|(_, c)| c.iter().copied().collect())
+                .collect()
+        };
+        let hexapod_hz: Vec<f64> = a.modes.frequencies_hz().iter().copied().collect();
+        let hexapod_shapes = shapes(&a.modes, &|_| true);
+        let (frequencies_hz, dofs, mode_shapes, rigid_body_modes, held_base) =
+            if matches!(model.base, crate::model::Base::Free(_)) {
+                let system = crate::system::LinearSystem::of_model(model);
+                let whole = system
+                    .modes()
+                    .map_err(|e| SummaryError::context("the whole model's modes", &e))?;
+                let flexible = |j: usize| whole.eigenvalues()[j] != 0.0;
+                let f: Vec<f64> = (0..whole.len())
+                    .filter(|&j| flexible(j))
+                    .map(|j| whole.frequencies_hz()[j])
+                    .collect();
+                (
+                    f,
+                    system.dofs().to_vec(),
+                    shapes(&whole, &flexible),
+                    Some((0..whole.len()).filter(|&j| !flexible(j)).count()),
+                    Some(HeldBaseReport {
+                        frequencies_hz: hexapod_hz,
+                        mode_shapes: hexapod_shapes,
+                    }),
+                )
+            } else {
+                (
+                    hexapod_hz,
+                    DOF_NAMES.iter().map(|d| d.to_string()).collect(),
+                    hexapod_shapes,
+                    None,
+                    None,
+                )
+            };
         Ok(Self {
             name: model.name.clone(),
             source: loaded.origin(),
@@ -327,13 +392,11 @@ impl Report {
             leg_stiffness_n_per_m: model.axial_stiffnesses_n_per_m(),
             stiffness: rows(&a.stiffness.matrix),
             mass_matrix: rows(&a.mass_matrix),
-            frequencies_hz: a.modes.frequencies_hz().iter().copied().collect(),
-            mode_shapes: a
-                .modes
-                .shapes()
-                .column_iter()
-                .map(|c| c.iter().copied().collect())
-                .collect(),
+            frequencies_hz,
+            dofs,
+            mode_shapes,
+            rigid_body_modes,
+            held_base,
             impulse_responses: a
                 .table_a2
                 .iter()
