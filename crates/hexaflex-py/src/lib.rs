@@ -706,7 +706,8 @@ impl Analysis {
             .map(|c| rows_array(py, c))
     }
 
-    /// The natural frequencies (Hz), ascending.
+    /// The natural frequencies (Hz), ascending: with a free base, the whole model's flexible
+    /// modes (`to_dict()["held_base"]` has the hexapod's with its base held).
     #[getter]
     fn frequencies_hz<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.report.frequencies_hz)

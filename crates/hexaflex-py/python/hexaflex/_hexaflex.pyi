@@ -181,10 +181,12 @@ class Analysis:
         """C (6x6; N s/m, N s/rad, N m s/rad), None when the model is undamped."""
     @property
     def frequencies_hz(self) -> npt.NDArray[np.float64]:
-        """The natural frequencies (Hz), ascending."""
+        """The natural frequencies (Hz), ascending: with a free base, the whole model's flexible
+        modes (to_dict()["held_base"] has the hexapod's with its base held)."""
     @property
     def mode_shapes(self) -> npt.NDArray[np.float64]:
-        """Phi (6 x modes), column j mode j, mass-normalised: Phi.T @ M @ Phi = I."""
+        """Phi (DOFs x modes), column j mode j in the order of to_dict()["dofs"] (6 for a fixed
+        base), mass-normalised: Phi.T @ M @ Phi = I."""
     def to_dict(self) -> dict[str, Any]:
         """The analysis as ``hexaflex analyze --json`` prints it (mode_shapes there: one list
         per mode)."""

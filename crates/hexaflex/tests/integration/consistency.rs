@@ -203,17 +203,17 @@ fn every_view_of_every_model_gives_the_same_frequencies() {
             .copied()
             .collect();
         let mut views: Vec<(&str, Vec<f64>)> = Vec::new();
-        let pose = PoseAnalysis::try_new(&model, &Pose::home()).unwrap();
-        views.push((
-            "pose at home",
-            pose.modes.frequencies_hz().iter().copied().collect(),
-        ));
-        views.push((
-            "workspace at home",
-            frequencies_at(&model, &[0.0; 6]).unwrap().to_vec(),
-        ));
         let fixed = matches!(model.base, Base::Fixed);
         if fixed {
+            let pose = PoseAnalysis::try_new(&model, &Pose::home()).unwrap();
+            views.push((
+                "pose at home",
+                pose.modes.frequencies_hz().iter().copied().collect(),
+            ));
+            views.push((
+                "workspace at home",
+                frequencies_at(&model, &[0.0; 6]).unwrap().to_vec(),
+            ));
             let tolerances =
                 Tolerances::from_values([0.01, 0.0, 0.0, 0.0, 0.0, 0.0], Distribution::Normal);
             let mc = MonteCarlo::try_new(&model, tolerances, 1).unwrap();
@@ -271,7 +271,13 @@ fn every_view_of_every_model_gives_the_same_frequencies() {
             let dev = deviation(&natural, &expected);
             assert!(dev < 1e-8, "{name}: exported A differs by {dev:e}");
         } else {
-            // A free base: Monte Carlo and sensitivities refuse it by name.
+            // A free base: the posed hexapod (base held), Monte Carlo and sensitivities refuse
+            // it by name.
+            assert!(
+                PoseAnalysis::try_new(&model, &Pose::home()).is_err(),
+                "{name}"
+            );
+            assert!(frequencies_at(&model, &[0.0; 6]).is_err(), "{name}");
             let tolerances =
                 Tolerances::from_values([0.01, 0.0, 0.0, 0.0, 0.0, 0.0], Distribution::Normal);
             assert!(
