@@ -425,3 +425,36 @@ fn readme_blocks_show_the_current_output() {
 
 /// The README blocks checked above.
 const README_BLOCKS: &[&str] = &["bode-output", "validate-output"];
+
+/// A beam-leg model with modal damping: `--json` carries the linearised `C` against the
+/// equivalent one and the discretised-strut study, whose error falls at order 2 to below 1e-8;
+/// an axial-leg model has no such study.
+#[test]
+fn beam_struts_are_validated_discretised_and_the_damping_linearised() {
+    let beams = include_str!("../../../../examples/athena_clamped_beams.toml");
+    let (code, stdout, stderr) = run(Some(beams), &["validate", "-q", "--json", "--input", "fz"]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    let c = v["linearization"]["damping_rel_error"].as_f64().unwrap();
+    assert!(c < 1e-8, "C relative error {c:e}");
+    let rows = v["segmented_struts"].as_array().unwrap();
+    assert!(rows.len() >= 4);
+    let last = rows.last().unwrap()["stiffness_rel_error"]
+        .as_f64()
+        .unwrap();
+    assert!(last < 1e-8, "finest discretisation {last:e}");
+    let first = rows[0]["stiffness_rel_error"].as_f64().unwrap();
+    assert!(
+        first > 100.0 * last,
+        "no convergence: {first:e} to {last:e}"
+    );
+    for r in &rows[1..] {
+        let order = r["observed_order"].as_f64().unwrap();
+        assert!((1.9..2.1).contains(&order), "observed order {order}");
+    }
+    let (code, stdout, _) = run(None, &["validate", "-q", "--json", "--input", "fz"]);
+    assert_eq!(code, 0);
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    assert!(v["segmented_struts"].is_null());
+    assert!(v["linearization"]["damping_rel_error"].is_null());
+}
