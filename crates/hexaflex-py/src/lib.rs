@@ -453,16 +453,6 @@ impl Model {
         check: bool,
         tolerance: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.loaded
-            .model
-            .refuse(
-                "sensitivity",
-                &[
-                    hexaflex::assembled::Physics::FreeBase,
-                    hexaflex::assembled::Physics::Appendages,
-                ],
-            )
-            .map_err(refused)?;
         if !(tolerance.is_finite() && tolerance > 0.0) {
             return Err(ModelError::new_err(format!(
                 "tolerance: must be a positive finite number (got {tolerance})"

@@ -75,5 +75,11 @@ def test_bad_study_options_raise_model_error():
         m.pose(translation=[float("nan"), 0, 0])
     with pytest.raises(hexaflex.ModelError, match="tolerance"):
         m.sensitivity(check=True, tolerance=-1)
-    with pytest.raises(hexaflex.ModelError, match="sensitivity"):
-        hexaflex.Model.from_file("examples/spacecraft.toml").sensitivity()
+
+
+def test_a_free_base_has_the_whole_model_s_sensitivities(cli_json):
+    m = hexaflex.Model.from_file("examples/spacecraft.toml")
+    d = m.sensitivity()
+    assert d == cli_json("sensitivity", "--json", "examples/spacecraft.toml")
+    assert np.allclose(d["frequencies_hz"], m.analyze().frequencies_hz, rtol=1e-12)
+    assert any(p["key"].startswith("base.") for p in d["parameters"])

@@ -49,11 +49,16 @@
 //! accurate to `O(h²)` (about 1e-8 relative) otherwise. Keys that change neither matrix (dampers,
 //! stroke and angle limits, requirements) are not listed.
 //!
+//! With a free base the matrices are the whole model's ([`LinearSystem::of_model`]: platform,
+//! base and appendages, `n x n`) and the frequencies its flexible ones, the rigid-body modes
+//! (eigenvalue zero at every value of a key) left out; the base's and the appendages' keys are
+//! parameters too.
+//!
 //! # Keys
 //!
-//! Every numeric key of the file ([`crate::model::keys`]) except those that do not change the
-//! fixed-base frequencies (`damping`, `preload` of an unloaded axial model) or describe a free
-//! base (`base.*`, refused: the sensitivities are of the fixed-base frequencies). `platform.inertia[i][j]`, `i < j`, moves both symmetric entries; `[j][i]`
+//! Every numeric key of the file ([`crate::model::keys`]) except those that change neither `K`
+//! nor `M` (`damping`, `preload` of an unloaded axial model; `base.*` and the appendages' keys
+//! on a fixed base). `platform.inertia[i][j]` (and `base.inertia[i][j]`), `i < j`, moves both symmetric entries; `[j][i]`
 //! is not listed again. The reference point's keys have zero sensitivity (the frequencies do
 //! not depend on where `K` and `M` are expressed), which the tests check.
 //!
@@ -70,6 +75,7 @@ use crate::model::file::ModelFile;
 use crate::model::keys::{self, KeyError};
 use crate::model::{Base, Model, ModelError, Resolver};
 use crate::modes::{Modes, ModesError, repeated};
+use crate::system::LinearSystem;
 
 /// Relative step of the central differences: small enough for a truncation error of order
 /// 1e-8, large enough for a round-off error of order 1e-11.
@@ -84,11 +90,6 @@ pub enum SensitivityError {
     /// A key is unknown or its change makes the model invalid.
     #[error(transparent)]
     Key(#[from] KeyError),
-    /// Free bases are not supported.
-    #[error(
-        "sensitivities are computed for the fixed-base (6 DOF) model; base.kind = \"free\" is not supported"
-    )]
-    FreeBase,
     /// The eigenproblem has no solution.
     #[error(transparent)]
     Modes(#[from] ModesError),
@@ -105,18 +106,19 @@ pub struct Sensitivity {
     /// Its value in the model.
     pub value: f64,
     /// `dλ_j/dp` ((rad/s)² per unit of the key), modes ascending.
-    pub eigenvalue_derivatives: [f64; 6],
+    pub eigenvalue_derivatives: Vec<f64>,
     /// `df_j/dp` (Hz per unit of the key).
-    pub frequency_derivatives_hz: [f64; 6],
+    pub frequency_derivatives_hz: Vec<f64>,
     /// `(p / f_j) df_j/dp` (dimensionless).
-    pub normalised: [f64; 6],
+    pub normalised: Vec<f64>,
 }
 
 /// Every key's sensitivities.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Sensitivities {
-    /// The model's frequencies (Hz), ascending.
-    pub frequencies_hz: [f64; 6],
+    /// The model's frequencies (Hz), ascending: with a free base the whole model's flexible
+    /// ones (its rigid-body modes left out).
+    pub frequencies_hz: Vec<f64>,
     /// One entry per key, in the file's order.
     pub parameters: Vec<Sensitivity>,
 }
@@ -368,15 +370,29 @@ fn groups(eigenvalues: &[f64]) -> Vec<(usize, usize)> {
     out
 }
 
-fn modes_of(model: &Model) -> Result<Modes, SensitivityError> {
+/// The model's `K` and `M`: the platform's 6x6 on a fixed base, the whole model's
+/// ([`LinearSystem::of_model`]: platform, base, appendages) on a free one.
+fn matrices(model: &Model) -> (DMatrix<f64>, DMatrix<f64>) {
     if let Base::Free(_) = model.base {
-        return Err(SensitivityError::FreeBase);
+        let system = LinearSystem::of_model(model);
+        return (system.stiffness().clone(), system.mass().clone());
     }
     let a = model.assembled();
-    Ok(Modes::try_new(
-        &to_dynamic(&a.stiffness),
-        &to_dynamic(&a.mass),
-    )?)
+    (to_dynamic(&a.stiffness), to_dynamic(&a.mass))
+}
+
+/// The flexible modes of the model: eigenvalues ascending and their mass-normalised shapes
+/// (a free base's rigid-body modes, whose eigenvalue is zero, left out).
+fn flexible_modes(model: &Model) -> Result<(Vec<f64>, DMatrix<f64>), SensitivityError> {
+    let (k, m) = matrices(model);
+    let modes = Modes::try_new(&k, &m)?;
+    let keep: Vec<usize> = (0..modes.len())
+        .filter(|&j| modes.eigenvalues()[j] != 0.0)
+        .collect();
+    let lambda = keep.iter().map(|&j| modes.eigenvalues()[j]).collect();
+    let shapes = modes.shapes();
+    let phi = DMatrix::from_fn(shapes.nrows(), keep.len(), |r, c| shapes[(r, keep[c])]);
+    Ok((lambda, phi))
 }
 
 /// The model of a file, its referred files read by `resolve`.
@@ -384,17 +400,14 @@ fn model_of(file: &ModelFile, resolve: &Resolver<'_>) -> Result<Model, Sensitivi
     Ok(Model::try_from_file_with(file, resolve)?.0)
 }
 
-/// Sections and keys that change neither `K` nor `M`.
-fn outside_k_and_m(key: &str) -> bool {
-    [
-        "requirements",
-        "appendages",
-        "base",
-        "damping",
-        "tolerances",
-    ]
-    .iter()
-    .any(|s| key.split('.').next() == Some(*s))
+/// Sections and keys that change neither `K` nor `M` (the base and the appendages do only with
+/// a free base; gravity only on a fixed one, a free base being in free fall).
+fn outside_k_and_m(key: &str, free_base: bool) -> bool {
+    let section = key.split(['.', '[']).next();
+    let within = |names: &[&str]| names.iter().any(|s| section == Some(*s));
+    within(&["requirements", "damping", "tolerances"])
+        || (!free_base && within(&["appendages", "base"]))
+        || (free_base && within(&["environment"]))
         || ["damping", "loss_factor", "stroke", "joint_angle_deg"]
             .iter()
             .any(|s| key.split('[').next().is_some_and(|k| k.ends_with(s)))
@@ -406,12 +419,11 @@ fn matrix_derivatives(
     file: &ModelFile,
     key: &str,
     resolve: &Resolver<'_>,
-) -> Result<(Mat6, Mat6), SensitivityError> {
+) -> Result<(DMatrix<f64>, DMatrix<f64>), SensitivityError> {
     let value = keys::get(file, key)?;
     let h = step_for_with(file, key, resolve)?;
-    let at = |p: f64| -> Result<(Mat6, Mat6), SensitivityError> {
-        let a = model_of(&keys::set(file, key, p)?, resolve)?.assembled();
-        Ok((a.stiffness, a.mass))
+    let at = |p: f64| -> Result<(DMatrix<f64>, DMatrix<f64>), SensitivityError> {
+        Ok(matrices(&model_of(&keys::set(file, key, p)?, resolve)?))
     };
     let (kp, mp) = at(value + h)?;
     let (km, mm) = at(value - h)?;
@@ -433,31 +445,37 @@ impl Sensitivities {
     ) -> Result<Self, SensitivityError> {
         let model = model_of(file, resolve)?;
         let closed_form = model.is_axial_only();
-        let modes = modes_of(&model)?;
-        let lambda: Vec<f64> = modes.eigenvalues().iter().copied().collect();
-        let phi = modes.shapes();
-        let frequencies_hz: [f64; 6] = std::array::from_fn(|j| modes.frequencies_hz()[j]);
+        let free_base = matches!(model.base, Base::Free(_));
+        let (lambda, phi) = flexible_modes(&model)?;
+        let frequencies_hz: Vec<f64> = lambda
+            .iter()
+            .map(|l| l.sqrt() / std::f64::consts::TAU)
+            .collect();
         let groups = groups(&lambda);
         let mut parameters = Vec::new();
         for key in keys::numeric_keys(file) {
+            if keys::is_inertia_mirror(&key) {
+                continue;
+            }
             let value = keys::get(file, &key)?;
             let (dk, dm) = if closed_form {
                 let Some(kind) = kind_of(file, &model, &key) else {
                     continue;
                 };
-                derivatives(&model, kind, value)
+                let (dk, dm) = derivatives(&model, kind, value);
+                (to_dynamic(&dk), to_dynamic(&dm))
             } else {
-                if outside_k_and_m(&key) {
+                if outside_k_and_m(&key, free_base) {
                     continue;
                 }
                 let (dk, dm) = matrix_derivatives(file, &key, resolve)?;
-                if dk == Mat6::zeros() && dm == Mat6::zeros() && !key.starts_with("reference.") {
+                let still = |m: &DMatrix<f64>| m.iter().all(|&v| v == 0.0);
+                if still(&dk) && still(&dm) && !key.starts_with("reference.") {
                     continue;
                 }
                 (dk, dm)
             };
-            let (dk, dm) = (to_dynamic(&dk), to_dynamic(&dm));
-            let mut dl = [0.0; 6];
+            let mut dl = vec![0.0; lambda.len()];
             for &(start, end) in &groups {
                 let g = end - start;
                 let basis = phi.columns(start, g);
@@ -476,10 +494,12 @@ impl Sensitivities {
                 values.sort_by(f64::total_cmp);
                 dl[start..end].copy_from_slice(&values);
             }
-            let frequency_derivatives_hz = std::array::from_fn(|j| {
-                dl[j] / (8.0 * std::f64::consts::PI.powi(2) * frequencies_hz[j])
-            });
-            let normalised = std::array::from_fn(|j| value * dl[j] / (2.0 * lambda[j]));
+            let frequency_derivatives_hz = (0..dl.len())
+                .map(|j| dl[j] / (8.0 * std::f64::consts::PI.powi(2) * frequencies_hz[j]))
+                .collect();
+            let normalised = (0..dl.len())
+                .map(|j| value * dl[j] / (2.0 * lambda[j]))
+                .collect();
             parameters.push(Sensitivity {
                 key,
                 value,
@@ -515,8 +535,11 @@ pub fn step_for_with(
     let model = model_of(file, resolve)?;
     let scale = if key.starts_with("platform.inertia") {
         model.platform.inertia_kg_m2.trace() / 3.0
+    } else if let (true, Base::Free(base)) = (key.starts_with("base.inertia"), &model.base) {
+        base.inertia_kg_m2.trace() / 3.0
     } else if key.starts_with("geometry")
         || key.starts_with("platform.center_of_mass")
+        || key.starts_with("base.center_of_mass")
         || key.starts_with("reference")
     {
         model.geometry.length_scale_m(&model.reference_m)
@@ -540,7 +563,7 @@ pub fn finite_differences(
     file: &ModelFile,
     key: &str,
     h: f64,
-) -> Result<[f64; 6], SensitivityError> {
+) -> Result<Vec<f64>, SensitivityError> {
     finite_differences_with(file, key, h, &crate::model::no_files)
 }
 
@@ -550,21 +573,21 @@ pub fn finite_differences_with(
     key: &str,
     h: f64,
     resolve: &Resolver<'_>,
-) -> Result<[f64; 6], SensitivityError> {
+) -> Result<Vec<f64>, SensitivityError> {
     let model = model_of(file, resolve)?;
     if model.is_axial_only() && kind_of(file, &model, key).is_none() {
         return Err(SensitivityError::NotAParameter(key.to_string()));
     }
     let value = keys::get(file, key)?;
-    let nominal: Vec<f64> = modes_of(&model)?.eigenvalues().iter().copied().collect();
+    let nominal = flexible_modes(&model)?.0;
     let at = |p: f64| -> Result<Vec<f64>, SensitivityError> {
         let m = model_of(&keys::set(file, key, p)?, resolve)?;
-        Ok(modes_of(&m)?.eigenvalues().iter().copied().collect())
+        Ok(flexible_modes(&m)?.0)
     };
     let (plus, minus) = (at(value + h)?, at(value - h)?);
     let small = h * 1e-2;
     let (once, twice) = (at(value + small)?, at(value + 2.0 * small)?);
-    let mut out = [0.0; 6];
+    let mut out = vec![0.0; nominal.len()];
     for (start, end) in groups(&nominal) {
         let g = end - start;
         let sum = |v: &[f64]| v[start..end].iter().sum::<f64>();
@@ -589,19 +612,18 @@ pub fn finite_differences_with(
 /// λ_j / s + 100 ε λ_max / h` (`s = h / FINITE_DIFFERENCE_STEP` the key's scale) is the noise of
 /// the differences of a derivative that vanishes (round-off, or a pair split only to second
 /// order), so a result at most 1e-6 means agreement to 1e-6 relative, or within that noise.
-pub fn relative_deviation(
-    frequencies_hz: &[f64; 6],
-    analytic: &[f64; 6],
-    fd: &[f64; 6],
-    h: f64,
-) -> f64 {
-    let lambda = frequencies_hz.map(|f| (f * std::f64::consts::TAU).powi(2));
+pub fn relative_deviation(frequencies_hz: &[f64], analytic: &[f64], fd: &[f64], h: f64) -> f64 {
+    let lambda: Vec<f64> = frequencies_hz
+        .iter()
+        .map(|f| (f * std::f64::consts::TAU).powi(2))
+        .collect();
     let largest = fd.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let highest = lambda.last().copied().unwrap_or(0.0);
     let scale = h / FINITE_DIFFERENCE_STEP;
-    (0..6)
+    (0..lambda.len().min(analytic.len()).min(fd.len()))
         .map(|j| {
             let floor =
-                1e-9 * largest + 1e-7 * lambda[j] / scale + 100.0 * f64::EPSILON * lambda[5] / h;
+                1e-9 * largest + 1e-7 * lambda[j] / scale + 100.0 * f64::EPSILON * highest / h;
             (analytic[j] - fd[j]).abs() / fd[j].abs().max(1e6 * floor)
         })
         .fold(0.0, f64::max)

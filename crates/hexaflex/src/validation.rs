@@ -6,7 +6,7 @@
 //!
 //! 1. **Linearisation.** The multibody model linearised about equilibrium
 //!    ([`crate::multibody::linearize()`]) against the equivalent model: its `K` (relative to
-//!    `max|K|`) and its natural frequencies.
+//!    `max|K|`), its `C` when the model is damped, and its natural frequencies.
 //! 2. **Impulse cases.** Each Table A2 impulse (a jump of the platform's momentum at the
 //!    reference point) through the nonlinear model, integrated by RKMK4; each output DOF's
 //!    oscillations identified blind (the verification's identifier, `crate::identify`) and
@@ -29,7 +29,11 @@
 //!    the struts' kinetic energy ([`crate::multibody::strut::Strut::small_motion_mass_matrix`]);
 //!    and the relative shift `(f_r - f_0) / f_0` of the linearised frequency from the equivalent
 //!    model's.
-//! 4. **Amplitude sweep** (on request). The impulse scaled over several decades; at each level
+//! 4. **Discretised beam struts**, when a leg is a beam strut: the multibody model with each
+//!    beam as [`SEGMENT_COUNTS`] rigid segments joined by the section's springs
+//!    ([`crate::multibody::segmented`], no beam formula), linearised against the equivalent `K`;
+//!    the error and its observed order ([`segmented_study`]).
+//! 5. **Amplitude sweep** (on request). The impulse scaled over several decades; at each level
 //!    the largest relative drift of the identified primary frequencies from the linear ones, so a
 //!    user learns up to which amplitude the equivalent model holds.
 //!
@@ -588,8 +592,11 @@ pub struct SegmentedRow {
 /// segments, linearised against the equivalent model's `K` (the beam's closed form): the error
 /// and its observed order. `None` when no leg is a beam strut.
 pub fn segmented_study(model: &Model) -> Result<Option<Vec<SegmentedRow>>, ValidateError> {
-    let beam = |l: &crate::leg::LegProperties| matches!(&l.elastic, crate::leg::LegElastic::Chain(c) if matches!(c.strut(), crate::leg::Strut::Beam(_)));
-    if !model.legs.iter().any(beam) {
+    if !model
+        .legs
+        .iter()
+        .any(|l| crate::multibody::segmented::beam_strut(l).is_some())
+    {
         return Ok(None);
     }
     let equivalent = LinearSystem::of_model(model);

@@ -9,7 +9,6 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
-use hexaflex::assembled::Physics;
 use hexaflex::sensitivity::Sensitivities;
 use hexaflex::summary::sensitivity::largest;
 
@@ -38,9 +37,6 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<()> {
     let loaded = load(args.model.as_deref(), args.quiet)?;
-    loaded
-        .model
-        .refuse("sensitivity", &[Physics::FreeBase, Physics::Appendages])?;
     let resolve = crate::load::resolver(args.model.as_deref());
     let s = Sensitivities::try_new_with(&loaded.file, &resolve).context("sensitivity")?;
     // Relative deviation of each key's analytic derivatives from finite differences.
@@ -76,7 +72,7 @@ pub fn run(args: &Args) -> Result<()> {
     freq_header(&mut out);
     for p in s.parameters.iter().filter(|p| p.value != 0.0) {
         let _ = write!(out, "{:<28}{:>14.6e}", p.key, p.value);
-        for v in p.normalised {
+        for &v in &p.normalised {
             let _ = write!(out, "{:>11.4}", clean(v));
         }
         out.push('\n');
@@ -91,7 +87,7 @@ pub fn run(args: &Args) -> Result<()> {
         freq_header(&mut out);
         for p in zero {
             let _ = write!(out, "{:<42}", p.key);
-            for v in p.frequency_derivatives_hz {
+            for &v in &p.frequency_derivatives_hz {
                 let _ = write!(out, "{:>11.3e}", clean(v));
             }
             out.push('\n');

@@ -5,8 +5,8 @@
 //! The keys of a file are the numbers it holds after parsing (so defaults such as
 //! `platform.center_of_mass` are included, optional keys it does not write are not), except the
 //! `[tolerances]` table, which describes sampling, not the hexapod. An off-diagonal inertia
-//! entry `platform.inertia[i][j]` is set together with its mirror `[j][i]`: the tensor is
-//! symmetric.
+//! entry `platform.inertia[i][j]` (or `base.inertia[i][j]`) is set together with its mirror
+//! `[j][i]`: the tensor is symmetric.
 
 use super::file::ModelFile;
 use super::{ModelError, Problem};
@@ -184,7 +184,18 @@ pub fn get(file: &ModelFile, key: &str) -> Result<f64, KeyError> {
     }
 }
 
-/// The file with one numeric key changed (and `platform.inertia[j][i]` with `[i][j]`). The
+/// Whether `key` is the lower mirror `…inertia[i][j]`, `i > j`, of an inertia entry that
+/// [`set`] moves together with `[j][i]`: a parameter already listed as `[j][i]`.
+pub fn is_inertia_mirror(key: &str) -> bool {
+    matches!(
+        steps(key).as_deref(),
+        Some([Step::Key(t), Step::Key(n), Step::Index(i), Step::Index(j)])
+            if (t == "platform" || t == "base") && n == "inertia" && i > j
+    )
+}
+
+/// The file with one numeric key changed (and `platform.inertia[j][i]` with `[i][j]`, and the
+/// base's alike). The
 /// result is parsed again, so a type or finiteness error is reported like any file's; call
 /// [`super::Model::try_from_file`] to validate it physically.
 pub fn set(file: &ModelFile, key: &str, value: f64) -> Result<ModelFile, KeyError> {
@@ -195,7 +206,7 @@ pub fn set(file: &ModelFile, key: &str, value: f64) -> Result<ModelFile, KeyErro
     let mut root = tree(file);
     let mut paths = vec![path.clone()];
     if let [Step::Key(t), Step::Key(n), Step::Index(i), Step::Index(j)] = path.as_slice()
-        && t == "platform"
+        && (t == "platform" || t == "base")
         && n == "inertia"
         && i != j
     {

@@ -44,7 +44,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::leg::beam::BeamTheory;
+use crate::leg::beam::{BeamSection, BeamTheory};
 use crate::leg::joint::Rotational;
 use crate::leg::{LegChain, LegElastic, LegProperties, Strut};
 use crate::math::{Mat6, Vec6};
@@ -66,12 +66,7 @@ pub fn segmented_leg_stiffness(
     tension_n: f64,
     segments: usize,
 ) -> Option<(Mat6, Mat6)> {
-    let LegElastic::Chain(chain) = &properties.elastic else {
-        return None;
-    };
-    let Strut::Beam(beam) = chain.strut() else {
-        return None;
-    };
+    let (chain, beam) = beam_strut(properties)?;
     if segments == 0 {
         return None;
     }
@@ -194,6 +189,17 @@ pub fn segmented_leg_stiffness(
     ))
 }
 
+/// The leg's chain and its beam, when the leg is a beam strut between joints.
+pub fn beam_strut(properties: &LegProperties) -> Option<(&LegChain, &BeamSection)> {
+    match &properties.elastic {
+        LegElastic::Chain(chain) => match chain.strut() {
+            Strut::Beam(beam) => Some((chain, beam)),
+            Strut::Rigid => None,
+        },
+        _ => None,
+    }
+}
+
 /// The rotational coordinates of an end joint (`joint` its index), its rigid rotations left
 /// out.
 fn joint_coordinates(chain: &LegChain, joint: usize, out: &mut Vec<Coordinate>) {
@@ -216,7 +222,6 @@ fn joint_coordinates(chain: &LegChain, joint: usize, out: &mut Vec<Coordinate>) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::leg::beam::BeamSection;
     use crate::leg::joint::Joint;
     use crate::leg::{AxialStiffness, LegChain};
     use crate::preload::leg_geometric_stiffness;

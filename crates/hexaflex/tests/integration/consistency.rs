@@ -271,8 +271,7 @@ fn every_view_of_every_model_gives_the_same_frequencies() {
             let dev = deviation(&natural, &expected);
             assert!(dev < 1e-8, "{name}: exported A differs by {dev:e}");
         } else {
-            // A free base: the posed hexapod (base held), Monte Carlo and sensitivities refuse
-            // it by name.
+            // A free base: the posed hexapod (base held) and Monte Carlo refuse it by name.
             assert!(
                 PoseAnalysis::try_new(&model, &Pose::home()).is_err(),
                 "{name}"
@@ -284,11 +283,7 @@ fn every_view_of_every_model_gives_the_same_frequencies() {
                 MonteCarlo::try_new(&model, tolerances, 1).is_err(),
                 "{name}"
             );
-            assert!(
-                Sensitivities::try_new_with(&file, &resolve).is_err(),
-                "{name}"
-            );
-            // The coupled system's flexible modes: the exported A's.
+            // The coupled system's flexible modes: the sensitivities' and the exported A's.
             let system = LinearSystem::of_model(&model);
             let f: Vec<f64> = system
                 .modes()
@@ -298,6 +293,9 @@ fn every_view_of_every_model_gives_the_same_frequencies() {
                 .copied()
                 .filter(|&f| f > 0.0)
                 .collect();
+            let s = Sensitivities::try_new_with(&file, &resolve).unwrap();
+            let dev = deviation(&s.frequencies_hz, &f);
+            assert!(dev < AGREE, "{name}: sensitivity differs by {dev:e}");
             let ss =
                 StateSpace::try_new(&model, &input_names(&model), &output_names(&model)).unwrap();
             let mut natural: Vec<f64> =
@@ -330,9 +328,6 @@ fn sensitivities_agree_with_central_differences_of_the_full_model() {
     let resolve = resolver();
     let mut unjudged = Vec::new();
     for (name, file, model) in models() {
-        if !matches!(model.base, Base::Fixed) {
-            continue;
-        }
         let s = Sensitivities::try_new_with(&file, &resolve).unwrap();
         let mut worst = (0.0_f64, String::new());
         for p in &s.parameters {

@@ -84,7 +84,7 @@ fn the_reference_point_does_not_move_the_frequencies() {
             .iter()
             .filter(|p| p.key.starts_with("reference"))
         {
-            for d in p.eigenvalue_derivatives {
+            for &d in &p.eigenvalue_derivatives {
                 // Per metre: against λ_max per metre.
                 assert!(d.abs() < 1e-9 * lambda_max, "{}: {d}", p.key);
             }
@@ -104,7 +104,7 @@ fn repeated_pairs_split_by_a_parameter_get_the_pairs_derivatives() {
         .iter()
         .find(|p| p.key == "platform.inertia[0][0]")
         .unwrap();
-    let d = p.eigenvalue_derivatives;
+    let d = &p.eigenvalue_derivatives;
     assert!(d[0] < 0.5 * d[1] || d[1] == 0.0, "{d:?}");
     assert!(d[0] <= d[1] && d[4] <= d[5]);
     // Mass keeps the symmetry: equal derivatives within each pair.
@@ -113,7 +113,7 @@ fn repeated_pairs_split_by_a_parameter_get_the_pairs_derivatives() {
         .iter()
         .find(|p| p.key == "platform.mass")
         .unwrap();
-    let d = m.eigenvalue_derivatives;
+    let d = &m.eigenvalue_derivatives;
     assert!((d[0] - d[1]).abs() < 1e-9 * d[0].abs());
     // A heavier platform lowers every translation frequency: f ∝ m^-1/2 for the z mode.
     let z = m.normalised[3];
