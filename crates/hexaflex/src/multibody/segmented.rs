@@ -15,9 +15,7 @@
 //! ```
 //!
 //! and the end joints (rigid in translation) add their rotations with the joints' springs (a
-//! rigid rotation is no freedom, a free one a spring of stiffness zero; when both ends are free
-//! in torsion, the strut's spin is fixed at the platform end, which leaves the leg's torsion
-//! free). For small motions the platform end's twist is the sum of the relative twists carried
+//! rigid rotation is no freedom, a free one a spring of stiffness zero). For small motions the platform end's twist is the sum of the relative twists carried
 //! to it, `x = Σ_j A_j q_j`, `A_j = [[1, -[d_j]×], [0, 1]]`, `d_j = (0, 0, l - s_j)`. The leg's
 //! stiffness is the minimum of the strain energy `½ Σ_j k_j q_j²` at a given `x` (every
 //! coordinate is its own spring). The springs in series have the compliance `C = Σ_{k_j > 0}
