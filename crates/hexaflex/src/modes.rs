@@ -281,6 +281,14 @@ impl Modes {
     pub fn shapes(&self) -> &DMatrix<f64> {
         &self.shapes
     }
+
+    /// The flexible modes' indices, ascending: every mode but the rigid-body ones, whose
+    /// eigenvalue is exactly zero (module doc).
+    pub fn flexible(&self) -> Vec<usize> {
+        (0..self.len())
+            .filter(|&j| self.eigenvalues[j] != 0.0)
+            .collect()
+    }
 }
 
 /// Whether the (equilibrated) stiffness is positive definite: the unit-diagonal form

@@ -386,9 +386,7 @@ fn matrices(model: &Model) -> (DMatrix<f64>, DMatrix<f64>) {
 fn flexible_modes(model: &Model) -> Result<(Vec<f64>, DMatrix<f64>), SensitivityError> {
     let (k, m) = matrices(model);
     let modes = Modes::try_new(&k, &m)?;
-    let keep: Vec<usize> = (0..modes.len())
-        .filter(|&j| modes.eigenvalues()[j] != 0.0)
-        .collect();
+    let keep = modes.flexible();
     let lambda = keep.iter().map(|&j| modes.eigenvalues()[j]).collect();
     let shapes = modes.shapes();
     let phi = DMatrix::from_fn(shapes.nrows(), keep.len(), |r, c| shapes[(r, keep[c])]);

@@ -343,9 +343,14 @@ fn what_the_multibody_model_cannot_carry_is_refused() {
 /// rates those of the damped modes.
 #[test]
 fn modal_damping_is_carried_as_a_viscous_link() {
-    let text =
-        format!("{ATHENA}\n[damping]\nmodal_ratios = [0.005, 0.005, 0.01, 0.01, 0.02, 0.02]\n");
-    let (code, stdout, stderr) = run(Some(&text), &["validate", "-q"]);
+    assert_validates(&format!(
+        "{ATHENA}\n[damping]\nmodal_ratios = [0.005, 0.005, 0.01, 0.01, 0.02, 0.02]\n"
+    ));
+}
+
+/// `validate` on the model `text` exits 0 and passes every check.
+fn assert_validates(text: &str) {
+    let (code, stdout, stderr) = run(Some(text), &["validate", "-q"]);
     assert_eq!(code, 0, "{stderr}");
     assert!(
         stdout.contains("PASS") && !stdout.contains("FAIL"),
@@ -357,13 +362,9 @@ fn modal_damping_is_carried_as_a_viscous_link() {
 /// validates, its multibody `K` the equivalent model's loaded one.
 #[test]
 fn a_hexapod_under_gravity_validates() {
-    let text = format!("{ATHENA}\n[environment]\ngravity = [0.3, -0.2, -9.81]\n");
-    let (code, stdout, stderr) = run(Some(&text), &["validate", "-q"]);
-    assert_eq!(code, 0, "{stderr}");
-    assert!(
-        stdout.contains("PASS") && !stdout.contains("FAIL"),
-        "{stdout}"
-    );
+    assert_validates(&format!(
+        "{ATHENA}\n[environment]\ngravity = [0.3, -0.2, -9.81]\n"
+    ));
 }
 
 #[test]

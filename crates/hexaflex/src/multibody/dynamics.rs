@@ -368,12 +368,17 @@ impl Hexapod {
         &self.platform
     }
 
-    /// The equilibrium state at rest.
-    pub fn equilibrium(&self) -> State {
-        let pose = Pose {
+    /// A free body's pose at equilibrium, and the fixed base's: at `o`, unrotated.
+    fn rest_pose(&self) -> Pose {
+        Pose {
             position_m: self.reference_m,
             rotation: UnitQuaternion::identity(),
-        };
+        }
+    }
+
+    /// The equilibrium state at rest.
+    pub fn equilibrium(&self) -> State {
+        let pose = self.rest_pose();
         State {
             time_s: 0.0,
             poses: [pose; 2],
@@ -532,7 +537,7 @@ impl Hexapod {
             lengths_m[i] = length;
             length_rates_m_per_s[i] = rate;
         }
-        let base = self.equilibrium().poses[1];
+        let base = self.rest_pose();
         for e in self.elastic.iter().flatten() {
             let terms = e.terms(pose, &base);
             forces += terms.platform;

@@ -330,32 +330,26 @@ impl Report {
         } else {
             None
         };
-        let shapes = |m: &crate::modes::Modes, keep: &dyn Fn(usize) -> bool| -> Vec<Vec<f64>> {
-            m.shapes()
-                .column_iter()
-                .enumerate()
-                .filter(|(j, _)| keep(*j))
-                .map(|(_, c)| c.iter().copied().collect())
+        let shapes = |m: &crate::modes::Modes, keep: &[usize]| -> Vec<Vec<f64>> {
+            keep.iter()
+                .map(|&j| m.shapes().column(j).iter().copied().collect())
                 .collect()
         };
         let hexapod_hz: Vec<f64> = a.modes.frequencies_hz().iter().copied().collect();
-        let hexapod_shapes = shapes(&a.modes, &|_| true);
+        let hexapod_shapes = shapes(&a.modes, &(0..a.modes.len()).collect::<Vec<_>>());
         let (frequencies_hz, dofs, mode_shapes, rigid_body_modes, held_base) =
             if matches!(model.base, crate::model::Base::Free(_)) {
                 let system = crate::system::LinearSystem::of_model(model);
                 let whole = system
                     .modes()
                     .map_err(|e| SummaryError::context("the whole model's modes", &e))?;
-                let flexible = |j: usize| whole.eigenvalues()[j] != 0.0;
-                let f: Vec<f64> = (0..whole.len())
-                    .filter(|&j| flexible(j))
-                    .map(|j| whole.frequencies_hz()[j])
-                    .collect();
+                let flexible = whole.flexible();
+                let all_hz = whole.frequencies_hz();
                 (
-                    f,
+                    flexible.iter().map(|&j| all_hz[j]).collect(),
                     system.dofs().to_vec(),
                     shapes(&whole, &flexible),
-                    Some((0..whole.len()).filter(|&j| !flexible(j)).count()),
+                    Some(whole.len() - flexible.len()),
                     Some(HeldBaseReport {
                         frequencies_hz: hexapod_hz,
                         mode_shapes: hexapod_shapes,

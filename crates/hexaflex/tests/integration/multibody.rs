@@ -128,8 +128,9 @@ fn rkmk4_converges_at_order_four_on_the_free_body() {
     );
 }
 
-/// The paper's hexapod (massless struts) with the paper's 0.01 N s impulse along fx.
-fn run_athena(
+/// A model's multibody hexapod after the impulse `impulse` from rest, run for `duration_s` at
+/// `steps_per_period` steps per period of its highest linearised mode.
+pub(crate) fn run_athena(
     model: &Model,
     impulse: [f64; 6],
     duration_s: f64,
@@ -243,10 +244,15 @@ fn the_massless_linearisation_reproduces_k_and_m() {
 
 /// A state off equilibrium with all speeds non-zero.
 fn off_equilibrium(hexapod: &Hexapod) -> State {
+    off_equilibrium_by(hexapod, 0.02)
+}
+
+/// A state displaced by about `scale` (m, rad) in every coordinate, all speeds non-zero.
+pub(crate) fn off_equilibrium_by(hexapod: &Hexapod, scale: f64) -> State {
     let n = hexapod.speeds_len();
     let q = Speeds::from_fn(|i, _| {
         if i < n {
-            0.02 * ((i as f64) * 1.7 + 0.3).sin()
+            scale * ((i as f64) * 1.7 + 0.3).sin()
         } else {
             0.0
         }

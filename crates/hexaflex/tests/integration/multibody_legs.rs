@@ -9,9 +9,10 @@ use hexaflex::inertia::RigidBody;
 use hexaflex::leg::{LegElastic, LegMatrix};
 use hexaflex::math::{Mat3, Mat6, Vec3, max_abs};
 use hexaflex::model::{Base, Model};
-use hexaflex::multibody::body::Speeds;
-use hexaflex::multibody::{Hexapod, SimulationOptions, linearize, simulate};
+use hexaflex::multibody::{Hexapod, linearize};
 use hexaflex::system::LinearSystem;
+
+use crate::multibody::{off_equilibrium_by, run_athena};
 
 fn example(name: &str) -> String {
     let path = format!("{}/../../examples/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -133,21 +134,7 @@ fn the_closed_form_assembly_carries_the_leg_elements_as_the_generic_one_does() {
         if hexapod.is_free_base() {
             continue;
         }
-        let q = Speeds::from_fn(|i, _| {
-            if i < 6 {
-                2e-3 * ((i as f64) * 1.7 + 0.3).sin()
-            } else {
-                0.0
-            }
-        });
-        let nu = Speeds::from_fn(|i, _| {
-            if i < 6 {
-                0.9 * ((i as f64) * 2.3 + 1.1).cos()
-            } else {
-                0.0
-            }
-        });
-        let state = hexapod.state_at(&q, &nu);
+        let state = off_equilibrium_by(&hexapod, 2e-3);
         let fast = hexapod.assemble(&state).unwrap();
         let generic = hexapod.assemble_generic(&state).unwrap();
         let scale = generic.forces.amax();
@@ -175,28 +162,9 @@ fn undamped_leg_elements_keep_the_energy_at_large_amplitude() {
         for leg in &mut model.legs {
             leg.damping_n_s_per_m = 0.0;
         }
-        let hexapod = Hexapod::try_new(&model).unwrap();
+        let impulse = [30.0, -20.0, 40.0, 6.0, -5.0, 4.0];
+        let (hexapod, t, _) = run_athena(&model, impulse, 0.03, 200);
         assert!(!hexapod.is_damped());
-        let f_max = linearize(&hexapod)
-            .unwrap()
-            .modes()
-            .unwrap()
-            .frequencies_hz()
-            .max();
-        let mut w = Speeds::zeros();
-        for (i, v) in [30.0, -20.0, 40.0, 6.0, -5.0, 4.0].iter().enumerate() {
-            w[i] = *v;
-        }
-        let t = simulate(
-            &hexapod,
-            &hexapod.impulse_state(&w).unwrap(),
-            &SimulationOptions {
-                step_s: 1.0 / (200.0 * f_max),
-                duration_s: 0.03,
-                sample_every: 10,
-            },
-        )
-        .unwrap();
         let peak = t.displacements.iter().map(|x| x.amax()).fold(0.0, f64::max);
         eprintln!(
             "{name}: peak {peak:e}, energy drift {:e}",
