@@ -19,6 +19,7 @@ use std::path::PathBuf;
 use std::sync::mpsc::{RecvTimeoutError, channel};
 use std::time::Duration;
 
+use hexaflex::dof::LOAD_NAMES;
 use hexaflex::freqresp::{FrequencyResponse, transfer_dofs};
 use hexaflex::load::Loaded;
 use hexaflex::math::Vec3;
@@ -26,7 +27,7 @@ use hexaflex::model::keys;
 use hexaflex::pose::PoseAnalysis;
 use hexaflex::requirements::RequirementsReport;
 use hexaflex::sensitivity::Sensitivities;
-use hexaflex::state_space::{Realization, StateSpace as RustStateSpace, WRENCH_INPUTS};
+use hexaflex::state_space::{Realization, StateSpace as RustStateSpace};
 use hexaflex::summary::SummaryError;
 use hexaflex::summary::analyze::Report;
 use hexaflex::sweep::{self, Axis};
@@ -283,8 +284,7 @@ impl Model {
                 )));
             }
         };
-        let inputs =
-            inputs.unwrap_or_else(|| WRENCH_INPUTS.iter().map(|s| s.to_string()).collect());
+        let inputs = inputs.unwrap_or_else(|| LOAD_NAMES.iter().map(|s| s.to_string()).collect());
         let outputs = outputs.unwrap_or_else(hexaflex::state_space::platform_dofs);
         let (ss, modal) =
             RustStateSpace::try_realized(&self.loaded.model, &inputs, &outputs, realization)

@@ -5,12 +5,12 @@
 //! undamped poles; and its figure, with a zoomed panel around one mode.
 
 use anyhow::{Context, Result, anyhow};
+use hexaflex::dof::{DOF_NAMES, Dof, LOAD_NAMES, Load, response_unit};
 use hexaflex::freqresp::{
     FreqRespError, FrequencyResponse, avoiding_poles, log_grid, transfer_dofs, with_modal_damping,
 };
 use hexaflex::multibody::strut::with_leg_mass_ratio;
 use hexaflex::multibody::{Hexapod, MultibodyError, linearize};
-use hexaflex::stiffness::DOF_NAMES;
 use hexaflex::system::LinearSystem;
 use hexaflex::validation::strut_mass_ratios;
 use serde::Serialize;
@@ -153,15 +153,12 @@ pub fn compute(model: &hexaflex::Model, request: &Request<'_>) -> Result<Report>
     })
 }
 
-/// The unit of `|H|` for this input and output.
+/// The unit of `|H|` for this input and output (rigid bodies' names; `SI` for a modal
+/// coordinate's).
 pub fn unit(input: &str, output: &str) -> &'static str {
-    let torque = input.trim_start_matches("base_").starts_with('t');
-    let rotation = output.trim_start_matches("base_").starts_with('r');
-    match (rotation, torque) {
-        (false, false) => "m/N",
-        (true, false) => "rad/N",
-        (false, true) => "m/(N m)",
-        (true, true) => "rad/(N m)",
+    match (input.parse::<Load>(), output.parse::<Dof>()) {
+        (Ok(input), Ok(output)) => response_unit(input, output),
+        _ => "SI",
     }
 }
 
@@ -205,7 +202,7 @@ pub fn zoom_window(centre_hz: f64) -> (f64, f64) {
 /// computation, [`compute`]) on the log grid, and on the zoom window's own
 /// grid beside them.
 pub fn bode_figure(model: &hexaflex::Model, args: &BodeRequest<'_>) -> Result<Figure> {
-    let input = hexaflex::response::INPUT_NAMES[args.input];
+    let input = LOAD_NAMES[args.input];
     let output = DOF_NAMES[args.output];
     let request = |from_hz: f64, to_hz: f64, points: usize| Request {
         input,

@@ -6,10 +6,10 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
-use hexaflex::analysis::to_dynamic;
 use hexaflex::fast::batch_eigen::symmetric_eigen_batch;
 use hexaflex::fast::{FastModel, LANES};
 use hexaflex::geometry::{Geometry, SixThree};
+use hexaflex::math::to_dynamic;
 use hexaflex::model::file::Distribution;
 use hexaflex::modes::Modes;
 use hexaflex::stiffness::hexapod_stiffness;

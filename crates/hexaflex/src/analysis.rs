@@ -4,7 +4,7 @@
 
 use crate::damping::{DampedMode, DampedSystem};
 use crate::geometry::LEG_COUNT;
-use crate::math::Mat6;
+use crate::math::{Mat6, to_dynamic};
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};
 use crate::response::{ImpulseResponse, table_a2, table_a2_damped};
@@ -97,5 +97,3 @@ impl Analysis {
         })
     }
 }
-
-pub use crate::math::to_dynamic;

@@ -23,8 +23,8 @@
 
 use nalgebra::DVector;
 
-use crate::analysis::to_dynamic;
 use crate::math::Mat6;
+use crate::math::to_dynamic;
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};
 

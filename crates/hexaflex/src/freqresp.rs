@@ -84,40 +84,6 @@ pub enum FreqRespError {
     },
 }
 
-/// The DOF an input wrench component drives: `fx` -> `x`, `tz` -> `rz`, `base_fx` -> `base_x`.
-pub fn input_dof(name: &str) -> Option<String> {
-    let (prefix, rest) = name
-        .strip_prefix("base_")
-        .map_or(("", name), |r| ("base_", r));
-    let dof = match rest {
-        "fx" => "x",
-        "fy" => "y",
-        "fz" => "z",
-        "tx" => "rx",
-        "ty" => "ry",
-        "tz" => "rz",
-        _ => return None,
-    };
-    Some(format!("{prefix}{dof}"))
-}
-
-/// The input that drives a DOF: `x` -> `fx`, `base_rz` -> `base_tz`; other DOFs keep their name.
-pub fn input_of_dof(dof: &str) -> String {
-    let (prefix, rest) = dof
-        .strip_prefix("base_")
-        .map_or(("", dof), |r| ("base_", r));
-    let input = match rest {
-        "x" => "fx",
-        "y" => "fy",
-        "z" => "fz",
-        "rx" => "tx",
-        "ry" => "ty",
-        "rz" => "tz",
-        other => other,
-    };
-    format!("{prefix}{input}")
-}
-
 /// The DOF indices of the transfer from the input `input` (`fx` ... `tz`, `base_fx` ...) to the
 /// output DOF `output` (`x` ... `rz`, `base_x` ...) of `system`.
 pub fn transfer_dofs(
@@ -125,22 +91,17 @@ pub fn transfer_dofs(
     input: &str,
     output: &str,
 ) -> Result<(usize, usize), FreqRespError> {
-    let dofs = system.dofs();
-    let input_index = input_dof(input)
-        .and_then(|d| system.dof_index(&d))
-        .ok_or_else(|| FreqRespError::UnknownInput {
-            name: input.to_string(),
-            inputs: dofs
-                .iter()
-                .map(|d| input_of_dof(d))
-                .collect::<Vec<_>>()
-                .join(", "),
+    let input_index = system
+        .input_index(input)
+        .map_err(|e| FreqRespError::UnknownInput {
+            name: e.name,
+            inputs: e.known,
         })?;
     let output_index = system
         .dof_index(output)
         .ok_or_else(|| FreqRespError::UnknownOutput {
             name: output.to_string(),
-            dofs: dofs.join(", "),
+            dofs: system.dofs().join(", "),
         })?;
     Ok((input_index, output_index))
 }

@@ -43,6 +43,7 @@ pub mod assembled;
 pub mod cancel;
 pub mod contributions;
 pub mod damping;
+pub mod dof;
 pub mod fast;
 pub mod finite;
 pub mod freqresp;

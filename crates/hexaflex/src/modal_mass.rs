@@ -95,7 +95,7 @@ impl ModalMass {
 mod tests {
     use super::*;
     use crate::Model;
-    use crate::analysis::to_dynamic;
+    use crate::math::to_dynamic;
     use approx::assert_relative_eq;
 
     #[test]

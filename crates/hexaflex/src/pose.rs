@@ -29,10 +29,10 @@
 
 use nalgebra::DMatrix;
 
-use crate::analysis::to_dynamic;
 use crate::geometry::{Geometry, LEG_COUNT};
 use crate::kinematics::{KinematicsError, Pose, jacobian, posed_geometry};
 use crate::limits::{JointAngles, LimitViolation, check_limits, joint_angles};
+use crate::math::to_dynamic;
 use crate::math::{Mat6, Vec3};
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};

@@ -65,11 +65,11 @@
 
 use nalgebra::{DVector, Matrix6};
 
-use crate::analysis::to_dynamic;
 use crate::geometry::{Geometry, LEG_COUNT};
 use crate::leg::beam::ColumnEnds;
 use crate::leg::joint::Rotational;
 use crate::leg::{LegElastic, LegProperties, Strut, jacobian_row, leg_frame_to_platform};
+use crate::math::to_dynamic;
 use crate::math::{Mat3, Mat6, Vec3, Vec6};
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};

@@ -43,9 +43,6 @@ pub const NEGLIGIBLE_AMPLITUDE: f64 = 1e-12;
 /// The paper's Table A2 impulse: 0.01 N s for forces, 0.01 N m s for torques.
 pub const TABLE_A2_IMPULSE: f64 = 0.01;
 
-/// The names of the six impulse inputs, in DOF order.
-pub const INPUT_NAMES: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
-
 /// One oscillation of one output DOF: `exp(-σ t) (A sin(ω t) + B cos(ω t))`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Term {
@@ -278,7 +275,7 @@ impl ImpulseResponse {
 }
 
 /// The six unit cases of Table A2: each input axis alone, with the given impulse (N s or N m s).
-/// Entry `k` is the response to input [`INPUT_NAMES`]`[k]`.
+/// Entry `k` is the response to input [`LOAD_NAMES`]`[k]`.
 pub fn table_a2(modes: &Modes, impulse: f64) -> Vec<ImpulseResponse> {
     (0..modes.len())
         .map(|k| {

@@ -67,9 +67,9 @@
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
-use crate::analysis::to_dynamic;
 use crate::geometry::LEG_COUNT;
 use crate::leg::{AxialStiffness, jacobian_row};
+use crate::math::to_dynamic;
 use crate::math::{Mat3, Mat6, Vec3, Vec6, transport};
 use crate::model::file::ModelFile;
 use crate::model::keys::{self, KeyError};

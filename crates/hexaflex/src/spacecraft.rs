@@ -50,7 +50,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::analysis::to_dynamic;
+use crate::math::to_dynamic;
 use crate::math::{Vec3, transport};
 use crate::model::{Base, Model};
 use crate::modes::{Modes, ModesError};

@@ -48,15 +48,12 @@
 
 use nalgebra::{Complex, DMatrix};
 
+use crate::dof::{Body, Dof, Load, coordinate_units};
 use crate::geometry::LEG_COUNT;
 use crate::leg::jacobian_row;
 use crate::math::Vec3;
 use crate::model::{Base, Model};
-use crate::stiffness::DOF_NAMES;
 use crate::system::LinearSystem;
-
-/// The names of the platform wrench inputs, in DOF order.
-pub const WRENCH_INPUTS: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
 
 /// Why a state-space model cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -138,16 +135,6 @@ pub struct StateSpace {
     pub reference_m: Vec3,
 }
 
-/// The unit of a DOF's displacement and of its rate.
-fn dof_units(name: &str) -> (&'static str, &'static str) {
-    let base = name.strip_prefix("base_").unwrap_or(name);
-    match base {
-        "x" | "y" | "z" => ("m", "m/s"),
-        "rx" | "ry" | "rz" => ("rad", "rad/s"),
-        _ => ("kg^0.5 m", "kg^0.5 m/s"),
-    }
-}
-
 /// The states of a state space.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Realization {
@@ -161,9 +148,9 @@ pub enum Realization {
 
 /// The inputs a model offers, in order.
 pub fn input_names(model: &Model) -> Vec<String> {
-    let mut out: Vec<String> = WRENCH_INPUTS.iter().map(|s| s.to_string()).collect();
+    let mut out: Vec<String> = Load::PLATFORM.map(Load::name).to_vec();
     if matches!(model.base, Base::Free(_)) {
-        out.extend(WRENCH_INPUTS.iter().map(|s| format!("base_{s}")));
+        out.extend(Dof::BASE.map(|d| d.load().name()));
     }
     out.extend((1..=LEG_COUNT).map(|i| format!("leg{i}")));
     out
@@ -225,22 +212,15 @@ impl StateSpace {
                 }
                 input_units.push("N");
             } else {
-                let (offset, axis) = match name.strip_prefix("base_") {
-                    Some(rest) if free => (6, rest),
-                    Some(_) => {
-                        return Err(StateSpaceError::FixedBase {
-                            kind: "input",
-                            name: name.clone(),
-                        });
-                    }
-                    None => (0, name.as_str()),
-                };
-                let k = WRENCH_INPUTS
-                    .iter()
-                    .position(|w| *w == axis)
-                    .ok_or_else(unknown)?;
-                f[(offset + k, col)] = 1.0;
-                input_units.push(if k < 3 { "N" } else { "N m" });
+                let load = name.parse::<Load>().map_err(|_| unknown())?;
+                if load.body() == Body::Base && !free {
+                    return Err(StateSpaceError::FixedBase {
+                        kind: "input",
+                        name: name.clone(),
+                    });
+                }
+                f[(load.dof().index(), col)] = 1.0;
+                input_units.push(load.unit());
             }
         }
         // Cx, Cv: one row per output.
@@ -263,9 +243,9 @@ impl StateSpace {
                 output_units.push(if rate { "m/s" } else { "m" });
             } else if let Some(k) = sys.dof_index(stem) {
                 target[(row, k)] = 1.0;
-                let (u, du) = dof_units(stem);
+                let (u, du) = coordinate_units(stem);
                 output_units.push(if rate { du } else { u });
-            } else if !free && stem.starts_with("base_") {
+            } else if !free && stem.parse::<Dof>().is_ok_and(|d| d.body() == Body::Base) {
                 return Err(StateSpaceError::FixedBase {
                     kind: "output",
                     name: name.clone(),
@@ -301,8 +281,8 @@ impl StateSpace {
             .collect();
         let state_units = dofs
             .iter()
-            .map(|d| dof_units(d).0)
-            .chain(dofs.iter().map(|d| dof_units(d).1))
+            .map(|d| coordinate_units(d).0)
+            .chain(dofs.iter().map(|d| coordinate_units(d).1))
             .collect();
         Ok(Self {
             a,
@@ -433,7 +413,7 @@ fn check_names(kind: &'static str, names: &[String]) -> Result<(), StateSpaceErr
 
 /// The DOF names of the fixed-base system, for documentation and defaults.
 pub fn platform_dofs() -> Vec<String> {
-    DOF_NAMES.iter().map(|s| s.to_string()).collect()
+    Dof::PLATFORM.map(Dof::name).to_vec()
 }
 
 #[cfg(test)]
@@ -476,7 +456,7 @@ mod tests {
     }
 
     fn platform_dofs_inputs() -> Vec<String> {
-        WRENCH_INPUTS.iter().map(|s| s.to_string()).collect()
+        Load::PLATFORM.map(Load::name).to_vec()
     }
 
     #[test]

@@ -25,6 +25,7 @@
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
+use crate::dof::DOF_NAMES;
 use crate::geometry::{Geometry, LEG_COUNT};
 use crate::leg::axial_stiffness_at;
 use crate::math::{Mat6, Vec3, Vec6};
@@ -33,9 +34,6 @@ use crate::modes::aligned_basis;
 /// Eigenvalues of the scaled stiffness below this fraction of the largest mean a motion the
 /// legs do not restrain.
 pub const SINGULAR_TOLERANCE: f64 = 1e-9;
-
-/// The names of the six DOFs, in order.
-pub const DOF_NAMES: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
 
 /// Why a stiffness matrix cannot carry the platform.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

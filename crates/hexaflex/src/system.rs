@@ -27,10 +27,10 @@
 
 use nalgebra::DMatrix;
 
-use crate::analysis::to_dynamic;
+use crate::dof::{Dof, rigid_names};
+use crate::math::to_dynamic;
 use crate::model::{Base, Model};
 use crate::modes::{Modes, ModesError};
-use crate::stiffness::DOF_NAMES;
 
 /// Why matrices do not form a linear system.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -41,6 +41,16 @@ pub enum SystemError {
         /// What disagreed.
         detail: String,
     },
+}
+
+/// An input name that is not one of a system's.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("unknown input `{name}` (expected one of {known})")]
+pub struct UnknownInput {
+    /// The name given.
+    pub name: String,
+    /// The system's inputs, comma-separated.
+    pub known: String,
 }
 
 /// `M ẍ + C ẋ + K x = f(t)`, with named DOFs.
@@ -85,13 +95,12 @@ impl LinearSystem {
         let k = to_dynamic(&model.stiffness().matrix);
         let c = to_dynamic(&model.damping_matrix());
         let m_p = to_dynamic(&model.mass_matrix());
-        let names = DOF_NAMES.iter().map(|s| s.to_string());
         match model.base {
             Base::Fixed => Self {
                 mass: m_p,
                 damping: c,
                 stiffness: k,
-                dofs: names.collect(),
+                dofs: rigid_names(false).collect(),
             },
             Base::Free(body) => {
                 let m_b = to_dynamic(&body.mass_matrix_at(&model.reference_m));
@@ -105,9 +114,7 @@ impl LinearSystem {
                     mass: block_diagonal(&platform, &m_b) + struts,
                     damping: link(&c),
                     stiffness: link(&k),
-                    dofs: names
-                        .chain(DOF_NAMES.iter().map(|s| format!("base_{s}")))
-                        .collect(),
+                    dofs: rigid_names(true).collect(),
                 };
                 if model.appendages.is_empty() {
                     return two_body;
@@ -163,6 +170,30 @@ impl LinearSystem {
         self.dofs.iter().position(|d| d == name)
     }
 
+    /// The name of the input that does work on coordinate `i`: a rigid body's load (`fx`,
+    /// `base_tz`, [`crate::dof`]) for its coordinate, the coordinate's own name (a modal force)
+    /// for any other.
+    pub fn input_name(&self, i: usize) -> String {
+        let dof = &self.dofs[i];
+        dof.parse::<Dof>()
+            .map_or_else(|_| dof.clone(), |d| d.load().name())
+    }
+
+    /// Every input's name, in coordinate order.
+    pub fn input_names(&self) -> Vec<String> {
+        (0..self.len()).map(|i| self.input_name(i)).collect()
+    }
+
+    /// The coordinate that the input `name` does work on ([`Self::input_name`]'s inverse).
+    pub fn input_index(&self, name: &str) -> Result<usize, UnknownInput> {
+        (0..self.len())
+            .find(|&i| self.input_name(i) == name)
+            .ok_or_else(|| UnknownInput {
+                name: name.to_string(),
+                known: self.input_names().join(", "),
+            })
+    }
+
     /// Whether `C = 0`.
     pub fn is_undamped(&self) -> bool {
         self.damping.iter().all(|&c| c == 0.0)
@@ -199,6 +230,30 @@ mod tests {
     use super::*;
     use crate::inertia::RigidBody;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn inputs_are_named_by_the_coordinate_they_do_work_on() {
+        let text = include_str!("../../../examples/spacecraft.toml");
+        let (model, _) = Model::from_toml_str(text).unwrap();
+        let system = LinearSystem::of_model(&model);
+        let names = system.input_names();
+        assert_eq!(names[..3], ["fx", "fy", "fz"]);
+        assert_eq!(names[9], "base_tx");
+        // An appendage's modal coordinate is driven by its modal force, named as itself.
+        assert_eq!(names[12], system.dofs()[12]);
+        assert!(names[12].starts_with("array_plus_y"), "{names:?}");
+        for (i, name) in names.iter().enumerate() {
+            assert_eq!(system.input_index(name), Ok(i));
+        }
+        // A DOF's own name is not an input, nor is an unknown name.
+        for bad in ["x", "base_rz", "fq"] {
+            let e = system.input_index(bad).unwrap_err();
+            assert!(
+                e.to_string().contains(&format!("unknown input `{bad}`")),
+                "{e}"
+            );
+        }
+    }
 
     #[test]
     fn a_free_base_adds_six_rigid_body_modes() {

@@ -23,11 +23,11 @@
 
 use nalgebra::DMatrix;
 
-use crate::analysis::to_dynamic;
+use crate::dof::rigid_names;
 use crate::geometry::Geometry;
+use crate::math::to_dynamic;
 use crate::math::{Mat6, Vec3, transport};
 use crate::model::Model;
-use crate::stiffness::DOF_NAMES;
 
 /// The hexapod's 12x12 two-port stiffness.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,11 +60,7 @@ impl TwoPortStiffness {
             matrix,
             platform_reference_m: model.reference_m,
             base_reference_m: *base_reference_m,
-            dofs: DOF_NAMES
-                .iter()
-                .map(|s| s.to_string())
-                .chain(DOF_NAMES.iter().map(|s| format!("base_{s}")))
-                .collect(),
+            dofs: rigid_names(true).collect(),
         }
     }
 }

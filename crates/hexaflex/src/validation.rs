@@ -46,6 +46,7 @@
 use nalgebra::DVector;
 use rayon::prelude::*;
 
+use crate::dof::{DOF_NAMES, LOAD_NAMES};
 use crate::geometry::LEG_COUNT;
 use crate::identify::{Component, IdentifyError, IdentifyOptions, identify};
 use crate::matching::{Comparison, ExpectedTerm, TermKind};
@@ -657,11 +658,6 @@ impl Validation {
     }
 }
 
-/// The input names `fx`..`tz`.
-pub fn input_name(i: usize) -> &'static str {
-    crate::response::INPUT_NAMES[i]
-}
-
 pub use crate::matching::MATCH_WINDOW;
 
 /// Terms below this fraction of the case's largest oscillation are not checked: the
@@ -806,7 +802,7 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
     let record = choose_record(settings, &mut run, &expected)?;
     // Impulse cases and strut-mass runs are independent: run them in parallel, in order.
     let cases = in_order(&inputs, |&i| -> Result<ImpulseCase, ValidateError> {
-        let name = input_name(i);
+        let name = LOAD_NAMES[i];
         let w = impulse_of(i, settings.impulse);
         let t = run_impulse(&hexapod, &w, &run).map_err(multibody(format!("case {name}")))?;
         let k = inputs.iter().position(|&j| j == i).unwrap_or(0);
@@ -819,7 +815,7 @@ pub fn validate(model: &Model, settings: &ValidateSettings) -> Result<Validation
                 below_floor += terms.len();
                 continue;
             }
-            let dof_name = crate::stiffness::DOF_NAMES[dof];
+            let dof_name = DOF_NAMES[dof];
             let context = format!("case {name}, {dof_name}");
             let series = t.series(dof);
             let found = identify_signal(&series, t.sample_interval_s, false, damped, &context)?;
@@ -967,16 +963,13 @@ pub fn mass_study(
     let t =
         run_impulse(&hexapod, &w, &run).map_err(multibody(format!("leg mass ratio {ratio}")))?;
     let mut found: Vec<Component> = Vec::new();
-    for dof in 0..6 {
+    for (dof, name) in DOF_NAMES.iter().enumerate() {
         found.extend(identify_signal(
             &t.series(dof),
             t.sample_interval_s,
             false,
             damped,
-            &format!(
-                "leg mass ratio {ratio}, {}",
-                crate::stiffness::DOF_NAMES[dof]
-            ),
+            &format!("leg mass ratio {ratio}, {name}"),
         )?);
     }
     // Each mode's cluster span: adjacent exact frequencies closer than the record resolves
@@ -1167,7 +1160,7 @@ fn amplitude_sweep(
                 Err(e) => {
                     level
                         .failure
-                        .get_or_insert(format!("case {}: {e}", input_name(*i)));
+                        .get_or_insert(format!("case {}: {e}", LOAD_NAMES[*i]));
                     level.max_frequency_drift = None;
                 }
             }

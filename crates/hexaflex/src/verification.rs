@@ -69,7 +69,7 @@ use crate::damping::{DampedSystem, DampingError};
 use crate::identify::{Component, IdentifyError, IdentifyOptions, TwoRate, identify_two_rate};
 use crate::model::Model;
 use crate::modes::Modes;
-use crate::response::{INPUT_NAMES, ImpulseResponse, TABLE_A2_IMPULSE};
+use crate::response::{ImpulseResponse, TABLE_A2_IMPULSE};
 use crate::sim::{
     self, DEFAULT_STEPS_PER_PERIOD, Duration, Excitation, Integrator, SimError, SimSettings,
     StepSize, TimeSeries,
@@ -503,17 +503,6 @@ impl Verification {
     }
 }
 
-/// The name of input DOF `i` of a system: `fx`..`tz` for the platform, `base_fx`.. for the base.
-pub fn input_name(i: usize) -> String {
-    if i < 6 {
-        INPUT_NAMES[i].to_string()
-    } else if i < 12 {
-        format!("base_{}", INPUT_NAMES[i - 6])
-    } else {
-        format!("dof{i}")
-    }
-}
-
 /// Verifies a model's linear system (see the module doc).
 pub fn verify(model: &Model, settings: &VerifySettings) -> Result<Verification, VerifyError> {
     verify_system(&LinearSystem::of_model(model), settings)
@@ -914,7 +903,7 @@ fn check_case(
     (expected, floors): (&[Vec<ExpectedTerm>], &[f64]),
     (series, sampling): (TimeSeries, TwoRate),
 ) -> Result<CaseCheck, VerifyError> {
-    let name = input_name(input);
+    let name = system.input_name(input);
     let weights = crate::matching::dof_weights(system.mass());
     // The case's largest weighted oscillation (m); output i's in its unit is this over w_i.
     let largest_w = crate::matching::case_largest(expected, &weights);

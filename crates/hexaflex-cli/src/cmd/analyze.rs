@@ -7,10 +7,10 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args as ClapArgs;
 use hexaflex::Model;
+use hexaflex::dof::{DOF_NAMES, coordinate_units};
 use hexaflex::leg::LegElastic;
 use hexaflex::math::Mat6;
 use hexaflex::response::TABLE_A2_IMPULSE;
-use hexaflex::stiffness::DOF_NAMES;
 use hexaflex::summary::analyze::Report;
 
 use crate::load::{Loaded, load};
@@ -252,7 +252,7 @@ fn text(loaded: &Loaded, r: &Report) -> String {
     }
     for case in &r.impulse_responses {
         for out in case.outputs.iter().filter(|x| !x.terms.is_empty()) {
-            let unit = if out.dof.starts_with('r') { "rad" } else { "m" };
+            let unit = coordinate_units(out.dof).0;
             for t in &out.terms {
                 match t.decay_rate {
                     None => {

@@ -16,9 +16,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, ValueEnum};
 use hexaflex::Model;
+use hexaflex::dof::LOAD_NAMES;
 use hexaflex::math::Vec3;
 use hexaflex::nastran::{FieldFormat, NastranOptions, Provenance, StiffnessCard, bulk_data};
-use hexaflex::state_space::{self, StateSpace, WRENCH_INPUTS, platform_dofs};
+use hexaflex::state_space::{self, StateSpace, platform_dofs};
 use hexaflex::two_port::{TwoPortStiffness, base_centroid_m};
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -183,7 +184,7 @@ pub fn run(args: &Args) -> Result<()> {
         two_port(&loaded, &base)?
     } else {
         let inputs = args.inputs.clone().map_or_else(
-            || WRENCH_INPUTS.iter().map(|s| s.to_string()).collect(),
+            || LOAD_NAMES.iter().map(|s| s.to_string()).collect(),
             |n| n.0,
         );
         let outputs = args.outputs.clone().map_or_else(

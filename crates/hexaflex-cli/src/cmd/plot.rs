@@ -6,10 +6,10 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args as ClapArgs, ValueEnum};
 use hexaflex::Analysis;
-use hexaflex::analysis::to_dynamic;
+use hexaflex::dof::{Body, DOF_NAMES, Dof, LOAD_NAMES, Load, NameError};
+use hexaflex::math::to_dynamic;
 use hexaflex::modal_mass::ModalMass;
 use hexaflex::response::TABLE_A2_IMPULSE;
-use hexaflex::stiffness::DOF_NAMES;
 use hexaflex::validation::DEFAULT_LEG_MASS_RATIOS;
 use hexaflex::workspace::{NelderMead, WorkspaceMap};
 
@@ -128,25 +128,25 @@ pub fn finite_f64(s: &str) -> Result<f64, String> {
     }
 }
 
-/// A clap value parser for an output DOF name (`x`, `y`, `z`, `rx`, `ry`, `rz`), as its index.
+/// A clap value parser for one of the platform's DOFs (`x` ... `rz`), as its axis.
 pub fn dof_name(s: &str) -> Result<usize, String> {
-    DOF_NAMES
-        .iter()
-        .position(|d| *d == s)
-        .ok_or_else(|| format!("unknown DOF `{s}` (use one of {})", DOF_NAMES.join(", ")))
+    platform_axis(s.parse::<Dof>().map(|d| (d.body(), d.axis())), s)
 }
 
-/// A clap value parser for an input wrench component (`fx` ... `tz`), as its index.
+/// A clap value parser for one of the platform's loads (`fx` ... `tz`), as its axis.
 pub fn input_name(s: &str) -> Result<usize, String> {
-    hexaflex::response::INPUT_NAMES
-        .iter()
-        .position(|d| *d == s)
-        .ok_or_else(|| {
-            format!(
-                "unknown input `{s}` (use one of {})",
-                hexaflex::response::INPUT_NAMES.join(", ")
-            )
-        })
+    platform_axis(s.parse::<Load>().map(|l| (l.body(), l.axis())), s)
+}
+
+/// The axis of a parsed platform name; a free base's is refused (the figures draw the platform).
+fn platform_axis(parsed: Result<(Body, usize), NameError>, s: &str) -> Result<usize, String> {
+    match parsed {
+        Ok((Body::Platform, axis)) => Ok(axis),
+        Ok((Body::Base, _)) => Err(format!(
+            "`{s}` is the base's; the figures draw the platform's"
+        )),
+        Err(e) => Err(e.to_string()),
+    }
 }
 
 /// Runs the subcommand.
@@ -316,7 +316,7 @@ pub struct ResponseRequest {
 pub fn response_figure(name: &str, analysis: &Analysis, args: &ResponseRequest) -> Result<Figure> {
     let response = &analysis.table_a2[args.input];
     let terms = response.terms(args.output);
-    let input = hexaflex::response::INPUT_NAMES[args.input];
+    let input = LOAD_NAMES[args.input];
     let output = DOF_NAMES[args.output];
     crate::report::response::require_response(args.input, args.output, |d| {
         !response.terms(d).is_empty()

@@ -7,10 +7,10 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args as ClapArgs;
+use hexaflex::dof::DOF_NAMES;
 use hexaflex::kinematics::Pose;
 use hexaflex::math::Mat6;
 use hexaflex::pose::PoseAnalysis;
-use hexaflex::stiffness::DOF_NAMES;
 use hexaflex::summary::pose::Report;
 
 use crate::load::load;

@@ -57,7 +57,6 @@ use hexaflex::sim::{
     DEFAULT_PERIODS, DEFAULT_STEPS_PER_PERIOD, Duration, Excitation, Integrator, SimSettings,
     StepSize, resolve,
 };
-use hexaflex::verification::input_name;
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
@@ -497,17 +496,10 @@ pub fn run(args: &Args) -> Result<()> {
         }
         None
     } else {
-        let inputs = n.min(12);
         let name = args.input.as_deref().unwrap_or("fx");
-        let i = (0..inputs)
-            .find(|&i| input_name(i) == name)
-            .ok_or_else(|| {
-                let names: Vec<String> = (0..inputs).map(input_name).collect();
-                anyhow!(
-                    "--input: unknown input `{name}` (expected one of {})",
-                    names.join(", ")
-                )
-            })?;
+        let i = system
+            .input_index(name)
+            .map_err(|e| anyhow!("--input: {e}"))?;
         Some(i)
     };
     let amplitude = match kind {
@@ -524,7 +516,7 @@ pub fn run(args: &Args) -> Result<()> {
     };
     let mut description = ExcitationJson {
         kind: kind.name(),
-        input: input.map(input_name),
+        input: input.map(|i| system.input_name(i)),
         amplitude,
         pulse_duration_s: None,
         sweep_from_hz: None,

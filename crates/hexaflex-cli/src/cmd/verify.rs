@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args as ClapArgs;
+use hexaflex::dof::coordinate_units;
 use hexaflex::response::TABLE_A2_IMPULSE;
 use hexaflex::sim::excitation::History;
 use hexaflex::sim::{Integrator, TimeSeries};
@@ -221,14 +222,6 @@ fn rel(x: Option<f64>) -> String {
     x.map_or_else(|| "-".to_string(), |v| format!("{v:.2e}"))
 }
 
-fn unit(dof: &str) -> &'static str {
-    if dof.trim_start_matches("base_").starts_with('r') {
-        "rad"
-    } else {
-        "m"
-    }
-}
-
 fn text(loaded: &Loaded, v: &Verification) -> String {
     let mut o = String::new();
     let _ = writeln!(
@@ -348,7 +341,7 @@ fn text(loaded: &Loaded, v: &Verification) -> String {
     );
     for c in &v.cases {
         for out in &c.outputs {
-            let u = unit(&out.dof);
+            let u = coordinate_units(&out.dof).0;
             for t in &out.terms {
                 let kind = match t.kind {
                     TermKind::Primary => "primary",
@@ -522,7 +515,7 @@ fn run_history(args: &Args, options: &Options, loaded: &Loaded, history: History
             "dof", "peak", "max diff. from exact", "relative"
         );
         for r in &report.outputs {
-            let u = unit(&r.dof);
+            let u = coordinate_units(&r.dof).0;
             let _ = writeln!(
                 o,
                 "  {:<8} {:>14} {:>22} {:>10.2e}",

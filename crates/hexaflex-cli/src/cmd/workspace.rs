@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::{Args as ClapArgs, ValueEnum};
+use hexaflex::dof::DOF_NAMES;
 use hexaflex::workspace::{Axis, Grid, GridPoint, NelderMead, WorkspaceMap, WorstCase};
 use serde::Serialize;
 
@@ -233,7 +234,6 @@ struct Report {
 
 impl Report {
     fn new(name: &str, map: &WorkspaceMap) -> Self {
-        let names = ["x", "y", "z", "rx", "ry", "rz"];
         Self {
             name: name.to_string(),
             mode: map.mode,
@@ -245,7 +245,7 @@ impl Report {
                 .map(|(k, a)| {
                     let s = if k < 3 { 1.0 } else { 1f64.to_degrees() };
                     AxisReport {
-                        coordinate: names[k],
+                        coordinate: DOF_NAMES[k],
                         unit: if k < 3 { "m" } else { "deg" },
                         min: a.min * s,
                         max: a.max * s,

@@ -308,6 +308,11 @@ fn bad_requests_fail_with_one_clear_line_and_write_nothing() {
     );
     assert!(e.contains("unknown input `mx`"), "{e}");
     let e = plot_fails(
+        &["response", "--output", "base_rz", "--out", &file("a.svg")],
+        dir.path(),
+    );
+    assert!(e.contains("`base_rz` is the base's"), "{e}");
+    let e = plot_fails(
         &[
             "response",
             "--input",

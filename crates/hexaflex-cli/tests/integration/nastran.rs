@@ -115,7 +115,7 @@ fn pynastran_reads_the_stiffness_and_mass_of_an_asymmetric_hexapod() {
     let base = "0.02,-0.01,-0.4";
     let reference = two_port(&path, base);
     let m = model(&path);
-    let mass = hexaflex::analysis::to_dynamic(&m.mass_matrix());
+    let mass = hexaflex::math::to_dynamic(&m.mass_matrix());
     for (stiffness, field, tolerance) in [
         ("dmig", "large", 1e-12),
         ("dmig", "free", 1e-15),
@@ -229,7 +229,7 @@ fn damping_ids_offsets_and_a_free_base_read_back() {
         panic!("free base")
     };
     let ob = hexaflex::two_port::base_centroid_m(&m.geometry);
-    let mb = hexaflex::analysis::to_dynamic(&body.mass_matrix_at(&ob));
+    let mb = hexaflex::math::to_dynamic(&body.mass_matrix_at(&ob));
     assert!(relative(&matrix(&v["mass"]["2"]), &mb) < 1e-12);
 }
 
@@ -313,7 +313,7 @@ fn strut_mass_is_written_on_both_grids_and_adds_up_to_the_models_mass() {
     let platform = matrix(&v["mass"]["1"]);
     // The base GRID clamped: the CONM2 and the struts' platform block are the model's M.
     let m = model(&path);
-    let mass = hexaflex::analysis::to_dynamic(&m.mass_matrix());
+    let mass = hexaflex::math::to_dynamic(&m.mass_matrix());
     let on_platform = &platform + struts.view((0, 0), (6, 6));
     let rel = relative(&on_platform, &mass);
     eprintln!("CONM2 + M2GG platform block vs the model's M: {rel:.1e}");

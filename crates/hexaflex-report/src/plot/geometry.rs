@@ -12,11 +12,11 @@
 
 use anyhow::{Result, bail};
 use hexaflex::Model;
-use hexaflex::analysis::to_dynamic;
+use hexaflex::dof::DOF_NAMES;
 use hexaflex::math::Vec3;
+use hexaflex::math::to_dynamic;
 use hexaflex::modal_mass::ModalMass;
 use hexaflex::modes::Modes;
-use hexaflex::stiffness::DOF_NAMES;
 use nalgebra::Rotation3;
 use plotters::coord::Shift;
 use plotters::prelude::*;

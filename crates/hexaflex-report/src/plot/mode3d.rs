@@ -20,10 +20,10 @@
 
 use anyhow::Result;
 use hexaflex::Model;
+use hexaflex::dof::DOF_NAMES;
 use hexaflex::math::Vec3;
 use hexaflex::modal_mass::ModalMass;
 use hexaflex::modes::Modes;
-use hexaflex::stiffness::DOF_NAMES;
 use serde_json::json;
 
 use super::geometry::DEFAULT_EXAGGERATION;

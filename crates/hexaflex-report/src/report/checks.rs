@@ -29,7 +29,7 @@
 //! thresholds of their issues.
 
 use hexaflex::Analysis;
-use hexaflex::analysis::to_dynamic;
+use hexaflex::math::to_dynamic;
 use hexaflex::modal_mass::ModalMass;
 use hexaflex::modes::repeated;
 use nalgebra::{DMatrix, DVector};

@@ -11,8 +11,8 @@
 
 use anyhow::{Context, Result, bail};
 use hexaflex::Model;
-use hexaflex::response::{INPUT_NAMES, ImpulseResponse};
-use hexaflex::stiffness::DOF_NAMES;
+use hexaflex::dof::{DOF_NAMES, Dof, LOAD_NAMES};
+use hexaflex::response::ImpulseResponse;
 use hexaflex::system::LinearSystem;
 use hexaflex::validation::Validation;
 use hexaflex::verification::{Verification, analytic_response};
@@ -39,7 +39,7 @@ pub fn require_response(input: usize, output: usize, moves: impl Fn(usize) -> bo
     let name = DOF_NAMES[output];
     bail!(
         "--output {name}: the {} impulse does not move {name} (outputs with a response: {})",
-        INPUT_NAMES[input],
+        LOAD_NAMES[input],
         (0..6)
             .filter(|&d| moves(d))
             .map(|d| DOF_NAMES[d])
@@ -76,7 +76,7 @@ pub fn figure(
         !response.terms(d).is_empty() || (free && !response.terms(d + 6).is_empty())
     })?;
     let out = DOF_NAMES[dof];
-    let input_name = INPUT_NAMES[input];
+    let input_name = LOAD_NAMES[input];
     let mut simulations = Vec::new();
     let mut notes = Vec::new();
     if let Some(v) = sims.verification
@@ -89,7 +89,7 @@ pub fn figure(
         let index = |name: &str| series.dofs.iter().position(|d| d == name);
         let platform = index(out).context("the verification series has no such DOF")?;
         let base = if free {
-            index(&format!("base_{out}"))
+            index(&Dof::BASE[dof].name())
         } else {
             None
         };

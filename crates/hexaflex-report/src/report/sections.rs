@@ -3,11 +3,10 @@
 //! diagrams, workspace. Each section writes its tables and adds its figures.
 
 use anyhow::{Context, Result};
-use hexaflex::analysis::to_dynamic;
+use hexaflex::dof::{DOF_NAMES, Dof, LOAD_NAMES};
+use hexaflex::math::to_dynamic;
 use hexaflex::modal_mass::ModalMass;
 use hexaflex::model::ATHENA_TOML;
-use hexaflex::response::INPUT_NAMES;
-use hexaflex::stiffness::DOF_NAMES;
 use hexaflex::validation::DEFAULT_LEG_MASS_RATIOS;
 use hexaflex::workspace::{Axis, Grid, NelderMead, WorkspaceMap};
 use hexaflex::{Analysis, Model};
@@ -40,10 +39,6 @@ pub struct Inputs<'a> {
     pub text: &'a str,
     /// The Table A2 impulse (N s, N m s).
     pub impulse: f64,
-}
-
-fn unit_of(dof: usize) -> &'static str {
-    if dof < 3 { "m" } else { "rad" }
 }
 
 /// Builds the whole report.
@@ -500,10 +495,10 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         for (d, dof) in DOF_NAMES.iter().enumerate() {
             for t in response.terms(d) {
                 rows.push(vec![
-                    INPUT_NAMES[k].to_string(),
+                    LOAD_NAMES[k].to_string(),
                     dof.to_string(),
                     fixed(t.frequency_hz, 4),
-                    format!("{} {}", sci(t.amplitude, 7), unit_of(d)),
+                    format!("{} {}", sci(t.amplitude, 7), Dof::PLATFORM[d].unit()),
                 ]);
             }
         }
@@ -546,7 +541,7 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
         "Time responses: analytic, verification and validation (Figs. 4-7)",
     );
     for (input, output, failure) in &responses {
-        let (i, o) = (INPUT_NAMES[*input], DOF_NAMES[*output]);
+        let (i, o) = (LOAD_NAMES[*input], DOF_NAMES[*output]);
         match failure {
             None => body.figure(
                 &fig_src(&format!("response-{i}-{o}")),
@@ -574,7 +569,7 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
             "No strut-mass study: the validation could not run: {e:#}."
         )),
     }
-    let (i, o) = (INPUT_NAMES[bode_in], DOF_NAMES[bode_out]);
+    let (i, o) = (LOAD_NAMES[bode_in], DOF_NAMES[bode_out]);
     body.p(&format!(
         "Magnitude and phase of H(jω) = e_outᵀ (K − ω²M + jωC)⁻¹ e_in from {i} to {o}, {BODE_FROM_HZ} to {BODE_TO_HZ} Hz ({BODE_POINTS} log-spaced frequencies), for the equivalent model and the linearised multibody model at leg-mass ratios {} (the curves of hexaflex bode), each zoomed to ±5% around a mode the input excites in the output.",
         DEFAULT_LEG_MASS_RATIOS.map(|r| r.to_string()).join(", ")

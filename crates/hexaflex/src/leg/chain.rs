@@ -43,13 +43,11 @@ use nalgebra::{DMatrix, SymmetricEigen};
 
 use super::beam::BeamSection;
 use super::joint::{Joint, Rotational};
+use crate::dof::LEG_DOF_NAMES;
 use crate::math::{Mat6, Vec6};
 
 /// Relative size below which an eigenvalue of the scaled problem counts as zero.
 const NULL_TOLERANCE: f64 = 1e-10;
-
-/// Leg-frame DOF names, for messages.
-const LEG_DOF_NAMES: [&str; 6] = ["x_L", "y_L", "z_L", "rx_L", "ry_L", "rz_L"];
 
 /// Why a chain cannot be a leg.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -54,6 +54,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::matrix::{LegMatrix, LegMatrixError};
+use crate::dof::LEG_DOF_NAMES;
 use crate::math::{Mat6, Vec3, Vec6, max_abs};
 use crate::model::{ModelError, Problem, parse_toml};
 
@@ -71,9 +72,6 @@ pub const CROSS_FRACTION_TOLERANCE: f64 = 1e-3;
 
 /// Tolerance on each fraction and on their sums above 1 (round-off of printed values).
 pub const FRACTION_SLACK: f64 = 1e-6;
-
-/// The DOF names of the leg frame, in order.
-pub const LEG_DOF_NAMES: [&str; 6] = ["x_L", "y_L", "z_L", "rx_L", "ry_L", "rz_L"];
 
 /// The modal summary file, exactly as written (see the module doc).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]

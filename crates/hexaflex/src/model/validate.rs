@@ -642,7 +642,7 @@ fn validate_appendages(
         });
     }
     // The main body without the appendages' modal masses must keep a positive mass matrix.
-    let mut residual = crate::analysis::to_dynamic(&body.mass_matrix_at(reference_m));
+    let mut residual = crate::math::to_dynamic(&body.mass_matrix_at(reference_m));
     for a in &out {
         let l = a.participation_at(reference_m);
         residual -= &l * l.transpose();

@@ -32,10 +32,10 @@ use nalgebra::DMatrix;
 use super::MultibodyError;
 use super::body::Speeds;
 use super::dynamics::Hexapod;
+use crate::dof::rigid_names;
 use crate::math::max_abs;
 use crate::modes::{Modes, ModesError};
 use crate::state_space::{StateSpace, StateSpaceError};
-use crate::stiffness::DOF_NAMES;
 use crate::system::LinearSystem;
 
 /// The finite-difference step, relative (module doc).
@@ -103,12 +103,7 @@ pub fn linearize(hexapod: &Hexapod) -> Result<Linearization, MultibodyError> {
     } else {
         DMatrix::zeros(n, n)
     };
-    let dofs = DOF_NAMES
-        .iter()
-        .map(|s| s.to_string())
-        .chain(DOF_NAMES.iter().map(|s| format!("base_{s}")))
-        .take(n)
-        .collect();
+    let dofs = rigid_names(n > 6).collect();
     let system = match LinearSystem::try_new(mass, damping, stiffness, dofs) {
         Ok(s) => s,
         Err(e) => unreachable!("the matrices are n x n by construction: {e}"),

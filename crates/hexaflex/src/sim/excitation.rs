@@ -27,15 +27,8 @@
 
 use nalgebra::DVector;
 
+use crate::dof::Load;
 use crate::sim::SimError;
-
-/// The platform wrench columns of a CSV history, after `time`.
-pub const PLATFORM_COLUMNS: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
-
-/// The base wrench columns of a CSV history (free base only).
-pub const BASE_COLUMNS: [&str; 6] = [
-    "base_fx", "base_fy", "base_fz", "base_tx", "base_ty", "base_tz",
-];
 
 /// A load history of the system.
 #[derive(Debug, Clone, PartialEq)]
@@ -251,9 +244,7 @@ pub struct HistoryError {
 fn column_name(column: usize) -> Option<String> {
     match column {
         1 => Some("time".to_string()),
-        2..=7 => Some(PLATFORM_COLUMNS[column - 2].to_string()),
-        8..=13 => Some(BASE_COLUMNS[column - 8].to_string()),
-        _ => None,
+        _ => Load::of_index(column.checked_sub(2)?).map(Load::name),
     }
 }
 
@@ -330,9 +321,8 @@ impl History {
                 first = false;
                 if fields[0].parse::<f64>().is_err() {
                     // A header line.
-                    let expected: Vec<&str> = std::iter::once("time")
-                        .chain(PLATFORM_COLUMNS)
-                        .chain(BASE_COLUMNS)
+                    let expected: Vec<String> = std::iter::once("time".to_string())
+                        .chain((0..12).filter_map(|i| Load::of_index(i).map(Load::name)))
                         .collect();
                     for (c, got) in fields.iter().enumerate() {
                         match expected.get(c) {

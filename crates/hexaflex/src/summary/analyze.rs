@@ -7,14 +7,14 @@ use serde::Serialize;
 use super::SummaryError;
 use crate::contributions::{FrequencyContributions, frequency_contributions};
 use crate::damping::DampedMode;
+use crate::dof::{DOF_NAMES, LOAD_NAMES};
 use crate::leg::beam::BeamTheory;
 use crate::leg::joint::{Joint, Rotational};
 use crate::leg::{LegElastic, LegProperties, ModalProvenance, Strut};
 use crate::load::Loaded;
 use crate::math::Mat6;
 use crate::preload::{buckling_load_n, gravity_effect};
-use crate::response::{INPUT_NAMES, Term};
-use crate::stiffness::DOF_NAMES;
+use crate::response::Term;
 use crate::{Analysis, Model};
 
 /// The modal analysis of `loaded`'s model with Table A2 impulses of `impulse` (N s, N m s), and
@@ -396,7 +396,7 @@ impl Report {
                 .iter()
                 .enumerate()
                 .map(|(k, r)| ImpulseReport {
-                    input: INPUT_NAMES[k],
+                    input: LOAD_NAMES[k],
                     impulse,
                     outputs: (0..6)
                         .map(|d| OutputReport {

@@ -7,9 +7,10 @@
 use serde::Serialize;
 
 use super::SummaryError;
+use crate::dof::LOAD_NAMES;
 use crate::load::Loaded;
 use crate::multibody::simulation::DEFAULT_STEPS_PER_PERIOD;
-use crate::response::{INPUT_NAMES, TABLE_A2_IMPULSE};
+use crate::response::TABLE_A2_IMPULSE;
 use crate::validation::{
     DEFAULT_LEG_MASS_RATIOS, DEFAULT_SWEEP_TOLERANCE, PAPER_CRITERION, Step, SweepSettings,
     ValidateSettings, Validation, validate,
@@ -76,14 +77,14 @@ impl Options {
         }
         let inputs = match &self.input {
             None => None,
-            Some(name) => Some(vec![
-                INPUT_NAMES.iter().position(|n| n == name).ok_or_else(|| {
+            Some(name) => Some(vec![LOAD_NAMES.iter().position(|n| n == name).ok_or_else(
+                || {
                     SummaryError(format!(
                         "--input: `{name}` is not an input (one of {})",
-                        INPUT_NAMES.join(", ")
+                        LOAD_NAMES.join(", ")
                     ))
-                })?,
-            ]),
+                },
+            )?]),
         };
         for &r in &self.leg_mass_ratio {
             if !(r > 0.0 && r <= 1.0) {

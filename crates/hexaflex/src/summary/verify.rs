@@ -20,7 +20,7 @@ use crate::sim::{
 };
 use crate::verification::{
     CONVERGENCE_STEPS_PER_PERIOD, Convergence, DECAY_RATE_TOLERANCE, EXACT_ABOVE_STEPS,
-    PAPER_TOLERANCE, RecordChoice, TermCheck, TermKind, Verification, VerifySettings, input_name,
+    PAPER_TOLERANCE, RecordChoice, TermCheck, TermKind, Verification, VerifySettings,
     verify_system_with,
 };
 
@@ -143,15 +143,9 @@ impl Options {
         let sim = self.check()?;
         let inputs = match &self.input {
             Some(name) => {
-                let i = (0..system.len())
-                    .find(|&i| input_name(i) == *name)
-                    .ok_or_else(|| {
-                        let names: Vec<String> = (0..system.len()).map(input_name).collect();
-                        SummaryError(format!(
-                            "--input: unknown input `{name}` (expected one of {})",
-                            names.join(", ")
-                        ))
-                    })?;
+                let i = system
+                    .input_index(name)
+                    .map_err(|e| SummaryError(format!("--input: {e}")))?;
                 Some(vec![i])
             }
             None => None,

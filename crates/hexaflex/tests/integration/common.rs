@@ -3,10 +3,10 @@
 
 #![allow(dead_code)]
 
-use hexaflex::analysis::to_dynamic;
 use hexaflex::fast::{Batch, SampleParameters};
 use hexaflex::geometry::Geometry;
 use hexaflex::inertia::RigidBody;
+use hexaflex::math::to_dynamic;
 use hexaflex::math::{Mat3, Mat6, Vec3, Vec6};
 use hexaflex::modes::Modes;
 use hexaflex::stiffness::hexapod_stiffness;

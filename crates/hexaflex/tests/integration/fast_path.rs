@@ -14,7 +14,7 @@ use hexaflex::fast::batch_eigen::symmetric_eigen_batch;
 use hexaflex::fast::{Backend, FastModel, LANES, SampleParameters, SolveFailure};
 use hexaflex::math::{Mat6, Vec3};
 use hexaflex::modes::Modes;
-use hexaflex::{Model, analysis::to_dynamic};
+use hexaflex::{Model, math::to_dynamic};
 use nalgebra::{DMatrix, SymmetricEigen};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};

@@ -195,7 +195,7 @@ fn exercise(text: &str) -> Result<&'static str, String> {
     }
     // Mass-normalised: Φᵀ M Φ = I, to a precision that scales with nothing.
     let phi = analysis.modes.shapes();
-    let m = hexaflex::analysis::to_dynamic(&analysis.mass_matrix);
+    let m = hexaflex::math::to_dynamic(&analysis.mass_matrix);
     let gram = phi.transpose() * m * phi;
     let worst = (0..6)
         .flat_map(|i| (0..6).map(move |j| (i, j)))

@@ -3,8 +3,8 @@
 //! reference point or frame, and the equation of motion itself.
 
 use approx::assert_relative_eq;
-use hexaflex::analysis::to_dynamic;
 use hexaflex::geometry::Geometry;
+use hexaflex::math::to_dynamic;
 use hexaflex::math::{Mat6, Vec3, Vec6, rotation6};
 use hexaflex::modes::Modes;
 use hexaflex::response::ImpulseResponse;

@@ -4,12 +4,12 @@
 //! the eigenvalues of the state matrix in physical coordinates.
 
 use approx::assert_relative_eq;
-use hexaflex::analysis::to_dynamic;
 use hexaflex::contributions::frequency_contributions;
 use hexaflex::damping::DampedSystem;
 use hexaflex::leg::joint::{Joint, Rotational};
 use hexaflex::leg::modal_summary::ModalSummary;
 use hexaflex::leg::{LegChain, LegElastic, Strut};
+use hexaflex::math::to_dynamic;
 use hexaflex::math::{Mat6, Vec3, Vec6};
 use hexaflex::modes::Modes;
 use hexaflex::response::ImpulseResponse;

@@ -201,8 +201,8 @@ fn the_nominal_model_is_analyzes() {
         let nominal = mc.fast_model().solve(mc.fast_model().nominal());
         let a = model.assembled();
         let modes = hexaflex::modes::Modes::try_new(
-            &hexaflex::analysis::to_dynamic(&a.stiffness),
-            &hexaflex::analysis::to_dynamic(&a.mass),
+            &hexaflex::math::to_dynamic(&a.stiffness),
+            &hexaflex::math::to_dynamic(&a.mass),
         )
         .unwrap();
         for (j, (f, g)) in nominal

@@ -1,7 +1,7 @@
 //! The paper's case study (Table A1): every printed number that reproduces.
 
 use approx::assert_relative_eq;
-use hexaflex::response::INPUT_NAMES;
+use hexaflex::dof::LOAD_NAMES;
 use hexaflex::{Analysis, Model};
 
 /// Eq. 28 (units of 1e7), with the coupling signs of this crate's convention (`z` from base to
@@ -92,7 +92,7 @@ fn oscillation_table_has_the_structure_of_table_a2() {
         ("tz", &[(5, f3_sorted, None)]),
     ];
     for (k, (input, rows)) in table.iter().enumerate() {
-        assert_eq!(INPUT_NAMES[k], *input);
+        assert_eq!(LOAD_NAMES[k], *input);
         let response = &a.table_a2[k];
         let active: Vec<usize> = (0..6).filter(|&d| !response.terms(d).is_empty()).collect();
         let mut expected_active: Vec<usize> = rows.iter().map(|r| r.0).collect();

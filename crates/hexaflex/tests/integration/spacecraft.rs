@@ -4,8 +4,8 @@
 //! decades, at the rate 1/mass), and the coupling report on a tuned appendage.
 
 use hexaflex::Model;
-use hexaflex::analysis::to_dynamic;
 use hexaflex::inertia::RigidBody;
+use hexaflex::math::to_dynamic;
 use hexaflex::math::{Mat3, Vec3, transport};
 use hexaflex::model::Base;
 use hexaflex::modes::Modes;
