@@ -21,9 +21,9 @@ use std::time::Duration;
 
 use hexaflex::dof::LOAD_NAMES;
 use hexaflex::freqresp::{FrequencyResponse, transfer_dofs};
+use hexaflex::input::keys;
 use hexaflex::load::Loaded;
 use hexaflex::math::Vec3;
-use hexaflex::model::keys;
 use hexaflex::pose::PoseAnalysis;
 use hexaflex::requirements::RequirementsReport;
 use hexaflex::sensitivity::Sensitivities;

@@ -9,8 +9,8 @@ use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_mai
 use hexaflex::fast::batch_eigen::symmetric_eigen_batch;
 use hexaflex::fast::{FastModel, LANES};
 use hexaflex::geometry::{Geometry, SixThree};
+use hexaflex::input::file::Distribution;
 use hexaflex::math::to_dynamic;
-use hexaflex::model::file::Distribution;
 use hexaflex::modes::Modes;
 use hexaflex::stiffness::hexapod_stiffness;
 use hexaflex::uncertainty::{MonteCarlo, RunOptions, Tolerances};

@@ -2,7 +2,7 @@
 //! joints, geometric), `C`, `M`, the undamped and damped modes and the Table A2 impulse
 //! responses, all at the model's reference point in the platform frame.
 
-use crate::damping::{DampedMode, DampedSystem};
+use crate::damping::{DampedMode, DampedSystem, DampingError};
 use crate::geometry::LEG_COUNT;
 use crate::math::{Mat6, to_dynamic};
 use crate::model::Model;
@@ -67,9 +67,20 @@ pub struct Analysis {
     pub table_a2: Vec<ImpulseResponse>,
 }
 
+/// Why the pipeline cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnalysisError {
+    /// The undamped modes cannot be computed.
+    #[error(transparent)]
+    Modes(#[from] ModesError),
+    /// The damped modes or the damped responses cannot be computed.
+    #[error(transparent)]
+    Damping(#[from] DampingError),
+}
+
 impl Analysis {
     /// Runs the pipeline with the given Table A2 impulse (N s, N m s).
-    pub fn try_new(model: &Model, impulse: f64) -> Result<Self, ModesError> {
+    pub fn try_new(model: &Model, impulse: f64) -> Result<Self, AnalysisError> {
         let assembled = model.assembled();
         let stiffness = Stiffness {
             matrix: assembled.stiffness,

@@ -22,7 +22,7 @@
 //! * `M_platform`: the platform's rigid-body mass matrix at `o` ([`crate::inertia`]).
 //! * `M_strut,i`: strut `i`'s exact small-motion mass matrix, from its kinetic energy, reduced
 //!   to the platform's twist (the base held fixed): the platform block of
-//!   [`crate::multibody::strut::Strut::small_motion_mass_matrix`]. This is the mass matrix of
+//!   [`crate::leg::strut_mass::small_motion_mass_matrix`]. This is the mass matrix of
 //!   the nonlinear multibody model linearised about equilibrium, so the equivalent model's
 //!   frequencies with strut mass are the multibody model's exact small-motion frequencies. A
 //!   massless strut (the paper's assumption) adds nothing, exactly.
@@ -38,12 +38,11 @@
 //! same code as the nominal model. [`LegScales`] multiply each leg's bending and joint terms
 //! (the Monte Carlo tolerances on them).
 
-use crate::geometry::{Geometry, LEG_COUNT};
+use crate::geometry::{Geometry, LEG_COUNT, LegGeometry};
 use crate::inertia::RigidBody;
 use crate::leg::{LegElastic, LegProperties, StrutMass, leg_frame_to_platform, stiffness_at};
 use crate::math::{Mat6, Vec3};
 use crate::model::{Base, Model};
-use crate::multibody::strut::Strut;
 
 /// The hexapod's stiffness at the reference point, split by origin (they sum to `K`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -223,10 +222,26 @@ pub fn strut_mass_matrix(
         if props.strut.mass_kg() == 0.0 {
             continue;
         }
-        let full = Strut::new(leg, props, reference_m).small_motion_mass_matrix(false);
+        let full = strut_matrix(leg, props, reference_m, false);
         m += full.fixed_view::<6, 6>(0, 0).into_owned();
     }
     (m + m.transpose()) * 0.5
+}
+
+/// One strut's small-motion mass matrix in `[x_P; x_B]` at `reference_m`
+/// ([`crate::leg::strut_mass`]).
+fn strut_matrix(
+    leg: &LegGeometry,
+    props: &LegProperties,
+    reference_m: &Vec3,
+    free_base: bool,
+) -> nalgebra::SMatrix<f64, 12, 12> {
+    crate::leg::strut_mass::small_motion_mass_matrix(
+        &(leg.platform_point_m - reference_m),
+        &(leg.base_point_m - reference_m),
+        props.strut.bodies(leg.length_m),
+        free_base,
+    )
 }
 
 /// The struts' small-motion mass matrix at `reference_m` in the speeds `[x_P; x_B]` of a
@@ -241,7 +256,7 @@ pub fn strut_mass_matrix_two_body(
         if props.strut.mass_kg() == 0.0 {
             continue;
         }
-        let full = Strut::new(leg, props, reference_m).small_motion_mass_matrix(true);
+        let full = strut_matrix(leg, props, reference_m, true);
         m += nalgebra::DMatrix::from_fn(12, 12, |i, j| full[(i, j)]);
     }
     (&m + m.transpose()) * 0.5

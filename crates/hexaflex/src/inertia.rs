@@ -167,6 +167,18 @@ impl RigidBody {
     }
 }
 
+/// A rigid body's inertia in its own frame (a strut body's: [`crate::leg::StrutBody`]); its
+/// motion terms are the multibody model's ([`crate::multibody::body`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyInertia {
+    /// Mass `m` (kg).
+    pub mass_kg: f64,
+    /// Inertia tensor about the centre of mass, in body axes (kg m²).
+    pub inertia_kg_m2: Mat3,
+    /// Centre of mass from the body frame's origin, in body axes (m).
+    pub center_of_mass_m: Vec3,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -48,8 +48,10 @@ pub mod fast;
 pub mod finite;
 pub mod freqresp;
 pub mod geometry;
+pub mod ground_test;
 pub mod identify;
 pub mod inertia;
+pub mod input;
 pub mod kinematics;
 pub mod leg;
 pub mod limits;
@@ -81,7 +83,8 @@ pub mod verification;
 pub mod workspace;
 
 pub use analysis::Analysis;
-pub use model::{Model, ModelError, Warning};
+pub use input::{ModelError, Warning};
+pub use model::Model;
 pub use system::LinearSystem;
 
 /// The README's Rust examples, compiled and run as doctests.

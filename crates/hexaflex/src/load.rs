@@ -9,7 +9,7 @@
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use crate::model::{ATHENA_TOML, ModelFile};
+use crate::input::{ATHENA_TOML, ModelFile};
 use crate::{Model, ModelError, Warning};
 
 /// The largest input file read: 64 MiB, a thousand times the largest model or modal summary

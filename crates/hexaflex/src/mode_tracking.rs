@@ -325,9 +325,9 @@ mod tests {
         // The paper's case with I_zz swept down from 11.25 to 2.25 kg m²: the torsion about z
         // is uncoupled (f = √(K_rzrz / I_zz) / 2π, closed form) and rises from 193 Hz, the
         // third mode, through the 351.7 Hz mode and the 399.7 Hz pair to 432 Hz, the sixth.
-        use crate::model::file::ModelFile;
+        use crate::input::file::ModelFile;
         use crate::sweep::{self, Axis};
-        let file = ModelFile::from_toml_str(crate::model::ATHENA_TOML).unwrap();
+        let file = ModelFile::from_toml_str(crate::input::ATHENA_TOML).unwrap();
         let axis = Axis::parse("platform.inertia[2][2]=11.25:2.25:61").unwrap();
         let points = sweep::run(&file, std::slice::from_ref(&axis)).unwrap();
         let shapes: Vec<Option<&ModeShapes>> = points

@@ -61,9 +61,6 @@ pub enum ModesError {
     /// `M` has no Cholesky factor.
     #[error("mass matrix is not positive definite")]
     MassNotPositiveDefinite,
-    /// The damped modes or the damped response cannot be computed.
-    #[error(transparent)]
-    Damping(#[from] crate::damping::DampingError),
     /// `K` or `M` has a NaN or infinite entry: a model value beyond the floating-point range.
     #[error(
         "the {matrix} matrix has a non-finite entry: a model value is beyond the floating-point range (about 1e308) once assembled"

@@ -275,7 +275,7 @@ impl ImpulseResponse {
 }
 
 /// The six unit cases of Table A2: each input axis alone, with the given impulse (N s or N m s).
-/// Entry `k` is the response to input [`LOAD_NAMES`]`[k]`.
+/// Entry `k` is the response to input [`crate::dof::LOAD_NAMES`]`[k]`.
 pub fn table_a2(modes: &Modes, impulse: f64) -> Vec<ImpulseResponse> {
     (0..modes.len())
         .map(|k| {

@@ -56,7 +56,7 @@
 //!
 //! # Keys
 //!
-//! Every numeric key of the file ([`crate::model::keys`]) except those that change neither `K`
+//! Every numeric key of the file ([`crate::input::keys`]) except those that change neither `K`
 //! nor `M` (`damping`, `preload` of an unloaded axial model; `base.*` and the appendages' keys
 //! on a fixed base). `platform.inertia[i][j]` (and `base.inertia[i][j]`), `i < j`, moves both symmetric entries; `[j][i]`
 //! is not listed again. The reference point's keys have zero sensitivity (the frequencies do
@@ -68,12 +68,13 @@
 use nalgebra::{DMatrix, SymmetricEigen};
 
 use crate::geometry::LEG_COUNT;
+use crate::input::file::ModelFile;
+use crate::input::keys::{self, KeyError};
+use crate::input::{ModelError, Resolver};
 use crate::leg::{AxialStiffness, jacobian_row};
 use crate::math::to_dynamic;
 use crate::math::{Mat3, Mat6, Vec3, Vec6, transport};
-use crate::model::file::ModelFile;
-use crate::model::keys::{self, KeyError};
-use crate::model::{Base, Model, ModelError, Resolver};
+use crate::model::{Base, Model};
 use crate::modes::{Modes, ModesError, repeated};
 use crate::system::LinearSystem;
 
@@ -432,7 +433,7 @@ impl Sensitivities {
     /// The sensitivities of a model file's fixed-base frequencies to each of its keys (a model
     /// that refers to no file).
     pub fn try_new(file: &ModelFile) -> Result<Self, SensitivityError> {
-        Self::try_new_with(file, &crate::model::no_files)
+        Self::try_new_with(file, &crate::input::no_files)
     }
 
     /// The sensitivities of a model file's fixed-base frequencies to each of its keys, the
@@ -517,7 +518,7 @@ impl Sensitivities {
 /// or, for a key whose value is zero, times the model's length scale (positions) or the mean
 /// principal moment (inertia entries).
 pub fn step_for(file: &ModelFile, key: &str) -> Result<f64, SensitivityError> {
-    step_for_with(file, key, &crate::model::no_files)
+    step_for_with(file, key, &crate::input::no_files)
 }
 
 /// [`step_for`] for a model that refers to files, read by `resolve`.
@@ -562,7 +563,7 @@ pub fn finite_differences(
     key: &str,
     h: f64,
 ) -> Result<Vec<f64>, SensitivityError> {
-    finite_differences_with(file, key, h, &crate::model::no_files)
+    finite_differences_with(file, key, h, &crate::input::no_files)
 }
 
 /// [`finite_differences`] for a model that refers to files, read by `resolve`.

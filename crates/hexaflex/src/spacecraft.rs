@@ -51,7 +51,6 @@
 use nalgebra::DMatrix;
 
 use crate::math::to_dynamic;
-use crate::math::{Vec3, transport};
 use crate::model::{Base, Model};
 use crate::modes::{Modes, ModesError};
 use crate::system::LinearSystem;
@@ -70,89 +69,6 @@ pub enum SpacecraftError {
     /// The eigenproblem failed.
     #[error(transparent)]
     Modes(#[from] ModesError),
-}
-
-/// A flexible appendage cantilevered on the main body (see the module doc). `frequencies_hz`,
-/// `damping_ratios` and the columns of `participation` agree in number (the model file's
-/// validation ensures it; a hand-built value must too).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Appendage {
-    /// A label, used in DOF names (`<name>_q<j>`).
-    pub name: String,
-    /// The clamped root `a` (m, `{P}` at equilibrium).
-    pub attachment_point_m: Vec3,
-    /// Cantilevered natural frequencies (Hz), all positive.
-    pub frequencies_hz: Vec<f64>,
-    /// Modal damping ratios, one per mode, non-negative.
-    pub damping_ratios: Vec<f64>,
-    /// The participation matrix `L_a` (6xN) at the attachment point, `{P}` axes.
-    pub participation: DMatrix<f64>,
-}
-
-impl Appendage {
-    /// Number of modes.
-    pub fn mode_count(&self) -> usize {
-        self.frequencies_hz.len()
-    }
-
-    /// `L = T(a - o)ᵀ L_a`: the participation for the main body's twist at `reference_m`.
-    pub fn participation_at(&self, reference_m: &Vec3) -> DMatrix<f64> {
-        let t = to_dynamic(&transport(&(self.attachment_point_m - reference_m)));
-        t.transpose() * &self.participation
-    }
-
-    /// The names of its modal DOFs, `<name>_q1`, `<name>_q2`, ...
-    pub fn dof_names(&self) -> Vec<String> {
-        (1..=self.mode_count())
-            .map(|j| format!("{}_q{j}", self.name))
-            .collect()
-    }
-
-    /// Angular frequencies `ω_j` (rad/s).
-    pub fn angular_frequencies(&self) -> impl Iterator<Item = f64> + '_ {
-        self.frequencies_hz
-            .iter()
-            .map(|f| std::f64::consts::TAU * f)
-    }
-}
-
-/// The mass, damping and stiffness matrices of a system extended by appendages whose main
-/// body's DOFs are `base..base + 6` (see the module doc), and the DOF names.
-pub fn with_appendages(
-    system: &LinearSystem,
-    appendages: &[Appendage],
-    reference_m: &Vec3,
-    base: usize,
-) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, Vec<String>) {
-    let n = system.len();
-    let total = n + appendages.iter().map(Appendage::mode_count).sum::<usize>();
-    let grow = |a: &DMatrix<f64>| {
-        let mut out = DMatrix::zeros(total, total);
-        out.view_mut((0, 0), (n, n)).copy_from(a);
-        out
-    };
-    let (mut m, mut c, mut k) = (
-        grow(system.mass()),
-        grow(system.damping()),
-        grow(system.stiffness()),
-    );
-    let mut dofs = system.dofs().to_vec();
-    let mut col = n;
-    for app in appendages {
-        let l = app.participation_at(reference_m);
-        let count = app.mode_count();
-        m.view_mut((base, col), (6, count)).copy_from(&l);
-        m.view_mut((col, base), (count, 6))
-            .copy_from(&l.transpose());
-        for (j, omega) in app.angular_frequencies().enumerate() {
-            m[(col + j, col + j)] = 1.0;
-            k[(col + j, col + j)] = omega * omega;
-            c[(col + j, col + j)] = 2.0 * app.damping_ratios[j] * omega;
-        }
-        dofs.extend(app.dof_names());
-        col += count;
-    }
-    (m, c, k, dofs)
 }
 
 /// Which subsystem a coupled mode belongs to.

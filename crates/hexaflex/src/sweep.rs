@@ -2,7 +2,7 @@
 //! two-parameter grid over any numeric model key.
 //!
 //! Each grid point is a full model: the key is changed in the file's value tree
-//! ([`crate::model::keys::set`]), the file validated again ([`Model::try_from_file`]), and its
+//! ([`crate::input::keys::set`]), the file validated again ([`Model::try_from_file`]), and its
 //! `LinearSystem` solved ([`crate::modes::Modes`]: 6 frequencies on a fixed base, 12 on a free
 //! one, rigid-body modes included as zeros). A point where the model is invalid (a leg too
 //! short to reach, say) is kept with its error, not dropped.
@@ -16,10 +16,10 @@
 use rayon::prelude::*;
 
 use crate::geometry::SixThreeDerived;
+use crate::input::file::ModelFile;
+use crate::input::keys::{self, KeyError};
 use crate::mode_tracking::ModeShapes;
 use crate::model::Model;
-use crate::model::file::ModelFile;
-use crate::model::keys::{self, KeyError};
 use crate::system::LinearSystem;
 
 /// The most grid points a sweep may have (ten million: a few gigabytes of results).
@@ -151,7 +151,7 @@ pub type SharedResolver<'a> = dyn Fn(&str) -> Result<String, String> + Sync + 'a
 
 /// Runs a sweep of `file` over one or two axes, in parallel; points in grid order.
 pub fn run(file: &ModelFile, axes: &[Axis]) -> Result<Vec<Point>, SweepError> {
-    run_with(file, axes, &crate::model::no_files)
+    run_with(file, axes, &crate::input::no_files)
 }
 
 /// [`run`] for a model that refers to files (a modal summary), read by `resolve` (paths as
@@ -227,7 +227,7 @@ fn evaluate(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::ATHENA_TOML;
+    use crate::input::ATHENA_TOML;
 
     #[test]
     fn axes_parse_and_span_their_range() {

@@ -28,8 +28,8 @@
 use nalgebra::DMatrix;
 
 use crate::dof::{Dof, rigid_names};
-use crate::math::to_dynamic;
-use crate::model::{Base, Model};
+use crate::math::{Vec3, to_dynamic};
+use crate::model::{Appendage, Base, Model};
 use crate::modes::{Modes, ModesError};
 
 /// Why matrices do not form a linear system.
@@ -119,18 +119,7 @@ impl LinearSystem {
                 if model.appendages.is_empty() {
                     return two_body;
                 }
-                let (mass, damping, stiffness, dofs) = crate::spacecraft::with_appendages(
-                    &two_body,
-                    &model.appendages,
-                    &model.reference_m,
-                    6,
-                );
-                Self {
-                    mass,
-                    damping,
-                    stiffness,
-                    dofs,
-                }
+                two_body.with_appendages(&model.appendages, &model.reference_m)
             }
         }
     }
@@ -197,6 +186,42 @@ impl LinearSystem {
     /// Whether `C = 0`.
     pub fn is_undamped(&self) -> bool {
         self.damping.iter().all(|&c| c == 0.0)
+    }
+
+    /// The two-body system extended by appendages on the base (DOFs 6 to 11) in hybrid
+    /// coordinates ([`crate::spacecraft`] states the equations).
+    fn with_appendages(self, appendages: &[Appendage], reference_m: &Vec3) -> Self {
+        const BASE: usize = 6;
+        let n = self.len();
+        let total = n + appendages.iter().map(Appendage::mode_count).sum::<usize>();
+        let grow = |a: &DMatrix<f64>| {
+            let mut out = DMatrix::zeros(total, total);
+            out.view_mut((0, 0), (n, n)).copy_from(a);
+            out
+        };
+        let mut out = Self {
+            mass: grow(&self.mass),
+            damping: grow(&self.damping),
+            stiffness: grow(&self.stiffness),
+            dofs: self.dofs,
+        };
+        let mut col = n;
+        for app in appendages {
+            let l = app.participation_at(reference_m);
+            let count = app.mode_count();
+            out.mass.view_mut((BASE, col), (6, count)).copy_from(&l);
+            out.mass
+                .view_mut((col, BASE), (count, 6))
+                .copy_from(&l.transpose());
+            for (j, omega) in app.angular_frequencies().enumerate() {
+                out.mass[(col + j, col + j)] = 1.0;
+                out.stiffness[(col + j, col + j)] = omega * omega;
+                out.damping[(col + j, col + j)] = 2.0 * app.damping_ratios[j] * omega;
+            }
+            out.dofs.extend(app.dof_names());
+            col += count;
+        }
+        out
     }
 
     /// The undamped modes of `(K, M)`.

@@ -15,7 +15,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use hexaflex::dof::DOF_NAMES;
-use hexaflex::model::file::Distribution;
+use hexaflex::input::file::Distribution;
 use hexaflex::uncertainty::{
     BLOCK_SAMPLES, DEFAULT_MAX_TABLE_SAMPLES, DEFAULT_PERCENTILES, FAILURE_KINDS, MonteCarlo,
     RunOptions, Summary, Tolerances,

@@ -56,7 +56,7 @@ const ANNOUNCE_S: f64 = 5.0;
 
 /// The estimated wall time (s) of a sweep over `axes`: one point timed (the best of three),
 /// times the points, over the cores.
-fn estimate_s(file: &hexaflex::model::file::ModelFile, axes: &[Axis]) -> f64 {
+fn estimate_s(file: &hexaflex::input::file::ModelFile, axes: &[Axis]) -> f64 {
     let first: Vec<Axis> = axes
         .iter()
         .map(|a| Axis {

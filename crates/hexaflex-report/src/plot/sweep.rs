@@ -1,6 +1,6 @@
 //! The figure of `hexaflex sweep --plot`: every natural frequency along a one-parameter sweep
 //! ([`super::lines`]), or one mode's frequency over a two-parameter grid ([`super::heatmap`]).
-//! Axes carry the swept key and its unit (`hexaflex::model::keys::unit`).
+//! Axes carry the swept key and its unit (`hexaflex::input::keys::unit`).
 //!
 //! Along one axis the modes are tracked by their shapes (`hexaflex::mode_tracking`: the
 //! mass-weighted MAC between neighbouring points, assigned one to one), so a line follows one
@@ -10,8 +10,8 @@
 //! ascending order, and says so.
 
 use anyhow::{Result, bail};
+use hexaflex::input::keys;
 use hexaflex::mode_tracking::{self, MIN_MAC, RIVAL_MAC};
-use hexaflex::model::keys;
 use hexaflex::sweep::{Axis, Point};
 
 use super::Figure;

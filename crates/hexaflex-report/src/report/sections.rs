@@ -4,9 +4,9 @@
 
 use anyhow::{Context, Result};
 use hexaflex::dof::{DOF_NAMES, Dof, LOAD_NAMES};
+use hexaflex::input::ATHENA_TOML;
 use hexaflex::math::to_dynamic;
 use hexaflex::modal_mass::ModalMass;
-use hexaflex::model::ATHENA_TOML;
 use hexaflex::validation::DEFAULT_LEG_MASS_RATIOS;
 use hexaflex::workspace::{Axis, Grid, NelderMead, WorkspaceMap};
 use hexaflex::{Analysis, Model};

@@ -109,6 +109,21 @@ impl LegMatrix {
     }
 }
 
+/// Which mode of a modal summary a leg's stiffness came from, and how much it retained.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ModalProvenance {
+    /// The selected mode, numbered from 1 in file order.
+    pub mode: usize,
+    /// Its frequency (Hz).
+    pub frequency_hz: f64,
+    /// Its effective mass fraction along `z_L`.
+    pub retained_fraction: f64,
+    /// The sum of the `z_L` fractions of all axial modes in the file.
+    pub axial_modes_fraction: f64,
+    /// How many modes of the file are axial.
+    pub axial_mode_count: usize,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

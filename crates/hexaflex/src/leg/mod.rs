@@ -34,7 +34,7 @@
 //!   strut or a beam ([`beam`], Euler-Bernoulli or Timoshenko) between rigid, spherical or
 //!   flexure joints ([`joint`]).
 //! * [`LegElastic::Matrix`]: the whole leg's 6x6 given directly at a stated point of the leg, or
-//!   built from the leg's finite-element modal summary ([`modal_summary`], Eqs. 21-22), and
+//!   built from the leg's finite-element modal summary ([`crate::input::modal_summary`], Eqs. 21-22, reduced once as the model is read), and
 //!   transported to the platform point ([`matrix`], Eq. 24).
 //!
 //! Preload (geometric stiffness) and damping are not part of `K_L`: see [`crate::preload`] and
@@ -44,7 +44,7 @@ pub mod beam;
 pub mod chain;
 pub mod joint;
 pub mod matrix;
-pub mod modal_summary;
+pub mod strut_mass;
 
 use nalgebra::Rotation3;
 
@@ -52,8 +52,8 @@ use crate::geometry::LegGeometry;
 use crate::math::{Mat6, Vec3, Vec6, rotate_matrix, transport_matrix};
 
 pub use chain::{ChainError, LegChain, Strut};
-pub use matrix::LegMatrix;
-pub use modal_summary::{AxialReduction, ModalProvenance};
+pub use matrix::{LegMatrix, ModalProvenance};
+pub use strut_mass::{StrutBody, StrutMass};
 
 /// How a leg's axial stiffness is given.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -104,77 +104,6 @@ pub struct LegProperties {
     /// ([`crate::assembled`]); the paper's equivalent model takes the legs massless
     /// (`--massless-legs`).
     pub strut: StrutMass,
-}
-
-/// How much a strut weighs and how its mass is distributed (the multibody model's struts: a
-/// lower body on a universal joint at the base, an upper body on a spherical joint at the
-/// platform, a prismatic joint between them; see `multibody::strut`).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub enum StrutMass {
-    /// No mass: the paper's assumption, and the default.
-    #[default]
-    Massless,
-    /// The default mass model: the strut's mass `mass_kg` split equally between its two
-    /// bodies, each a uniform slender rod of half the leg length, the lower one hinged at the
-    /// base joint, the upper one hanging from the platform joint, their inertia about their own
-    /// axis neglected.
-    SlenderRods {
-        /// The whole strut's mass (kg), both bodies together.
-        mass_kg: f64,
-    },
-    /// Two general bodies.
-    Bodies {
-        /// The lower body (cylinder), on the universal joint at the base point.
-        lower: StrutBody,
-        /// The upper body (rod), on the spherical joint at the platform point.
-        upper: StrutBody,
-    },
-}
-
-impl StrutMass {
-    /// The strut's whole mass (kg).
-    pub fn mass_kg(&self) -> f64 {
-        match self {
-            Self::Massless => 0.0,
-            Self::SlenderRods { mass_kg } => *mass_kg,
-            Self::Bodies { lower, upper } => lower.mass_kg + upper.mass_kg,
-        }
-    }
-
-    /// The same distribution with every mass and inertia multiplied by `factor`.
-    pub fn scaled(&self, factor: f64) -> Self {
-        if factor == 1.0 {
-            return *self;
-        }
-        let body = |b: &StrutBody| StrutBody {
-            mass_kg: b.mass_kg * factor,
-            inertia_kg_m2: b.inertia_kg_m2 * factor,
-            center_of_mass_m: b.center_of_mass_m,
-        };
-        match self {
-            Self::Massless => Self::Massless,
-            Self::SlenderRods { mass_kg } => Self::SlenderRods {
-                mass_kg: mass_kg * factor,
-            },
-            Self::Bodies { lower, upper } => Self::Bodies {
-                lower: body(lower),
-                upper: body(upper),
-            },
-        }
-    }
-}
-
-/// One body of a strut, in the leg frame `{L_i}` at equilibrium (`z` along the leg, from the base
-/// point towards the platform point; see [`crate::geometry`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StrutBody {
-    /// Mass (kg).
-    pub mass_kg: f64,
-    /// Inertia tensor about the body's centre of mass, leg-frame axes (kg m²).
-    pub inertia_kg_m2: crate::math::Mat3,
-    /// Centre of mass from the body's joint (the base point for the lower body, the platform
-    /// point for the upper one), leg-frame axes (m).
-    pub center_of_mass_m: Vec3,
 }
 
 /// What a leg's 6x6 stiffness holds beyond its axial term (see the module doc).

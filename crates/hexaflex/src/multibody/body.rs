@@ -45,16 +45,7 @@ pub type BodyJacobian = SMatrix<f64, 6, MAX_SPEEDS>;
 /// The generalised mass matrix (12 x 12; the leading `n x n` block is used).
 pub type MassMatrix = SMatrix<f64, MAX_SPEEDS, MAX_SPEEDS>;
 
-/// A rigid body's inertia in its own frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BodyInertia {
-    /// Mass `m` (kg).
-    pub mass_kg: f64,
-    /// Inertia tensor about the centre of mass, in body axes (kg m²).
-    pub inertia_kg_m2: Mat3,
-    /// Centre of mass from the body frame's origin, in body axes (m).
-    pub center_of_mass_m: Vec3,
-}
+pub use crate::inertia::BodyInertia;
 
 /// A point's motion: position, velocity `J ν` and acceleration `J ν̇ + bias` (world frame).
 #[derive(Debug, Clone, Copy, PartialEq)]

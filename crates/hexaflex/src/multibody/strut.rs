@@ -35,12 +35,9 @@
 //! damper `c` (N s/m). Its power is `-f L̇`, so its generalised force is `-f ∂L̇/∂ν` whatever the
 //! struts weigh; its potential `V = T (L - L_eq) + ½ k (L - L_eq)²` is zero at equilibrium.
 //!
-//! # Default mass model
+//! # Mass
 //!
-//! A strut of mass `m` and equilibrium length `l`: two uniform slender rods of mass `m/2` and
-//! length `l/2`, the lower one from the base joint (centre of mass `l/4` up the leg), the upper
-//! one hanging from the platform joint (centre of mass `l/4` below it), each with inertia
-//! `(m/2)(l/2)²/12 = m l²/96` about its centre across the leg and none about the leg.
+//! The two bodies and the default mass model are the leg's ([`crate::leg::strut_mass`]).
 //!
 //! # On a fixed base: the strut seen from its platform point
 //!
@@ -75,14 +72,16 @@
 //!
 //! # Small motions
 //!
-//! [`Strut::small_motion_mass_matrix`] gives the strut's exact contribution to the mass matrix
-//! for small motions about equilibrium, written directly from its kinetic energy at `a ⊥ u`
-//! (where `s = u·ω_B`): an independent check of the linearised multibody model.
+//! [`Strut::small_motion_mass_matrix`] is the strut's exact contribution to the mass matrix for
+//! small motions about equilibrium, from its kinetic energy alone
+//! ([`crate::leg::strut_mass::small_motion_mass_matrix`]): an independent check of the
+//! linearised multibody model.
 
 use nalgebra::SMatrix;
 
 use super::body::{BodyInertia, BodyJacobian, MassMatrix, PointJacobian, PointMotion, Speeds};
 use crate::geometry::{LegGeometry, leg_frame};
+use crate::leg::strut_mass::small_motion_mass_matrix;
 use crate::leg::{LegProperties, StrutMass};
 use crate::math::{Mat3, Vec3, Vec6, skew};
 
@@ -120,19 +119,6 @@ pub struct Strut {
     pub upper: Option<BodyInertia>,
 }
 
-/// The default mass model (module doc): the lower and upper rods of a strut of mass `mass_kg`
-/// and length `length_m`.
-pub fn slender_rods(mass_kg: f64, length_m: f64) -> (BodyInertia, BodyInertia) {
-    let transverse = mass_kg * length_m * length_m / 96.0;
-    let inertia = Mat3::from_diagonal(&Vec3::new(transverse, transverse, 0.0));
-    let rod = |sign: f64| BodyInertia {
-        mass_kg: 0.5 * mass_kg,
-        inertia_kg_m2: inertia,
-        center_of_mass_m: Vec3::new(0.0, 0.0, sign * 0.25 * length_m),
-    };
-    (rod(1.0), rod(-1.0))
-}
-
 /// The model with every strut of the default mass model, each weighing `ratio` times the
 /// platform (the paper's "actuator-to-mirror mass ratio"; the six together weigh `6 ratio`).
 /// `ratio` must lie in `(0, 1]`.
@@ -155,22 +141,7 @@ impl Strut {
     /// The strut of a leg (geometry at equilibrium, properties) about the reference point.
     pub fn new(leg: &LegGeometry, properties: &LegProperties, reference_m: &Vec3) -> Self {
         let frame = leg_frame(&leg.unit);
-        let (lower, upper) = match properties.strut {
-            StrutMass::Massless => (None, None),
-            StrutMass::SlenderRods { mass_kg: 0.0 } => (None, None),
-            StrutMass::SlenderRods { mass_kg } => {
-                let (l, u) = slender_rods(mass_kg, leg.length_m);
-                (Some(l), Some(u))
-            }
-            StrutMass::Bodies { lower, upper } => {
-                let body = |b: crate::leg::StrutBody| BodyInertia {
-                    mass_kg: b.mass_kg,
-                    inertia_kg_m2: b.inertia_kg_m2,
-                    center_of_mass_m: b.center_of_mass_m,
-                };
-                (Some(body(lower)), Some(body(upper)))
-            }
-        };
+        let [lower, upper] = properties.strut.bodies(leg.length_m);
         Self {
             base_point_m: leg.base_point_m - reference_m,
             platform_point_m: leg.platform_point_m - reference_m,
@@ -204,43 +175,15 @@ impl Strut {
     }
 
     /// The strut's exact mass matrix for small motions about equilibrium, in the speeds
-    /// `[ν_P; ν_B]` (the base block zero for a fixed base), from its kinetic energy (module doc).
+    /// `[ν_P; ν_B]` (the base block zero for a fixed base), from its kinetic energy
+    /// ([`crate::leg::strut_mass::small_motion_mass_matrix`]).
     pub fn small_motion_mass_matrix(&self, free_base: bool) -> MassMatrix {
-        let mut out = MassMatrix::zeros();
-        if !self.is_massive() {
-            return out;
-        }
-        let u = self.equilibrium_unit;
-        let length = self.equilibrium_length_m;
-        let frame = leg_frame(&u);
-        // v_P = G_P ν, v_B = G_B ν, ω_B = E_B ν.
-        let mut g_p = PointJacobian::zeros();
-        g_p.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&Mat3::identity());
-        g_p.fixed_view_mut::<3, 3>(0, 3)
-            .copy_from(&(-skew(&self.platform_point_m)));
-        let mut g_b = PointJacobian::zeros();
-        let mut e_b = PointJacobian::zeros();
-        if free_base {
-            g_b.fixed_view_mut::<3, 3>(0, 6)
-                .copy_from(&Mat3::identity());
-            g_b.fixed_view_mut::<3, 3>(0, 9)
-                .copy_from(&(-skew(&self.base_point_m)));
-            e_b.fixed_view_mut::<3, 3>(0, 9)
-                .copy_from(&Mat3::identity());
-        }
-        let projector = Mat3::identity() - u * u.transpose();
-        let u_dot = projector * (g_p - g_b) / length;
-        // ω_s = u × u̇ + (u·ω_B) u.
-        let omega = skew(&u) * u_dot + u * (u.transpose() * e_b);
-        for (body, joint) in [(self.lower, g_b), (self.upper, g_p)] {
-            let Some(body) = body else { continue };
-            let rho = frame * body.center_of_mass_m;
-            let v_c = joint - skew(&rho) * omega;
-            let inertia = frame.matrix() * body.inertia_kg_m2 * frame.matrix().transpose();
-            out += body.mass_kg * v_c.transpose() * v_c + omega.transpose() * inertia * omega;
-        }
-        out
+        small_motion_mass_matrix(
+            &self.platform_point_m,
+            &self.base_point_m,
+            [self.lower, self.upper],
+            free_base,
+        )
     }
 }
 
@@ -566,22 +509,5 @@ pub fn direction_on_free_body(direction: Vec3, column: usize, speeds: &Speeds) -
         jacobian,
         velocity_m_per_s: jacobian * speeds,
         bias_m_per_s2: omega.cross(&omega.cross(&direction)),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use approx::assert_relative_eq;
-
-    #[test]
-    fn slender_rods_have_the_documented_inertia() {
-        let (lower, upper) = slender_rods(0.2, 0.8);
-        assert_relative_eq!(lower.mass_kg + upper.mass_kg, 0.2);
-        // A rod of 0.1 kg and 0.4 m about its end: m λ²/3.
-        let about_end =
-            lower.inertia_kg_m2[(0, 0)] + lower.mass_kg * lower.center_of_mass_m.norm_squared();
-        assert_relative_eq!(about_end, 0.1 * 0.4 * 0.4 / 3.0, max_relative = 1e-14);
-        assert_relative_eq!(upper.center_of_mass_m.z, -0.2);
     }
 }

@@ -8,12 +8,13 @@ use super::SummaryError;
 use crate::contributions::{FrequencyContributions, frequency_contributions};
 use crate::damping::DampedMode;
 use crate::dof::{DOF_NAMES, LOAD_NAMES};
+use crate::ground_test::gravity_effect;
 use crate::leg::beam::BeamTheory;
 use crate::leg::joint::{Joint, Rotational};
 use crate::leg::{LegElastic, LegProperties, ModalProvenance, Strut};
 use crate::load::Loaded;
 use crate::math::Mat6;
-use crate::preload::{buckling_load_n, gravity_effect};
+use crate::preload::buckling_load_n;
 use crate::response::Term;
 use crate::{Analysis, Model};
 

@@ -44,10 +44,10 @@ use crate::fast::LANES;
 use crate::fast::SampleParameters;
 use crate::geometry::LEG_COUNT;
 use crate::inertia::{InertiaError, TRIANGLE_TOLERANCE, check_inertia};
+use crate::input::file::Distribution;
 use crate::leg::AxialStiffness;
 use crate::math::Mat3;
 use crate::model::Model;
-use crate::model::file::Distribution;
 
 /// Unit deviates drawn per sample.
 pub const DRAWS: usize = 58;

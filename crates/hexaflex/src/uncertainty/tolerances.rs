@@ -29,8 +29,8 @@
 //! [`crate::inertia::TRIANGLE_TOLERANCE`], legs that cannot reach their points, a singular
 //! stiffness) is counted as failed, never dropped.
 
-use crate::model::file::{Distribution, ModelFile, TolerancesTable};
-use crate::model::{ModelError, Problem};
+use crate::input::file::{Distribution, ModelFile, TolerancesTable};
+use crate::input::{ModelError, Problem};
 
 /// One standard deviation of each manufacturing error (see the module doc). All zero means the
 /// nominal model.

@@ -8,10 +8,10 @@
 
 use hexaflex::Model;
 use hexaflex::analysis::Analysis;
+use hexaflex::input::ModelFile;
+use hexaflex::input::file::Distribution;
+use hexaflex::input::keys;
 use hexaflex::kinematics::Pose;
-use hexaflex::model::ModelFile;
-use hexaflex::model::file::Distribution;
-use hexaflex::model::keys;
 use hexaflex::pose::PoseAnalysis;
 use hexaflex::sensitivity::{
     Sensitivities, finite_differences_with, relative_deviation, step_for_with,

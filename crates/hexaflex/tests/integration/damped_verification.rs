@@ -18,7 +18,7 @@
 use std::f64::consts::TAU;
 
 use hexaflex::damping::{DampedSystem, DampingError};
-use hexaflex::model::ATHENA_TOML;
+use hexaflex::input::ATHENA_TOML;
 use hexaflex::response::ImpulseResponse;
 use hexaflex::sim::{Integrator, SimSettings, rk4_amplification};
 use hexaflex::verification::{

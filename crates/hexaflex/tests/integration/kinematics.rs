@@ -198,7 +198,7 @@ fn the_stiffness_moves_away_from_home_and_the_hessian_follows() {
 
 #[test]
 fn a_pose_beyond_the_stroke_is_unreachable() {
-    let (model, _) = Model::from_toml_str(&hexaflex::model::ATHENA_TOML.replace(
+    let (model, _) = Model::from_toml_str(&hexaflex::input::ATHENA_TOML.replace(
         "cross_section = 1e-4",
         "cross_section = 1e-4\nstroke = [-0.005, 0.005]",
     ))
@@ -218,7 +218,7 @@ fn a_pose_beyond_the_stroke_is_unreachable() {
 
 #[test]
 fn joint_angle_limits_are_checked_at_both_ends() {
-    let (model, _) = Model::from_toml_str(&hexaflex::model::ATHENA_TOML.replace(
+    let (model, _) = Model::from_toml_str(&hexaflex::input::ATHENA_TOML.replace(
         "cross_section = 1e-4",
         "cross_section = 1e-4\nmax_platform_joint_angle_deg = 1.0",
     ))

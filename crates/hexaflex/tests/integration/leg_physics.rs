@@ -6,8 +6,8 @@
 use approx::assert_relative_eq;
 use hexaflex::contributions::frequency_contributions;
 use hexaflex::damping::DampedSystem;
+use hexaflex::input::modal_summary::ModalSummary;
 use hexaflex::leg::joint::{Joint, Rotational};
-use hexaflex::leg::modal_summary::ModalSummary;
 use hexaflex::leg::{LegChain, LegElastic, Strut};
 use hexaflex::math::to_dynamic;
 use hexaflex::math::{Mat6, Vec3, Vec6};
@@ -60,7 +60,7 @@ fn axial_only_legs_are_the_core_model_bit_for_bit() {
     assert_eq!(model.stiffness().matrix, core.matrix);
     assert_eq!(model.damping_matrix(), Mat6::zeros());
     // Spelling out the paper's defaults changes nothing either.
-    let explicit = hexaflex::model::ATHENA_TOML.replace(
+    let explicit = hexaflex::input::ATHENA_TOML.replace(
         "cross_section = 1e-4",
         "cross_section = 1e-4\nend_conditions = \"pinned\"\ndamping = 0.0\npreload = 0.0\nloss_factor = 0.0\n[legs.joints]",
     );
@@ -316,7 +316,9 @@ fn the_ground_test_lowers_the_vertical_mode_by_the_string_stiffness() {
     // with each leg carrying T = -W / (6 cos γ).
     let mut model = Model::athena();
     model.gravity_m_per_s2 = Vec3::new(0.0, 0.0, -9.81);
-    let effect = hexaflex::preload::gravity_effect(&model).unwrap().unwrap();
+    let effect = hexaflex::ground_test::gravity_effect(&model)
+        .unwrap()
+        .unwrap();
     let gamma = model.geometry.six_three().unwrap().1.leg_angle_rad;
     let t = -98.1 / (6.0 * gamma.cos());
     let dk = 6.0 * t / 0.685 * gamma.sin().powi(2);
@@ -363,7 +365,7 @@ fn the_modal_summary_reproduces_the_beam_leg() {
 
 #[test]
 fn a_leg_matrix_at_a_point_of_the_leg_reproduces_the_axial_leg() {
-    let text = hexaflex::model::ATHENA_TOML.replace(
+    let text = hexaflex::input::ATHENA_TOML.replace(
         "kind = \"beam\"\nyoungs_modulus = 70e9       # E (Pa)\ncross_section = 1e-4",
         "kind = \"matrix\"\nmatrix_point = [0.0, 0.0, -0.4]\nmatrix = [[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,10218978.102189781,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0]]",
     );

@@ -3,8 +3,8 @@
 //! 6-6 hexapod (per-leg axial legs, offset centre of mass and reference point, products of
 //! inertia).
 
-use hexaflex::model::ModelFile;
-use hexaflex::model::keys;
+use hexaflex::input::ModelFile;
+use hexaflex::input::keys;
 use hexaflex::sensitivity::{Sensitivities, finite_differences, step_for};
 
 const GENERAL: &str = r#"
@@ -59,7 +59,7 @@ fn check_all(file: &ModelFile) -> usize {
 
 #[test]
 fn every_key_of_the_papers_case_agrees_with_finite_differences() {
-    let file = ModelFile::from_toml_str(hexaflex::model::ATHENA_TOML).unwrap();
+    let file = ModelFile::from_toml_str(hexaflex::input::ATHENA_TOML).unwrap();
     let n = check_all(&file);
     // 4 geometry, 2 leg, mass, 6 inertia, 3 centre of mass, 3 reference point.
     assert_eq!(n, 19);
@@ -75,7 +75,7 @@ fn every_key_of_a_general_hexapod_agrees_with_finite_differences() {
 
 #[test]
 fn the_reference_point_does_not_move_the_frequencies() {
-    for text in [hexaflex::model::ATHENA_TOML, GENERAL] {
+    for text in [hexaflex::input::ATHENA_TOML, GENERAL] {
         let file = ModelFile::from_toml_str(text).unwrap();
         let s = Sensitivities::try_new(&file).unwrap();
         let lambda_max = (s.frequencies_hz[5] * std::f64::consts::TAU).powi(2);
@@ -97,7 +97,7 @@ fn repeated_pairs_split_by_a_parameter_get_the_pairs_derivatives() {
     // I_xx alone breaks the x/y symmetry: the 120 Hz pair's two modes react differently
     // (the x-ry mode does, the y-rx mode does not, or the other way round), and an arbitrary
     // basis of the pair would give some mixture.
-    let file = ModelFile::from_toml_str(hexaflex::model::ATHENA_TOML).unwrap();
+    let file = ModelFile::from_toml_str(hexaflex::input::ATHENA_TOML).unwrap();
     let s = Sensitivities::try_new(&file).unwrap();
     let p = s
         .parameters

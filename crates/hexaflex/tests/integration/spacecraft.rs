@@ -55,7 +55,7 @@ impl PointMassCase {
         let s = self.ma.sqrt();
         let moment = (self.pm - self.a).cross(&Vec3::x()) * s;
         let f_hz = (self.ks / self.ma).sqrt() / std::f64::consts::TAU;
-        let athena = hexaflex::model::ATHENA_TOML;
+        let athena = hexaflex::input::ATHENA_TOML;
         format!(
             "{athena}\n[base]\nkind = \"free\"\nmass = {:e}\ninertia = {}\ncenter_of_mass = {}\n\n\
              [[appendages]]\nname = \"spring\"\nattachment_point = {}\nfrequencies_hz = [{:e}]\n\
@@ -249,7 +249,7 @@ fn an_appendage_tuned_to_a_hexapod_mode_interacts_with_it() {
          center_of_mass = [0.0, 0.0, -1.0]\n\n[[appendages]]\nname = \"antenna\"\n\
          attachment_point = [0.0, 0.0, -1.2]\nfrequencies_hz = [121.0, 900.0]\n\
          participation = [[2.0, 0.0], [0.0, 0.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]]\n",
-        hexaflex::model::ATHENA_TOML
+        hexaflex::input::ATHENA_TOML
     );
     let (model, _) = Model::from_toml_str(&text).unwrap();
     let report = CouplingReport::try_new(&model).unwrap();

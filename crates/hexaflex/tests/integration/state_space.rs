@@ -113,7 +113,7 @@ fn compare(model: &Model, inputs: &[&str], outputs: &[&str]) -> f64 {
 
 #[test]
 fn fixed_base_response_matches_the_second_order_model() {
-    let (model, _) = Model::from_toml_str(&hexaflex::model::ATHENA_TOML.replace(
+    let (model, _) = Model::from_toml_str(&hexaflex::input::ATHENA_TOML.replace(
         "cross_section = 1e-4",
         "cross_section = 1e-4\ndamping = 300.0",
     ))

@@ -5,7 +5,7 @@
 
 use std::f64::consts::TAU;
 
-use hexaflex::model::ATHENA_TOML;
+use hexaflex::input::ATHENA_TOML;
 use hexaflex::sim::{Integrator, SimSettings, StepSize, rk4_amplification};
 use hexaflex::verification::{
     CONVERGENCE_STEPS_PER_PERIOD, TermKind, Verification, VerifyError, VerifySettings, convergence,

@@ -6,7 +6,7 @@ use hexaflex::Model;
 use hexaflex::workspace::{Axis, Grid, NelderMead, WorkspaceMap, frequencies_at};
 
 fn model_with_stroke() -> Model {
-    Model::from_toml_str(&hexaflex::model::ATHENA_TOML.replace(
+    Model::from_toml_str(&hexaflex::input::ATHENA_TOML.replace(
         "cross_section = 1e-4",
         "cross_section = 1e-4\nstroke = [-0.012, 0.012]",
     ))

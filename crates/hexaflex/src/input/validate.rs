@@ -7,14 +7,13 @@ use super::file::{
     RequirementsTable, StrutBodyTable, StrutTable,
 };
 use super::leg_physics::{self, LegContext};
-use super::{Base, Model, ModelError, Problem, Resolver, Warning};
+use super::{ModelError, Problem, Resolver, Warning};
 use crate::geometry::{Geometry, GeometryError, LEG_COUNT, SixThree};
 use crate::inertia::{RigidBody, check_inertia};
 use crate::leg::{AxialStiffness, LegProperties, StrutBody, StrutMass};
 use crate::limits::LegLimits;
 use crate::math::{Mat3, Vec3, Vec6};
-use crate::requirements::Requirements;
-use crate::spacecraft::Appendage;
+use crate::model::{Appendage, Base, Model, Requirements};
 use crate::stiffness::check_restrains_all_motions;
 
 /// The name given to a model whose file has no `name`.

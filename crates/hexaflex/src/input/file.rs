@@ -1,5 +1,5 @@
 //! The model file's schema, exactly as written in TOML (SI units). Every table denies unknown
-//! keys. Values here are unchecked; [`super::Model::try_from_file`] turns them into a [`super::Model`].
+//! keys. Values here are unchecked; [`crate::Model::try_from_file`] turns them into a [`crate::Model`].
 
 use serde::{Deserialize, Serialize};
 

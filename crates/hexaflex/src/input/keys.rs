@@ -197,7 +197,7 @@ pub fn is_inertia_mirror(key: &str) -> bool {
 /// The file with one numeric key changed (and `platform.inertia[j][i]` with `[i][j]`, and the
 /// base's alike). The
 /// result is parsed again, so a type or finiteness error is reported like any file's; call
-/// [`super::Model::try_from_file`] to validate it physically.
+/// [`crate::Model::try_from_file`] to validate it physically.
 pub fn set(file: &ModelFile, key: &str, value: f64) -> Result<ModelFile, KeyError> {
     let path = steps(key).ok_or_else(|| unknown(file, key))?;
     if matches!(path.first(), Some(Step::Key(k)) if k == "tolerances") {
@@ -292,7 +292,8 @@ pub fn unit(key: &str) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{ATHENA_TOML, Model};
+    use crate::input::ATHENA_TOML;
+    use crate::model::Model;
 
     fn athena() -> ModelFile {
         ModelFile::from_toml_str(ATHENA_TOML).unwrap()

@@ -49,14 +49,15 @@
 //!
 //!    For a mode that moves only `z_L` (the paper's case) this is `ω² / (M⁻¹)_zz` on `z_L`:
 //!    the axial stiffness `ω² m` of the leg's mass on its spring.
-//! 5. *Transport, Eq. 24 (corrected)*: to the platform point, [`super::matrix::LegMatrix`].
+//! 5. *Transport, Eq. 24 (corrected)*: to the platform point, [`crate::leg::matrix::LegMatrix`].
 
 use serde::{Deserialize, Serialize};
 
-use super::matrix::{LegMatrix, LegMatrixError};
+use super::{ModelError, Problem, parse_toml};
 use crate::dof::LEG_DOF_NAMES;
+use crate::leg::ModalProvenance;
+use crate::leg::matrix::{LegMatrix, LegMatrixError};
 use crate::math::{Mat6, Vec3, Vec6, max_abs};
-use crate::model::{ModelError, Problem, parse_toml};
 
 /// Relative difference tolerated between a mode's `frequency` and `√(k_gen / m_gen) / 2π`
 /// (FE outputs print about six digits).
@@ -156,21 +157,6 @@ impl AxialReduction {
     }
 }
 
-/// Which mode of a modal summary a leg's stiffness came from, and how much it retained.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct ModalProvenance {
-    /// The selected mode, numbered from 1 in file order.
-    pub mode: usize,
-    /// Its frequency (Hz).
-    pub frequency_hz: f64,
-    /// Its effective mass fraction along `z_L`.
-    pub retained_fraction: f64,
-    /// The sum of the `z_L` fractions of all axial modes in the file.
-    pub axial_modes_fraction: f64,
-    /// How many modes of the file are axial.
-    pub axial_mode_count: usize,
-}
-
 fn err(key: impl Into<String>, problem: impl Into<Problem>) -> ModelError {
     ModelError::new(key, problem)
 }
@@ -180,7 +166,7 @@ impl ModalSummary {
     pub fn from_toml_str(source: &str) -> Result<Self, ModelError> {
         let file: ModalSummaryFile = parse_toml(source)?;
         Self::try_from_file(&file).map_err(|mut e| {
-            e.line = crate::model::line_of_key(source, &e.key);
+            e.line = super::line_of_key(source, &e.key);
             e
         })
     }

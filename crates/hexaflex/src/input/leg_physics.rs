@@ -9,17 +9,18 @@ use super::file::{
     BeamTheoryName, DampingTable, EndConditionsName, EnvironmentTable, JointsTable, LegKind,
     LegTable, ModelFile, SectionName,
 };
+use super::modal_summary::{AxialReduction, ModalSummary};
 use super::validate::{absent, positive};
-use super::{Base, Model, ModelError, Problem, Resolver, Warning};
+use super::{ModelError, Problem, Resolver, Warning};
 use crate::geometry::{Geometry, LEG_COUNT};
 use crate::leg::beam::{
     BeamSection, BeamTheory, check_poissons_ratio, cowper_solid_circle, poisson_from_shear_modulus,
     shear_modulus_from_poisson,
 };
 use crate::leg::joint::{EndCondition, Joint, Rotational};
-use crate::leg::modal_summary::{AxialReduction, ModalSummary};
 use crate::leg::{AxialStiffness, LegChain, LegElastic, LegMatrix, Strut};
 use crate::math::{Mat6, Vec3, Vec6};
+use crate::model::{Base, Model};
 use crate::preload::buckling_load_n;
 use crate::stiffness::SINGULAR_TOLERANCE;
 
