@@ -39,7 +39,7 @@
 use nalgebra::SMatrix;
 
 use crate::geometry::leg_frame;
-pub use crate::inertia::BodyInertia;
+use crate::inertia::BodyInertia;
 use crate::math::{Mat3, Vec3, skew};
 
 /// How much a strut weighs and how its mass is distributed (the multibody model's struts: a
