@@ -1,21 +1,25 @@
 //! Every Monte Carlo sample as a table: CSV (with a header row) or NPY (numpy's binary format,
-//! version 1.0: a little-endian `float64` array of shape `(samples, 66)`, C order).
+//! version 1.0: a little-endian `float64` array of shape `(samples, 60 + n)`, C order), with
+//! `n` the run's number of modes (6 on a fixed base, the whole model's flexible modes on a free
+//! one: 66 columns on a fixed base).
 //!
 //! # Columns
 //!
+//! With `c = 2 + n`:
+//!
 //! ```text
-//! 0        sample            the sample's index (its random stream, with the seed)
-//! 1        status            0 valid; 1 + the index of its kind in FAILURE_KINDS otherwise
-//!                            (1 leg_too_short, 2 non_positive_stiffness, 3 non_positive_mass,
-//!                            4 inertia, 5 unassembled, 6 singular_stiffness, 7 not_converged)
-//! 2..8     f1_hz .. f6_hz    natural frequencies, ascending (NaN for a failed sample)
-//! 8..14    k1_n_per_m ..     as-built axial leg stiffnesses
-//! 14..20   l1_m .. l6_m      as-built leg lengths
-//! 20..38   base1_x_m ..      as-built base points, leg-major, x y z (platform frame)
-//! 38..56   platform1_x_m ..  as-built platform points, leg-major, x y z
-//! 56       mass_kg
-//! 57..63   ixx_kg_m2, iyy, izz, ixy, ixz, iyz   inertia about the centre of mass
-//! 63..66   com_x_m, com_y_m, com_z_m            centre of mass
+//! 0          sample            the sample's index (its random stream, with the seed)
+//! 1          status            0 valid; 1 + the index of its kind in FAILURE_KINDS otherwise
+//!                              (1 leg_too_short, 2 non_positive_stiffness, 3 non_positive_mass,
+//!                              4 inertia, 5 unassembled, 6 singular_stiffness, 7 not_converged)
+//! 2..c       f1_hz .. fn_hz    natural frequencies, ascending (NaN for a failed sample)
+//! c..c+6     k1_n_per_m ..     as-built axial leg stiffnesses
+//! c+6..c+12  l1_m .. l6_m      as-built leg lengths
+//! c+12..c+30 base1_x_m ..      as-built base points, leg-major, x y z (platform frame)
+//! c+30..c+48 platform1_x_m ..  as-built platform points, leg-major, x y z
+//! c+48       mass_kg
+//! c+49..c+55 ixx_kg_m2, iyy, izz, ixy, ixz, iyz   inertia about the centre of mass
+//! c+55..c+58 com_x_m, com_y_m, com_z_m            centre of mass
 //! ```
 
 use std::io::Write;
@@ -49,10 +53,10 @@ impl Format {
     }
 }
 
-/// The column names (see the module doc).
-pub fn columns() -> Vec<String> {
+/// The column names of a run with `modes` modes (see the module doc).
+pub fn columns(modes: usize) -> Vec<String> {
     let mut c = vec!["sample".to_string(), "status".to_string()];
-    c.extend((1..=6).map(|j| format!("f{j}_hz")));
+    c.extend((1..=modes).map(|j| format!("f{j}_hz")));
     c.extend((1..=6).map(|i| format!("k{i}_n_per_m")));
     c.extend((1..=6).map(|i| format!("l{i}_m")));
     for body in ["base", "platform"] {
@@ -66,10 +70,10 @@ pub fn columns() -> Vec<String> {
     c
 }
 
-/// One record as a row of [`columns`].
-fn row(r: &SampleRecord) -> Vec<f64> {
+/// One record of a run with `modes` modes as a row of [`columns`].
+fn row(r: &SampleRecord, modes: usize) -> Vec<f64> {
     let p = &r.parameters;
-    let mut v = Vec::with_capacity(66);
+    let mut v = Vec::with_capacity(60 + modes);
     v.push(r.index as f64);
     match &r.outcome {
         Ok(f) => {
@@ -78,7 +82,7 @@ fn row(r: &SampleRecord) -> Vec<f64> {
         }
         Err(e) => {
             v.push((1 + e.kind()) as f64);
-            v.extend([f64::NAN; 6]);
+            v.extend(std::iter::repeat_n(f64::NAN, modes));
         }
     }
     v.extend(p.leg_stiffness_n_per_m);
@@ -95,20 +99,21 @@ fn row(r: &SampleRecord) -> Vec<f64> {
 pub struct SamplesFile {
     file: AtomicFile,
     format: Format,
+    modes: usize,
 }
 
 impl SamplesFile {
-    /// Starts `path` for `samples` records.
-    pub fn create(path: &Path, samples: u64) -> Result<Self> {
+    /// Starts `path` for `samples` records of `modes` frequencies each.
+    pub fn create(path: &Path, samples: u64, modes: usize) -> Result<Self> {
         let format = Format::of(path)?;
         let mut file = AtomicFile::create(path)?;
         let w = file.writer();
         match format {
-            Format::Csv => writeln!(w, "{}", columns().join(","))?,
+            Format::Csv => writeln!(w, "{}", columns(modes).join(","))?,
             Format::Npy => {
                 let dict = format!(
                     "{{'descr': '<f8', 'fortran_order': False, 'shape': ({samples}, {}), }}",
-                    columns().len()
+                    columns(modes).len()
                 );
                 // Magic, version 1.0, header length; the header is padded with spaces and
                 // ends in a newline so that the data starts at a multiple of 64 bytes.
@@ -125,14 +130,18 @@ impl SamplesFile {
                 w.write_all(b"\n")?;
             }
         }
-        Ok(Self { file, format })
+        Ok(Self {
+            file,
+            format,
+            modes,
+        })
     }
 
     /// Appends records.
     pub fn write(&mut self, records: &[SampleRecord]) -> std::io::Result<()> {
         let w = self.file.writer();
         for r in records {
-            let values = row(r);
+            let values = row(r, self.modes);
             match self.format {
                 Format::Csv => {
                     let mut line = String::with_capacity(values.len() * 20);
@@ -170,10 +179,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn there_are_66_columns() {
-        assert_eq!(columns().len(), 66);
-        assert_eq!(columns()[56], "mass_kg");
-        assert_eq!(columns()[20], "base1_x_m");
-        assert_eq!(columns()[65], "com_z_m");
+    fn there_are_60_columns_and_one_per_mode() {
+        assert_eq!(columns(6).len(), 66);
+        assert_eq!(columns(6)[56], "mass_kg");
+        assert_eq!(columns(6)[20], "base1_x_m");
+        assert_eq!(columns(6)[65], "com_z_m");
+        let c = columns(9);
+        assert_eq!(c.len(), 69);
+        assert_eq!(c[10], "f9_hz");
+        assert_eq!(c[11], "k1_n_per_m");
     }
 }

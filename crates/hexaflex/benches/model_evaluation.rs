@@ -130,7 +130,7 @@ fn monte_carlo(c: &mut Criterion) {
         g.bench_function(name, |b| {
             b.iter(|| {
                 start += LANES as u64;
-                let fast = mc.fast_model();
+                let fast = mc.fast_model().expect("a fixed base");
                 let parts: Vec<_> = (0..LANES as u64)
                     .map(|i| mc.sampler().draw(start + i).0)
                     .collect();

@@ -28,6 +28,7 @@
 use nalgebra::DMatrix;
 
 use crate::analysis::to_dynamic;
+use crate::math::Mat6;
 use crate::model::{Base, Model};
 use crate::modes::{Modes, ModesError};
 use crate::stiffness::DOF_NAMES;
@@ -82,8 +83,16 @@ impl LinearSystem {
 
     /// The model's system: 6 DOF on a fixed base, 12 on a free one (see the module doc).
     pub fn of_model(model: &Model) -> Self {
-        let k = to_dynamic(&model.stiffness().matrix);
-        let c = to_dynamic(&model.damping_matrix());
+        Self::of_model_with(model, &model.stiffness().matrix, &model.damping_matrix())
+    }
+
+    /// [`Self::of_model`] with the hexapod's `K` and `C` at the reference point given rather
+    /// than derived from the model's legs: an as-built Monte Carlo sample's, whose factors on
+    /// the legs' terms a [`Model`] does not hold ([`crate::uncertainty::general`]). Everything
+    /// else (the platform's and the struts' masses, the base, the appendages) is the model's.
+    pub fn of_model_with(model: &Model, k: &Mat6, c: &Mat6) -> Self {
+        let k = to_dynamic(k);
+        let c = to_dynamic(c);
         let m_p = to_dynamic(&model.mass_matrix());
         let names = DOF_NAMES.iter().map(|s| s.to_string());
         match model.base {

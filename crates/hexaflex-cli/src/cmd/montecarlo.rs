@@ -1,5 +1,11 @@
 //! `hexaflex montecarlo`: the spread of the natural frequencies under manufacturing tolerances.
 //!
+//! The frequencies are the model's: the platform's six on a fixed base; on a free base
+//! (`base.kind = "free"`, with or without `[[appendages]]`) the whole model's `n` flexible modes,
+//! those of `analyze` ([`hexaflex::uncertainty`]). Every per-mode output (the text table, the
+//! JSON `frequencies`, the samples file's `f1_hz .. fn_hz`, the histogram's panels) has `n`
+//! entries.
+//!
 //! The tolerances come from the model file's `[tolerances]` table, each overridable on the
 //! command line. `--json` prints
 //! `{ samples, failed_samples, seed, threads, frequencies: [{ mode, mean_hz, std_hz, min_hz,
@@ -15,7 +21,6 @@ use std::time::Instant;
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args as ClapArgs;
 use hexaflex::model::file::Distribution;
-use hexaflex::stiffness::DOF_NAMES;
 use hexaflex::uncertainty::{
     BLOCK_SAMPLES, DEFAULT_MAX_TABLE_SAMPLES, DEFAULT_PERCENTILES, FAILURE_KINDS, MonteCarlo,
     RunOptions, Summary, Tolerances,
@@ -28,7 +33,6 @@ use crate::output::{self, emit};
 use crate::plot::histogram::{self, Panel};
 use crate::plot::{Figure, Format};
 use crate::samples_file::SamplesFile;
-use hexaflex::assembled::Physics;
 
 /// Default sample count: a few tenths of a second, enough for percentiles to two digits.
 const DEFAULT_SAMPLES: &str = "1000000";
@@ -158,8 +162,9 @@ fn estimate_s(mc: &MonteCarlo, options: &RunOptions) -> f64 {
     per_sample * options.samples as f64 / threads as f64
 }
 
-/// Memory a run keeps per sample: its six frequencies (the exact percentiles need them all).
-const BYTES_PER_SAMPLE: f64 = 48.0;
+/// Memory a run keeps per sample and mode: one frequency (the exact percentiles need them
+/// all).
+const BYTES_PER_FREQUENCY: f64 = 8.0;
 
 fn positive_threads(s: &str) -> Result<usize, String> {
     match s.trim().parse::<i64>() {
@@ -191,9 +196,6 @@ fn percent(s: &str) -> Result<f64, String> {
 pub fn run(args: &Args) -> Result<()> {
     let mut loaded = load(args.model.as_deref(), args.quiet)?;
     crate::cmd::analyze::analysed_model(&mut loaded, args.massless_legs);
-    loaded
-        .model
-        .refuse("montecarlo", &[Physics::FreeBase, Physics::Appendages])?;
     let mut tolerances = Tolerances::try_from_file(&loaded.file).map_err(|e| anyhow!("{e}"))?;
     let overrides = [
         args.leg_stiffness_rel,
@@ -243,15 +245,15 @@ pub fn run(args: &Args) -> Result<()> {
         keep_frequencies: false,
         max_table_samples: DEFAULT_MAX_TABLE_SAMPLES,
     };
+    let mc = MonteCarlo::try_new(&loaded.model, tolerances, args.seed).context("montecarlo")?;
     // Beyond the table's limit the run streams (three passes, bounded memory): only the table
     // is user-sized.
     crate::budget::ensure_fits(
         &format!("--samples {}", args.samples),
         args.samples.min(options.max_table_samples as u64) as f64,
-        BYTES_PER_SAMPLE,
-        "ask for fewer samples (the exact percentiles keep every sample's six frequencies)",
+        BYTES_PER_FREQUENCY * mc.modes() as f64,
+        "ask for fewer samples (the exact percentiles keep every sample's frequencies)",
     )?;
-    let mc = MonteCarlo::try_new(&loaded.model, tolerances, args.seed).context("montecarlo")?;
     let passes = MonteCarlo::passes(&options);
     let estimate = estimate_s(&mc, &options) * passes as f64;
     if estimate > args.max_minutes * 60.0 {
@@ -268,7 +270,7 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     let mut samples_file = match &args.samples_out {
-        Some(path) => Some(SamplesFile::create(path, args.samples)?),
+        Some(path) => Some(SamplesFile::create(path, args.samples, mc.modes())?),
         None => None,
     };
     let show_bar =
@@ -318,7 +320,7 @@ pub fn run(args: &Args) -> Result<()> {
             elapsed_s,
             summary.samples as f64 / elapsed_s / 1e6,
             summary.threads,
-            mc.fast_model().backend().name()
+            mc.kernels()
         );
     }
     Ok(())
@@ -330,15 +332,15 @@ fn check_finite(s: &Summary) -> Result<()> {
     #[derive(Serialize)]
     struct Checked<'a> {
         frequencies: &'a [hexaflex::uncertainty::FrequencyStatistics],
-        nominal_frequencies_hz: &'a [f64; 6],
+        nominal_frequencies_hz: &'a [f64],
         worst_frequencies_hz: Option<&'a [f64]>,
-        worst_mode_shapes: Option<&'a [[f64; 6]; 6]>,
+        worst_mode_shapes: Option<&'a [Vec<f64>]>,
     }
     Ok(crate::finite::check(&Checked {
         frequencies: &s.frequencies,
         nominal_frequencies_hz: &s.nominal_frequencies_hz,
         worst_frequencies_hz: s.worst.as_ref().map(|w| &w.result.frequencies_hz[..]),
-        worst_mode_shapes: s.worst.as_ref().map(|w| &w.result.shapes),
+        worst_mode_shapes: s.worst.as_ref().map(|w| &w.result.shapes[..]),
     })?)
 }
 
@@ -465,7 +467,8 @@ fn text(origin: &str, name: &str, s: &Summary) -> String {
         );
         let _ = writeln!(out, "  centre of mass m      {}", fmt(&p.center_of_mass_m));
         let shape = &w.result.shapes[0];
-        let dofs: Vec<String> = DOF_NAMES
+        let dofs: Vec<String> = s
+            .dofs
             .iter()
             .zip(shape)
             .map(|(n, v)| format!("{n} {v:.4e}"))

@@ -114,35 +114,40 @@ pub enum FastModelError {
     Degenerate(&'static str),
 }
 
-/// A validated model prepared for the fast path: its nominal parameters, the nominal leg
-/// Jacobian's inverse (for the assembly) and the nominal modal basis `Y₀`.
+/// The as-built assembly of a validated model, fixed or free base: its nominal parameters and
+/// the nominal leg Jacobian's inverse, for [`super::kinematics`]. It solves no modes: a free
+/// base's samples are assembled here and solved as the whole model
+/// ([`crate::uncertainty::general`]).
 #[derive(Debug, Clone)]
-pub struct FastModel {
+pub struct Assembler {
     nominal: SampleParameters,
-    reference_m: [f64; 3],
     j0_inv: [[f64; 6]; 6],
-    y0: [[f64; 6]; 6],
     assembly_tolerance_m: f64,
-    backend: Backend,
-    /// The terms beyond the axial legs ([`super::full`]), for a model that has any.
-    full: Option<Box<FullTerms>>,
 }
 
-impl FastModel {
-    /// Prepares a fixed-base model.
+/// One sample assembled ([`Assembler::assemble_lanes`]): its leg vectors and the base body's
+/// placement `b_i(x) = R b_i + s` in `{P}` ([`super::kinematics`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Assembled {
+    /// Leg vectors `p_i - b_i(x)` at the assembled pose (m, `{P}`).
+    pub legs: [[f64; 3]; LEG_COUNT],
+    /// The base's rotation `R` (row-major).
+    pub base_rotation: [[f64; 3]; 3],
+    /// The base's translation `s` (m).
+    pub base_translation_m: [f64; 3],
+}
+
+impl Assembler {
+    /// The assembly of `model` (its base may be free).
     pub fn try_new(model: &Model) -> Result<Self, FastModelError> {
-        if let Base::Free(_) = model.base {
-            return Err(FastModelError::FreeBase);
-        }
         let legs = model.geometry.legs();
-        let k = model.axial_stiffnesses_n_per_m();
         let body = &model.platform;
         let i = &body.inertia_kg_m2;
         let nominal = SampleParameters {
             base_points_m: legs.map(|l| l.base_point_m.into()),
             platform_points_m: legs.map(|l| l.platform_point_m.into()),
             leg_lengths_m: legs.map(|l| l.length_m),
-            leg_stiffness_n_per_m: k,
+            leg_stiffness_n_per_m: model.axial_stiffnesses_n_per_m(),
             mass_kg: body.mass_kg,
             inertia_kg_m2: [
                 i[(0, 0)],
@@ -162,6 +167,82 @@ impl FastModel {
         let j0_inv = j0
             .try_inverse()
             .ok_or(FastModelError::Degenerate("singular leg Jacobian"))?;
+        Ok(Self {
+            nominal,
+            j0_inv: std::array::from_fn(|r| std::array::from_fn(|c| j0_inv[(r, c)])),
+            assembly_tolerance_m: FK_TOLERANCE
+                * model
+                    .geometry
+                    .length_scale_m(&Vec3::zeros())
+                    .max(f64::MIN_POSITIVE),
+        })
+    }
+
+    /// The nominal parameters.
+    pub fn nominal(&self) -> &SampleParameters {
+        &self.nominal
+    }
+
+    /// Assembles up to [`LANES`] samples (`None`: an idle lane, the nominal parts): each
+    /// lane's leg vectors and base placement at its assembled pose, or why it does not
+    /// assemble. The general path ([`crate::uncertainty`]) builds its as-built model on them.
+    pub fn assemble_lanes(
+        &self,
+        samples: [Option<&SampleParameters>; LANES],
+    ) -> [Result<Assembled, SolveFailure>; LANES] {
+        let mut soa = SoaInput::default();
+        for (l, s) in samples.iter().enumerate() {
+            soa.set_lane(l, s.unwrap_or(&self.nominal));
+        }
+        let fk = assemble::<false>(
+            KinematicsInput {
+                platform_points: &soa.platform,
+                base_points: &soa.base,
+                lengths: &soa.lengths,
+            },
+            &self.j0_inv,
+            self.assembly_tolerance_m,
+        );
+        std::array::from_fn(|l| {
+            if fk.converged[l] {
+                Ok(Assembled {
+                    legs: std::array::from_fn(|i| std::array::from_fn(|k| fk.legs[i][k][l])),
+                    base_rotation: std::array::from_fn(|r| {
+                        std::array::from_fn(|c| fk.rotation[r][c][l])
+                    }),
+                    base_translation_m: std::array::from_fn(|k| fk.translation[k][l]),
+                })
+            } else {
+                Err(SolveFailure::Unassembled {
+                    residual_m: fk.residual_m[l],
+                })
+            }
+        })
+    }
+}
+
+/// A validated fixed-base model prepared for the fast path: its assembly ([`Assembler`]) and
+/// the nominal modal basis `Y₀`.
+#[derive(Debug, Clone)]
+pub struct FastModel {
+    assembler: Assembler,
+    reference_m: [f64; 3],
+    y0: [[f64; 6]; 6],
+    backend: Backend,
+    /// The terms beyond the axial legs ([`super::full`]), for a model that has any.
+    full: Option<Box<FullTerms>>,
+}
+
+impl FastModel {
+    /// Prepares a fixed-base model.
+    pub fn try_new(model: &Model) -> Result<Self, FastModelError> {
+        if let Base::Free(_) = model.base {
+            return Err(FastModelError::FreeBase);
+        }
+        let assembler = Assembler::try_new(model)?;
+        let legs = model.geometry.legs();
+        let k = assembler.nominal.leg_stiffness_n_per_m;
+        let body = &model.platform;
         // A₀ = D₀⁻¹ K_c D₀⁻ᵀ, K at the centre of mass.
         let c = body.center_of_mass_m;
         let kc: Mat6 = legs
@@ -192,15 +273,9 @@ impl FastModel {
         let y0 =
             std::array::from_fn(|r| std::array::from_fn(|col| eigen.eigenvectors[(r, order[col])]));
         Ok(Self {
-            nominal,
+            assembler,
             reference_m: model.reference_m.into(),
-            j0_inv: std::array::from_fn(|r| std::array::from_fn(|c| j0_inv[(r, c)])),
             y0,
-            assembly_tolerance_m: FK_TOLERANCE
-                * model
-                    .geometry
-                    .length_scale_m(&Vec3::zeros())
-                    .max(f64::MIN_POSITIVE),
             backend: Backend::detect(),
             full: if model.is_axial_only() {
                 None
@@ -232,7 +307,12 @@ impl FastModel {
 
     /// The nominal parameters.
     pub fn nominal(&self) -> &SampleParameters {
-        &self.nominal
+        &self.assembler.nominal
+    }
+
+    /// The model's assembly (the kinematics the batches start with).
+    pub fn assembler(&self) -> &Assembler {
+        &self.assembler
     }
 
     /// The reference point where the mode shapes are expressed (m, `{P}`).
@@ -287,7 +367,7 @@ impl FastModel {
     fn run_lanes(&self, samples: [Option<&SampleParameters>; LANES], shapes: bool) -> Batch {
         let mut soa = SoaInput::default();
         let parts: [&SampleParameters; LANES] =
-            std::array::from_fn(|l| samples[l].unwrap_or(&self.nominal));
+            std::array::from_fn(|l| samples[l].unwrap_or(&self.assembler.nominal));
         for (l, s) in parts.iter().enumerate() {
             soa.set_lane(l, s);
         }
@@ -299,39 +379,6 @@ impl FastModel {
             }
         }
         Batch(result)
-    }
-
-    /// Assembles up to [`LANES`] samples (`None`: an idle lane, the nominal parts): each
-    /// lane's leg vectors `p_i - b_i` at its assembled pose (m, `{P}`), or why it does not
-    /// assemble. The general path ([`crate::uncertainty`]) builds its as-built model on them.
-    pub fn assemble_lanes(
-        &self,
-        samples: [Option<&SampleParameters>; LANES],
-    ) -> [Result<[[f64; 3]; LEG_COUNT], SolveFailure>; LANES] {
-        let mut soa = SoaInput::default();
-        for (l, s) in samples.iter().enumerate() {
-            soa.set_lane(l, s.unwrap_or(&self.nominal));
-        }
-        let fk = assemble::<false>(
-            KinematicsInput {
-                platform_points: &soa.platform,
-                base_points: &soa.base,
-                lengths: &soa.lengths,
-            },
-            &self.j0_inv,
-            self.assembly_tolerance_m,
-        );
-        std::array::from_fn(|l| {
-            if fk.converged[l] {
-                Ok(std::array::from_fn(|i| {
-                    std::array::from_fn(|k| fk.legs[i][k][l])
-                }))
-            } else {
-                Err(SolveFailure::Unassembled {
-                    residual_m: fk.residual_m[l],
-                })
-            }
-        })
     }
 
     /// Solves one sample (a batch with seven idle lanes: use [`Self::solve_batch`] for speed).
@@ -507,8 +554,8 @@ fn solve_full_kernel<const FMA: bool>(
             base_points: &x.base,
             lengths: &x.lengths,
         },
-        &model.j0_inv,
-        model.assembly_tolerance_m,
+        &model.assembler.j0_inv,
+        model.assembler.assembly_tolerance_m,
     );
     let mut k = elastic_stiffness::<FMA>(full, &fk.legs, &x.platform, &x.stiffness, &x.scales);
     unroll6!(a => {
@@ -541,8 +588,8 @@ fn solve_kernel<const FMA: bool>(
             base_points: &x.base,
             lengths: &x.lengths,
         },
-        &model.j0_inv,
-        model.assembly_tolerance_m,
+        &model.assembler.j0_inv,
+        model.assembler.assembly_tolerance_m,
     );
     out.assembled = fk.converged;
     out.residual_m = fk.residual_m;

@@ -71,6 +71,10 @@ pub struct Assembly {
     pub legs: [[Lanes; 3]; 6],
     /// Whether each lane converged.
     pub converged: [bool; LANES],
+    /// The base's placement at the assembled pose: rotation `R` (`[row][column][lane]`) ...
+    pub rotation: [[Lanes; 3]; 3],
+    /// ... and translation `s` (m, `{P}`).
+    pub translation: [Lanes; 3],
     /// Each lane's final `max_i |ρ_i|` (m).
     pub residual_m: Lanes,
     /// Iterations run (the batch's, not a lane's).
@@ -228,6 +232,8 @@ pub fn assemble<const FMA: bool>(
     }
     Assembly {
         legs,
+        rotation: rot,
+        translation: s,
         converged,
         residual_m,
         iterations,

@@ -28,6 +28,7 @@ pub mod kinematics;
 pub mod lanes;
 
 pub use batch_model::{
-    Batch, FastModel, FastModelError, SampleParameters, SampleSolution, SolveFailure,
+    Assembled, Assembler, Batch, FastModel, FastModelError, SampleParameters, SampleSolution,
+    SolveFailure,
 };
 pub use lanes::{Backend, LANES};

@@ -2,6 +2,11 @@
 //! mode, mean_hz, std_hz, min_hz, max_hz, percentiles: { "p5": ... } }], worst, failed_example,
 //! failures_by_kind, tolerances, nominal_frequencies_hz, physics, path }`. The same for a given
 //! seed whatever the number of threads, except `threads` itself.
+//!
+//! `frequencies` and `nominal_frequencies_hz` have one entry per mode: the six of a fixed base,
+//! the whole model's flexible modes on a free base (`physics` names `free base`, and
+//! `appendages` when there are any; `path` is then `general`). `worst.mode_shapes` holds one
+//! vector per mode over `worst.dofs` (the platform's six, or the whole model's DOFs).
 
 use serde::Serialize;
 use serde_json::{Map, Value, json};
@@ -69,6 +74,7 @@ pub fn report(s: &Summary, model: &Model, mc: &MonteCarlo) -> Value {
             "criterion": "lowest first natural frequency",
             "frequencies_hz": w.result.frequencies_hz,
             "mode_shapes": w.result.shapes,
+            "dofs": s.dofs,
             "parameters": Parameters::of(&w.parameters),
         })
     });

@@ -1,13 +1,20 @@
-//! Monte Carlo over manufacturing tolerances: the spread of the six natural frequencies of a
-//! fixed-base hexapod built from toleranced parts.
+//! Monte Carlo over manufacturing tolerances: the spread of the natural frequencies of a
+//! hexapod built from toleranced parts: the six of the platform on a fixed base, or on a free
+//! base the whole model's `n` flexible modes (platform, base and appendages, the six rigid-body
+//! modes left out), the frequencies every other command gives for the model.
 //!
 //! # Pipeline
 //!
 //! ```text
 //! sample i ──sampler──▶ as-built parts (or why they are impossible)
 //!          ──fast path──▶ assembled pose, K, M, six frequencies, mass-normalised shapes
+//!            (free base: general path, the whole model's n flexible frequencies and shapes)
 //!          ──statistics──▶ per-mode mean, std, min, max, percentiles; the worst sample
 //! ```
+//!
+//! `n`, the number of modes, is the nominal model's: 6 on a fixed base, the whole model's
+//! flexible-mode count on a free one (6 plus the appendages' modes). Every per-mode quantity
+//! below (statistics, histograms, columns, the worst sample's frequencies) has `n` entries.
 //!
 //! Each sample solves the full model: no quantity is linearised about the nominal design. Every
 //! fixed-base model runs on the fast path ([`crate::fast`]): the paper's axial legs on its
@@ -16,8 +23,16 @@
 //! eigen-solver did not converge) goes through the general path ([`general`]), which assembles
 //! the whole as-built model ([`crate::assembled`]) and solves it with `modes.rs`; never through
 //! a simpler model. [`MonteCarlo::with_general_path`] runs every sample there (the reference
-//! the tests hold the fast path to). A free base is refused (the fast path's kinematics hold
-//! the base; the coupled spacecraft is `hexaflex spacecraft`'s).
+//! the tests hold the fast path to).
+//!
+//! A free base (`base.kind = "free"`, with or without `[[appendages]]`) runs every sample on
+//! the general path's whole model ([`general`]): the as-built hexapod (assembled by the fast
+//! path's kinematics, [`crate::fast::Assembler`]; no fast kernel) between the nominal base body
+//! and appendages, solved by the same assembly as `analyze`
+//! ([`crate::system::LinearSystem::of_model_with`]) and [`crate::modes::Modes::flexible`]. The
+//! tolerances are the hexapod's (the `[tolerances]` table has no key for the base or the
+//! appendages, which keep their nominal values). A sample is valid when it has the nominal
+//! model's number of flexible modes.
 //!
 //! # Determinism
 //!
@@ -30,8 +45,8 @@
 //! # Memory
 //!
 //! The exact percentiles read every valid frequency twice ([`statistics`]). Up to
-//! [`RunOptions::max_table_samples`] the run keeps them in a table (48 bytes a sample); beyond
-//! it, it keeps one wave's (1.5 MB) and makes three passes over the samples: the moments (and
+//! [`RunOptions::max_table_samples`] the run keeps them in a table (`8 n` bytes a sample, 48 on
+//! a fixed base); beyond it, it keeps one wave's (`0.25 n` MB) and makes three passes over the samples: the moments (and
 //! the sink), then the percentile search's two passes, each computing the samples again from
 //! their streams. Each sample's frequencies are the same in every pass (its stream is its own,
 //! a lane's result does not depend on its batch), so the statistics are those of the table, bit
@@ -58,9 +73,11 @@ mod ziggurat_table;
 use rayon::prelude::*;
 
 use crate::fast::{
-    FastModel, FastModelError, LANES, SampleParameters, SampleSolution, SolveFailure,
+    Assembler, FastModel, FastModelError, LANES, SampleParameters, SampleSolution, SolveFailure,
 };
-use crate::model::Model;
+use crate::model::{Base, Model};
+use crate::stiffness::DOF_NAMES;
+pub use general::SampleModes;
 pub use sampler::{FAILURE_KINDS, SampleFailure, Sampler};
 pub use statistics::Histogram;
 use statistics::{BUCKETS, Moments, RankSearch, ShiftedSums};
@@ -93,6 +110,12 @@ pub enum UncertaintyError {
     /// The model has no fast path.
     #[error(transparent)]
     Model(#[from] FastModelError),
+    /// The nominal free-base model has no flexible modes to sample.
+    #[error("the nominal model's whole modes: {0}")]
+    Modes(#[from] crate::modes::ModesError),
+    /// The nominal free-base model's parts do not make a whole model on the general path.
+    #[error("the nominal model's as-built whole model: {0}")]
+    Nominal(String),
     /// Zero samples asked for.
     #[error("the number of samples must be at least 1")]
     NoSamples,
@@ -124,9 +147,9 @@ pub struct RunOptions {
     /// Whether to hand every sample to the sink (otherwise it is called with none).
     pub keep_samples: bool,
     /// Whether to return every sample's frequencies in [`Summary::frequency_samples_hz`]
-    /// (48 bytes a sample; only a run within `max_table_samples` keeps them).
+    /// (`8 n` bytes a sample; only a run within `max_table_samples` keeps them).
     pub keep_frequencies: bool,
-    /// The most samples whose frequencies the run keeps in its table (48 bytes a sample;
+    /// The most samples whose frequencies the run keeps in its table (`8 n` bytes a sample;
     /// [`DEFAULT_MAX_TABLE_SAMPLES`]). Beyond it the run keeps one wave's and computes the
     /// samples three times (module doc): bounded memory whatever `samples`, the same
     /// statistics bit for bit.
@@ -140,8 +163,8 @@ pub struct SampleRecord {
     pub index: u64,
     /// Its as-built parts.
     pub parameters: SampleParameters,
-    /// Its frequencies (Hz, ascending), or why it failed.
-    pub outcome: Result<[f64; 6], SampleFailure>,
+    /// Its `n` frequencies (Hz, ascending), or why it failed.
+    pub outcome: Result<Vec<f64>, SampleFailure>,
 }
 
 /// The statistics of one mode's frequency.
@@ -187,17 +210,19 @@ pub struct Summary {
     pub threads: usize,
     /// The tolerances sampled.
     pub tolerances: Tolerances,
-    /// The nominal model's frequencies (Hz).
-    pub nominal_frequencies_hz: [f64; 6],
-    /// Statistics per mode, modes 1 to 6 (empty when every sample failed).
+    /// The nominal model's `n` frequencies (Hz).
+    pub nominal_frequencies_hz: Vec<f64>,
+    /// The DOFs of the worst sample's mode shapes ([`MonteCarlo::dofs`]).
+    pub dofs: Vec<String>,
+    /// Statistics per mode, modes 1 to `n` (empty when every sample failed).
     pub frequencies: Vec<FrequencyStatistics>,
     /// The valid sample with the lowest first frequency.
-    pub worst: Option<KeptSample<SampleSolution>>,
+    pub worst: Option<KeptSample<SampleModes>>,
     /// The failed sample with the lowest index.
     pub first_failure: Option<KeptSample<SampleFailure>>,
-    /// Every sample's six frequencies, one column per mode in sample order, NaN where the
+    /// Every sample's `n` frequencies, one column per mode in sample order, NaN where the
     /// sample failed; only with [`RunOptions::keep_frequencies`] within the table's limit.
-    pub frequency_samples_hz: Option<[Vec<f64>; 6]>,
+    pub frequency_samples_hz: Option<Vec<Vec<f64>>>,
     /// A histogram of each mode's frequency over the valid samples (empty when every sample
     /// failed).
     pub histograms: Vec<Histogram>,
@@ -206,77 +231,192 @@ pub struct Summary {
 /// A model and its tolerances, ready to sample.
 #[derive(Debug, Clone)]
 pub struct MonteCarlo {
-    fast: FastModel,
+    path: SamplePath,
     sampler: Sampler,
-    /// The general path: every sample with [`Self::with_general_path`], else only the samples
-    /// the fast path cannot carry.
+    /// The general path: every sample of a free base, or with [`Self::with_general_path`];
+    /// else only the samples the fast path cannot carry.
     general: general::GeneralPath,
     force_general: bool,
+    /// The nominal model's `n` frequencies (Hz).
+    nominal_hz: Vec<f64>,
+    /// The DOFs of the mode shapes.
+    dofs: Vec<String>,
+}
+
+/// How a model's samples are solved.
+#[derive(Debug, Clone)]
+enum SamplePath {
+    /// A fixed base: the fast path (the general path for what it cannot carry).
+    Fixed(FastModel),
+    /// A free base: the fast path's kinematics, then the whole model on the general path, with
+    /// the nominal model's number of flexible modes.
+    Free { assembler: Assembler, modes: usize },
 }
 
 /// What [`MonteCarlo::waves`] hands over after each wave: its blocks and its frequencies.
-type WaveConsumer<'a> = dyn FnMut(Vec<Block>, [&[f64]; 6]) -> Result<(), UncertaintyError> + 'a;
+type WaveConsumer<'a> = dyn FnMut(Vec<Block>, &[&[f64]]) -> Result<(), UncertaintyError> + 'a;
 
 /// What one block of samples yields (its frequencies go straight into the run's table).
 struct Block {
-    sums: [ShiftedSums; 6],
+    sums: Vec<ShiftedSums>,
     failures_by_kind: [u64; FAILURE_KINDS.len()],
     worst: Option<(u64, f64)>,
     first_failure: Option<(u64, SampleFailure)>,
     records: Vec<SampleRecord>,
 }
 
+impl Block {
+    /// Counts sample `index` (its frequencies written at `at` of `out`, one slice per mode).
+    fn record(
+        &mut self,
+        index: u64,
+        parameters: &SampleParameters,
+        outcome: Result<&[f64], SampleFailure>,
+        out: &mut [&mut [f64]],
+        at: usize,
+        keep: bool,
+    ) {
+        match &outcome {
+            Ok(f) => {
+                for ((sums, column), &v) in self.sums.iter_mut().zip(out.iter_mut()).zip(*f) {
+                    sums.push(v);
+                    column[at] = v;
+                }
+                if self.worst.is_none_or(|(_, best)| f[0] < best) {
+                    self.worst = Some((index, f[0]));
+                }
+            }
+            Err(failure) => {
+                self.failures_by_kind[failure.kind()] += 1;
+                if self.first_failure.is_none() {
+                    self.first_failure = Some((index, failure.clone()));
+                }
+            }
+        }
+        if keep {
+            self.records.push(SampleRecord {
+                index,
+                parameters: *parameters,
+                outcome: outcome.map(<[f64]>::to_vec),
+            });
+        }
+    }
+}
+
 impl MonteCarlo {
-    /// Prepares a fixed-base model with its tolerances and a seed.
+    /// Prepares a model (fixed or free base) with its tolerances and a seed.
     pub fn try_new(
         model: &Model,
         tolerances: Tolerances,
         seed: u64,
     ) -> Result<Self, UncertaintyError> {
-        let mut fast = FastModel::try_new(model)?;
-        if tolerances.preload_n != 0.0 {
-            // Sampled preloads load legs that the nominal model leaves unloaded.
-            fast = fast.with_full_kernel(model)?;
-        }
-        let sampler = Sampler::new(model, fast.nominal(), tolerances, seed);
         let general = general::GeneralPath::new(model);
+        let (path, nominal_hz, dofs) = match model.base {
+            Base::Fixed => {
+                let mut fast = FastModel::try_new(model)?;
+                if tolerances.preload_n != 0.0 {
+                    // Sampled preloads load legs that the nominal model leaves unloaded.
+                    fast = fast.with_full_kernel(model)?;
+                }
+                let nominal = fast.solve(fast.nominal()).frequencies_hz.to_vec();
+                let dofs = DOF_NAMES.iter().map(|d| d.to_string()).collect();
+                (SamplePath::Fixed(fast), nominal, dofs)
+            }
+            Base::Free(_) => {
+                let assembler = Assembler::try_new(model)?;
+                let system = crate::system::LinearSystem::of_model(model);
+                let modes = system.modes()?.flexible().len();
+                let nominal = assembler.nominal();
+                let [Ok(assembled), ..] = assembler.assemble_lanes([Some(nominal); LANES]) else {
+                    return Err(UncertaintyError::Nominal(
+                        "the nominal parts do not assemble".into(),
+                    ));
+                };
+                let solved = general
+                    .solve_whole(nominal, &assembled, modes)
+                    .map_err(|e| UncertaintyError::Nominal(failure_of(e).to_string()))?;
+                if modes == 0 {
+                    return Err(UncertaintyError::Nominal("no flexible mode".into()));
+                }
+                let path = SamplePath::Free { assembler, modes };
+                (path, solved.frequencies_hz, system.dofs().to_vec())
+            }
+        };
+        let sampler = Sampler::new(model, path.assembler().nominal(), tolerances, seed);
         Ok(Self {
-            fast,
+            path,
             sampler,
             general,
             force_general: false,
+            nominal_hz,
+            dofs,
         })
     }
 
-    /// The fast model (nominal parameters, backend).
-    pub fn fast_model(&self) -> &FastModel {
-        &self.fast
+    /// The fast model (nominal parameters, backend) of a fixed base; `None` on a free base,
+    /// whose samples are all solved on the general path.
+    pub fn fast_model(&self) -> Option<&FastModel> {
+        match &self.path {
+            SamplePath::Fixed(fast) => Some(fast),
+            SamplePath::Free { .. } => None,
+        }
     }
 
-    /// Whether the samples run on the general path (module doc): only when asked for
-    /// ([`Self::with_general_path`]).
+    /// The kernels that solve the samples, for the timing line: the fast path's instruction
+    /// set, or `whole-model` on a free base.
+    pub fn kernels(&self) -> &'static str {
+        match &self.path {
+            SamplePath::Fixed(fast) => fast.backend().name(),
+            SamplePath::Free { .. } => "whole-model",
+        }
+    }
+
+    /// The number of modes `n` of every sample (module doc).
+    pub fn modes(&self) -> usize {
+        self.nominal_hz.len()
+    }
+
+    /// The nominal model's `n` frequencies (Hz).
+    pub fn nominal_frequencies_hz(&self) -> &[f64] {
+        &self.nominal_hz
+    }
+
+    /// The DOFs of the mode shapes: the platform's six on a fixed base, the whole model's on a
+    /// free one ([`crate::system::LinearSystem::dofs`]).
+    pub fn dofs(&self) -> &[String] {
+        &self.dofs
+    }
+
+    /// Whether the samples run on the general path (module doc): on a free base, or when asked
+    /// for ([`Self::with_general_path`]).
     pub fn is_general(&self) -> bool {
-        self.force_general
+        self.force_general || matches!(self.path, SamplePath::Free { .. })
     }
 
     /// The same run with every sample on the general path (the reference the fast path is
-    /// checked against; far slower).
+    /// checked against; far slower). A free base's samples are there already.
     pub fn with_general_path(mut self) -> Self {
         self.force_general = true;
         self
     }
 
-    /// Solves up to [`LANES`] samples on the model's path (`None`: an idle lane), with their
-    /// mode shapes when `shapes` (else the fast path's are NaN). A sample the fast path
-    /// cannot carry (its eigen-solver did not converge) goes through the general path.
-    fn solve_lanes(&self, lanes: [Option<&SampleParameters>; LANES], shapes: bool) -> LaneResults {
+    /// Solves up to [`LANES`] samples of a fixed base on the model's path (`None`: an idle
+    /// lane), with their mode shapes when `shapes` (else the fast path's are NaN). A sample the
+    /// fast path cannot carry (its eigen-solver did not converge) goes through the general
+    /// path.
+    fn solve_lanes(
+        &self,
+        fast: &FastModel,
+        lanes: [Option<&SampleParameters>; LANES],
+        shapes: bool,
+    ) -> LaneResults {
         if self.force_general {
-            return LaneResults::General(self.general.solve_lanes(&self.fast, lanes));
+            return LaneResults::General(self.general.solve_lanes(fast.assembler(), lanes));
         }
         let batch = if shapes {
-            self.fast.solve_lanes(lanes)
+            fast.solve_lanes(lanes)
         } else {
-            self.fast.frequencies_lanes(lanes)
+            fast.frequencies_lanes(lanes)
         };
         let retry =
             |l: usize| lanes[l].is_some() && batch.status(l) == Err(SolveFailure::NotConverged);
@@ -284,7 +424,7 @@ impl MonteCarlo {
             return LaneResults::Fast(batch);
         }
         let again = self.general.solve_lanes(
-            &self.fast,
+            fast.assembler(),
             std::array::from_fn(|l| lanes[l].filter(|_| retry(l))),
         );
         LaneResults::General(std::array::from_fn(|l| {
@@ -296,24 +436,30 @@ impl MonteCarlo {
         }))
     }
 
-    /// One sample on the model's path.
-    fn solve(&self, parameters: &SampleParameters) -> SampleSolution {
-        let mut lanes = [None; LANES];
-        lanes[0] = Some(parameters);
-        self.solve_lanes(lanes, true).solution(0)
-    }
-
     /// The sampler (tolerances, seed, streams).
     pub fn sampler(&self) -> &Sampler {
         &self.sampler
     }
 
-    /// Sample `index` alone: its parts and its solution or why it failed.
-    pub fn sample(&self, index: u64) -> (SampleParameters, Result<SampleSolution, SampleFailure>) {
+    /// Sample `index` alone: its parts and its modes or why it failed.
+    pub fn sample(&self, index: u64) -> (SampleParameters, Result<SampleModes, SampleFailure>) {
         let (parameters, check) = self.sampler.draw(index);
         let result = check.and_then(|()| {
-            let solution = self.solve(&parameters);
-            solution.status.map(|()| solution).map_err(failure_of)
+            let mut lanes = [None; LANES];
+            lanes[0] = Some(&parameters);
+            match &self.path {
+                SamplePath::Fixed(fast) => {
+                    let solution = self.solve_lanes(fast, lanes, true).solution(0);
+                    solution
+                        .status
+                        .map(|()| SampleModes::from(&solution))
+                        .map_err(failure_of)
+                }
+                SamplePath::Free { assembler, modes } => {
+                    let [solved, ..] = self.general.solve_whole_lanes(assembler, lanes, *modes);
+                    solved.map_err(failure_of)
+                }
+            }
         });
         (parameters, result)
     }
@@ -371,7 +517,8 @@ impl MonteCarlo {
     ) -> Result<Summary, UncertaintyError> {
         let n = options.samples;
         let len = usize::try_from(n).map_err(|_| UncertaintyError::NoSamples)?;
-        let nominal = self.solve(self.fast.nominal()).frequencies_hz;
+        let nominal = &self.nominal_hz;
+        let modes = nominal.len();
         // Every sample's frequencies, one column per mode, NaN for failed samples (the
         // percentiles' two passes read them); beyond the table's limit, one wave's, and the
         // passes compute the samples again.
@@ -381,12 +528,12 @@ impl MonteCarlo {
         } else {
             len
         };
-        let mut columns: [Vec<f64>; 6] = std::array::from_fn(|_| vec![f64::NAN; table_len]);
-        let mut moments = [Moments::default(); 6];
+        let mut columns: Vec<Vec<f64>> = (0..modes).map(|_| vec![f64::NAN; table_len]).collect();
+        let mut moments = vec![Moments::default(); modes];
         let mut failures_by_kind = [0u64; FAILURE_KINDS.len()];
         let mut worst: Option<(u64, f64)> = None;
         let mut first_failure: Option<(u64, SampleFailure)> = None;
-        let mut first_pass = |blocks: Vec<Block>, _: [&[f64]; 6]| {
+        let mut first_pass = |blocks: Vec<Block>, _: &[&[f64]]| {
             for block in blocks {
                 for (total, sums) in moments.iter_mut().zip(&block.sums) {
                     total.merge(&sums.moments());
@@ -414,7 +561,6 @@ impl MonteCarlo {
             &mut columns,
             streaming,
             keep,
-            &nominal,
             progress,
             &mut first_pass,
         )?;
@@ -431,36 +577,20 @@ impl MonteCarlo {
                 .collect::<Option<_>>()
                 .ok_or(UncertaintyError::NoSamples)?;
             if streaming {
-                let mut counting = |_: Vec<Block>, wave: [&[f64]; 6]| {
+                let mut counting = |_: Vec<Block>, wave: &[&[f64]]| {
                     each_valid(wave, |m, v| {
                         searches[m].count(v);
                         histograms[m].push(v);
                     });
                     Ok(())
                 };
-                self.waves(
-                    len,
-                    &mut columns,
-                    true,
-                    false,
-                    &nominal,
-                    progress,
-                    &mut counting,
-                )?;
+                self.waves(len, &mut columns, true, false, progress, &mut counting)?;
                 searches.iter_mut().for_each(RankSearch::locate);
-                let mut collecting = |_: Vec<Block>, wave: [&[f64]; 6]| {
+                let mut collecting = |_: Vec<Block>, wave: &[&[f64]]| {
                     each_valid(wave, |m, v| searches[m].collect(v));
                     Ok(())
                 };
-                self.waves(
-                    len,
-                    &mut columns,
-                    true,
-                    false,
-                    &nominal,
-                    progress,
-                    &mut collecting,
-                )?;
+                self.waves(len, &mut columns, true, false, progress, &mut collecting)?;
             } else {
                 searches
                     .par_iter_mut()
@@ -496,7 +626,8 @@ impl MonteCarlo {
             seed: self.sampler.seed(),
             threads,
             tolerances: *self.sampler.tolerances(),
-            nominal_frequencies_hz: nominal,
+            nominal_frequencies_hz: nominal.clone(),
+            dofs: self.dofs.clone(),
             frequencies,
             histograms,
             // Solved again alone: a lane's result does not depend on its batch.
@@ -520,14 +651,12 @@ impl MonteCarlo {
     /// Runs samples `0 .. len` wave by wave, blocks in parallel, and hands each wave's blocks
     /// (in block order) and its slice of `columns` to `consume`. `reuse`: every wave is
     /// written at the start of `columns` (one wave long), else at its own place.
-    #[allow(clippy::too_many_arguments)]
     fn waves(
         &self,
         len: usize,
-        columns: &mut [Vec<f64>; 6],
+        columns: &mut [Vec<f64>],
         reuse: bool,
         keep: bool,
-        nominal: &[f64; 6],
         progress: &(dyn Fn(u64) + Sync),
         consume: &mut WaveConsumer<'_>,
     ) -> Result<(), UncertaintyError> {
@@ -542,15 +671,13 @@ impl MonteCarlo {
                 }
             }
             // Each block's slice of each column.
-            let mut pieces = columns
-                .each_mut()
-                .map(|c| c[range.clone()].chunks_mut(BLOCK_SAMPLES));
-            let mut outputs: Vec<[&mut [f64]; 6]> = Vec::new();
-            while let [Some(a), Some(b), Some(c), Some(d), Some(e), Some(f)] =
-                pieces.each_mut().map(Iterator::next)
-            {
-                outputs.push([a, b, c, d, e, f]);
-            }
+            let mut pieces: Vec<_> = columns
+                .iter_mut()
+                .map(|c| c[range.clone()].chunks_mut(BLOCK_SAMPLES))
+                .collect();
+            let outputs: Vec<Vec<&mut [f64]>> = (0..range.len().div_ceil(BLOCK_SAMPLES))
+                .map(|_| pieces.iter_mut().filter_map(Iterator::next).collect())
+                .collect();
             let first = wave_start as u64;
             let blocks: Vec<Block> = outputs
                 .into_par_iter()
@@ -559,38 +686,36 @@ impl MonteCarlo {
                     // A cancelled run skips its remaining blocks.
                     crate::cancel::check()?;
                     let start = first + (b * BLOCK_SAMPLES) as u64;
-                    let count = out[0].len();
-                    let block = self.run_block(start, &mut out, nominal, keep);
+                    let count = BLOCK_SAMPLES.min(wave_end - wave_start - b * BLOCK_SAMPLES);
+                    let block = self.run_block(start, count, &mut out, keep);
                     progress(count as u64);
                     Ok(block)
                 })
                 .collect::<Result<_, crate::cancel::Cancelled>>()?;
-            consume(blocks, columns.each_ref().map(|c| &c[range.clone()]))?;
+            let wave: Vec<&[f64]> = columns.iter().map(|c| &c[range.clone()]).collect();
+            consume(blocks, &wave)?;
             wave_start = wave_end;
         }
         Ok(())
     }
 
-    /// Samples `start .. start + out[m].len()`, in batches of [`LANES`], writing mode `m`'s
+    /// Samples `start .. start + count`, in batches of [`LANES`], writing mode `m`'s
     /// frequencies into `out[m]` (failed samples are left as they are, NaN).
-    fn run_block(
-        &self,
-        start: u64,
-        out: &mut [&mut [f64]; 6],
-        nominal: &[f64; 6],
-        keep: bool,
-    ) -> Block {
+    fn run_block(&self, start: u64, count: usize, out: &mut [&mut [f64]], keep: bool) -> Block {
         let mut block = Block {
-            sums: nominal.map(ShiftedSums::new),
+            sums: self
+                .nominal_hz
+                .iter()
+                .map(|&f| ShiftedSums::new(f))
+                .collect(),
             failures_by_kind: [0; FAILURE_KINDS.len()],
             worst: None,
             first_failure: None,
-            records: Vec::with_capacity(if keep { out[0].len() } else { 0 }),
+            records: Vec::with_capacity(if keep { count } else { 0 }),
         };
-        let nominal_parts = *self.fast.nominal();
+        let nominal_parts = *self.path.assembler().nominal();
         let mut parts = [nominal_parts; LANES];
         let mut checks: [Result<(), SampleFailure>; LANES] = std::array::from_fn(|_| Ok(()));
-        let count = out[0].len();
         let mut offset = 0;
         while offset < count {
             let width = (count - offset).min(LANES);
@@ -601,37 +726,22 @@ impl MonteCarlo {
             // the batch down.
             let lanes: [Option<&SampleParameters>; LANES] =
                 std::array::from_fn(|l| (l < width && checks[l].is_ok()).then_some(&parts[l]));
-            let batch = self.solve_lanes(lanes, false);
-            for l in 0..width {
-                let index = first + l as u64;
-                let outcome = match &checks[l] {
-                    Err(f) => Err(f.clone()),
-                    Ok(()) => batch.status(l).map_err(failure_of),
-                };
-                let f = batch.frequencies_hz(l);
-                match &outcome {
-                    Ok(()) => {
-                        for m in 0..6 {
-                            block.sums[m].push(f[m]);
-                            out[m][offset + l] = f[m];
-                        }
-                        if block.worst.is_none_or(|(_, best)| f[0] < best) {
-                            block.worst = Some((index, f[0]));
-                        }
-                    }
-                    Err(failure) => {
-                        block.failures_by_kind[failure.kind()] += 1;
-                        if block.first_failure.is_none() {
-                            block.first_failure = Some((index, failure.clone()));
-                        }
+            match &self.path {
+                SamplePath::Fixed(fast) => {
+                    let batch = self.solve_lanes(fast, lanes, false);
+                    for l in 0..width {
+                        let f = batch.frequencies_hz(l);
+                        let outcome = checked(&checks[l], batch.status(l).map(|()| &f[..]));
+                        block.record(first + l as u64, &parts[l], outcome, out, offset + l, keep);
                     }
                 }
-                if keep {
-                    block.records.push(SampleRecord {
-                        index,
-                        parameters: parts[l],
-                        outcome: outcome.map(|()| f),
-                    });
+                SamplePath::Free { assembler, modes } => {
+                    let solved = self.general.solve_whole_lanes(assembler, lanes, *modes);
+                    for l in 0..width {
+                        let f = solved[l].as_ref().map(|s| &s.frequencies_hz[..]);
+                        let outcome = checked(&checks[l], f.map_err(|e| *e));
+                        block.record(first + l as u64, &parts[l], outcome, out, offset + l, keep);
+                    }
                 }
             }
             offset += width;
@@ -640,15 +750,35 @@ impl MonteCarlo {
     }
 }
 
+impl SamplePath {
+    fn assembler(&self) -> &Assembler {
+        match self {
+            Self::Fixed(fast) => fast.assembler(),
+            Self::Free { assembler, .. } => assembler,
+        }
+    }
+}
+
+/// A sample's outcome: its parts' check, then its solution.
+fn checked<'a>(
+    check: &Result<(), SampleFailure>,
+    solved: Result<&'a [f64], SolveFailure>,
+) -> Result<&'a [f64], SampleFailure> {
+    match check {
+        Err(f) => Err(f.clone()),
+        Ok(()) => solved.map_err(failure_of),
+    }
+}
+
 /// Calls `f(mode, frequency)` for every valid sample of a wave's columns (failed ones are NaN).
-fn each_valid(wave: [&[f64]; 6], mut f: impl FnMut(usize, f64)) {
+fn each_valid(wave: &[&[f64]], mut f: impl FnMut(usize, f64)) {
     for (m, column) in wave.iter().enumerate() {
         column.iter().filter(|v| !v.is_nan()).for_each(|&v| f(m, v));
     }
 }
 
-/// One batch's results from either path. It lives on the stack for one batch; boxing the large
-/// variant would put an allocation in the hot loop.
+/// One batch's results from either path of a fixed base. It lives on the stack for one batch;
+/// boxing the large variant would put an allocation in the hot loop.
 #[allow(clippy::large_enum_variant)]
 enum LaneResults {
     Fast(crate::fast::Batch),

@@ -70,7 +70,7 @@ fn a_run_beyond_its_table_streams_to_the_same_statistics_bit_for_bit() {
     .unwrap();
     let beams = Model::from_toml_str(&text).unwrap().0;
     let mc = MonteCarlo::try_new(&beams, athena_tolerances(), 7).unwrap();
-    assert!(mc.fast_model().is_full() && !mc.is_general());
+    assert!(mc.fast_model().unwrap().is_full() && !mc.is_general());
     assert_eq!(run(&mc, 3000, 2), run_with_table(&mc, 3000, 2, 100));
 }
 

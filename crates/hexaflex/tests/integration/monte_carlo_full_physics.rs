@@ -161,7 +161,7 @@ fn every_sample_agrees_with_the_general_path_to_1e_12() {
     for (name, legs) in MODELS {
         let model = model(legs);
         let mc = MonteCarlo::try_new(&model, tolerances(), 5).unwrap();
-        let fast = mc.fast_model();
+        let fast = mc.fast_model().unwrap();
         assert!(fast.is_full(), "{name}: not on the full fast path");
         let general = GeneralPath::new(&model);
         let mut worst = 0.0_f64;
@@ -172,7 +172,7 @@ fn every_sample_agrees_with_the_general_path_to_1e_12() {
                 .collect();
             let lanes = std::array::from_fn(|l| parts[l].1.is_ok().then_some(&parts[l].0));
             let got = fast.solve_lanes(lanes);
-            let want = general.solve_lanes(fast, lanes);
+            let want = general.solve_lanes(fast.assembler(), lanes);
             let quick = fast.frequencies_lanes(lanes);
             for l in 0..LANES {
                 if lanes[l].is_none() {
@@ -198,7 +198,8 @@ fn the_nominal_model_is_analyzes() {
     for (name, legs) in MODELS {
         let model = model(legs);
         let mc = MonteCarlo::try_new(&model, tolerances(), 1).unwrap();
-        let nominal = mc.fast_model().solve(mc.fast_model().nominal());
+        let fast = mc.fast_model().unwrap();
+        let nominal = fast.solve(fast.nominal());
         let a = model.assembled();
         let modes = hexaflex::modes::Modes::try_new(
             &hexaflex::analysis::to_dynamic(&a.stiffness),
