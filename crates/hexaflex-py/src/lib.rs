@@ -51,8 +51,9 @@ create_exception!(
 /// How long an interrupted call waits for its computation to reach a cancellation point.
 const STOP_WAIT: Duration = Duration::from_secs(10);
 
-/// The most Monte Carlo samples one call takes: their frequencies fill 4.8 GB.
-const MAX_SAMPLES: u64 = 100_000_000;
+/// The most Monte Carlo frequencies (samples times modes) one call keeps: 4.8 GB, 100 million
+/// samples of a fixed base's six.
+const MAX_FREQUENCIES: u64 = 600_000_000;
 
 /// `ModelError(message)` of any library error.
 fn refused(e: impl std::fmt::Display) -> PyErr {
@@ -344,20 +345,6 @@ impl Model {
         massless_legs: bool,
     ) -> PyResult<MonteCarloResult> {
         let model = self.analysed(massless_legs).model;
-        if samples > MAX_SAMPLES {
-            return Err(ModelError::new_err(format!(
-                "samples: at most {MAX_SAMPLES} (every sample's six frequencies are kept, 48 bytes each; got {samples})"
-            )));
-        }
-        model
-            .refuse(
-                "montecarlo",
-                &[
-                    hexaflex::assembled::Physics::FreeBase,
-                    hexaflex::assembled::Physics::Appendages,
-                ],
-            )
-            .map_err(refused)?;
         if threads.is_some_and(|t| !(1..=4096).contains(&t)) {
             return Err(ModelError::new_err(
                 "threads: must be between 1 and 4096".to_string(),
@@ -376,6 +363,13 @@ impl Model {
         };
         let (summary, report) = interruptible(py, move || {
             let mc = MonteCarlo::try_new(&model, tolerances, seed).map_err(refused)?;
+            let modes = mc.modes() as u64;
+            if samples.saturating_mul(modes) > MAX_FREQUENCIES {
+                return Err(ModelError::new_err(format!(
+                    "samples: at most {} for this model (every sample's {modes} frequencies are kept, 8 bytes each, {MAX_FREQUENCIES} in all; got {samples})",
+                    MAX_FREQUENCIES / modes
+                )));
+            }
             let mut summary = mc
                 .run(&options, &|_| {}, &mut |_| Ok(()))
                 .map_err(refused)?;

@@ -34,3 +34,15 @@ def test_percentiles_are_the_commands(cli_json):
     r = hexaflex.Model.paper_case().montecarlo(1000, seed=1, threads=1, percentiles=[10, 50, 99.5])
     e = cli_json("montecarlo", "--json", "-n", "1000", "--seed", "1", "--threads", "1", "--percentiles", "10,50,99.5")
     assert r.summary == e
+
+
+def test_a_free_base_samples_the_whole_models_flexible_modes(cli_json):
+    # The spacecraft (free base, two solar arrays): one column per flexible mode of the whole
+    # model, the command's summary, and the nominal frequencies analyze gives.
+    path = "examples/spacecraft.toml"
+    r = load(path).montecarlo(200, seed=2, threads=2)
+    e = cli_json("montecarlo", "--json", "--samples", "200", "--seed", "2", "--threads", "2", path)
+    assert r.summary == e
+    n = len(cli_json("analyze", "--json", path)["frequencies_hz"])
+    assert n > 6 and r.frequencies_hz.shape == (200, n)
+    assert len(e["frequencies"]) == n

@@ -968,14 +968,13 @@ fn every_figure(model: &Path, dir: &Path) -> Vec<(String, String)> {
             .output()
             .unwrap();
         // A model without the swept key (a 6-6 by points has no Young's modulus to sweep,
-        // say) draws no figure, nor does Monte Carlo on a free base (refused by name); every
-        // other request must draw.
+        // say) draws no figure; every other request must draw (Monte Carlo on a free base
+        // included: its whole model's flexible modes).
         let stderr = String::from_utf8_lossy(&run.stderr);
         assert!(
             run.status.success()
                 || stderr.contains("unknown parameter")
-                || stderr.contains("failed at every point")
-                || stderr.contains("cannot carry the model's free base"),
+                || stderr.contains("failed at every point"),
             "{}: {args:?}: {stderr}",
             model.display()
         );

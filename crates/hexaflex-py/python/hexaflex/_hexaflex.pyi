@@ -84,8 +84,9 @@ class Model:
         percentiles: Sequence[float] | None = None,
         massless_legs: bool = False,
     ) -> MonteCarloResult:
-        """Monte Carlo over the model's ``[tolerances]`` (``hexaflex montecarlo``), at most
-        1e8 samples. Releases the GIL; Ctrl-C stops it."""
+        """Monte Carlo over the model's ``[tolerances]`` (``hexaflex montecarlo``): the six
+        frequencies of a fixed base, the whole model's flexible ones on a free base; at most
+        6e8 frequencies (1e8 samples of six). Releases the GIL; Ctrl-C stops it."""
 
     def pose(
         self,

@@ -271,19 +271,14 @@ fn every_view_of_every_model_gives_the_same_frequencies() {
             let dev = deviation(&natural, &expected);
             assert!(dev < 1e-8, "{name}: exported A differs by {dev:e}");
         } else {
-            // A free base: the posed hexapod (base held) and Monte Carlo refuse it by name.
+            // A free base: the posed hexapod (base held) refuses it by name.
             assert!(
                 PoseAnalysis::try_new(&model, &Pose::home()).is_err(),
                 "{name}"
             );
             assert!(frequencies_at(&model, &[0.0; 6]).is_err(), "{name}");
-            let tolerances =
-                Tolerances::from_values([0.01, 0.0, 0.0, 0.0, 0.0, 0.0], Distribution::Normal);
-            assert!(
-                MonteCarlo::try_new(&model, tolerances, 1).is_err(),
-                "{name}"
-            );
-            // The coupled system's flexible modes: the sensitivities' and the exported A's.
+            // The coupled system's flexible modes: Monte Carlo's nominal, the sensitivities'
+            // and the exported A's.
             let system = LinearSystem::of_model(&model);
             let f: Vec<f64> = system
                 .modes()
@@ -293,6 +288,11 @@ fn every_view_of_every_model_gives_the_same_frequencies() {
                 .copied()
                 .filter(|&f| f > 0.0)
                 .collect();
+            let tolerances =
+                Tolerances::from_values([0.01, 0.0, 0.0, 0.0, 0.0, 0.0], Distribution::Normal);
+            let mc = MonteCarlo::try_new(&model, tolerances, 1).unwrap();
+            let dev = deviation(mc.nominal_frequencies_hz(), &f);
+            assert!(dev < AGREE, "{name}: montecarlo nominal differs by {dev:e}");
             let s = Sensitivities::try_new_with(&file, &resolve).unwrap();
             let dev = deviation(&s.frequencies_hz, &f);
             assert!(dev < AGREE, "{name}: sensitivity differs by {dev:e}");

@@ -13,6 +13,7 @@ mod integrators;
 mod kinematics;
 mod leg_physics;
 mod monte_carlo;
+mod monte_carlo_free_base;
 mod monte_carlo_full_physics;
 mod multibody;
 mod multibody_legs;
