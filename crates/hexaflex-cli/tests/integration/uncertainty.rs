@@ -306,3 +306,69 @@ fn sensitivities_print_and_check_against_finite_differences() {
     assert_eq!(code, 0);
     assert!(text.contains("(p / f) df/dp") && text.contains("geometry.base_angle_deg"));
 }
+
+#[test]
+fn montecarlo_on_a_free_base_samples_the_whole_models_flexible_modes() {
+    // The spacecraft (free base, two solar arrays): analyze's frequencies are the whole
+    // model's flexible modes; Monte Carlo's nominal is them, with one statistic, one CSV
+    // column and one shape per mode, the shapes over the whole model's DOFs.
+    let model = common::example("spacecraft.toml");
+    let model = model.to_str().unwrap();
+    let analyze = json(&["analyze", "--json", "-q", model]);
+    let want: Vec<f64> = analyze["frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let n = want.len();
+    assert!(n > 6, "{n} flexible modes");
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("samples.csv");
+    let out = json(&[
+        "montecarlo",
+        "--json",
+        "-q",
+        "--samples",
+        "2000",
+        "--leg-stiffness-rel",
+        "0.02",
+        "--attachment-point-m",
+        "1e-4",
+        "--samples-out",
+        csv.to_str().unwrap(),
+        model,
+    ]);
+    let stats = out["frequencies"].as_array().unwrap();
+    assert_eq!(stats.len(), n);
+    assert_eq!(out["failed_samples"], 0);
+    let nominal = out["nominal_frequencies_hz"].as_array().unwrap();
+    assert_eq!(nominal.len(), n);
+    for (j, (f, g)) in nominal.iter().zip(&want).enumerate() {
+        let f = f.as_f64().unwrap();
+        assert!((f / g - 1.0).abs() < 1e-10, "mode {}: {f} vs {g}", j + 1);
+        assert!(stats[j]["std_hz"].as_f64().unwrap() > 0.0, "mode {}", j + 1);
+    }
+    let physics: Vec<&str> = out["physics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p.as_str().unwrap())
+        .collect();
+    assert!(physics.contains(&"free base") && physics.contains(&"appendages"));
+    assert_eq!(out["path"], "general");
+    let worst = &out["worst"];
+    assert_eq!(worst["frequencies_hz"].as_array().unwrap().len(), n);
+    assert_eq!(worst["dofs"], analyze["dofs"]);
+    let shapes = worst["mode_shapes"].as_array().unwrap();
+    assert_eq!(shapes.len(), n);
+    let dofs = analyze["dofs"].as_array().unwrap().len();
+    assert!(shapes.iter().all(|s| s.as_array().unwrap().len() == dofs));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let frequencies: Vec<String> = (1..=n).map(|j| format!("f{j}_hz")).collect();
+    assert_eq!(header[2..2 + n], frequencies[..]);
+    assert_eq!(header[2 + n], "k1_n_per_m");
+    assert_eq!(header.len(), 60 + n);
+    assert_eq!(text.lines().count(), 2001);
+}

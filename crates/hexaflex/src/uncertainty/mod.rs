@@ -107,15 +107,15 @@ pub enum UncertaintyError {
     /// Stopped by a cancellation request ([`crate::cancel`]).
     #[error(transparent)]
     Cancelled(#[from] crate::cancel::Cancelled),
-    /// The model has no fast path.
+    /// The model cannot be prepared (a degenerate leg Jacobian or mass matrix).
     #[error(transparent)]
     Model(#[from] FastModelError),
-    /// The nominal free-base model has no flexible modes to sample.
+    /// The nominal free-base model's whole modes cannot be solved.
     #[error("the nominal model's whole modes: {0}")]
     Modes(#[from] crate::modes::ModesError),
-    /// The nominal free-base model's parts do not make a whole model on the general path.
-    #[error("the nominal model's as-built whole model: {0}")]
-    Nominal(String),
+    /// The nominal free-base model's parts, as a sample, fail on the general path.
+    #[error("the nominal model as a sample: {0}")]
+    Nominal(SampleFailure),
     /// Zero samples asked for.
     #[error("the number of samples must be at least 1")]
     NoSamples,
@@ -243,8 +243,9 @@ pub struct MonteCarlo {
     dofs: Vec<String>,
 }
 
-/// How a model's samples are solved.
+/// How a model's samples are solved. One per run, read by every batch: kept inline.
 #[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)]
 enum SamplePath {
     /// A fixed base: the fast path (the general path for what it cannot carry).
     Fixed(FastModel),
@@ -327,16 +328,13 @@ impl MonteCarlo {
                 let system = crate::system::LinearSystem::of_model(model);
                 let modes = system.modes()?.flexible().len();
                 let nominal = assembler.nominal();
-                let [Ok(assembled), ..] = assembler.assemble_lanes([Some(nominal); LANES]) else {
-                    return Err(UncertaintyError::Nominal(
-                        "the nominal parts do not assemble".into(),
-                    ));
-                };
+                let nominal_failure = |e| UncertaintyError::Nominal(failure_of(e));
+                let [assembled, ..] = assembler.assemble_lanes([Some(nominal); LANES]);
                 let solved = general
-                    .solve_whole(nominal, &assembled, modes)
-                    .map_err(|e| UncertaintyError::Nominal(failure_of(e).to_string()))?;
+                    .solve_whole(nominal, &assembled.map_err(nominal_failure)?, modes)
+                    .map_err(nominal_failure)?;
                 if modes == 0 {
-                    return Err(UncertaintyError::Nominal("no flexible mode".into()));
+                    return Err(nominal_failure(SolveFailure::Singular { ratio: 0.0 }));
                 }
                 let path = SamplePath::Free { assembler, modes };
                 (path, solved.frequencies_hz, system.dofs().to_vec())
