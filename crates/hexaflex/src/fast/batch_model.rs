@@ -104,9 +104,10 @@ pub struct SampleSolution {
 /// Why a model has no fast path.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FastModelError {
-    /// The fast path solves the platform on a fixed base.
+    /// The fast path solves the platform on a fixed base (a free base's Monte Carlo runs on the
+    /// general path, [`crate::uncertainty::general`], assembled by [`Assembler`]).
     #[error(
-        "the fast path solves the fixed-base (6 DOF) model; base.kind = \"free\" is not supported"
+        "the fast path solves the fixed-base (6 DOF) model, not base.kind = \"free\" (its Monte Carlo solves the whole model on the general path)"
     )]
     FreeBase,
     /// The nominal model cannot be prepared (singular leg Jacobian or mass matrix).

@@ -47,7 +47,8 @@ use crate::modes::Modes;
 use crate::stiffness::SINGULAR_TOLERANCE;
 use crate::system::LinearSystem;
 
-/// One sample's modes on the general path of a free base: the whole model's flexible modes.
+/// One sample's modes as a run reports them (its worst sample, [`super::MonteCarlo::sample`]):
+/// the six of a fixed base, or the whole model's flexible modes on a free base.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SampleModes {
     /// Eigenvalues `λ_j = ω_j²` ((rad/s)²), ascending.

@@ -39,18 +39,20 @@
 //! Sample `i` has its own random stream ([`sampler`]). Samples are processed in blocks of
 //! [`BLOCK_SAMPLES`] (a fixed number, independent of the threads), each block by one thread
 //! in index order, and the blocks' results are merged in block order; percentiles are exact.
-//! So a run's statistics are identical bit for bit whatever `threads` is. (They may differ in
+//! So a run's statistics are identical bit for bit whatever `threads` is, on a free base too
+//! (each sample is assembled in its own lane and solved alone). (They may differ in
 //! the last bits between CPUs with and without FMA, see [`crate::fast::lanes`].)
 //!
 //! # Memory
 //!
 //! The exact percentiles read every valid frequency twice ([`statistics`]). Up to
 //! [`RunOptions::max_table_samples`] the run keeps them in a table (`8 n` bytes a sample, 48 on
-//! a fixed base); beyond it, it keeps one wave's (`0.25 n` MB) and makes three passes over the samples: the moments (and
-//! the sink), then the percentile search's two passes, each computing the samples again from
-//! their streams. Each sample's frequencies are the same in every pass (its stream is its own,
-//! a lane's result does not depend on its batch), so the statistics are those of the table, bit
-//! for bit, in bounded memory whatever the number of samples, at three times the cost.
+//! a fixed base); beyond it, it keeps one wave's (2 MB a mode) and makes three passes over the
+//! samples: the moments (and the sink), then the percentile search's two passes, each computing
+//! the samples again from their streams. Each sample's frequencies are the same in every pass
+//! (its stream is its own, a lane's result does not depend on its batch), so the statistics are
+//! those of the table, bit for bit, in bounded memory whatever the number of samples, at three
+//! times the cost.
 //!
 //! # Failed samples
 //!

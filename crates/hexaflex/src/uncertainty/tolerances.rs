@@ -28,6 +28,10 @@
 //! inertia tensor that is not positive definite or breaks the triangle inequality by more than
 //! [`crate::inertia::TRIANGLE_TOLERANCE`], legs that cannot reach their points, a singular
 //! stiffness) is counted as failed, never dropped.
+//!
+//! Every key is the hexapod's (its legs, attachment points and platform). On a free base the
+//! base body and the appendages keep their nominal values: the table has no key for them
+//! ([`crate::uncertainty::general`]).
 
 use crate::model::file::{Distribution, ModelFile, TolerancesTable};
 use crate::model::{ModelError, Problem};
