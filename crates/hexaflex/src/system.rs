@@ -93,11 +93,10 @@ impl LinearSystem {
     pub fn of_model_with(model: &Model, k: &Mat6, c: &Mat6) -> Self {
         let k = to_dynamic(k);
         let c = to_dynamic(c);
-        let m_p = to_dynamic(&model.mass_matrix());
         let names = DOF_NAMES.iter().map(|s| s.to_string());
         match model.base {
             Base::Fixed => Self {
-                mass: m_p,
+                mass: to_dynamic(&model.mass_matrix()),
                 damping: c,
                 stiffness: k,
                 dofs: names.collect(),

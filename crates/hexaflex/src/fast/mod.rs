@@ -7,6 +7,8 @@
 //! solves [`LANES`] samples side by side in SIMD lanes:
 //!
 //! * [`kinematics`]: where a hexapod built from toleranced parts settles (chord iteration);
+//!   [`Assembler`] runs it alone for a free base, whose samples the general path solves
+//!   ([`crate::uncertainty::general`]);
 //! * [`batch_model`]: `K` assembled directly at the centre of mass, `M`'s Cholesky factor in
 //!   closed form, both rotated into the nominal model's modal basis (the paper's axial legs);
 //! * [`full`]: the whole model's terms (leg bending, joints, leg matrices, geometric stiffness,

@@ -6,13 +6,16 @@
 //! `frequencies` and `nominal_frequencies_hz` have one entry per mode: the six of a fixed base,
 //! the whole model's flexible modes on a free base (`physics` names `free base`, and
 //! `appendages` when there are any; `path` is then `general`). `worst.mode_shapes` holds one
-//! vector per mode over `worst.dofs` (the platform's six, or the whole model's DOFs).
+//! vector per mode: over the platform's six DOFs `x .. rz` on a fixed base, over `worst.dofs`
+//! (the whole model's DOFs, present on a free base only, so that a fixed base's object is what
+//! it always was) on a free one.
 
 use serde::Serialize;
 use serde_json::{Map, Value, json};
 
 use crate::Model;
 use crate::fast::SampleParameters;
+use crate::model::Base;
 use crate::uncertainty::{FAILURE_KINDS, MonteCarlo, Summary};
 
 /// The sampled parameters of one sample, for JSON.
@@ -69,14 +72,17 @@ pub fn report(s: &Summary, model: &Model, mc: &MonteCarlo) -> Value {
         })
         .collect();
     let worst = s.worst.as_ref().map(|w| {
-        json!({
+        let mut worst = json!({
             "sample": w.index,
             "criterion": "lowest first natural frequency",
             "frequencies_hz": w.result.frequencies_hz,
             "mode_shapes": w.result.shapes,
-            "dofs": s.dofs,
             "parameters": Parameters::of(&w.parameters),
-        })
+        });
+        if let Base::Free(_) = model.base {
+            worst["dofs"] = json!(s.dofs);
+        }
+        worst
     });
     let failed_example = s.first_failure.as_ref().map(|f| {
         json!({
