@@ -32,7 +32,7 @@ use hexaflex::summary::SummaryError;
 use hexaflex::summary::analyze::Report;
 use hexaflex::sweep::{self, Axis};
 use hexaflex::two_port::{TwoPortStiffness, base_centroid_m};
-use hexaflex::uncertainty::{DEFAULT_PERCENTILES, MonteCarlo, RunOptions, Tolerances};
+use hexaflex::uncertainty::{DEFAULT_PERCENTILES, MonteCarlo, RunOptions};
 use hexaflex::{Analysis as RustAnalysis, LinearSystem};
 use nalgebra::{DMatrix, Matrix, RawStorage};
 use numpy::ndarray::Array2;
@@ -350,7 +350,7 @@ impl Model {
                 "threads: must be between 1 and 4096".to_string(),
             ));
         }
-        let tolerances = Tolerances::try_from_file(&self.loaded.file).map_err(refused)?;
+        let tolerances = self.loaded.model.tolerances;
         let options = RunOptions {
             samples,
             threads,

@@ -9,11 +9,12 @@ use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_mai
 use hexaflex::fast::batch_eigen::symmetric_eigen_batch;
 use hexaflex::fast::{FastModel, LANES};
 use hexaflex::geometry::{Geometry, SixThree};
-use hexaflex::input::file::Distribution;
 use hexaflex::math::to_dynamic;
+use hexaflex::model::Distribution;
+use hexaflex::model::Tolerances;
 use hexaflex::modes::Modes;
 use hexaflex::stiffness::hexapod_stiffness;
-use hexaflex::uncertainty::{MonteCarlo, RunOptions, Tolerances};
+use hexaflex::uncertainty::{MonteCarlo, RunOptions};
 use hexaflex::{Analysis, Model};
 use nalgebra::{Matrix6, SymmetricEigen};
 

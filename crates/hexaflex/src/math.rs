@@ -83,6 +83,11 @@ pub fn relative_asymmetry(a: &nalgebra::DMatrix<f64>) -> f64 {
     max_abs(&(a - a.transpose())) / scale
 }
 
+/// The symmetric 3x3 of its six entries `[xx, yy, zz, xy, xz, yz]` (an inertia tensor's).
+pub fn symmetric3(v: &[f64; 6]) -> Mat3 {
+    Mat3::new(v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2])
+}
+
 /// A 6x6 matrix as a dynamically sized one.
 pub fn to_dynamic(m: &Mat6) -> nalgebra::DMatrix<f64> {
     nalgebra::DMatrix::from_fn(6, 6, |i, j| m[(i, j)])

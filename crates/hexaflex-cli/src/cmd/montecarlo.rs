@@ -20,10 +20,11 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args as ClapArgs;
-use hexaflex::input::file::Distribution;
+use hexaflex::model::Distribution;
+use hexaflex::model::Tolerances;
 use hexaflex::uncertainty::{
     BLOCK_SAMPLES, DEFAULT_MAX_TABLE_SAMPLES, DEFAULT_PERCENTILES, FAILURE_KINDS, MonteCarlo,
-    RunOptions, Summary, Tolerances,
+    RunOptions, Summary,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
@@ -196,7 +197,7 @@ fn percent(s: &str) -> Result<f64, String> {
 pub fn run(args: &Args) -> Result<()> {
     let mut loaded = load(args.model.as_deref(), args.quiet)?;
     crate::cmd::analyze::analysed_model(&mut loaded, args.massless_legs);
-    let mut tolerances = Tolerances::try_from_file(&loaded.file).map_err(|e| anyhow!("{e}"))?;
+    let mut tolerances = loaded.model.tolerances;
     let overrides = [
         args.leg_stiffness_rel,
         args.attachment_point_m,

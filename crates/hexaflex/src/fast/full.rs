@@ -344,7 +344,7 @@ pub fn sample_legs(
 pub fn sample_platform(s: &SampleParameters) -> RigidBody {
     RigidBody {
         mass_kg: s.mass_kg,
-        inertia_kg_m2: crate::uncertainty::sampler::inertia_matrix(&s.inertia_kg_m2),
+        inertia_kg_m2: crate::math::symmetric3(&s.inertia_kg_m2),
         center_of_mass_m: Vec3::from(s.center_of_mass_m),
     }
 }

@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::model::Distribution;
+
 /// A whole model file.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -264,19 +266,8 @@ pub struct BaseTable {
     pub center_of_mass: Option<[f64; 3]>,
 }
 
-/// How a toleranced quantity is distributed about its nominal value.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Distribution {
-    /// Gaussian with the given standard deviation.
-    #[default]
-    Normal,
-    /// Uniform on `±√3 σ`, which has the standard deviation `σ`.
-    Uniform,
-}
-
 /// `[tolerances]`: one standard deviation of each manufacturing error (see
-/// `crate::uncertainty::tolerances`). Absent keys are exact (zero).
+/// [`crate::model::Tolerances`]). Absent keys are exact (zero).
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TolerancesTable {

@@ -4,7 +4,7 @@
 
 use super::file::{
     AppendageTable, BaseKind, BaseTable, GeometryKind, GeometryTable, LegKind, LegTable, ModelFile,
-    RequirementsTable, StrutBodyTable, StrutTable,
+    RequirementsTable, StrutBodyTable, StrutTable, TolerancesTable,
 };
 use super::leg_physics::{self, LegContext};
 use super::{ModelError, Problem, Resolver, Warning};
@@ -13,7 +13,9 @@ use crate::inertia::{RigidBody, check_inertia};
 use crate::leg::{AxialStiffness, LegProperties, StrutBody, StrutMass};
 use crate::limits::LegLimits;
 use crate::math::{Mat3, Vec3, Vec6};
-use crate::model::{Appendage, Base, Model, Requirements};
+use crate::model::{
+    Appendage, Base, LEG_TERM_TOLERANCE_KEYS, Model, Requirements, TOLERANCE_KEYS, Tolerances,
+};
 use crate::stiffness::check_restrains_all_motions;
 
 /// The name given to a model whose file has no `name`.
@@ -38,7 +40,10 @@ pub(super) fn validate(
     validate_struts(&file.legs, platform.mass_kg, &mut legs, &mut warnings)?;
     let base = validate_base(&file.base, &mut warnings)?;
     let reference_m = Vec3::from(file.reference.point);
-    crate::uncertainty::Tolerances::try_from_file(file)?;
+    let tolerances = file
+        .tolerances
+        .as_ref()
+        .map_or(Ok(Tolerances::default()), validate_tolerances)?;
     let limits = validate_limits(&file.legs, &geometry)?;
     let appendages = validate_appendages(&file.appendages, &base, &reference_m)?;
     let requirements = validate_requirements(file.requirements.as_ref(), &appendages)?;
@@ -59,6 +64,7 @@ pub(super) fn validate(
         requirements,
         gravity_m_per_s2,
         modal_damping,
+        tolerances,
     };
     // The elastic stiffness; for axial legs exactly the core model's axial K.
     let elastic = model.elastic_stiffness();
@@ -705,4 +711,67 @@ fn validate_requirements(
         ));
     }
     Ok(r)
+}
+
+/// The `[tolerances]` table: every value not negative (finite already), absent ones zero.
+fn validate_tolerances(t: &TolerancesTable) -> Result<Tolerances, ModelError> {
+    let check = |keys: &[&str], values: &[Option<f64>]| {
+        keys.iter()
+            .zip(values)
+            .map(|(key, v)| {
+                let v = v.unwrap_or(0.0);
+                if v < 0.0 {
+                    Err(ModelError::new(
+                        format!("tolerances.{key}"),
+                        Problem::Negative(v),
+                    ))
+                } else {
+                    Ok(v)
+                }
+            })
+            .collect::<Result<Vec<f64>, ModelError>>()
+    };
+    let values = check(
+        &TOLERANCE_KEYS,
+        &[
+            t.leg_stiffness_rel,
+            t.attachment_point_m,
+            t.leg_length_m,
+            t.mass_rel,
+            t.inertia_rel,
+            t.center_of_mass_m,
+        ],
+    )?;
+    let leg_terms = check(
+        &LEG_TERM_TOLERANCE_KEYS,
+        &[
+            t.bending_stiffness_rel,
+            t.joint_stiffness_rel,
+            t.strut_mass_rel,
+            t.preload_n,
+        ],
+    )?;
+    Ok(Tolerances::from_values(
+        std::array::from_fn(|i| values[i]),
+        t.distribution.unwrap_or_default(),
+    )
+    .with_leg_terms(std::array::from_fn(|i| leg_terms[i])))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn absent_tolerances_are_zero_and_negative_ones_are_rejected() {
+        let t = validate_tolerances(&TolerancesTable::default()).unwrap();
+        assert!(t.is_zero());
+        assert_eq!(t.distribution, crate::model::Distribution::Normal);
+        let bad = TolerancesTable {
+            preload_n: Some(-0.1),
+            ..Default::default()
+        };
+        let e = validate_tolerances(&bad).unwrap_err();
+        assert_eq!(e.key, "tolerances.preload_n");
+    }
 }

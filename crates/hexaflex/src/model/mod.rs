@@ -11,9 +11,11 @@ use crate::math::Vec3;
 
 mod appendage;
 mod requirements;
+mod tolerances;
 
 pub use appendage::Appendage;
 pub use requirements::Requirements;
+pub use tolerances::{Distribution, LEG_TERM_TOLERANCE_KEYS, TOLERANCE_KEYS, Tolerances};
 
 /// A validated hexapod model: every value finite and physically admissible, the stiffness
 /// restraining every motion.
@@ -43,6 +45,8 @@ pub struct Model {
     /// Given damping ratios of the six modes of the platform on its legs (fixed base,
     /// ascending undamped frequency), `None` for none ([`crate::damping`]).
     pub modal_damping: Option<[f64; LEG_COUNT]>,
+    /// The manufacturing tolerances the Monte Carlo samples (`[tolerances]`; default: none).
+    pub tolerances: Tolerances,
 }
 
 /// The body the legs stand on.

@@ -69,7 +69,6 @@ pub mod general;
 pub mod sampler;
 pub mod statistics;
 pub mod streams;
-pub mod tolerances;
 mod ziggurat_table;
 
 use rayon::prelude::*;
@@ -78,12 +77,11 @@ use crate::dof::DOF_NAMES;
 use crate::fast::{
     Assembler, FastModel, FastModelError, LANES, SampleParameters, SampleSolution, SolveFailure,
 };
-use crate::model::{Base, Model};
+use crate::model::{Base, Model, Tolerances};
 pub use general::SampleModes;
 pub use sampler::{FAILURE_KINDS, SampleFailure, Sampler};
 pub use statistics::Histogram;
 use statistics::{BUCKETS, Moments, RankSearch, ShiftedSums};
-pub use tolerances::Tolerances;
 
 /// Samples per block: the unit of work of a thread and of the reduction (a multiple of
 /// [`LANES`], large enough to make scheduling overhead negligible, small enough for a smooth

@@ -39,15 +39,14 @@ use rand_distr::{Distribution as _, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use super::streams::Streams;
-use super::tolerances::Tolerances;
 use crate::fast::LANES;
 use crate::fast::SampleParameters;
 use crate::geometry::LEG_COUNT;
 use crate::inertia::{InertiaError, TRIANGLE_TOLERANCE, check_inertia};
-use crate::input::file::Distribution;
 use crate::leg::AxialStiffness;
-use crate::math::Mat3;
+use crate::math::symmetric3;
 use crate::model::Model;
+use crate::model::{Distribution, Tolerances};
 
 /// Unit deviates drawn per sample.
 pub const DRAWS: usize = 58;
@@ -389,7 +388,7 @@ impl Sampler {
         if failure.is_none() && !inertia_admissible(&s.inertia_kg_m2) {
             // The fast check is conservative at round-off level; the full one decides and
             // explains.
-            if let Err(e) = check_inertia(&inertia_matrix(&s.inertia_kg_m2)) {
+            if let Err(e) = check_inertia(&symmetric3(&s.inertia_kg_m2)) {
                 failure = Some(SampleFailure::Inertia(e));
             }
         }
@@ -400,11 +399,6 @@ impl Sampler {
 /// Whether `x > 0` (false for NaN).
 fn is_positive(x: f64) -> bool {
     x > 0.0
-}
-
-/// The 3x3 tensor of `[xx, yy, zz, xy, xz, yz]`.
-pub fn inertia_matrix(i: &[f64; 6]) -> Mat3 {
-    Mat3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2])
 }
 
 /// Whether a symmetric 3x3 `[xx, yy, zz, xy, xz, yz]` is positive definite (LDLᵀ pivots).
@@ -506,7 +500,7 @@ mod tests {
         for c in cases {
             assert_eq!(
                 inertia_admissible(&c),
-                check_inertia(&inertia_matrix(&c)).is_ok(),
+                check_inertia(&symmetric3(&c)).is_ok(),
                 "{c:?}"
             );
         }

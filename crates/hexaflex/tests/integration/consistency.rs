@@ -9,16 +9,17 @@
 use hexaflex::Model;
 use hexaflex::analysis::Analysis;
 use hexaflex::input::ModelFile;
-use hexaflex::input::file::Distribution;
 use hexaflex::input::keys;
 use hexaflex::kinematics::Pose;
+use hexaflex::model::Distribution;
+use hexaflex::model::Tolerances;
 use hexaflex::pose::PoseAnalysis;
 use hexaflex::sensitivity::{
     Sensitivities, finite_differences_with, relative_deviation, step_for_with,
 };
 use hexaflex::state_space::{StateSpace, input_names, output_names};
 use hexaflex::sweep;
-use hexaflex::uncertainty::{MonteCarlo, RunOptions, Tolerances};
+use hexaflex::uncertainty::{MonteCarlo, RunOptions};
 use hexaflex::workspace::frequencies_at;
 use hexaflex::{LinearSystem, model::Base};
 

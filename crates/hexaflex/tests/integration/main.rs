@@ -1,6 +1,7 @@
 //! The library's integration tests, one binary (one link, one set of monomorphised generics):
 //! each module is one subject; `cargo test -p hexaflex --test integration MODULE::` runs one.
 
+mod architecture;
 mod common;
 mod consistency;
 mod damped_verification;

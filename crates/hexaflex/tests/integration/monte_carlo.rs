@@ -6,11 +6,12 @@ use crate::common;
 
 use common::reference_frequencies;
 use hexaflex::Model;
-use hexaflex::input::file::Distribution;
 use hexaflex::math::Vec3;
+use hexaflex::model::Distribution;
+use hexaflex::model::Tolerances;
 use hexaflex::uncertainty::{
     DEFAULT_MAX_TABLE_SAMPLES, DEFAULT_PERCENTILES, FAILURE_KINDS, MonteCarlo, RunOptions,
-    SampleFailure, Summary, Tolerances, UncertaintyError,
+    SampleFailure, Summary, UncertaintyError,
 };
 
 /// The tolerances of `examples/athena.toml`.

@@ -5,11 +5,12 @@
 
 use hexaflex::Model;
 use hexaflex::fast::SampleParameters;
-use hexaflex::input::file::Distribution;
 use hexaflex::math::{Mat3, Vec3};
+use hexaflex::model::Distribution;
+use hexaflex::model::Tolerances;
 use hexaflex::system::LinearSystem;
 use hexaflex::uncertainty::{
-    DEFAULT_MAX_TABLE_SAMPLES, DEFAULT_PERCENTILES, MonteCarlo, RunOptions, Summary, Tolerances,
+    DEFAULT_MAX_TABLE_SAMPLES, DEFAULT_PERCENTILES, MonteCarlo, RunOptions, Summary,
 };
 use nalgebra::{Rotation3, SMatrix, SVector};
 

@@ -7,8 +7,9 @@
 
 use hexaflex::Model;
 use hexaflex::fast::LANES;
+use hexaflex::model::Tolerances;
 use hexaflex::uncertainty::general::GeneralPath;
-use hexaflex::uncertainty::{MonteCarlo, RunOptions, Summary, Tolerances};
+use hexaflex::uncertainty::{MonteCarlo, RunOptions, Summary};
 
 const GEOMETRY: &str = r#"
 [geometry]

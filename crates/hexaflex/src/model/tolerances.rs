@@ -1,4 +1,5 @@
-//! Manufacturing tolerances: what each one perturbs, and how.
+//! Manufacturing tolerances (the model file's `[tolerances]`, validated): what each one
+//! perturbs, and how. The Monte Carlo ([`crate::uncertainty`]) draws them.
 //!
 //! Every tolerance is one standard deviation `σ` of an independent error, drawn per sample
 //! from the chosen [`Distribution`] (normal, or uniform on `±√3 σ`):
@@ -33,12 +34,22 @@
 //! base body and the appendages keep their nominal values: the table has no key for them
 //! ([`crate::uncertainty::general`]).
 
-use crate::input::file::{Distribution, ModelFile, TolerancesTable};
-use crate::input::{ModelError, Problem};
+use serde::{Deserialize, Serialize};
+
+/// How a toleranced quantity is distributed about its nominal value.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Distribution {
+    /// Gaussian with the given standard deviation.
+    #[default]
+    Normal,
+    /// Uniform on `±√3 σ`, which has the standard deviation `σ`.
+    Uniform,
+}
 
 /// One standard deviation of each manufacturing error (see the module doc). All zero means the
 /// nominal model.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Tolerances {
     /// Relative error of each leg's axial stiffness.
     pub leg_stiffness_rel: f64,
@@ -84,53 +95,6 @@ pub const TOLERANCE_KEYS: [&str; 6] = [
 ];
 
 impl Tolerances {
-    /// The `[tolerances]` table of a model file (all zero when it has none), checked: every
-    /// value must be finite and not negative.
-    pub fn try_from_file(file: &ModelFile) -> Result<Self, ModelError> {
-        file.tolerances
-            .as_ref()
-            .map_or(Ok(Self::default()), Self::try_from_table)
-    }
-
-    /// A `[tolerances]` table, checked.
-    pub fn try_from_table(t: &TolerancesTable) -> Result<Self, ModelError> {
-        let values = [
-            t.leg_stiffness_rel,
-            t.attachment_point_m,
-            t.leg_length_m,
-            t.mass_rel,
-            t.inertia_rel,
-            t.center_of_mass_m,
-        ];
-        let mut out = [0.0; 6];
-        for (i, v) in values.iter().enumerate() {
-            out[i] = v.unwrap_or(0.0);
-            if out[i] < 0.0 {
-                return Err(ModelError::new(
-                    format!("tolerances.{}", TOLERANCE_KEYS[i]),
-                    Problem::Negative(out[i]),
-                ));
-            }
-        }
-        let extra = [
-            t.bending_stiffness_rel,
-            t.joint_stiffness_rel,
-            t.strut_mass_rel,
-            t.preload_n,
-        ];
-        let mut more = [0.0; 4];
-        for (i, v) in extra.iter().enumerate() {
-            more[i] = v.unwrap_or(0.0);
-            if more[i] < 0.0 {
-                return Err(ModelError::new(
-                    format!("tolerances.{}", LEG_TERM_TOLERANCE_KEYS[i]),
-                    Problem::Negative(more[i]),
-                ));
-            }
-        }
-        Ok(Self::from_values(out, t.distribution.unwrap_or_default()).with_leg_terms(more))
-    }
-
     /// The same tolerances with the leg-term ones set, in the order of
     /// [`LEG_TERM_TOLERANCE_KEYS`].
     pub fn with_leg_terms(mut self, v: [f64; 4]) -> Self {
@@ -183,23 +147,5 @@ impl Tolerances {
             .iter()
             .chain(&self.leg_term_values())
             .all(|&v| v == 0.0)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn absent_tolerances_are_zero_and_negative_ones_are_rejected() {
-        let t = Tolerances::try_from_table(&TolerancesTable::default()).unwrap();
-        assert!(t.is_zero());
-        assert_eq!(t.distribution, Distribution::Normal);
-        let bad = TolerancesTable {
-            mass_rel: Some(-0.1),
-            ..Default::default()
-        };
-        let e = Tolerances::try_from_table(&bad).unwrap_err();
-        assert_eq!(e.key, "tolerances.mass_rel");
     }
 }
