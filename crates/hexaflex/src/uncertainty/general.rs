@@ -153,19 +153,11 @@ impl GeneralPath {
     /// The whole model of a free base (the model's DOFs) with the as-built hexapod of one
     /// assembled sample (module doc).
     pub fn as_built_system(&self, s: &SampleParameters, a: &Assembled) -> Option<LinearSystem> {
-        // Rᵀ v, R row-major.
-        let back = |v: Vec3| -> Vec3 {
-            let r = &a.base_rotation;
-            Vec3::new(
-                r[0][0] * v.x + r[1][0] * v.y + r[2][0] * v.z,
-                r[0][1] * v.x + r[1][1] * v.y + r[2][1] * v.z,
-                r[0][2] * v.x + r[1][2] * v.y + r[2][2] * v.z,
-            )
-        };
+        let rotation = Mat3::from_fn(|r, c| a.base_rotation[r][c]);
+        let back = |v: Vec3| rotation.transpose() * v;
         let base = s.base_points_m.map(Vec3::from);
         let platform_points = std::array::from_fn(|i| base[i] + back(Vec3::from(a.legs[i])));
         let sampled = sample_platform(s);
-        let rotation = Mat3::from_fn(|r, c| a.base_rotation[r][c]);
         let platform = RigidBody {
             mass_kg: sampled.mass_kg,
             inertia_kg_m2: rotation.transpose() * sampled.inertia_kg_m2 * rotation,
