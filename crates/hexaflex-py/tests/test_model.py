@@ -101,7 +101,7 @@ def test_bad_values_and_options_raise_model_error():
         m.state_space(inputs=["fq"])
     with pytest.raises(hexaflex.ModelError, match="realization"):
         m.state_space(realization="balanced")
-    with pytest.raises(hexaflex.ModelError, match="`fq` is not an input"):
+    with pytest.raises(hexaflex.ModelError, match="unknown input `fq`"):
         m.bode("fq", "x", [10.0])
     with pytest.raises(hexaflex.ModelError, match="`q` is not a DOF"):
         m.bode("fx", "q", [10.0])

@@ -69,7 +69,7 @@ def test_bad_verification_options_raise_model_error():
         with pytest.raises(hexaflex.ModelError, match=message):
             m.verify(**kwargs)
     for kwargs, message in [
-        (dict(input="x"), "--input: `x` is not an input"),
+        (dict(input="x"), "--input: unknown input `x`"),
         (dict(leg_mass_ratio=[2.0]), "--leg-mass-ratio: 2"),
         (dict(tolerance=0.0), "--tolerance"),
         (dict(dt=1e-5, steps_per_period=50.0), "--dt: cannot be used"),

@@ -74,7 +74,7 @@ pub fn compute(model: &hexaflex::Model, request: &Request<'_>) -> Result<Report>
     let equivalent = LinearSystem::of_model(model);
     let (input, output) =
         transfer_dofs(&equivalent, request.input, request.output).map_err(|e| match e {
-            FreqRespError::UnknownInput { .. } => anyhow!("--input: {e}"),
+            FreqRespError::UnknownInput(_) => anyhow!("--input: {e}"),
             _ => anyhow!("--output: {e}"),
         })?;
     let grid = log_grid(request.from_hz, request.to_hz, request.points)

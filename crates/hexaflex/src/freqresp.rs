@@ -22,7 +22,7 @@
 use nalgebra::{Complex, DMatrix, DVector};
 
 use crate::modes::ModesError;
-use crate::system::LinearSystem;
+use crate::system::{LinearSystem, UnknownInput};
 
 /// Closest relative distance of a grid point to an undamped pole: `1e-6`, where `|H|` is about
 /// `5e5` times the static response, far above any plot and far from overflow.
@@ -67,13 +67,8 @@ pub enum FreqRespError {
     #[error(transparent)]
     Modes(#[from] ModesError),
     /// An input name the system does not have.
-    #[error("`{name}` is not an input of this model (one of {inputs})")]
-    UnknownInput {
-        /// The name given.
-        name: String,
-        /// The inputs there are, comma-separated.
-        inputs: String,
-    },
+    #[error(transparent)]
+    UnknownInput(#[from] UnknownInput),
     /// An output name the system does not have.
     #[error("`{name}` is not a DOF of this model (one of {dofs})")]
     UnknownOutput {
@@ -91,12 +86,7 @@ pub fn transfer_dofs(
     input: &str,
     output: &str,
 ) -> Result<(usize, usize), FreqRespError> {
-    let input_index = system
-        .input_index(input)
-        .map_err(|e| FreqRespError::UnknownInput {
-            name: e.name,
-            inputs: e.known,
-        })?;
+    let input_index = system.input_index(input)?;
     let output_index = system
         .dof_index(output)
         .ok_or_else(|| FreqRespError::UnknownOutput {

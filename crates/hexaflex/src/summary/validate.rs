@@ -80,7 +80,7 @@ impl Options {
             Some(name) => Some(vec![LOAD_NAMES.iter().position(|n| n == name).ok_or_else(
                 || {
                     SummaryError(format!(
-                        "--input: `{name}` is not an input (one of {})",
+                        "--input: unknown input `{name}` (expected one of {})",
                         LOAD_NAMES.join(", ")
                     ))
                 },
