@@ -23,8 +23,7 @@
 
 use nalgebra::DVector;
 
-use crate::math::Mat6;
-use crate::math::to_dynamic;
+use crate::math::{Mat6, to_dynamic};
 use crate::model::Model;
 use crate::modes::{Modes, ModesError};
 

@@ -40,8 +40,7 @@
 use nalgebra::{Complex, DMatrix, DVector, SymmetricEigen, linalg::Schur};
 
 use crate::leg::stiffness_at;
-use crate::math::Mat6;
-use crate::math::to_dynamic;
+use crate::math::{Mat6, to_dynamic};
 use crate::model::Model;
 use crate::modes::{Modes, repeated};
 use crate::stiffness::hexapod_stiffness;

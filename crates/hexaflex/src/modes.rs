@@ -279,11 +279,26 @@ impl Modes {
         &self.shapes
     }
 
-    /// The flexible modes' indices, ascending: every mode but the rigid-body ones, whose
-    /// eigenvalue is exactly zero (module doc).
-    pub fn flexible(&self) -> Vec<usize> {
-        (0..self.len())
+    /// The flexible modes, ascending: every mode but the rigid-body ones, whose eigenvalue is
+    /// exactly zero (module doc).
+    pub fn flexible(&self) -> Modes {
+        let keep: Vec<usize> = (0..self.len())
             .filter(|&j| self.eigenvalues[j] != 0.0)
+            .collect();
+        Modes {
+            eigenvalues: DVector::from_iterator(
+                keep.len(),
+                keep.iter().map(|&j| self.eigenvalues[j]),
+            ),
+            shapes: self.shapes.select_columns(&keep),
+        }
+    }
+
+    /// The mode shapes as one vector per mode, in the order of the frequencies.
+    pub fn shape_vectors(&self) -> Vec<Vec<f64>> {
+        self.shapes
+            .column_iter()
+            .map(|c| c.iter().copied().collect())
             .collect()
     }
 }

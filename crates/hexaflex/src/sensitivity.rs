@@ -72,8 +72,7 @@ use crate::input::file::ModelFile;
 use crate::input::keys::{self, KeyError};
 use crate::input::{ModelError, Resolver};
 use crate::leg::{AxialStiffness, jacobian_row};
-use crate::math::to_dynamic;
-use crate::math::{Mat3, Mat6, Vec3, Vec6, transport};
+use crate::math::{Mat3, Mat6, Vec3, Vec6, to_dynamic, transport};
 use crate::model::{Base, Model};
 use crate::modes::{Modes, ModesError, repeated};
 use crate::system::LinearSystem;
@@ -386,12 +385,11 @@ fn matrices(model: &Model) -> (DMatrix<f64>, DMatrix<f64>) {
 /// (a free base's rigid-body modes, whose eigenvalue is zero, left out).
 fn flexible_modes(model: &Model) -> Result<(Vec<f64>, DMatrix<f64>), SensitivityError> {
     let (k, m) = matrices(model);
-    let modes = Modes::try_new(&k, &m)?;
-    let keep = modes.flexible();
-    let lambda = keep.iter().map(|&j| modes.eigenvalues()[j]).collect();
-    let shapes = modes.shapes();
-    let phi = DMatrix::from_fn(shapes.nrows(), keep.len(), |r, c| shapes[(r, keep[c])]);
-    Ok((lambda, phi))
+    let modes = Modes::try_new(&k, &m)?.flexible();
+    Ok((
+        modes.eigenvalues().iter().copied().collect(),
+        modes.shapes().clone(),
+    ))
 }
 
 /// The model of a file, its referred files read by `resolve`.

@@ -92,7 +92,8 @@ impl LinearSystem {
 
     /// The model's system: 6 DOF on a fixed base, 12 on a free one (see the module doc).
     pub fn of_model(model: &Model) -> Self {
-        Self::of_model_with(model, &model.stiffness().matrix, &model.damping_matrix())
+        let a = model.assembled();
+        Self::of_parts(model, &a.stiffness, &model.damping_matrix(), || a.mass)
     }
 
     /// [`Self::of_model`] with the hexapod's `K` and `C` at the reference point given rather
@@ -100,11 +101,18 @@ impl LinearSystem {
     /// the legs' terms a [`Model`] does not hold ([`crate::uncertainty::general`]). Everything
     /// else (the platform's and the struts' masses, the base, the appendages) is the model's.
     pub fn of_model_with(model: &Model, k: &Mat6, c: &Mat6) -> Self {
+        Self::of_parts(model, k, c, || model.mass_matrix())
+    }
+
+    /// The system of `model` with the hexapod's `K` and `C` given, and on a fixed base its `M`
+    /// (platform and struts, asked for only there: on a free base the masses are the bodies'
+    /// and the struts' two-body matrix).
+    fn of_parts(model: &Model, k: &Mat6, c: &Mat6, fixed_base_mass: impl FnOnce() -> Mat6) -> Self {
         let k = to_dynamic(k);
         let c = to_dynamic(c);
         match model.base {
             Base::Fixed => Self {
-                mass: to_dynamic(&model.mass_matrix()),
+                mass: to_dynamic(&fixed_base_mass()),
                 damping: c,
                 stiffness: k,
                 dofs: rigid_names(false).collect(),

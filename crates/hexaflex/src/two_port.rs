@@ -25,8 +25,7 @@ use nalgebra::DMatrix;
 
 use crate::dof::rigid_names;
 use crate::geometry::Geometry;
-use crate::math::to_dynamic;
-use crate::math::{Mat6, Vec3, transport};
+use crate::math::{Mat6, Vec3, to_dynamic, transport};
 use crate::model::Model;
 
 /// The hexapod's 12x12 two-port stiffness.

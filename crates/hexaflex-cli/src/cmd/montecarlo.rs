@@ -20,8 +20,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args as ClapArgs;
-use hexaflex::model::Distribution;
-use hexaflex::model::Tolerances;
+use hexaflex::model::{Distribution, Tolerances};
 use hexaflex::uncertainty::{
     BLOCK_SAMPLES, DEFAULT_MAX_TABLE_SAMPLES, DEFAULT_PERCENTILES, FAILURE_KINDS, MonteCarlo,
     RunOptions, Summary,

@@ -13,8 +13,7 @@
 use anyhow::{Result, bail};
 use hexaflex::Model;
 use hexaflex::dof::DOF_NAMES;
-use hexaflex::math::Vec3;
-use hexaflex::math::to_dynamic;
+use hexaflex::math::{Vec3, to_dynamic};
 use hexaflex::modal_mass::ModalMass;
 use hexaflex::modes::Modes;
 use nalgebra::Rotation3;

@@ -410,12 +410,12 @@ pub fn build(inputs: &Inputs<'_>, progress: &mut dyn Progress) -> Result<Report>
     if let hexaflex::model::Base::Free(_) = model.base {
         let system = hexaflex::system::LinearSystem::of_model(model);
         let whole = system.modes().context("the whole model's modes")?;
-        let all_hz = whole.frequencies_hz();
         let rows: Vec<Vec<String>> = whole
             .flexible()
+            .frequencies_hz()
             .iter()
             .enumerate()
-            .map(|(k, &j)| vec![format!("{}", k + 1), fixed(all_hz[j], 4)])
+            .map(|(k, &f)| vec![format!("{}", k + 1), fixed(f, 4)])
             .collect();
         body.p(&format!(
             "With its free base the model has {} DOFs ({}). Its flexible modes are listed first, its rigid-body modes left out (hexaflex spacecraft splits their strain energy between the subsystems). K, M, the modes below and the Table A2 oscillations describe the hexapod with its base held; the verification simulates the whole model.",

@@ -182,6 +182,16 @@ pub struct Hexapod {
     modal_damper: Option<ModalDamper>,
 }
 
+/// The links' generalised forces on the platform and the base, their strain energy (J) and the
+/// power they dissipate (W).
+#[derive(Debug, Default)]
+struct LinkTerms {
+    platform: Vec6,
+    base: Vec6,
+    potential_j: f64,
+    power_w: f64,
+}
+
 /// The closed-form terms of a platform on a fixed base (module doc).
 struct PlatformTerms {
     rotation: Mat3,
@@ -368,6 +378,33 @@ impl Hexapod {
         &self.platform
     }
 
+    /// What the links beside the struts ([`super::link`]: the legs' elastic elements and the
+    /// modal damper) exert with the platform at `platform` moving at `platform_twist` and the
+    /// base at `base` moving at `base_twist`.
+    fn link_terms(
+        &self,
+        platform: &Pose,
+        base: &Pose,
+        platform_twist: &Vec6,
+        base_twist: &Vec6,
+    ) -> LinkTerms {
+        let mut out = LinkTerms::default();
+        for e in self.elastic.iter().flatten() {
+            let terms = e.terms(platform, base);
+            out.platform += terms.platform;
+            out.base += terms.base;
+            out.potential_j += terms.potential_j;
+        }
+        if let Some(damper) = &self.modal_damper {
+            let (on_platform, on_base, power) =
+                damper.terms(platform, base, platform_twist, base_twist);
+            out.platform += on_platform;
+            out.base += on_base;
+            out.power_w += power;
+        }
+        out
+    }
+
     /// A free body's pose at equilibrium, and the fixed base's: at `o`, unrotated.
     fn rest_pose(&self) -> Pose {
         Pose {
@@ -537,18 +574,11 @@ impl Hexapod {
             lengths_m[i] = length;
             length_rates_m_per_s[i] = rate;
         }
-        let base = self.rest_pose();
-        for e in self.elastic.iter().flatten() {
-            let terms = e.terms(pose, &base);
-            forces += terms.platform;
-            potential_j += terms.potential_j;
-        }
-        if let Some(damper) = &self.modal_damper {
-            let twist = Vec6::new(v.x, v.y, v.z, w.x, w.y, w.z);
-            let (on_platform, _, power) = damper.terms(pose, &base, &twist, &Vec6::zeros());
-            forces += on_platform;
-            dissipation_w += power;
-        }
+        let twist = Vec6::new(v.x, v.y, v.z, w.x, w.y, w.z);
+        let links = self.link_terms(pose, &self.rest_pose(), &twist, &Vec6::zeros());
+        forces += links.platform;
+        potential_j += links.potential_j;
+        dissipation_w += links.power_w;
         Ok(PlatformTerms {
             rotation: r,
             rho,
@@ -637,27 +667,17 @@ impl Hexapod {
         }
         // The links act on the platform and, with a free base, on the base.
         let free = self.base.is_some();
-        let mut link = |on_platform: Vec6, on_base: Vec6| {
-            let mut platform = forces.fixed_rows_mut::<6>(0);
-            platform += on_platform;
-            if free {
-                let mut base = forces.fixed_rows_mut::<6>(6);
-                base += on_base;
-            }
-        };
-        for e in self.elastic.iter().flatten() {
-            let terms = e.terms(p_pose, b_pose);
-            link(terms.platform, terms.base);
-            potential_j += terms.potential_j;
+        let twist = |k: usize| Vec6::from_fn(|r, _| nu[6 * k + r]);
+        let base_twist = if free { twist(1) } else { Vec6::zeros() };
+        let links = self.link_terms(p_pose, b_pose, &twist(0), &base_twist);
+        let mut platform = forces.fixed_rows_mut::<6>(0);
+        platform += links.platform;
+        if free {
+            let mut base = forces.fixed_rows_mut::<6>(6);
+            base += links.base;
         }
-        if let Some(damper) = &self.modal_damper {
-            let twist = |k: usize| Vec6::from_fn(|r, _| nu[6 * k + r]);
-            let base_twist = if free { twist(1) } else { Vec6::zeros() };
-            let (on_platform, on_base, power) =
-                damper.terms(p_pose, b_pose, &twist(0), &base_twist);
-            link(on_platform, on_base);
-            dissipation_w += power;
-        }
+        potential_j += links.potential_j;
+        dissipation_w += links.power_w;
         Ok(Assembly {
             mass,
             forces,

@@ -331,13 +331,8 @@ impl Report {
         } else {
             None
         };
-        let shapes = |m: &crate::modes::Modes, keep: &[usize]| -> Vec<Vec<f64>> {
-            keep.iter()
-                .map(|&j| m.shapes().column(j).iter().copied().collect())
-                .collect()
-        };
         let hexapod_hz: Vec<f64> = a.modes.frequencies_hz().iter().copied().collect();
-        let hexapod_shapes = shapes(&a.modes, &(0..a.modes.len()).collect::<Vec<_>>());
+        let hexapod_shapes = a.modes.shape_vectors();
         let (frequencies_hz, dofs, mode_shapes, rigid_body_modes, held_base) =
             if matches!(model.base, crate::model::Base::Free(_)) {
                 let system = crate::system::LinearSystem::of_model(model);
@@ -345,11 +340,10 @@ impl Report {
                     .modes()
                     .map_err(|e| SummaryError::context("the whole model's modes", &e))?;
                 let flexible = whole.flexible();
-                let all_hz = whole.frequencies_hz();
                 (
-                    flexible.iter().map(|&j| all_hz[j]).collect(),
+                    flexible.frequencies_hz().iter().copied().collect(),
                     system.dofs().to_vec(),
-                    shapes(&whole, &flexible),
+                    flexible.shape_vectors(),
                     Some(whole.len() - flexible.len()),
                     Some(HeldBaseReport {
                         frequencies_hz: hexapod_hz,

@@ -5,8 +5,7 @@
 use serde_json::{Value, json};
 
 use super::SummaryError;
-use crate::load::Loaded;
-use crate::load::resolver_in;
+use crate::load::{Loaded, resolver_in};
 use crate::sensitivity::{
     Sensitivities, finite_differences_with, relative_deviation, step_for_with,
 };

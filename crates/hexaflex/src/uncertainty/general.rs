@@ -199,15 +199,10 @@ impl GeneralPath {
                 ratio: lambda[first] / lambda[modes.len() - 1],
             });
         }
-        let f = modes.frequencies_hz();
-        let shapes = modes.shapes();
         Ok(SampleModes {
-            eigenvalues: keep.iter().map(|&j| lambda[j]).collect(),
-            frequencies_hz: keep.iter().map(|&j| f[j]).collect(),
-            shapes: keep
-                .iter()
-                .map(|&j| shapes.column(j).iter().copied().collect())
-                .collect(),
+            eigenvalues: keep.eigenvalues().iter().copied().collect(),
+            frequencies_hz: keep.frequencies_hz().iter().copied().collect(),
+            shapes: keep.shape_vectors(),
         })
     }
 

@@ -39,14 +39,12 @@ use rand_distr::{Distribution as _, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use super::streams::Streams;
-use crate::fast::LANES;
-use crate::fast::SampleParameters;
+use crate::fast::{LANES, SampleParameters};
 use crate::geometry::LEG_COUNT;
 use crate::inertia::{InertiaError, TRIANGLE_TOLERANCE, check_inertia};
 use crate::leg::AxialStiffness;
 use crate::math::symmetric3;
-use crate::model::Model;
-use crate::model::{Distribution, Tolerances};
+use crate::model::{Distribution, Model, Tolerances};
 
 /// Unit deviates drawn per sample.
 pub const DRAWS: usize = 58;

@@ -6,11 +6,20 @@
 use hexaflex::fast::{Batch, SampleParameters};
 use hexaflex::geometry::Geometry;
 use hexaflex::inertia::RigidBody;
-use hexaflex::math::to_dynamic;
-use hexaflex::math::{Mat3, Mat6, Vec3, Vec6};
+use hexaflex::math::{Mat3, Mat6, Vec3, Vec6, to_dynamic};
 use hexaflex::modes::Modes;
 use hexaflex::stiffness::hexapod_stiffness;
 use nalgebra::Rotation3;
+
+/// A cubic hexapod (legs along the edges of a cube, corner up), coordinates rounded.
+pub const CUBIC_GEOMETRY: &str = r#"
+[geometry]
+kind = "points"
+base_points = [[0.5774, 0.0, -0.4082], [0.5774, 0.0, -0.4082], [-0.2887, 0.5, -0.4082],
+               [-0.2887, 0.5, -0.4082], [-0.2887, -0.5, -0.4082], [-0.2887, -0.5, -0.4082]]
+platform_points = [[0.2887, -0.5, 0.4082], [0.2887, 0.5, 0.4082], [0.2887, 0.5, 0.4082],
+                   [-0.5774, 0.0, 0.4082], [-0.5774, 0.0, 0.4082], [0.2887, -0.5, 0.4082]]
+"#;
 
 /// The assembled platform-frame base points, by full Newton on the platform pose in the base
 /// frame (exact exponential map, exact Jacobian, LU).

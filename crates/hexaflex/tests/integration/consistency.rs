@@ -6,13 +6,12 @@
 //! differences of re-solved full models to 1e-6; and with strut masses the equivalent model's
 //! frequencies are the multibody model's exact small-motion ones.
 
+use crate::common::CUBIC_GEOMETRY;
 use hexaflex::Model;
 use hexaflex::analysis::Analysis;
-use hexaflex::input::ModelFile;
-use hexaflex::input::keys;
+use hexaflex::input::{ModelFile, keys};
 use hexaflex::kinematics::Pose;
-use hexaflex::model::Distribution;
-use hexaflex::model::Tolerances;
+use hexaflex::model::{Distribution, Tolerances};
 use hexaflex::pose::PoseAnalysis;
 use hexaflex::sensitivity::{
     Sensitivities, finite_differences_with, relative_deviation, step_for_with,
@@ -42,16 +41,6 @@ base_points = [[0.4924, 0.0868, -0.42], [-0.171, 0.4698, -0.42], [-0.3214, 0.383
                [-0.3214, -0.383, -0.42], [-0.171, -0.4698, -0.42], [0.4924, -0.0868, -0.42]]
 platform_points = [[0.2057, 0.2451, 0.0], [0.1094, 0.3007, 0.0], [-0.3151, 0.0556, 0.0],
                    [-0.3151, -0.0556, 0.0], [0.1094, -0.3007, 0.0], [0.2057, -0.2451, 0.0]]
-"#;
-
-/// A cubic hexapod (legs along the edges of a cube, corner up), coordinates rounded.
-const CUBIC: &str = r#"
-[geometry]
-kind = "points"
-base_points = [[0.5774, 0.0, -0.4082], [0.5774, 0.0, -0.4082], [-0.2887, 0.5, -0.4082],
-               [-0.2887, 0.5, -0.4082], [-0.2887, -0.5, -0.4082], [-0.2887, -0.5, -0.4082]]
-platform_points = [[0.2887, -0.5, 0.4082], [0.2887, 0.5, 0.4082], [0.2887, 0.5, 0.4082],
-                   [-0.5774, 0.0, 0.4082], [-0.5774, 0.0, 0.4082], [0.2887, -0.5, 0.4082]]
 "#;
 
 /// No symmetry at all, rounded coordinates.
@@ -87,7 +76,7 @@ fn generated() -> Vec<(&'static str, String)> {
     let beam = "[legs]\nkind = \"beam\"\nyoungs_modulus = 70e9\ncross_section = 1e-4\npoissons_ratio = 0.33\nsection = \"solid-circle\"\n";
     vec![
         ("6-6 axial", format!("{POINTS_66}{axial}{heavy}")),
-        ("cubic axial", format!("{CUBIC}{axial}{light}")),
+        ("cubic axial", format!("{CUBIC_GEOMETRY}{axial}{light}")),
         (
             "asymmetric clamped beams",
             format!("{ASYMMETRIC}{beam}end_conditions = \"clamped\"\n{heavy}"),
@@ -111,7 +100,7 @@ fn generated() -> Vec<(&'static str, String)> {
         (
             "cubic loss factor and modal damping",
             format!(
-                "{CUBIC}{axial}loss_factor = 0.02\n{light}[damping]\nmodal_ratios = [0.01, 0.01, 0.02, 0.02, 0.03, 0.03]\n"
+                "{CUBIC_GEOMETRY}{axial}loss_factor = 0.02\n{light}[damping]\nmodal_ratios = [0.01, 0.01, 0.02, 0.02, 0.03, 0.03]\n"
             ),
         ),
         (
@@ -139,7 +128,7 @@ fn generated() -> Vec<(&'static str, String)> {
         (
             "cubic free base",
             format!(
-                "{CUBIC}{axial}{light}[base]\nkind = \"free\"\nmass = 400.0\ninertia = [[60, 0, 0], [0, 60, 0], [0, 0, 90]]\ncenter_of_mass = [0.0, 0.0, -1.2]\n"
+                "{CUBIC_GEOMETRY}{axial}{light}[base]\nkind = \"free\"\nmass = 400.0\ninertia = [[60, 0, 0], [0, 60, 0], [0, 0, 90]]\ncenter_of_mass = [0.0, 0.0, -1.2]\n"
             ),
         ),
         (

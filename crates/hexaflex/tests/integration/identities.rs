@@ -4,8 +4,7 @@
 
 use approx::assert_relative_eq;
 use hexaflex::geometry::Geometry;
-use hexaflex::math::to_dynamic;
-use hexaflex::math::{Mat6, Vec3, Vec6, rotation6};
+use hexaflex::math::{Mat6, Vec3, Vec6, rotation6, to_dynamic};
 use hexaflex::modes::Modes;
 use hexaflex::response::ImpulseResponse;
 use hexaflex::{Analysis, Model};

@@ -7,8 +7,7 @@ use crate::common;
 use common::reference_frequencies;
 use hexaflex::Model;
 use hexaflex::math::Vec3;
-use hexaflex::model::Distribution;
-use hexaflex::model::Tolerances;
+use hexaflex::model::{Distribution, Tolerances};
 use hexaflex::uncertainty::{
     DEFAULT_MAX_TABLE_SAMPLES, DEFAULT_PERCENTILES, FAILURE_KINDS, MonteCarlo, RunOptions,
     SampleFailure, Summary, UncertaintyError,

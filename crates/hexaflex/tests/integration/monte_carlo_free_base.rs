@@ -3,11 +3,11 @@
 //! nominal whole model, against an as-built model file re-validated and re-solved from a
 //! sample's parameters (its assembly solved here independently), and for determinism.
 
+use crate::common;
 use hexaflex::Model;
 use hexaflex::fast::SampleParameters;
 use hexaflex::math::{Mat3, Vec3};
-use hexaflex::model::Distribution;
-use hexaflex::model::Tolerances;
+use hexaflex::model::{Distribution, Tolerances};
 use hexaflex::system::LinearSystem;
 use hexaflex::uncertainty::{
     DEFAULT_MAX_TABLE_SAMPLES, DEFAULT_PERCENTILES, MonteCarlo, RunOptions, Summary,
@@ -25,14 +25,11 @@ fn spacecraft_text() -> String {
 }
 
 /// A cubic hexapod (axial legs) on a free base, no appendage.
-const CUBIC_FREE: &str = r#"
-[geometry]
-kind = "points"
-base_points = [[0.5774, 0.0, -0.4082], [0.5774, 0.0, -0.4082], [-0.2887, 0.5, -0.4082],
-               [-0.2887, 0.5, -0.4082], [-0.2887, -0.5, -0.4082], [-0.2887, -0.5, -0.4082]]
-platform_points = [[0.2887, -0.5, 0.4082], [0.2887, 0.5, 0.4082], [0.2887, 0.5, 0.4082],
-                   [-0.5774, 0.0, 0.4082], [-0.5774, 0.0, 0.4082], [0.2887, -0.5, 0.4082]]
-[legs]
+fn cubic_free() -> String {
+    format!(
+        "{}{}",
+        common::CUBIC_GEOMETRY,
+        r#"[legs]
 kind = "axial"
 stiffness = 2.0e7
 [platform]
@@ -44,7 +41,9 @@ kind = "free"
 mass = 400.0
 inertia = [[60, 0, 0], [0, 60, 0], [0, 0, 90]]
 center_of_mass = [0.0, 0.0, -1.2]
-"#;
+"#
+    )
+}
 
 /// The spacecraft with axial legs (their as-built stiffness is then a file key,
 /// `legs.per_leg`): everything from `[platform]` on is the example's.
@@ -66,8 +65,7 @@ fn model(text: &str) -> Model {
 /// The whole model's flexible frequencies, as `analyze` gives them.
 fn whole_flexible_hz(model: &Model) -> Vec<f64> {
     let modes = LinearSystem::of_model(model).modes().unwrap();
-    let f = modes.frequencies_hz();
-    modes.flexible().iter().map(|&j| f[j]).collect()
+    modes.flexible().frequencies_hz().iter().copied().collect()
 }
 
 fn deviation(a: &[f64], b: &[f64]) -> f64 {
@@ -100,7 +98,7 @@ fn without_tolerances_every_sample_is_the_whole_models_flexible_modes() {
     let zero = Tolerances::from_values([0.0; 6], Distribution::Normal);
     for (name, text) in [
         ("spacecraft", spacecraft_text()),
-        ("cubic free base", CUBIC_FREE.to_string()),
+        ("cubic free base", cubic_free()),
     ] {
         let model = model(&text);
         let want = whole_flexible_hz(&model);
@@ -126,7 +124,7 @@ fn without_tolerances_every_sample_is_the_whole_models_flexible_modes() {
         assert!(worst.result.shapes.iter().all(|s| s.len() == dofs.len()));
     }
     assert!(mc_modes(&spacecraft_text()) > 6);
-    assert_eq!(mc_modes(CUBIC_FREE), 6);
+    assert_eq!(mc_modes(&cubic_free()), 6);
 }
 
 fn mc_modes(text: &str) -> usize {
@@ -221,7 +219,7 @@ fn as_built_text(text: &str, p: &SampleParameters) -> String {
 fn a_sample_is_its_as_built_model_file_re_solved() {
     for (name, text) in [
         ("spacecraft, axial legs", spacecraft_axial_text()),
-        ("cubic free base", CUBIC_FREE.to_string()),
+        ("cubic free base", cubic_free()),
     ] {
         let nominal = model(&text);
         let mc = MonteCarlo::try_new(&nominal, tolerances(), 17).unwrap();

@@ -3,8 +3,7 @@
 //! 6-6 hexapod (per-leg axial legs, offset centre of mass and reference point, products of
 //! inertia).
 
-use hexaflex::input::ModelFile;
-use hexaflex::input::keys;
+use hexaflex::input::{ModelFile, keys};
 use hexaflex::sensitivity::{Sensitivities, finite_differences, step_for};
 
 const GENERAL: &str = r#"

@@ -5,8 +5,7 @@
 
 use hexaflex::Model;
 use hexaflex::inertia::RigidBody;
-use hexaflex::math::to_dynamic;
-use hexaflex::math::{Mat3, Vec3, transport};
+use hexaflex::math::{Mat3, Vec3, to_dynamic, transport};
 use hexaflex::model::Base;
 use hexaflex::modes::Modes;
 use hexaflex::spacecraft::{CouplingReport, Subsystem};
