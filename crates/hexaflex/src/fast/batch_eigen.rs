@@ -18,7 +18,7 @@
 //! `d = a_qq - a_pp`, `e = 2 a_pq`:
 //!
 //! ```text
-//! r = sqrt(d² + e²),  w = r + |d|,  ρ = 1 / sqrt(2 r w)       (lanes::rsqrt, no divider)
+//! r = sqrt(d² + e²),  w = r + |d|,  ρ = 1 / sqrt(2 r w)       (lanes::rsqrt)
 //! c = w ρ,  s = sgn(d) e ρ,  t = s / c = sgn(d) e 2 r ρ²         (sgn(0) = +1)
 //! a_pp ← a_pp - t a_pq,  a_qq ← a_qq + t a_pq,  a_pq ← 0
 //! a_rp ← c a_rp - s a_rq,  a_rq ← s a_rp + c a_rq               (r ≠ p, q)
@@ -26,7 +26,7 @@
 //! ```
 //!
 //! which is `t = sgn(τ) / (|τ| + sqrt(1 + τ²))`, `τ = d / e`, `c = 1 / sqrt(1 + t²)`, written
-//! with two reciprocal square roots and no division (by `a_pq` or anything else).
+//! with two square roots and one division, none by `a_pq` (which may vanish).
 //!
 //! # Guarantees
 //!
@@ -141,9 +141,9 @@ fn angle<const FMA: bool>(a: &mut SymLanes, p: usize, q: usize, mask: &Lanes) ->
         let d = aqq - app;
         let e = apq + apq;
         let r2 = madd::<FMA>(d, d, e * e);
-        let r = r2 * rsqrt::<FMA>(r2);
+        let r = r2.sqrt();
         let w = r + d.abs();
-        let rho = rsqrt::<FMA>(2.0 * r * w);
+        let rho = rsqrt(2.0 * r * w);
         let se = if d < 0.0 { -e } else { e };
         let ta = se * (2.0 * r) * (rho * rho) * apq;
         c[l] = if rotate { w * rho } else { 1.0 };

@@ -191,10 +191,7 @@ impl Assembler {
         &self,
         samples: [Option<&SampleParameters>; LANES],
     ) -> [Result<Assembled, SolveFailure>; LANES] {
-        let mut soa = SoaInput::default();
-        for (l, s) in samples.iter().enumerate() {
-            soa.set_lane(l, s.unwrap_or(&self.nominal));
-        }
+        let soa = SampleLanes::from_lanes(samples, &self.nominal);
         let fk = assemble::<false>(
             KinematicsInput {
                 platform_points: &soa.platform,
@@ -366,17 +363,31 @@ impl FastModel {
     }
 
     fn run_lanes(&self, samples: [Option<&SampleParameters>; LANES], shapes: bool) -> Batch {
-        let mut soa = SoaInput::default();
-        let parts: [&SampleParameters; LANES] =
-            std::array::from_fn(|l| samples[l].unwrap_or(&self.assembler.nominal));
-        for (l, s) in parts.iter().enumerate() {
-            soa.set_lane(l, s);
-        }
+        self.run(
+            &SampleLanes::from_lanes(samples, &self.assembler.nominal),
+            shapes,
+        )
+    }
+
+    /// [`Self::solve_lanes`] of the samples in `x`, one per lane (an idle lane should hold
+    /// the nominal parts, [`Self::nominal`], so that it does not slow the batch down).
+    pub fn solve_of(&self, x: &SampleLanes) -> Batch {
+        self.run(x, true)
+    }
+
+    /// [`Self::frequencies_lanes`] of the samples in `x` ([`Self::solve_of`]).
+    pub fn frequencies_of(&self, x: &SampleLanes) -> Batch {
+        self.run(x, false)
+    }
+
+    fn run(&self, x: &SampleLanes, shapes: bool) -> Batch {
         let mut result = SoaOutput::default();
         match &self.full {
-            None => solve_dispatch(self.backend, self, &soa, shapes, &mut result),
+            None => solve_dispatch(self.backend, self, x, shapes, &mut result),
             Some(full) => {
-                solve_full_dispatch(self.backend, self, full, &soa, &parts, shapes, &mut result)
+                let parts: [SampleParameters; LANES] = std::array::from_fn(|l| x.lane(l));
+                let parts = std::array::from_fn(|l| &parts[l]);
+                solve_full_dispatch(self.backend, self, full, x, &parts, shapes, &mut result)
             }
         }
         Batch(result)
@@ -419,30 +430,72 @@ pub const EMPTY_SOLUTION: SampleSolution = SampleSolution {
     status: Err(SolveFailure::NotConverged),
 };
 
-/// A batch's inputs, structure of arrays.
-#[derive(Debug, Clone, Copy, Default)]
-struct SoaInput {
-    base: [[Lanes; 3]; 6],
-    platform: [[Lanes; 3]; 6],
-    lengths: [Lanes; 6],
-    stiffness: [Lanes; 6],
-    mass: Lanes,
-    inertia: [Lanes; 6],
-    com: [Lanes; 3],
-    scales: FullLanes,
+/// [`LANES`] samples' parameters side by side (structure of arrays, `[..][lane]`): what the
+/// kernels read, and what [`crate::uncertainty::Sampler::draw_lanes`] writes directly, so that
+/// no sample is laid out one by one on the Monte Carlo's path. Field `f` of lane `l` is field
+/// `f` of that lane's [`SampleParameters`] ([`Self::set_lane`], [`Self::lane`]).
+#[derive(Debug, Clone, Copy)]
+pub struct SampleLanes {
+    /// As-built base points, `[leg][axis][lane]` (m).
+    pub base: [[Lanes; 3]; 6],
+    /// As-built platform points, `[leg][axis][lane]` (m).
+    pub platform: [[Lanes; 3]; 6],
+    /// As-built leg lengths (m).
+    pub lengths: [Lanes; 6],
+    /// Axial leg stiffnesses (N/m).
+    pub stiffness: [Lanes; 6],
+    /// Platform mass (kg).
+    pub mass: Lanes,
+    /// Inertia about the centre of mass, `[xx, yy, zz, xy, xz, yz]` (kg m²).
+    pub inertia: [Lanes; 6],
+    /// Centre of mass (m).
+    pub com: [Lanes; 3],
+    /// Each leg's bending and joint factors.
+    pub(super) scales: FullLanes,
+    /// Each strut's mass factor.
+    pub strut_mass_scale: [Lanes; 6],
+    /// Each leg's preload (N).
+    pub preload: [Lanes; 6],
 }
 
-impl Default for FullLanes {
-    fn default() -> Self {
+impl SampleLanes {
+    /// Every lane holding `s`.
+    pub fn splat(s: &SampleParameters) -> Self {
+        let row = |v: &[f64; LEG_COUNT]| v.map(|x| [x; LANES]);
+        let points = |p: &[[f64; 3]; LEG_COUNT]| p.map(|q| q.map(|x| [x; LANES]));
         Self {
-            bending: [[1.0; LANES]; 6],
-            joints: [[1.0; LANES]; 6],
+            base: points(&s.base_points_m),
+            platform: points(&s.platform_points_m),
+            lengths: row(&s.leg_lengths_m),
+            stiffness: row(&s.leg_stiffness_n_per_m),
+            mass: [s.mass_kg; LANES],
+            inertia: s.inertia_kg_m2.map(|x| [x; LANES]),
+            com: s.center_of_mass_m.map(|x| [x; LANES]),
+            scales: FullLanes {
+                bending: row(&s.bending_scale),
+                joints: row(&s.joint_scale),
+            },
+            strut_mass_scale: row(&s.strut_mass_scale),
+            preload: row(&s.preload_n),
         }
     }
-}
 
-impl SoaInput {
-    fn set_lane(&mut self, l: usize, s: &SampleParameters) {
+    /// Lanes `l` given by `samples[l]`, or `idle` where it is `None`.
+    pub fn from_lanes(
+        samples: [Option<&SampleParameters>; LANES],
+        idle: &SampleParameters,
+    ) -> Self {
+        let mut x = Self::splat(idle);
+        for (l, s) in samples.iter().enumerate() {
+            if let Some(s) = s {
+                x.set_lane(l, s);
+            }
+        }
+        x
+    }
+
+    /// Puts `s` into lane `l`.
+    pub fn set_lane(&mut self, l: usize, s: &SampleParameters) {
         for i in 0..LEG_COUNT {
             for k in 0..3 {
                 self.base[i][k][l] = s.base_points_m[i][k];
@@ -452,6 +505,8 @@ impl SoaInput {
             self.stiffness[i][l] = s.leg_stiffness_n_per_m[i];
             self.scales.bending[i][l] = s.bending_scale[i];
             self.scales.joints[i][l] = s.joint_scale[i];
+            self.strut_mass_scale[i][l] = s.strut_mass_scale[i];
+            self.preload[i][l] = s.preload_n[i];
         }
         self.mass[l] = s.mass_kg;
         for k in 0..6 {
@@ -459,6 +514,44 @@ impl SoaInput {
         }
         for k in 0..3 {
             self.com[k][l] = s.center_of_mass_m[k];
+        }
+    }
+
+    /// Leg `i`'s bending, joint and strut-mass factors and preload, lane by lane.
+    pub fn set_leg_terms(
+        &mut self,
+        i: usize,
+        bending: Lanes,
+        joints: Lanes,
+        strut: Lanes,
+        preload: Lanes,
+    ) {
+        self.scales.bending[i] = bending;
+        self.scales.joints[i] = joints;
+        self.strut_mass_scale[i] = strut;
+        self.preload[i] = preload;
+    }
+
+    /// Each leg's bending and joint factors, `[leg][lane]`.
+    pub fn leg_factors(&self) -> (&[Lanes; 6], &[Lanes; 6]) {
+        (&self.scales.bending, &self.scales.joints)
+    }
+
+    /// Lane `l`'s parameters.
+    pub fn lane(&self, l: usize) -> SampleParameters {
+        let row = |v: &[Lanes; LEG_COUNT]| v.map(|x| x[l]);
+        SampleParameters {
+            base_points_m: self.base.map(|p| p.map(|x| x[l])),
+            platform_points_m: self.platform.map(|p| p.map(|x| x[l])),
+            leg_lengths_m: row(&self.lengths),
+            leg_stiffness_n_per_m: row(&self.stiffness),
+            mass_kg: self.mass[l],
+            inertia_kg_m2: self.inertia.map(|x| x[l]),
+            center_of_mass_m: self.com.map(|x| x[l]),
+            bending_scale: row(&self.scales.bending),
+            joint_scale: row(&self.scales.joints),
+            strut_mass_scale: row(&self.strut_mass_scale),
+            preload_n: row(&self.preload),
         }
     }
 }
@@ -521,7 +614,7 @@ impl SoaOutput {
 dispatch!(
     fn solve_dispatch => solve_kernel(
         model: &FastModel,
-        x: &SoaInput,
+        x: &SampleLanes,
         shapes: bool,
         out: &mut SoaOutput,
     )
@@ -531,7 +624,7 @@ dispatch!(
     fn solve_full_dispatch => solve_full_kernel(
         model: &FastModel,
         full: &FullTerms,
-        x: &SoaInput,
+        x: &SampleLanes,
         samples: &[&SampleParameters; LANES],
         shapes: bool,
         out: &mut SoaOutput,
@@ -544,7 +637,7 @@ dispatch!(
 fn solve_full_kernel<const FMA: bool>(
     model: &FastModel,
     full: &FullTerms,
-    x: &SoaInput,
+    x: &SampleLanes,
     samples: &[&SampleParameters; LANES],
     shapes: bool,
     out: &mut SoaOutput,
@@ -579,7 +672,7 @@ fn solve_full_kernel<const FMA: bool>(
 #[inline(always)]
 fn solve_kernel<const FMA: bool>(
     model: &FastModel,
-    x: &SoaInput,
+    x: &SampleLanes,
     shapes: bool,
     out: &mut SoaOutput,
 ) {
@@ -603,7 +696,7 @@ fn solve_kernel<const FMA: bool>(
         let mut j = [[0.0; LANES]; 6];
         for l in 0..LANES {
             let (lx, ly, lz) = (leg[0][l], leg[1][l], leg[2][l]);
-            let inv = rsqrt::<FMA>(madd::<FMA>(lx, lx, madd::<FMA>(ly, ly, lz * lz)));
+            let inv = rsqrt(madd::<FMA>(lx, lx, madd::<FMA>(ly, ly, lz * lz)));
             let (ux, uy, uz) = (lx * inv, ly * inv, lz * inv);
             let rx = p[0][l] - x.com[0][l];
             let ry = p[1][l] - x.com[1][l];
@@ -643,16 +736,16 @@ fn solve_kernel<const FMA: bool>(
     for l in 0..LANES {
         let [ixx, iyy, izz, ixy, ixz, iyz] = std::array::from_fn(|n| x.inertia[n][l]);
         // L_c = chol(I_c) and its inverse, by reciprocal square roots only.
-        let i11 = rsqrt::<FMA>(ixx);
+        let i11 = rsqrt(ixx);
         let l21 = ixy * i11;
         let l31 = ixz * i11;
-        let i22 = rsqrt::<FMA>(madd::<FMA>(-l21, l21, iyy));
+        let i22 = rsqrt(madd::<FMA>(-l21, l21, iyy));
         let l32 = madd::<FMA>(-l21, l31, iyz) * i22;
-        let i33 = rsqrt::<FMA>(madd::<FMA>(-l31, l31, madd::<FMA>(-l32, l32, izz)));
+        let i33 = rsqrt(madd::<FMA>(-l31, l31, madd::<FMA>(-l32, l32, izz)));
         let i21 = -l21 * i11 * i22;
         let i32 = -l32 * i22 * i33;
         let i31 = -madd::<FMA>(l31, i11, l32 * i21) * i33;
-        let sm = rsqrt::<FMA>(x.mass[l]);
+        let sm = rsqrt(x.mass[l]);
         unroll6!(j => {
             g[j][0][l] = y0[0][j] * sm;
             g[j][1][l] = y0[1][j] * sm;

@@ -407,13 +407,13 @@ pub(super) fn elastic_stiffness<const FMA: bool>(
         for l in 0..LANES {
             let (lx, ly, lz) = (leg[0][l], leg[1][l], leg[2][l]);
             let len2 = madd::<FMA>(lx, lx, madd::<FMA>(ly, ly, lz * lz));
-            let inv = rsqrt::<FMA>(len2);
+            let inv = rsqrt(len2);
             let length = len2 * inv;
             let u = [lx * inv, ly * inv, lz * inv];
             // y ∝ e_z × u = (-u_y, u_x, 0), e_y when u is along e_z (geometry::leg_frame).
             let h2 = madd::<FMA>(u[0], u[0], u[1] * u[1]);
             let vertical = h2 <= 1e-24;
-            let hinv = rsqrt::<FMA>(if vertical { 1.0 } else { h2 });
+            let hinv = rsqrt(if vertical { 1.0 } else { h2 });
             let y = if vertical {
                 [0.0, 1.0, 0.0]
             } else {
@@ -573,7 +573,7 @@ pub(super) fn reduction<const FMA: bool>(
             for kk in 0..j {
                 d = madd::<FMA>(-lo[j][kk][l], lo[j][kk][l], d);
             }
-            let inv = rsqrt::<FMA>(d);
+            let inv = rsqrt(d);
             inv_diag[j][l] = inv;
             lo[j][j][l] = d * inv;
         }

@@ -107,7 +107,7 @@ pub fn assemble<const FMA: bool>(
     unroll6!(i => {
         for l in 0..LANES {
             let len = input.lengths[i][l];
-            inv_2l[i][l] = 0.5 * rsqrt::<FMA>(len * len);
+            inv_2l[i][l] = 0.5 * rsqrt(len * len);
         }
     });
     loop {
@@ -194,7 +194,7 @@ pub fn assemble<const FMA: bool>(
             let (f0, f1, f2) = (0.5 * d[3], 0.5 * d[4], 0.5 * d[5]);
             let n2 = madd::<FMA>(f0, f0, madd::<FMA>(f1, f1, madd::<FMA>(f2, f2, 1.0)));
             let inv_n2 = {
-                let r = rsqrt::<FMA>(n2);
+                let r = rsqrt(n2);
                 r * r
             };
             // Q = I + 2 w [v]× + 2 [v]×², with w = 1/n, v = Δφ / (2 n).

@@ -30,7 +30,7 @@ pub mod kinematics;
 pub mod lanes;
 
 pub use batch_model::{
-    Assembled, Assembler, Batch, FastModel, FastModelError, SampleParameters, SampleSolution,
-    SolveFailure,
+    Assembled, Assembler, Batch, FastModel, FastModelError, SampleLanes, SampleParameters,
+    SampleSolution, SolveFailure,
 };
 pub use lanes::{Backend, LANES};

@@ -75,7 +75,8 @@ use rayon::prelude::*;
 
 use crate::dof::DOF_NAMES;
 use crate::fast::{
-    Assembler, FastModel, FastModelError, LANES, SampleParameters, SampleSolution, SolveFailure,
+    Assembler, FastModel, FastModelError, LANES, SampleLanes, SampleParameters, SampleSolution,
+    SolveFailure,
 };
 use crate::model::{Base, Model, Tolerances};
 pub use general::SampleModes;
@@ -271,7 +272,7 @@ impl Block {
     fn record(
         &mut self,
         index: u64,
-        parameters: &SampleParameters,
+        parameters: impl FnOnce() -> SampleParameters,
         outcome: Result<&[f64], SampleFailure>,
         out: &mut [&mut [f64]],
         at: usize,
@@ -297,7 +298,7 @@ impl Block {
         if keep {
             self.records.push(SampleRecord {
                 index,
-                parameters: *parameters,
+                parameters: parameters(),
                 outcome: outcome.map(<[f64]>::to_vec),
             });
         }
@@ -398,33 +399,37 @@ impl MonteCarlo {
         self
     }
 
-    /// Solves up to [`LANES`] samples of a fixed base on the model's path (`None`: an idle
-    /// lane), with their mode shapes when `shapes` (else the fast path's are NaN). A sample the
-    /// fast path cannot carry (its eigen-solver did not converge) goes through the general
-    /// path.
+    /// Solves up to [`LANES`] samples of a fixed base on the model's path, lane `l` of `x`
+    /// where `active[l]` (an inactive lane should hold the nominal parts), with their mode
+    /// shapes when `shapes` (else the fast path's are NaN). A sample the fast path cannot
+    /// carry (its eigen-solver did not converge) goes through the general path.
     fn solve_lanes(
         &self,
         fast: &FastModel,
-        lanes: [Option<&SampleParameters>; LANES],
+        x: &SampleLanes,
+        active: [bool; LANES],
         shapes: bool,
     ) -> LaneResults {
+        let general = |on: &dyn Fn(usize) -> bool| {
+            let parts: [SampleParameters; LANES] = std::array::from_fn(|l| x.lane(l));
+            self.general.solve_lanes(
+                fast.assembler(),
+                std::array::from_fn(|l| on(l).then_some(&parts[l])),
+            )
+        };
         if self.force_general {
-            return LaneResults::General(self.general.solve_lanes(fast.assembler(), lanes));
+            return LaneResults::General(general(&|l| active[l]));
         }
         let batch = if shapes {
-            fast.solve_lanes(lanes)
+            fast.solve_of(x)
         } else {
-            fast.frequencies_lanes(lanes)
+            fast.frequencies_of(x)
         };
-        let retry =
-            |l: usize| lanes[l].is_some() && batch.status(l) == Err(SolveFailure::NotConverged);
+        let retry = |l: usize| active[l] && batch.status(l) == Err(SolveFailure::NotConverged);
         if !(0..LANES).any(retry) {
             return LaneResults::Fast(batch);
         }
-        let again = self.general.solve_lanes(
-            fast.assembler(),
-            std::array::from_fn(|l| lanes[l].filter(|_| retry(l))),
-        );
+        let again = general(&retry);
         LaneResults::General(std::array::from_fn(|l| {
             if retry(l) {
                 again[l]
@@ -447,7 +452,10 @@ impl MonteCarlo {
             lanes[0] = Some(&parameters);
             match &self.path {
                 SamplePath::Fixed(fast) => {
-                    let solution = self.solve_lanes(fast, lanes, true).solution(0);
+                    let x = SampleLanes::from_lanes(lanes, fast.nominal());
+                    let mut active = [false; LANES];
+                    active[0] = true;
+                    let solution = self.solve_lanes(fast, &x, active, true).solution(0);
                     solution
                         .status
                         .map(|()| SampleModes::from(&solution))
@@ -712,33 +720,50 @@ impl MonteCarlo {
             records: Vec::with_capacity(if keep { count } else { 0 }),
         };
         let nominal_parts = *self.path.assembler().nominal();
-        let mut parts = [nominal_parts; LANES];
+        let mut x = SampleLanes::splat(&nominal_parts);
         let mut checks: [Result<(), SampleFailure>; LANES] = std::array::from_fn(|_| Ok(()));
         let mut offset = 0;
         while offset < count {
             let width = (count - offset).min(LANES);
             let first = start + offset as u64;
-            // Lanes past `width` (the block's last batch) are drawn and not used.
-            self.sampler.draw_batch(first, &mut parts, &mut checks);
-            // Impossible parts (and idle lanes) run as the nominal model, so they cannot slow
-            // the batch down.
-            let lanes: [Option<&SampleParameters>; LANES] =
-                std::array::from_fn(|l| (l < width && checks[l].is_ok()).then_some(&parts[l]));
+            // Impossible parts hold the nominal ones, and so do the lanes past `width` (the
+            // block's last batch, drawn and not used), so they cannot slow the batch down.
+            self.sampler.draw_lanes(first, &mut x, &mut checks);
+            for l in width..LANES {
+                x.set_lane(l, &nominal_parts);
+            }
+            let active: [bool; LANES] = std::array::from_fn(|l| l < width && checks[l].is_ok());
             match &self.path {
                 SamplePath::Fixed(fast) => {
-                    let batch = self.solve_lanes(fast, lanes, false);
-                    for l in 0..width {
+                    let batch = self.solve_lanes(fast, &x, active, false);
+                    for (l, check) in checks.iter().enumerate().take(width) {
                         let f = batch.frequencies_hz(l);
-                        let outcome = checked(&checks[l], batch.status(l).map(|()| &f[..]));
-                        block.record(first + l as u64, &parts[l], outcome, out, offset + l, keep);
+                        let outcome = checked(check, batch.status(l).map(|()| &f[..]));
+                        block.record(
+                            first + l as u64,
+                            || x.lane(l),
+                            outcome,
+                            out,
+                            offset + l,
+                            keep,
+                        );
                     }
                 }
                 SamplePath::Free { assembler, modes } => {
+                    let parts: [SampleParameters; LANES] = std::array::from_fn(|l| x.lane(l));
+                    let lanes = std::array::from_fn(|l| active[l].then_some(&parts[l]));
                     let solved = self.general.solve_whole_lanes(assembler, lanes, *modes);
-                    for l in 0..width {
-                        let f = solved[l].as_ref().map(|s| &s.frequencies_hz[..]);
-                        let outcome = checked(&checks[l], f.map_err(|e| *e));
-                        block.record(first + l as u64, &parts[l], outcome, out, offset + l, keep);
+                    for (l, (check, solved)) in checks.iter().zip(&solved).enumerate().take(width) {
+                        let f = solved.as_ref().map(|s| &s.frequencies_hz[..]);
+                        let outcome = checked(check, f.map_err(|e| *e));
+                        block.record(
+                            first + l as u64,
+                            || parts[l],
+                            outcome,
+                            out,
+                            offset + l,
+                            keep,
+                        );
                     }
                 }
             }

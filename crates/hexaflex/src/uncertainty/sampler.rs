@@ -39,7 +39,8 @@ use rand_distr::{Distribution as _, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use super::streams::Streams;
-use crate::fast::{LANES, SampleParameters};
+use crate::fast::lanes::Lanes;
+use crate::fast::{LANES, SampleLanes, SampleParameters};
 use crate::geometry::LEG_COUNT;
 use crate::inertia::{InertiaError, TRIANGLE_TOLERANCE, check_inertia};
 use crate::leg::AxialStiffness;
@@ -270,32 +271,111 @@ impl Sampler {
         (s, check)
     }
 
-    /// Samples `first .. first + LANES` at once: lane `l` gets what [`Self::draw`] gives for
-    /// sample `first + l` (the same numbers, drawn side by side by [`Streams`]).
-    pub fn draw_batch(
+    /// Samples `first .. first + LANES` at once, side by side: lane `l` of `x` gets what
+    /// [`Self::draw`] gives for sample `first + l` (the same numbers, bit for bit: the deviates
+    /// drawn side by side by [`Streams`], the parts by the same operations lane by lane), and
+    /// `checks[l]` its check. A lane whose parts are impossible holds the nominal parts (so that
+    /// it cannot slow its batch down).
+    pub fn draw_lanes(
         &self,
         first: u64,
-        parts: &mut [SampleParameters; LANES],
+        x: &mut SampleLanes,
         checks: &mut [Result<(), SampleFailure>; LANES],
     ) {
         let keys = std::array::from_fn(|l| stream_key(self.seed, first.wrapping_add(l as u64)));
         let mut streams = Streams::from_keys(keys);
-        let mut z = [[0.0; LANES]; DRAWS + LEG_TERM_DRAWS];
         let rows = if self.has_leg_terms() {
             DRAWS + LEG_TERM_DRAWS
         } else {
             DRAWS
         };
+        let mut z = [[0.0; LANES]; DRAWS + LEG_TERM_DRAWS];
+        let z = &mut z[..rows];
         match self.tolerances.distribution {
-            Distribution::Normal => streams.normals(&mut z[..rows]),
-            Distribution::Uniform => streams.uniforms(&mut z[..rows]),
+            Distribution::Normal => streams.normals(z),
+            Distribution::Uniform => streams.uniforms(z),
         }
-        for (l, (s, check)) in parts.iter_mut().zip(checks.iter_mut()).enumerate() {
-            let first: [f64; DRAWS] = std::array::from_fn(|d| z[d][l]);
-            let more: [f64; LEG_TERM_DRAWS] = std::array::from_fn(|d| z[DRAWS + d][l]);
-            *s = self.nominal;
-            *check = self.build(&first, &more, s);
+        self.build_lanes(z, x);
+        for (l, check) in checks.iter_mut().enumerate() {
+            *check = if self.plausible(x, l) {
+                Ok(())
+            } else {
+                // Rare: the sample alone says what is wrong (the same numbers).
+                let (_, why) = self.draw(first.wrapping_add(l as u64));
+                why
+            };
+            if check.is_err() {
+                x.set_lane(l, &self.nominal);
+            }
         }
+    }
+
+    /// [`Self::build`] for every lane of `x` at once, from the deviates `z[d][lane]` (the leg
+    /// terms' rows after [`DRAWS`], when drawn): the same operations, so the same numbers.
+    fn build_lanes(&self, z: &[Lanes], x: &mut SampleLanes) {
+        let t = &self.tolerances;
+        let n = &self.nominal;
+        let shifted = |nominal: f64, tol: f64, z: &Lanes| z.map(|zl| nominal + tol * zl);
+        let scaled = |nominal: f64, tol: f64, z: &Lanes| z.map(|zl| nominal * (1.0 + tol * zl));
+        for e in 0..2 * LEG_COUNT {
+            let at = 6 + 3 * self.owner[e];
+            let (leg, base) = (e % LEG_COUNT, e < LEG_COUNT);
+            let (point, nominal) = if base {
+                (&mut x.base[leg], &n.base_points_m[leg])
+            } else {
+                (&mut x.platform[leg], &n.platform_points_m[leg])
+            };
+            for c in 0..3 {
+                point[c] = shifted(nominal[c], t.attachment_point_m, &z[at + c]);
+            }
+        }
+        for i in 0..LEG_COUNT {
+            let l = shifted(n.leg_lengths_m[i], t.leg_length_m, &z[42 + i]);
+            let k_nominal: Lanes = match self.laws[i] {
+                LegLaw::Direct(k) => [k; LANES],
+                LegLaw::Beam(ea) => l.map(|li| ea / li),
+            };
+            x.lengths[i] = l;
+            x.stiffness[i] =
+                std::array::from_fn(|c| k_nominal[c] * (1.0 + t.leg_stiffness_rel * z[i][c]));
+        }
+        x.mass = scaled(n.mass_kg, t.mass_rel, &z[48]);
+        for k in 0..6 {
+            x.inertia[k] = scaled(n.inertia_kg_m2[k], t.inertia_rel, &z[49 + k]);
+        }
+        for k in 0..3 {
+            x.com[k] = shifted(n.center_of_mass_m[k], t.center_of_mass_m, &z[55 + k]);
+        }
+        let more = &z[DRAWS.min(z.len())..];
+        for i in 0..LEG_COUNT {
+            let (bending, joints, strut, preload) = if more.is_empty() {
+                let one = [1.0; LANES];
+                (one, one, one, [n.preload_n[i]; LANES])
+            } else {
+                (
+                    shifted(1.0, t.bending_stiffness_rel, &more[i]),
+                    shifted(1.0, t.joint_stiffness_rel, &more[6 + i]),
+                    shifted(1.0, t.strut_mass_rel, &more[12 + i]),
+                    shifted(n.preload_n[i], t.preload_n, &more[18 + i]),
+                )
+            };
+            x.set_leg_terms(i, bending, joints, strut, preload);
+        }
+    }
+
+    /// Whether lane `l`'s parts pass every check of [`Self::build`] (no failure to report).
+    fn plausible(&self, x: &SampleLanes, l: usize) -> bool {
+        let (bending, joints) = x.leg_factors();
+        let all =
+            |rows: &[Lanes; LEG_COUNT], test: fn(f64) -> bool| rows.iter().all(|r| test(r[l]));
+        let factor = |f: f64| f >= 0.0;
+        all(&x.lengths, is_positive)
+            && all(&x.stiffness, is_positive)
+            && all(bending, factor)
+            && all(joints, factor)
+            && all(&x.strut_mass_scale, factor)
+            && is_positive(x.mass[l])
+            && inertia_admissible(&x.inertia.map(|v| v[l]))
     }
 
     /// Whether any leg-term tolerance is set (and so [`LEG_TERM_DRAWS`] more are drawn).
@@ -524,20 +604,22 @@ mod tests {
                     distribution,
                 };
                 let s = sampler(t, 11);
-                let mut parts = [s.nominal; LANES];
+                let mut lanes = SampleLanes::splat(&s.nominal);
                 let mut checks = std::array::from_fn(|_| Ok(()));
                 let mut failures = 0;
                 for first in (0..400).step_by(LANES) {
-                    s.draw_batch(first, &mut parts, &mut checks);
-                    for l in 0..LANES {
+                    s.draw_lanes(first, &mut lanes, &mut checks);
+                    for (l, got) in checks.iter().enumerate() {
                         let (one, check) = s.draw(first + l as u64);
+                        // Impossible parts are replaced by the nominal ones.
+                        let want = if check.is_ok() { one } else { s.nominal };
                         assert_eq!(
-                            parts[l],
-                            one,
+                            lanes.lane(l),
+                            want,
                             "{distribution:?} sample {}",
                             first + l as u64
                         );
-                        assert_eq!(checks[l], check);
+                        assert_eq!(*got, check);
                         failures += usize::from(check.is_err());
                     }
                 }

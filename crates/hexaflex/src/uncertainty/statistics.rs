@@ -308,7 +308,8 @@ impl Histogram {
         let bins = self.counts.len();
         let (lo, hi) = (self.edges[0], self.edges[bins]);
         if x >= lo && x <= hi {
-            let k = (((x - lo) / (hi - lo)) * bins as f64).floor() as usize;
+            // `as` truncates, which is the floor of a value that is not negative.
+            let k = (((x - lo) / (hi - lo)) * bins as f64) as usize;
             self.counts[k.min(bins - 1)] += 1;
         }
     }
