@@ -31,9 +31,7 @@
 //! eigen-solver did not converge.
 
 use super::batch_eigen::{SymLanes, ascending, jacobi, signs, unpack_vectors};
-use super::full::{
-    FullLanes, FullTerms, add_scalar_terms, elastic_stiffness, reduction, solve_reduced,
-};
+use super::full::{FullTerms, add_scalar_terms, elastic_stiffness, reduction, solve_reduced};
 use super::kinematics::{FK_TOLERANCE, KinematicsInput, assemble};
 use super::lanes::{Backend, LANES, Lanes, dispatch, madd, rsqrt, unroll6};
 use crate::geometry::LEG_COUNT;
@@ -450,8 +448,10 @@ pub struct SampleLanes {
     pub inertia: [Lanes; 6],
     /// Centre of mass (m).
     pub com: [Lanes; 3],
-    /// Each leg's bending and joint factors.
-    pub(super) scales: FullLanes,
+    /// Each leg's bending factor.
+    pub bending: [Lanes; 6],
+    /// Each leg's joint factor.
+    pub joints: [Lanes; 6],
     /// Each strut's mass factor.
     pub strut_mass_scale: [Lanes; 6],
     /// Each leg's preload (N).
@@ -471,10 +471,8 @@ impl SampleLanes {
             mass: [s.mass_kg; LANES],
             inertia: s.inertia_kg_m2.map(|x| [x; LANES]),
             com: s.center_of_mass_m.map(|x| [x; LANES]),
-            scales: FullLanes {
-                bending: row(&s.bending_scale),
-                joints: row(&s.joint_scale),
-            },
+            bending: row(&s.bending_scale),
+            joints: row(&s.joint_scale),
             strut_mass_scale: row(&s.strut_mass_scale),
             preload: row(&s.preload_n),
         }
@@ -503,8 +501,8 @@ impl SampleLanes {
             }
             self.lengths[i][l] = s.leg_lengths_m[i];
             self.stiffness[i][l] = s.leg_stiffness_n_per_m[i];
-            self.scales.bending[i][l] = s.bending_scale[i];
-            self.scales.joints[i][l] = s.joint_scale[i];
+            self.bending[i][l] = s.bending_scale[i];
+            self.joints[i][l] = s.joint_scale[i];
             self.strut_mass_scale[i][l] = s.strut_mass_scale[i];
             self.preload[i][l] = s.preload_n[i];
         }
@@ -515,26 +513,6 @@ impl SampleLanes {
         for k in 0..3 {
             self.com[k][l] = s.center_of_mass_m[k];
         }
-    }
-
-    /// Leg `i`'s bending, joint and strut-mass factors and preload, lane by lane.
-    pub fn set_leg_terms(
-        &mut self,
-        i: usize,
-        bending: Lanes,
-        joints: Lanes,
-        strut: Lanes,
-        preload: Lanes,
-    ) {
-        self.scales.bending[i] = bending;
-        self.scales.joints[i] = joints;
-        self.strut_mass_scale[i] = strut;
-        self.preload[i] = preload;
-    }
-
-    /// Each leg's bending and joint factors, `[leg][lane]`.
-    pub fn leg_factors(&self) -> (&[Lanes; 6], &[Lanes; 6]) {
-        (&self.scales.bending, &self.scales.joints)
     }
 
     /// Lane `l`'s parameters.
@@ -548,8 +526,8 @@ impl SampleLanes {
             mass_kg: self.mass[l],
             inertia_kg_m2: self.inertia.map(|x| x[l]),
             center_of_mass_m: self.com.map(|x| x[l]),
-            bending_scale: row(&self.scales.bending),
-            joint_scale: row(&self.scales.joints),
+            bending_scale: row(&self.bending),
+            joint_scale: row(&self.joints),
             strut_mass_scale: row(&self.strut_mass_scale),
             preload_n: row(&self.preload),
         }
@@ -651,7 +629,7 @@ fn solve_full_kernel<const FMA: bool>(
         &model.assembler.j0_inv,
         model.assembler.assembly_tolerance_m,
     );
-    let mut k = elastic_stiffness::<FMA>(full, &fk.legs, &x.platform, &x.stiffness, &x.scales);
+    let mut k = elastic_stiffness::<FMA>(full, &fk.legs, x);
     unroll6!(a => {
         unroll6!(b => {
             if b < a {

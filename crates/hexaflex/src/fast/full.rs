@@ -59,7 +59,9 @@ use crate::leg::{AxialStiffness, LegElastic, LegProperties, Strut};
 use crate::math::{Mat6, Vec3};
 use crate::model::Model;
 
-use super::batch_model::{SampleParameters, SoaOutput, eigenvalues_into, reduced_eigen};
+use super::batch_model::{
+    SampleLanes, SampleParameters, SoaOutput, eigenvalues_into, reduced_eigen,
+};
 
 /// A leg's elastic term, prepared for lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -375,25 +377,16 @@ fn scalar_terms(
     Some((geometric, strut_mass_matrix(&geometry, &props, &o)))
 }
 
-/// Per-lane inputs of the full kernel that the axial one does not take.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct FullLanes {
-    /// Each leg's bending factor.
-    pub bending: [Lanes; 6],
-    /// Each leg's joint factor.
-    pub joints: [Lanes; 6],
-}
-
 /// `K` at `o` of one batch: the legs' elastic terms (module doc); `legs` are the assembled leg
-/// vectors, `platform` the platform points, `k` the axial stiffnesses.
+/// vectors, `samples` the samples (their platform points, axial stiffnesses, bending and joint
+/// factors).
 #[inline(always)]
 pub(super) fn elastic_stiffness<const FMA: bool>(
     full: &FullTerms,
     legs: &[[Lanes; 3]; 6],
-    platform: &[[Lanes; 3]; 6],
-    k: &[Lanes; 6],
-    lanes: &FullLanes,
+    samples: &SampleLanes,
 ) -> SymLanes {
+    let (platform, k) = (&samples.platform, &samples.stiffness);
     let o = full.reference_m;
     let mut out = [[[0.0; LANES]; 6]; 6];
     loop6!(i => {
@@ -447,11 +440,11 @@ pub(super) fn elastic_stiffness<const FMA: bool>(
                     length,
                     k[i][l],
                     full.legs[i].axial.stiffness_n_per_m(length),
-                    lanes.bending[i][l],
-                    lanes.joints[i][l],
+                    samples.bending[i][l],
+                    samples.joints[i][l],
                 ),
                 LegTerm::Matrix(full) => {
-                    let sb = lanes.bending[i][l];
+                    let sb = samples.bending[i][l];
                     let mut m = [[0.0; 6]; 6];
                     for r in 0..6 {
                         for c in 0..6 {

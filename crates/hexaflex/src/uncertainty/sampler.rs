@@ -359,20 +359,22 @@ impl Sampler {
                     shifted(n.preload_n[i], t.preload_n, &more[18 + i]),
                 )
             };
-            x.set_leg_terms(i, bending, joints, strut, preload);
+            x.bending[i] = bending;
+            x.joints[i] = joints;
+            x.strut_mass_scale[i] = strut;
+            x.preload[i] = preload;
         }
     }
 
     /// Whether lane `l`'s parts pass every check of [`Self::build`] (no failure to report).
     fn plausible(&self, x: &SampleLanes, l: usize) -> bool {
-        let (bending, joints) = x.leg_factors();
         let all =
             |rows: &[Lanes; LEG_COUNT], test: fn(f64) -> bool| rows.iter().all(|r| test(r[l]));
         let factor = |f: f64| f >= 0.0;
         all(&x.lengths, is_positive)
             && all(&x.stiffness, is_positive)
-            && all(bending, factor)
-            && all(joints, factor)
+            && all(&x.bending, factor)
+            && all(&x.joints, factor)
             && all(&x.strut_mass_scale, factor)
             && is_positive(x.mass[l])
             && inertia_admissible(&x.inertia.map(|v| v[l]))
