@@ -382,11 +382,7 @@ impl FastModel {
         let mut result = SoaOutput::default();
         match &self.full {
             None => solve_dispatch(self.backend, self, x, shapes, &mut result),
-            Some(full) => {
-                let parts: [SampleParameters; LANES] = std::array::from_fn(|l| x.lane(l));
-                let parts = std::array::from_fn(|l| &parts[l]);
-                solve_full_dispatch(self.backend, self, full, x, &parts, shapes, &mut result)
-            }
+            Some(full) => solve_full_dispatch(self.backend, self, full, x, shapes, &mut result),
         }
         Batch(result)
     }
@@ -603,7 +599,6 @@ dispatch!(
         model: &FastModel,
         full: &FullTerms,
         x: &SampleLanes,
-        samples: &[&SampleParameters; LANES],
         shapes: bool,
         out: &mut SoaOutput,
     )
@@ -616,7 +611,6 @@ fn solve_full_kernel<const FMA: bool>(
     model: &FastModel,
     full: &FullTerms,
     x: &SampleLanes,
-    samples: &[&SampleParameters; LANES],
     shapes: bool,
     out: &mut SoaOutput,
 ) {
@@ -638,7 +632,7 @@ fn solve_full_kernel<const FMA: bool>(
         });
     });
     let mut assembled = fk.converged;
-    let strut = add_scalar_terms(full, samples, &fk.legs, &mut k, &mut assembled);
+    let strut = add_scalar_terms(full, x, &fk.legs, &mut k, &mut assembled);
     out.assembled = assembled;
     out.residual_m = fk.residual_m;
     let g = reduction::<FMA>(full, &x.mass, &x.inertia, &x.com, &strut);

@@ -389,14 +389,16 @@ pub(super) fn elastic_stiffness<const FMA: bool>(
     let (platform, k) = (&samples.platform, &samples.stiffness);
     let o = full.reference_m;
     let mut out = [[[0.0; LANES]; 6]; 6];
+    // w[d][a][lane] (module doc) and the lane's leg-frame matrix, for one leg at a time: every
+    // leg writes the same entries of w (its block [3..6][0..3] stays zero), and the entries of
+    // its own pattern of the leg-frame matrix, the only ones it reads.
+    let mut w = [[[0.0; LANES]; 6]; 6];
+    let mut kl = [[[0.0; LANES]; 6]; 6];
     loop6!(i => {
         let leg = &legs[i];
         let p = &platform[i];
         let term = &full.terms[i];
         let pattern = &full.patterns[i];
-        // w[d][a][lane] (module doc) and the lane's leg-frame matrix.
-        let mut w = [[[0.0; LANES]; 6]; 6];
-        let mut kl = [[[0.0; LANES]; 6]; 6];
         for l in 0..LANES {
             let (lx, ly, lz) = (leg[0][l], leg[1][l], leg[2][l]);
             let len2 = madd::<FMA>(lx, lx, madd::<FMA>(ly, ly, lz * lz));
@@ -455,9 +457,12 @@ pub(super) fn elastic_stiffness<const FMA: bool>(
                     m
                 }
             };
+            // Only the pattern's entries are read below.
             for r in 0..6 {
                 for c in 0..6 {
-                    kl[r][c][l] = m[r][c];
+                    if pattern[r][c] {
+                        kl[r][c][l] = m[r][c];
+                    }
                 }
             }
         }
@@ -493,18 +498,18 @@ pub(super) fn elastic_stiffness<const FMA: bool>(
 /// when the model has neither term); a lane whose points make no geometry is flagged.
 pub(super) fn add_scalar_terms(
     full: &FullTerms,
-    samples: &[&SampleParameters; LANES],
+    samples: &SampleLanes,
     legs: &[[Lanes; 3]; 6],
     k: &mut SymLanes,
     ok: &mut [bool; LANES],
 ) -> SymLanes {
     let mut strut = [[[0.0; LANES]; 6]; 6];
     for l in 0..LANES {
-        if !ok[l] || !(full.scalar_terms || samples[l].preload_n.iter().any(|&t| t != 0.0)) {
+        if !ok[l] || !(full.scalar_terms || samples.preload.iter().any(|t| t[l] != 0.0)) {
             continue;
         }
         let lane_legs = std::array::from_fn(|i| std::array::from_fn(|c| legs[i][c][l]));
-        match scalar_terms(full, samples[l], &lane_legs) {
+        match scalar_terms(full, &samples.lane(l), &lane_legs) {
             Some((g, m)) => {
                 for r in 0..6 {
                     for c in 0..6 {
