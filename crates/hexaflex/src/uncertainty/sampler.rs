@@ -266,9 +266,14 @@ impl Sampler {
     /// Sample `index`'s as-built parts, and the first reason they are impossible, if any.
     pub fn draw(&self, index: u64) -> (SampleParameters, Result<(), SampleFailure>) {
         let (z, more) = self.all_deviates(index);
-        let mut s = self.nominal;
-        let check = self.build(&z, &more, &mut s);
-        (s, check)
+        // Lane 0 of a batch: the parts are built and checked by the batch's code, once.
+        let mut rows = [[0.0; LANES]; DRAWS + LEG_TERM_DRAWS];
+        for (row, &v) in rows.iter_mut().zip(z.iter().chain(&more)) {
+            row[0] = v;
+        }
+        let mut x = SampleLanes::splat(&self.nominal);
+        self.build_lanes(&rows[..self.rows()], &mut x);
+        (x.lane(0), self.check(&x, 0))
     }
 
     /// Samples `first .. first + LANES` at once, side by side: lane `l` of `x` gets what
@@ -284,34 +289,24 @@ impl Sampler {
     ) {
         let keys = std::array::from_fn(|l| stream_key(self.seed, first.wrapping_add(l as u64)));
         let mut streams = Streams::from_keys(keys);
-        let rows = if self.has_leg_terms() {
-            DRAWS + LEG_TERM_DRAWS
-        } else {
-            DRAWS
-        };
         let mut z = [[0.0; LANES]; DRAWS + LEG_TERM_DRAWS];
-        let z = &mut z[..rows];
+        let z = &mut z[..self.rows()];
         match self.tolerances.distribution {
             Distribution::Normal => streams.normals(z),
             Distribution::Uniform => streams.uniforms(z),
         }
         self.build_lanes(z, x);
         for (l, check) in checks.iter_mut().enumerate() {
-            *check = if self.plausible(x, l) {
-                Ok(())
-            } else {
-                // Rare: the sample alone says what is wrong (the same numbers).
-                let (_, why) = self.draw(first.wrapping_add(l as u64));
-                why
-            };
+            *check = self.check(x, l);
             if check.is_err() {
                 x.set_lane(l, &self.nominal);
             }
         }
     }
 
-    /// [`Self::build`] for every lane of `x` at once, from the deviates `z[d][lane]` (the leg
-    /// terms' rows after [`DRAWS`], when drawn): the same operations, so the same numbers.
+    /// Every lane's as-built parts, from the deviates `z[d][lane]` (the leg terms' rows after
+    /// [`DRAWS`], when drawn) and the nominal parts: each lane's numbers depend on its own
+    /// deviates only.
     fn build_lanes(&self, z: &[Lanes], x: &mut SampleLanes) {
         let t = &self.tolerances;
         let n = &self.nominal;
@@ -366,113 +361,65 @@ impl Sampler {
         }
     }
 
-    /// Whether lane `l`'s parts pass every check of [`Self::build`] (no failure to report).
-    fn plausible(&self, x: &SampleLanes, l: usize) -> bool {
-        let all =
-            |rows: &[Lanes; LEG_COUNT], test: fn(f64) -> bool| rows.iter().all(|r| test(r[l]));
-        let factor = |f: f64| f >= 0.0;
-        all(&x.lengths, is_positive)
-            && all(&x.stiffness, is_positive)
-            && all(&x.bending, factor)
-            && all(&x.joints, factor)
-            && all(&x.strut_mass_scale, factor)
-            && is_positive(x.mass[l])
-            && inertia_admissible(&x.inertia.map(|v| v[l]))
-    }
-
-    /// Whether any leg-term tolerance is set (and so [`LEG_TERM_DRAWS`] more are drawn).
-    fn has_leg_terms(&self) -> bool {
-        self.tolerances.leg_term_values().iter().any(|&t| t != 0.0)
-    }
-
-    /// The as-built parts of the deviates `z` and `more`, from the nominal ones in `s`, and
-    /// the first reason they are impossible, if any.
-    fn build(
-        &self,
-        z: &[f64; DRAWS],
-        more: &[f64; LEG_TERM_DRAWS],
-        s: &mut SampleParameters,
-    ) -> Result<(), SampleFailure> {
-        let t = &self.tolerances;
-        for e in 0..2 * LEG_COUNT {
-            let o = self.owner[e];
-            let (leg, base) = (e % LEG_COUNT, e < LEG_COUNT);
-            // Base ends draw from 6..24, platform ends from 24..42.
-            let at = 6 + 3 * o;
-            let point = if base {
-                &mut s.base_points_m[leg]
-            } else {
-                &mut s.platform_points_m[leg]
-            };
-            for c in 0..3 {
-                point[c] += t.attachment_point_m * z[at + c];
+    /// The first reason lane `l`'s parts are impossible, if any: per leg in order, a length or
+    /// an axial stiffness that is not positive; per leg, a bending, joint or strut-mass factor
+    /// that is negative (or NaN); then the mass; then the inertia.
+    fn check(&self, x: &SampleLanes, l: usize) -> Result<(), SampleFailure> {
+        for i in 0..LEG_COUNT {
+            let (length_m, stiffness_n_per_m) = (x.lengths[i][l], x.stiffness[i][l]);
+            if !is_positive(length_m) {
+                return Err(SampleFailure::LegTooShort {
+                    leg: i + 1,
+                    length_m,
+                });
+            }
+            if !is_positive(stiffness_n_per_m) {
+                return Err(SampleFailure::NonPositiveStiffness {
+                    leg: i + 1,
+                    stiffness_n_per_m,
+                });
             }
         }
-        let mut failure = None;
         for i in 0..LEG_COUNT {
-            let l = self.nominal.leg_lengths_m[i] + t.leg_length_m * z[42 + i];
-            s.leg_lengths_m[i] = l;
-            let k_nominal = match self.laws[i] {
-                LegLaw::Direct(k) => k,
-                LegLaw::Beam(ea) => ea / l,
-            };
-            let k = k_nominal * (1.0 + t.leg_stiffness_rel * z[i]);
-            s.leg_stiffness_n_per_m[i] = k;
-            if failure.is_none() {
-                failure = if !is_positive(l) {
-                    Some(SampleFailure::LegTooShort {
-                        leg: i + 1,
-                        length_m: l,
-                    })
-                } else if !is_positive(k) {
-                    Some(SampleFailure::NonPositiveStiffness {
-                        leg: i + 1,
-                        stiffness_n_per_m: k,
-                    })
-                } else {
-                    None
-                };
-            }
-        }
-        s.mass_kg = self.nominal.mass_kg * (1.0 + t.mass_rel * z[48]);
-        for k in 0..6 {
-            s.inertia_kg_m2[k] = self.nominal.inertia_kg_m2[k] * (1.0 + t.inertia_rel * z[49 + k]);
-        }
-        for k in 0..3 {
-            s.center_of_mass_m[k] =
-                self.nominal.center_of_mass_m[k] + t.center_of_mass_m * z[55 + k];
-        }
-        for i in 0..LEG_COUNT {
-            s.bending_scale[i] = 1.0 + t.bending_stiffness_rel * more[i];
-            s.joint_scale[i] = 1.0 + t.joint_stiffness_rel * more[6 + i];
-            s.strut_mass_scale[i] = 1.0 + t.strut_mass_rel * more[12 + i];
-            s.preload_n[i] = self.nominal.preload_n[i] + t.preload_n * more[18 + i];
             let factors = [
-                ("bending", s.bending_scale[i]),
-                ("joint", s.joint_scale[i]),
-                ("strut mass", s.strut_mass_scale[i]),
+                ("bending", x.bending[i][l]),
+                ("joint", x.joints[i][l]),
+                ("strut mass", x.strut_mass_scale[i][l]),
             ];
-            if failure.is_none()
-                && let Some(&(term, factor)) = factors.iter().find(|(_, f)| f.is_nan() || *f < 0.0)
-            {
-                failure = Some(SampleFailure::NegativeLegTerm {
+            if let Some(&(term, factor)) = factors.iter().find(|(_, f)| f.is_nan() || *f < 0.0) {
+                return Err(SampleFailure::NegativeLegTerm {
                     leg: i + 1,
                     term,
                     factor,
                 });
             }
         }
-        if failure.is_none() && !is_positive(s.mass_kg) {
-            failure = Some(SampleFailure::NonPositiveMass { mass_kg: s.mass_kg });
+        let mass_kg = x.mass[l];
+        if !is_positive(mass_kg) {
+            return Err(SampleFailure::NonPositiveMass { mass_kg });
         }
-        if failure.is_none() && !inertia_admissible(&s.inertia_kg_m2) {
+        let inertia = x.inertia.map(|v| v[l]);
+        if !inertia_admissible(&inertia) {
             // The fast check is conservative at round-off level; the full one decides and
             // explains.
-            if let Err(e) = check_inertia(&symmetric3(&s.inertia_kg_m2)) {
-                failure = Some(SampleFailure::Inertia(e));
-            }
+            check_inertia(&symmetric3(&inertia)).map_err(SampleFailure::Inertia)?;
         }
-        failure.map_or(Ok(()), Err)
+        Ok(())
+    }
+
+    /// The rows of deviates a sample draws: [`DRAWS`], and [`LEG_TERM_DRAWS`] more when a
+    /// leg-term tolerance is set.
+    fn rows(&self) -> usize {
+        if self.has_leg_terms() {
+            DRAWS + LEG_TERM_DRAWS
+        } else {
+            DRAWS
+        }
+    }
+
+    /// Whether any leg-term tolerance is set (and so [`LEG_TERM_DRAWS`] more are drawn).
+    fn has_leg_terms(&self) -> bool {
+        self.tolerances.leg_term_values().iter().any(|&t| t != 0.0)
     }
 }
 
@@ -591,7 +538,7 @@ mod tests {
     #[test]
     fn a_batch_draws_what_each_sample_draws() {
         for distribution in [Distribution::Normal, Distribution::Uniform] {
-            for leg_terms in [0.0, 0.1] {
+            for leg_terms in [0.0, 0.1, 2.0] {
                 let t = Tolerances {
                     leg_stiffness_rel: 0.05,
                     attachment_point_m: 1e-4,
