@@ -822,3 +822,48 @@ pub(super) fn reduced_eigen<const FMA: bool>(
     let (converged, _) = jacobi::<FMA>(&mut amat, &mut v, vectors);
     (amat, v, converged)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Parameters whose every number is distinct (`seed` and its position).
+    fn distinct(seed: f64) -> SampleParameters {
+        let mut next = 0.0;
+        let mut v = || {
+            next += 1.0;
+            seed + next
+        };
+        SampleParameters {
+            base_points_m: std::array::from_fn(|_| std::array::from_fn(|_| v())),
+            platform_points_m: std::array::from_fn(|_| std::array::from_fn(|_| v())),
+            leg_lengths_m: std::array::from_fn(|_| v()),
+            leg_stiffness_n_per_m: std::array::from_fn(|_| v()),
+            mass_kg: v(),
+            inertia_kg_m2: std::array::from_fn(|_| v()),
+            center_of_mass_m: std::array::from_fn(|_| v()),
+            bending_scale: std::array::from_fn(|_| v()),
+            joint_scale: std::array::from_fn(|_| v()),
+            strut_mass_scale: std::array::from_fn(|_| v()),
+            preload_n: std::array::from_fn(|_| v()),
+        }
+    }
+
+    #[test]
+    fn each_lane_holds_its_own_sample_field_by_field() {
+        let idle = distinct(1000.0);
+        let samples: Vec<_> = (0..LANES).map(|l| distinct(100.0 * l as f64)).collect();
+        let x = SampleLanes::from_lanes(
+            std::array::from_fn(|l| (l % 3 != 1).then_some(&samples[l])),
+            &idle,
+        );
+        for (l, s) in samples.iter().enumerate() {
+            let want = if l % 3 != 1 { s } else { &idle };
+            assert_eq!(x.lane(l), *want, "lane {l}");
+        }
+        // The kernels' fields are the samples' fields.
+        assert_eq!(x.mass[2], samples[2].mass_kg);
+        assert_eq!(x.platform[4][1][0], samples[0].platform_points_m[4][1]);
+        assert_eq!(x.joints[5][3], samples[3].joint_scale[5]);
+    }
+}
