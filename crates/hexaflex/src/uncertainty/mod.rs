@@ -733,6 +733,15 @@ impl MonteCarlo {
                 x.set_lane(l, &nominal_parts);
             }
             let active: [bool; LANES] = std::array::from_fn(|l| l < width && checks[l].is_ok());
+            // A sample's parts as drawn, for the samples file: an impossible one's drawn again
+            // (its lane holds the nominal parts).
+            let drawn = |l: usize| {
+                if checks[l].is_ok() {
+                    x.lane(l)
+                } else {
+                    self.sampler.draw(first + l as u64).0
+                }
+            };
             match &self.path {
                 SamplePath::Fixed(fast) => {
                     let batch = self.solve_lanes(fast, &x, active, false);
@@ -741,7 +750,7 @@ impl MonteCarlo {
                         let outcome = checked(check, batch.status(l).map(|()| &f[..]));
                         block.record(
                             first + l as u64,
-                            || x.lane(l),
+                            || drawn(l),
                             outcome,
                             out,
                             offset + l,
@@ -758,7 +767,7 @@ impl MonteCarlo {
                         let outcome = checked(check, f.map_err(|e| *e));
                         block.record(
                             first + l as u64,
-                            || parts[l],
+                            || drawn(l),
                             outcome,
                             out,
                             offset + l,
