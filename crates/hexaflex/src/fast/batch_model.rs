@@ -635,7 +635,7 @@ fn solve_full_kernel<const FMA: bool>(
     let strut = add_scalar_terms(full, x, &fk.legs, &mut k, &mut assembled);
     out.assembled = assembled;
     out.residual_m = fk.residual_m;
-    let g = reduction::<FMA>(full, &x.mass, &x.inertia, &x.com, &strut);
+    let g = reduction::<FMA>(full, &x.mass, &x.inertia, &x.com, strut.as_ref());
     solve_reduced::<FMA>(&k, &g, shapes, out);
 }
 

@@ -494,18 +494,23 @@ pub(super) fn elastic_stiffness<const FMA: bool>(
     out
 }
 
-/// Adds each lane's geometric stiffness to `k` and returns the struts' mass matrices (zero
-/// when the model has neither term); a lane whose points make no geometry is flagged.
+/// Adds each lane's geometric stiffness to `k` and returns the struts' mass matrices (zero in
+/// a lane without either term; none when no lane has one); a lane whose points make no
+/// geometry is flagged.
 pub(super) fn add_scalar_terms(
     full: &FullTerms,
     samples: &SampleLanes,
     legs: &[[Lanes; 3]; 6],
     k: &mut SymLanes,
     ok: &mut [bool; LANES],
-) -> SymLanes {
+) -> Option<SymLanes> {
+    let needed = |l: usize| full.scalar_terms || samples.preload.iter().any(|t| t[l] != 0.0);
+    if !(0..LANES).any(|l| ok[l] && needed(l)) {
+        return None;
+    }
     let mut strut = [[[0.0; LANES]; 6]; 6];
     for l in 0..LANES {
-        if !ok[l] || !(full.scalar_terms || samples.preload.iter().any(|t| t[l] != 0.0)) {
+        if !ok[l] || !needed(l) {
             continue;
         }
         let lane_legs = std::array::from_fn(|i| std::array::from_fn(|c| legs[i][c][l]));
@@ -521,18 +526,18 @@ pub(super) fn add_scalar_terms(
             None => ok[l] = false,
         }
     }
-    strut
+    Some(strut)
 }
 
 /// `G = Y₀ᵀ L⁻¹` per lane, with `L Lᵀ = M`, `M` the platform's mass matrix at `o` plus
-/// `strut`.
+/// `strut` (none: massless struts in every lane).
 #[inline(always)]
 pub(super) fn reduction<const FMA: bool>(
     full: &FullTerms,
     mass: &Lanes,
     inertia: &[Lanes; 6],
     com: &[Lanes; 3],
-    strut: &SymLanes,
+    strut: Option<&SymLanes>,
 ) -> SymLanes {
     let o = full.reference_m;
     let mut m = [[[0.0; LANES]; 6]; 6];
@@ -556,9 +561,11 @@ pub(super) fn reduction<const FMA: bool>(
                 m[3 + a][3 + b][l] = madd::<FMA>(mm, ss, ic[a][b]);
             }
         }
-        for a in 0..6 {
-            for b in 0..6 {
-                m[a][b][l] += strut[a][b][l];
+        if let Some(strut) = strut {
+            for a in 0..6 {
+                for b in 0..6 {
+                    m[a][b][l] += strut[a][b][l];
+                }
             }
         }
     }
