@@ -265,19 +265,29 @@ pub const SORT6: [(usize, usize); 12] = [
     (3, 4),
 ];
 
-/// One compare-exchange of the network: lanes where `λ_i > λ_j` swap `(λ, index)`.
+/// One compare-exchange of the network: lanes where `λ_i > λ_j` swap `(λ, index)`. The swap
+/// mask is computed in a loop of its own, before anything is swapped: written as one loop
+/// (compare, then the four selects), the AVX2 build with 16 lanes gave duplicated indices
+/// (the same eigenvector twice, in 684 of the 720 orders of six distinct eigenvalues), while
+/// the portable build was right; this form is right in both.
 #[inline(always)]
 fn compare_exchange<const I: usize, const J: usize>(
     lambda: &mut [Lanes; 6],
     index: &mut [Lanes; 6],
 ) {
+    let mut swap = [false; LANES];
     for l in 0..LANES {
-        let (li, lj, xi, xj) = (lambda[I][l], lambda[J][l], index[I][l], index[J][l]);
-        let swap = li > lj;
-        lambda[I][l] = if swap { lj } else { li };
-        lambda[J][l] = if swap { li } else { lj };
-        index[I][l] = if swap { xj } else { xi };
-        index[J][l] = if swap { xi } else { xj };
+        swap[l] = lambda[I][l] > lambda[J][l];
+    }
+    for l in 0..LANES {
+        let (li, lj) = (lambda[I][l], lambda[J][l]);
+        lambda[I][l] = if swap[l] { lj } else { li };
+        lambda[J][l] = if swap[l] { li } else { lj };
+    }
+    for l in 0..LANES {
+        let (xi, xj) = (index[I][l], index[J][l]);
+        index[I][l] = if swap[l] { xj } else { xi };
+        index[J][l] = if swap[l] { xi } else { xj };
     }
 }
 

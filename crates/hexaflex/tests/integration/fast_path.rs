@@ -250,3 +250,54 @@ fn the_batched_solver_matches_nalgebra_on_dense_matrices() {
         assert!(r.amax() < 1e-13 * scale);
     }
 }
+
+/// Every order of six eigenvalues (distinct, and with two exact and one near pair), on a
+/// diagonal matrix, comes out sorted with the eigenvectors a permutation, on every backend this
+/// machine runs: the sorting network compiled as each kernel is.
+#[test]
+fn every_order_of_the_eigenvalues_is_sorted_on_every_backend() {
+    fn permutations(v: Vec<usize>) -> Vec<Vec<usize>> {
+        if v.len() <= 1 {
+            return vec![v];
+        }
+        let mut out = Vec::new();
+        for i in 0..v.len() {
+            let mut rest = v.clone();
+            let first = rest.remove(i);
+            for mut p in permutations(rest) {
+                p.insert(0, first);
+                out.push(p);
+            }
+        }
+        out
+    }
+    let orders = permutations((0..6).collect());
+    for values in [
+        [1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
+        [1.0, 1.0, 3.0, 4.0, 6.0, 6.0 + 1e-12],
+    ] {
+        let matrices: Vec<Mat6> = orders
+            .iter()
+            .map(|p| Mat6::from_diagonal(&hexaflex::math::Vec6::from_fn(|i, _| values[p[i]])))
+            .collect();
+        for backend in [Backend::Avx512, Backend::Avx2, Backend::Portable] {
+            if !backend.is_supported() {
+                continue;
+            }
+            for (k, (sorted, vectors, converged)) in symmetric_eigen_batch(backend, &matrices)
+                .into_iter()
+                .enumerate()
+            {
+                assert!(converged);
+                assert_eq!(
+                    sorted.as_slice(),
+                    &values[..],
+                    "{backend:?} {:?}",
+                    orders[k]
+                );
+                let gram = vectors.transpose() * vectors;
+                assert_eq!(gram, Mat6::identity(), "{backend:?} {:?}", orders[k]);
+            }
+        }
+    }
+}
