@@ -742,20 +742,22 @@ impl MonteCarlo {
                     self.sampler.draw(first + l as u64).0
                 }
             };
+            let mut record = |l: usize, outcome: Result<&[f64], SampleFailure>| {
+                block.record(
+                    first + l as u64,
+                    || drawn(l),
+                    outcome,
+                    out,
+                    offset + l,
+                    keep,
+                );
+            };
             match &self.path {
                 SamplePath::Fixed(fast) => {
                     let batch = self.solve_lanes(fast, &x, active, false);
                     for (l, check) in checks.iter().enumerate().take(width) {
                         let f = batch.frequencies_hz(l);
-                        let outcome = checked(check, batch.status(l).map(|()| &f[..]));
-                        block.record(
-                            first + l as u64,
-                            || drawn(l),
-                            outcome,
-                            out,
-                            offset + l,
-                            keep,
-                        );
+                        record(l, checked(check, batch.status(l).map(|()| &f[..])));
                     }
                 }
                 SamplePath::Free { assembler, modes } => {
@@ -764,15 +766,7 @@ impl MonteCarlo {
                     let solved = self.general.solve_whole_lanes(assembler, lanes, *modes);
                     for (l, (check, solved)) in checks.iter().zip(&solved).enumerate().take(width) {
                         let f = solved.as_ref().map(|s| &s.frequencies_hz[..]);
-                        let outcome = checked(check, f.map_err(|e| *e));
-                        block.record(
-                            first + l as u64,
-                            || drawn(l),
-                            outcome,
-                            out,
-                            offset + l,
-                            keep,
-                        );
+                        record(l, checked(check, f.map_err(|e| *e)));
                     }
                 }
             }
